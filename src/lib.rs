@@ -1,0 +1,78 @@
+//! # fixray
+//!
+//! A ray tracer for spheres that runs on microcontrollers in fixed-point
+//! arithmetic, with no heap and no frame buffer: the lecture's algorithm
+//! (a camera, a grid of primary rays, the nearest sphere hit, ambient
+//! colour `Ia·ρa`), generic over the number format and streaming pixels to
+//! any [`embedded-graphics`](https://docs.rs/embedded-graphics) `DrawTarget`.
+//!
+//! - [`Real`] is the one numeric abstraction: `f32`, `f64` and every signed
+//!   fixed-point type of 16, 32 and 64 bits ([`fixed`]).
+//! - [`Scene`] holds a [`Camera`], the light and up to `N` [`Sphere`]s in a
+//!   fixed-capacity list; every constructor validates and returns a typed
+//!   [`SceneError`].
+//! - [`Renderer`] prepares a scene (eye-relative, rescaled per sphere so
+//!   that no step can overflow) and draws it, whole or a sub-rectangle.
+//! - [`Reference`] is an independent, plain f64 implementation, and
+//!   [`Comparison`] measures a render against it.
+//! - [`Analysis`] bounds a format's silhouette error for a scene before
+//!   rendering, and [`auto_format`] picks the cheapest format that renders
+//!   the scene correctly.
+//!
+//! ```
+//! use embedded_graphics::mock_display::MockDisplay;
+//! use embedded_graphics::pixelcolor::Rgb565;
+//! use fixed::types::I16F16;
+//! use fixray::{Camera, Renderer, Scene, Sphere, Vec3};
+//!
+//! // Build the scene in f64, then pick the format to render in.
+//! let mut scene = Scene::<f64, 8>::new(Camera::lecture(8, 6)?, [1.0; 3], [0.0; 3])?;
+//! scene.push(Sphere::new(Vec3::new(-0.6, 0.0, 2.0), 1.2, [0.0, 1.0, 0.0])?)?;
+//! scene.push(Sphere::new(Vec3::new(0.9, 0.0, 4.0), 2.5, [0.0, 0.0, 1.0])?)?;
+//! let fixed = scene.to_format::<I16F16, 8>()?;
+//!
+//! // Stream it to any DrawTarget whose colour converts from Rgb888.
+//! let mut display = MockDisplay::<Rgb565>::new();
+//! Renderer::new(&fixed).draw(&mut display)?;
+//! display.assert_pattern(&[
+//!     "KKKKKKKK",
+//!     "KKKKBBKK",
+//!     "KGGGGBBK",
+//!     "KGGGGBBK",
+//!     "KKKKBBKK",
+//!     "KKKKKKKK",
+//! ]);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![cfg_attr(not(test), no_std)]
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+#![warn(missing_debug_implementations)]
+
+mod analysis;
+mod camera;
+mod color;
+mod compare;
+mod error;
+mod format;
+mod real;
+mod reference;
+mod render;
+mod scene;
+mod sphere;
+mod vector;
+
+pub use analysis::{Analysis, CANDIDATE_FORMATS, auto_format, smallest_accepting_format};
+pub use camera::{Camera, MAX_RESOLUTION};
+pub use color::{dither_on, quantize, shade};
+pub use compare::{Comparison, SEARCH_RADIUS};
+pub use error::{Field, SceneError};
+pub use format::{Format, ParseFormatError};
+pub use real::Real;
+pub use reference::Reference;
+pub use render::Renderer;
+pub use scene::Scene;
+pub use sphere::Sphere;
+pub use vector::Vec3;
+
+pub use fixed;

@@ -1,0 +1,580 @@
+//! The one numeric abstraction: [`Real`], implemented for `f32`, `f64` and
+//! every signed fixed-point type of 16, 32 and 64 bits.
+//!
+//! Every operation whose result can leave the format's range names its
+//! behaviour (`saturating_`, `checked_`). The render path never relies on
+//! saturation for correctness: the per-sphere scaling in [`crate::render`]
+//! keeps every intermediate inside the *working magnitude* `W` (see
+//! [`Real::WORK_EXP`]), and saturation only guarantees that no input,
+//! however hostile, can wrap around or panic.
+
+use core::fmt;
+
+use fixed::types::extra::{LeEqU16, LeEqU32, LeEqU64};
+use fixed::{FixedI16, FixedI32, FixedI64};
+
+use crate::format::Format;
+
+/// A number format the ray tracer can compute in.
+///
+/// The render path is written once against this trait; there are no
+/// per-format copies of the algorithm. Implementations exist for `f32`,
+/// `f64`, [`FixedI16<Frac>`], [`FixedI32<Frac>`] and [`FixedI64<Frac>`] for
+/// every number of fraction bits.
+///
+/// # Working magnitude
+///
+/// All geometry is rescaled per sphere by a power of two so that lengths stay
+/// at most `W = 2^WORK_EXP`. `W` is chosen so that a sum of three products of
+/// such lengths, `3·W²`, still fits the format: that is what lets dot products
+/// run in the format itself without overflow.
+pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
+    /// The format's name and layout.
+    const FORMAT: Format;
+
+    /// Zero.
+    const ZERO: Self;
+
+    /// `log2` of the working magnitude `W` (see the trait docs and
+    /// [`Format::work_exp`]).
+    const WORK_EXP: i32;
+
+    /// The spacing of representable values near `W`, divided by `W`: the
+    /// relative resolution that every scaled quantity has. The error analysis
+    /// is written in units of this number.
+    const RELATIVE_RESOLUTION: f64;
+
+    /// Converts from `f64`, rounding to nearest; `None` if `x` is not finite
+    /// or lies outside the format's range.
+    fn checked_from_f64(x: f64) -> Option<Self>;
+
+    /// Converts to `f64` (exact for every format with at most 53 significant
+    /// bits, rounded to nearest otherwise).
+    fn to_f64(self) -> f64;
+
+    /// `self + rhs`, clamped to the format's range.
+    fn saturating_add(self, rhs: Self) -> Self;
+
+    /// `self − rhs`, clamped to the format's range.
+    fn saturating_sub(self, rhs: Self) -> Self;
+
+    /// `self · rhs`, rounded to nearest and clamped to the format's range.
+    fn saturating_mul_nearest(self, rhs: Self) -> Self;
+
+    /// `self · num / den` with a double-width intermediate, so that the
+    /// product cannot overflow even when it exceeds the format. `None` if
+    /// `den` is zero or the quotient does not fit.
+    fn checked_mul_div(self, num: Self, den: Self) -> Option<Self>;
+
+    /// `self · num / den` for integers, rounded to nearest, clamped to the
+    /// format's range. With `num ≤ den` (the only use: a sample's fraction of
+    /// the view plane) it never clamps.
+    fn saturating_mul_ratio(self, num: u32, den: u32) -> Self;
+
+    /// `(self − rhs) · 2^−shift`, computed without intermediate overflow,
+    /// rounded to nearest and clamped to the format's range.
+    ///
+    /// This is how eye-relative geometry is formed: the difference of two
+    /// representable points may not be representable, its rescaled value is.
+    fn saturating_scaled_diff(self, rhs: Self, shift: i32) -> Self;
+
+    /// `self · 2^−shift`, rounded to nearest and clamped to the format's
+    /// range.
+    fn saturating_scale_down(self, shift: i32) -> Self {
+        self.saturating_scaled_diff(Self::ZERO, shift)
+    }
+
+    /// The square root of `max(self, 0)`, rounded down (fixed point) or
+    /// correctly rounded (floating point), clamped to the format's range
+    /// (only formats without two integer bits, like I0F16, can exceed it:
+    /// √0.49 = 0.7).
+    fn clamped_sqrt(self) -> Self;
+
+    /// `2^exp`, clamped to the format's range.
+    fn saturating_pow2(exp: i32) -> Self;
+
+    /// Whether `self · 2^self_exp < rhs · 2^rhs_exp`, exactly, for
+    /// non-negative `self` and `rhs`.
+    ///
+    /// Ray parameters of different spheres live in different scales; this
+    /// compares them without converting, so a depth tie is a tie.
+    fn scaled_lt(self, self_exp: i32, rhs: Self, rhs_exp: i32) -> bool;
+
+    /// Whether the value is finite (always true for fixed point).
+    fn is_finite(self) -> bool;
+}
+
+/// `2^exp` as an `f64`, for exponents of normal numbers.
+pub(crate) const fn pow2_f64(exp: i32) -> f64 {
+    let biased = exp + 1023;
+    let biased = if biased < 1 {
+        1
+    } else if biased > 2046 {
+        2046
+    } else {
+        biased
+    };
+    f64::from_bits((biased as u64) << 52)
+}
+
+/// `x · 2^exp` for floats, in steps small enough that each factor is a
+/// normal number, so that the result is exact unless it over- or underflows.
+macro_rules! ldexp {
+    ($x:expr, $exp:expr, $float:ty, $step:expr) => {{
+        let mut x: $float = $x;
+        let mut exp: i32 = $exp;
+        // Bounded: the loop only needs |exp| / step iterations, and anything
+        // beyond ±4·step has already overflowed or underflowed.
+        let mut steps = 0;
+        while exp != 0 && steps < 8 {
+            let e = exp.clamp(-$step, $step);
+            x *= pow2_f64(e) as $float;
+            exp -= e;
+            steps += 1;
+        }
+        x
+    }};
+}
+
+macro_rules! impl_float {
+    ($float:ty, $name:expr, $step:expr, $sqrt:path) => {
+        impl Real for $float {
+            const FORMAT: Format = $name;
+            const ZERO: Self = 0.0;
+            const WORK_EXP: i32 = Self::FORMAT.work_exp();
+            const RELATIVE_RESOLUTION: f64 = Self::FORMAT.relative_resolution();
+
+            fn checked_from_f64(x: f64) -> Option<Self> {
+                let y = x as $float;
+                // `as` saturates to ±inf on overflow: refuse instead.
+                if x.is_finite() && y.is_finite() {
+                    Some(y)
+                } else {
+                    None
+                }
+            }
+
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+
+            fn saturating_add(self, rhs: Self) -> Self {
+                clamp_float(self + rhs)
+            }
+
+            fn saturating_sub(self, rhs: Self) -> Self {
+                clamp_float(self - rhs)
+            }
+
+            fn saturating_mul_nearest(self, rhs: Self) -> Self {
+                clamp_float(self * rhs)
+            }
+
+            fn checked_mul_div(self, num: Self, den: Self) -> Option<Self> {
+                if den == 0.0 {
+                    return None;
+                }
+                let q = self * num / den;
+                if q.is_finite() { Some(q) } else { None }
+            }
+
+            fn saturating_mul_ratio(self, num: u32, den: u32) -> Self {
+                if den == 0 {
+                    return 0.0;
+                }
+                clamp_float(self * (num as $float) / (den as $float))
+            }
+
+            fn saturating_scaled_diff(self, rhs: Self, shift: i32) -> Self {
+                // Scale first: the difference of two finite values may overflow.
+                clamp_float(ldexp!(self, -shift, $float, $step) - ldexp!(rhs, -shift, $float, $step))
+            }
+
+            fn clamped_sqrt(self) -> Self {
+                if self > 0.0 { $sqrt(self) } else { 0.0 }
+            }
+
+            fn saturating_pow2(exp: i32) -> Self {
+                clamp_float(ldexp!(1.0, exp, $float, $step))
+            }
+
+            fn scaled_lt(self, self_exp: i32, rhs: Self, rhs_exp: i32) -> bool {
+                // Exact: a power-of-two scaling of a float is exact unless it
+                // over- or underflows, and both then compare correctly.
+                let shift = rhs_exp.saturating_sub(self_exp);
+                self < ldexp!(rhs, shift, $float, $step)
+            }
+
+            fn is_finite(self) -> bool {
+                <$float>::is_finite(self)
+            }
+        }
+    };
+}
+
+/// Maps ±inf to the largest finite value, keeps everything else.
+fn clamp_float<F: Into<f64> + Copy + PartialOrd + FloatMax>(x: F) -> F {
+    if x > F::MAX_FINITE {
+        F::MAX_FINITE
+    } else if x < F::MIN_FINITE {
+        F::MIN_FINITE
+    } else {
+        x
+    }
+}
+
+trait FloatMax {
+    const MAX_FINITE: Self;
+    const MIN_FINITE: Self;
+}
+
+impl FloatMax for f32 {
+    const MAX_FINITE: Self = f32::MAX;
+    const MIN_FINITE: Self = f32::MIN;
+}
+
+impl FloatMax for f64 {
+    const MAX_FINITE: Self = f64::MAX;
+    const MIN_FINITE: Self = f64::MIN;
+}
+
+// The step keeps each power-of-two factor a normal number.
+impl_float!(f32, Format::F32, 100, libm::sqrtf);
+impl_float!(f64, Format::F64, 1000, libm::sqrt);
+
+/// Implements [`Real`] for one fixed-point width, for every `Frac`.
+///
+/// `$Wide` holds any product of two raw values; `$Ratio` holds a raw value
+/// times a sample index (`< 2^15`, see [`crate::MAX_RESOLUTION`]) doubled.
+macro_rules! impl_fixed {
+    ($Fixed:ident, $LeEq:ident, $bits:expr, $Raw:ty, $Wide:ty) => {
+        impl<Frac: $LeEq> Real for $Fixed<Frac> {
+            const FORMAT: Format = Format::Fixed {
+                bits: $bits,
+                frac: Self::FRAC_NBITS as u8,
+            };
+            const ZERO: Self = Self::ZERO;
+            const WORK_EXP: i32 = Self::FORMAT.work_exp();
+            const RELATIVE_RESOLUTION: f64 = Self::FORMAT.relative_resolution();
+
+            fn checked_from_f64(x: f64) -> Option<Self> {
+                if x.is_finite() { Self::checked_from_num(x) } else { None }
+            }
+
+            fn to_f64(self) -> f64 {
+                self.to_num::<f64>()
+            }
+
+            fn saturating_add(self, rhs: Self) -> Self {
+                $Fixed::saturating_add(self, rhs)
+            }
+
+            fn saturating_sub(self, rhs: Self) -> Self {
+                $Fixed::saturating_sub(self, rhs)
+            }
+
+            fn saturating_mul_nearest(self, rhs: Self) -> Self {
+                let product = <$Wide>::from(self.to_bits()) * <$Wide>::from(rhs.to_bits());
+                Self::from_bits(saturate_raw(round_shr(product, Self::FRAC_NBITS as i32)))
+            }
+
+            fn checked_mul_div(self, num: Self, den: Self) -> Option<Self> {
+                let den = <$Wide>::from(den.to_bits());
+                let product = <$Wide>::from(self.to_bits()) * <$Wide>::from(num.to_bits());
+                // Raw units: (a·2^F)(b·2^F)/(c·2^F) = (ab/c)·2^F.
+                let quotient = product.checked_div(den)?;
+                <$Raw>::try_from(quotient).ok().map(Self::from_bits)
+            }
+
+            fn saturating_mul_ratio(self, num: u32, den: u32) -> Self {
+                let den = <$Wide>::from(den);
+                if den == 0 {
+                    return Self::ZERO;
+                }
+                // |raw| < 2^(bits−1) and num < 2^16 keep 2·raw·num inside
+                // $Wide (double width) for every width but 16, whose $Wide
+                // is widened below.
+                let numerator = wide_ratio_numerator::<$Wide>(self.to_bits().into(), num);
+                Self::from_bits(saturate_raw(div_round(numerator, den)))
+            }
+
+            fn saturating_scaled_diff(self, rhs: Self, shift: i32) -> Self {
+                let diff = <$Wide>::from(self.to_bits()) - <$Wide>::from(rhs.to_bits());
+                Self::from_bits(saturate_raw(round_shr(diff, shift)))
+            }
+
+            fn clamped_sqrt(self) -> Self {
+                if self > Self::ZERO {
+                    // `None` only when the root exceeds MAX.
+                    self.checked_sqrt().unwrap_or(Self::MAX)
+                } else {
+                    Self::ZERO
+                }
+            }
+
+            fn saturating_pow2(exp: i32) -> Self {
+                Self::from_bits(saturate_raw(round_shr(<$Wide>::from(1i8), -(exp + Self::FRAC_NBITS as i32))))
+            }
+
+            fn scaled_lt(self, self_exp: i32, rhs: Self, rhs_exp: i32) -> bool {
+                scaled_lt_raw(self.to_bits(), self_exp, rhs.to_bits(), rhs_exp)
+            }
+
+            fn is_finite(self) -> bool {
+                true
+            }
+        }
+    };
+}
+
+impl_fixed!(FixedI16, LeEqU16, 16, i16, i64);
+impl_fixed!(FixedI32, LeEqU32, 32, i32, i64);
+impl_fixed!(FixedI64, LeEqU64, 64, i64, i128);
+
+/// Integer operations on the raw representation, shared by all widths.
+trait RawInt: Copy + Ord + TryFrom<i128> + Into<i128> {
+    const MIN_RAW: Self;
+    const MAX_RAW: Self;
+}
+
+macro_rules! impl_raw {
+    ($($t:ty),*) => {$(
+        impl RawInt for $t {
+            const MIN_RAW: Self = <$t>::MIN;
+            const MAX_RAW: Self = <$t>::MAX;
+        }
+    )*};
+}
+impl_raw!(i16, i32, i64);
+
+/// A double-width accumulator: `i64` or `i128`.
+trait WideInt:
+    Copy
+    + Ord
+    + From<i8>
+    + core::ops::Add<Output = Self>
+    + core::ops::Sub<Output = Self>
+    + core::ops::Mul<Output = Self>
+    + core::ops::Neg<Output = Self>
+{
+    const BITS: u32;
+    fn checked_shl_sat(self, shift: u32) -> Self;
+    fn shr(self, shift: u32) -> Self;
+    fn div_floor(self, den: Self) -> Self;
+    fn from_u32(x: u32) -> Self;
+    fn narrow<R: RawInt>(self) -> R;
+}
+
+macro_rules! impl_wide {
+    ($($t:ty),*) => {$(
+        impl WideInt for $t {
+            const BITS: u32 = <$t>::BITS;
+            fn checked_shl_sat(self, shift: u32) -> Self {
+                if self == 0 {
+                    return 0;
+                }
+                // Shifting by `shift` keeps the value iff it has that many
+                // redundant sign bits (minus one for the sign itself).
+                let spare = if self > 0 { self.leading_zeros() } else { self.leading_ones() };
+                if shift < spare {
+                    self << shift
+                } else if self > 0 {
+                    <$t>::MAX
+                } else {
+                    <$t>::MIN
+                }
+            }
+            fn shr(self, shift: u32) -> Self {
+                if shift >= <$t>::BITS { if self < 0 { -1 } else { 0 } } else { self >> shift }
+            }
+            fn div_floor(self, den: Self) -> Self {
+                // `den > 0` at every call site; `checked_` keeps the
+                // no-panic proof independent of that argument.
+                self.checked_div_euclid(den).unwrap_or(0)
+            }
+            fn from_u32(x: u32) -> Self {
+                x as $t
+            }
+            fn narrow<R: RawInt>(self) -> R {
+                let x = self as i128;
+                let lo: i128 = R::MIN_RAW.into();
+                let hi: i128 = R::MAX_RAW.into();
+                let clamped = x.clamp(lo, hi);
+                // In range after the clamp, so the conversion succeeds.
+                R::try_from(clamped).unwrap_or(R::MAX_RAW)
+            }
+        }
+    )*};
+}
+impl_wide!(i64, i128);
+
+/// `x · 2^−shift` rounded to nearest (ties up); a negative shift scales up,
+/// saturating at the wide type's range.
+fn round_shr<W: WideInt>(x: W, shift: i32) -> W {
+    if shift <= 0 {
+        x.checked_shl_sat(shift.unsigned_abs())
+    } else if shift as u32 >= W::BITS {
+        W::from(0)
+    } else {
+        let half = W::from(1).checked_shl_sat(shift as u32 - 1);
+        // x + half cannot overflow: x comes from a product or a difference
+        // of raw values, both at least one bit short of the wide type.
+        (x + half).shr(shift as u32)
+    }
+}
+
+/// `num / den` rounded to nearest (ties up), for `den > 0`.
+fn div_round<W: WideInt>(num: W, den: W) -> W {
+    (num + num + den).div_floor(den + den)
+}
+
+/// `raw · num` in the wide type (the caller divides).
+fn wide_ratio_numerator<W: WideInt>(raw: W, num: u32) -> W {
+    raw * W::from_u32(num)
+}
+
+/// Clamps a wide value into the raw type.
+fn saturate_raw<W: WideInt, R: RawInt>(x: W) -> R {
+    x.narrow()
+}
+
+/// `a · 2^ea < b · 2^eb` for non-negative raw values, exactly.
+fn scaled_lt_raw<R: RawInt>(a: R, ea: i32, b: R, eb: i32) -> bool {
+    let (a, b): (i128, i128) = (a.into(), b.into());
+    if a <= 0 || b <= 0 {
+        return a < b;
+    }
+    // Compare the positions of the leading bits first; only equal
+    // positions need the mantissas, and aligning them then cannot overflow.
+    let top_a = i64::from(128 - a.leading_zeros()) + i64::from(ea);
+    let top_b = i64::from(128 - b.leading_zeros()) + i64::from(eb);
+    if top_a != top_b {
+        return top_a < top_b;
+    }
+    if ea >= eb {
+        (a << (ea - eb) as u32) < b
+    } else {
+        a < (b << (eb - ea) as u32)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fixed::types::{I0F16, I16F0, I16F16, I32F32, I8F8};
+
+    #[test]
+    fn working_magnitude_leaves_room_for_a_dot_product() {
+        fn check<S: Real>() {
+            let w = S::saturating_pow2(S::WORK_EXP);
+            let w2 = w.saturating_mul_nearest(w);
+            let three = w2.saturating_add(w2).saturating_add(w2);
+            // Exact (not clamped): 3·W² is representable.
+            assert_eq!(three.to_f64(), 3.0 * w.to_f64() * w.to_f64(), "{}", S::FORMAT);
+        }
+        check::<I8F8>();
+        check::<I0F16>();
+        check::<I16F0>();
+        check::<I16F16>();
+        check::<I32F32>();
+        check::<f32>();
+        check::<f64>();
+    }
+
+    #[test]
+    fn work_exp_per_format() {
+        assert_eq!(I8F8::WORK_EXP, 2);
+        assert_eq!(I16F16::WORK_EXP, 6);
+        assert_eq!(I32F32::WORK_EXP, 14);
+        assert_eq!(I0F16::WORK_EXP, -2);
+        assert_eq!(I16F16::RELATIVE_RESOLUTION, pow2_f64(-22));
+    }
+
+    #[test]
+    fn mul_rounds_to_nearest_and_saturates() {
+        let half_ulp = I8F8::from_bits(1);
+        assert_eq!(half_ulp.saturating_mul_nearest(I8F8::from_num(0.5)), I8F8::from_bits(1)); // 0.5 ulp rounds up
+        assert_eq!(I8F8::MAX.saturating_mul_nearest(I8F8::MAX), I8F8::MAX);
+        assert_eq!(I8F8::MIN.saturating_mul_nearest(I8F8::MAX), I8F8::MIN);
+        assert_eq!(I8F8::MIN.saturating_mul_nearest(I8F8::MIN), I8F8::MAX);
+        assert_eq!(I32F32::MIN.saturating_mul_nearest(I32F32::MIN), I32F32::MAX);
+    }
+
+    #[test]
+    fn scaled_diff_of_extremes_does_not_overflow() {
+        let d = I16F16::MAX.saturating_scaled_diff(I16F16::MIN, 1);
+        assert_eq!(d, I16F16::MAX); // (2^16 − ulp)/2 rounds up to 2^15, clamps
+        let d = I16F16::MAX.saturating_scaled_diff(I16F16::MIN, 2);
+        assert_eq!(d.to_f64(), 16384.0);
+        let d = I16F16::MIN.saturating_scaled_diff(I16F16::MAX, 2);
+        assert_eq!(d.to_f64(), -16384.0);
+        // Scaling up saturates instead of wrapping.
+        assert_eq!(I16F16::from_num(3).saturating_scaled_diff(I16F16::ZERO, -20), I16F16::MAX);
+        assert_eq!(I16F16::from_num(-3).saturating_scaled_diff(I16F16::ZERO, -200), I16F16::MIN);
+        assert_eq!(I16F16::from_num(3).saturating_scaled_diff(I16F16::ZERO, 200), I16F16::ZERO);
+        let big = f32::MAX.saturating_scaled_diff(f32::MIN, 1);
+        assert_eq!(big, f32::MAX);
+    }
+
+    #[test]
+    fn mul_ratio_is_exact_to_half_an_ulp() {
+        let x = I8F8::from_bits(-32768);
+        assert_eq!(x.saturating_mul_ratio(32767, 32768).to_bits(), -32767);
+        assert_eq!(I16F16::MAX.saturating_mul_ratio(1, 2).to_bits(), 1 << 30);
+        assert_eq!(I64F0::MAX.saturating_mul_ratio(32767, 32768).to_bits(), 9_223_090_561_878_065_151);
+        assert_eq!(I8F8::ONE.saturating_mul_ratio(1, 0), I8F8::ZERO);
+        assert_eq!(3.0f32.saturating_mul_ratio(1, 3), 1.0);
+    }
+    use fixed::types::I64F0;
+
+    #[test]
+    fn scaled_lt_is_exact() {
+        let a = I16F16::from_num(1);
+        assert!(!a.scaled_lt(3, I16F16::from_num(8), 0)); // 8 < 8 is false
+        assert!(a.scaled_lt(3, I16F16::from_num(8) + I16F16::DELTA, 0));
+        assert!(I16F16::DELTA.scaled_lt(-100, I16F16::DELTA, -99));
+        assert!(!I16F16::DELTA.scaled_lt(100, I16F16::MAX, -100));
+        assert!(I16F16::ZERO.scaled_lt(100, I16F16::DELTA, -100));
+        assert!(!1.0f32.scaled_lt(3, 8.0, 0));
+        assert!(1.0f32.scaled_lt(-200, 1.0, -199));
+        assert!(!1.0f64.scaled_lt(2000, f64::MAX, 0));
+    }
+
+    #[test]
+    fn mul_div_uses_a_wide_intermediate() {
+        let big = I16F16::from_num(30000);
+        assert_eq!(big.checked_mul_div(big, big), Some(big));
+        assert_eq!(big.checked_mul_div(big, I16F16::ZERO), None);
+        assert_eq!(big.checked_mul_div(big, I16F16::ONE), None);
+        assert_eq!(1.0f32.checked_mul_div(1.0, 0.0), None);
+    }
+
+    #[test]
+    fn conversions_refuse_what_does_not_fit() {
+        assert_eq!(I8F8::checked_from_f64(127.99), Some(I8F8::from_num(127.9883)));
+        assert_eq!(I8F8::checked_from_f64(128.0), None);
+        assert_eq!(I8F8::checked_from_f64(f64::NAN), None);
+        assert_eq!(f32::checked_from_f64(1e39), None);
+        assert_eq!(f64::checked_from_f64(f64::INFINITY), None);
+        assert_eq!(I16F16::checked_from_f64(-32768.0), Some(I16F16::MIN));
+    }
+
+    #[test]
+    fn sqrt_saturates_and_never_panics() {
+        assert_eq!(I8F8::MIN.clamped_sqrt(), I8F8::ZERO);
+        assert_eq!(I0F16::MAX.clamped_sqrt(), I0F16::MAX);
+        assert_eq!(I0F16::from_num(0.0625).clamped_sqrt(), I0F16::from_num(0.25));
+        assert_eq!(I16F16::from_num(4).clamped_sqrt(), I16F16::from_num(2));
+        assert_eq!(I16F16::MAX.clamped_sqrt().to_bits(), 11_863_283); // floor(√(2^31−1)·2^8)... exact root of the raw value
+        assert_eq!((-1.0f32).clamped_sqrt(), 0.0);
+    }
+
+    #[test]
+    fn pow2_saturates() {
+        assert_eq!(I8F8::saturating_pow2(2).to_f64(), 4.0);
+        assert_eq!(I8F8::saturating_pow2(7), I8F8::MAX);
+        assert_eq!(I8F8::saturating_pow2(-9), I8F8::DELTA); // half an ulp rounds up
+        assert_eq!(I8F8::saturating_pow2(-10), I8F8::ZERO);
+        assert_eq!(f32::saturating_pow2(-3), 0.125);
+    }
+}

@@ -1,0 +1,406 @@
+//! The generic renderer: primary rays through the grid, the nearest sphere
+//! hit, streamed to any [`DrawTarget`].
+//!
+//! # How the arithmetic stays in range
+//!
+//! Nothing is computed in absolute coordinates. Each sphere is moved to the
+//! eye (`f = q − e`) and scaled by its own power of two `2^−k` so that
+//! `|f| + r ≤ W`, the format's working magnitude (see [`Real`]). The ray
+//! directions are scaled by one more power of two so that the view-plane
+//! corners lie within `W` of the eye, and then each direction is normalized
+//! to length `W`. Every quantity of the hit test is then a length of at most
+//! `W` or a product of two such, and `3·W²` fits the format: no step can
+//! overflow, whatever the scene's absolute range.
+//!
+//! Because every sphere is scaled to the same magnitude, each keeps the
+//! format's full relative resolution, however near or far it is: a small
+//! sphere near the eye and a large one far away are resolved alike. Depths
+//! of different spheres are compared with their exponents, exactly
+//! ([`Real::scaled_lt`]).
+//!
+//! # The hit test
+//!
+//! With unit direction `u` (stored as `W·u`), `b = f·u` is the distance
+//! along the ray to the point nearest the centre, and `p = f − b·u` the
+//! vector from there to the centre. The ray hits iff `Δ = r² − |p|² ≥ 0`,
+//! at `τ = b ∓ √Δ`. This is the geometric discriminant of *Ray Tracing
+//! Gems* ch. 7: `|p|²` is small near a silhouette, so it is not the
+//! difference of two large numbers as `B² − AC` is.
+
+use embedded_graphics_core::draw_target::DrawTarget;
+use embedded_graphics_core::geometry::{Point, Size};
+use embedded_graphics_core::pixelcolor::{BinaryColor, Rgb888};
+use embedded_graphics_core::primitives::Rectangle;
+use heapless::Vec;
+
+use crate::color::{dither_on, quantize_rgb, shade};
+use crate::real::Real;
+use crate::scene::Scene;
+use crate::vector::Vec3;
+
+/// A sphere ready for the hit test, relative to the eye and rescaled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PreparedSphere<S> {
+    /// `(q − e)·2^−exp`.
+    offset: Vec3<S>,
+    /// `(r·2^−exp)²`.
+    radius_sq: S,
+    /// The sphere's scale exponent `k`: `|q − e| + r ≤ W·2^k`.
+    exp: i32,
+    /// `Ia·ρa`, quantized.
+    color: Rgb888,
+}
+
+/// A scene prepared for rendering: eye-relative, rescaled geometry and
+/// quantized colours, ready to trace any pixel.
+///
+/// Preparing costs `O(N)`; tracing a pixel costs `O(N)` and no memory:
+/// frames stream straight to the display.
+///
+/// ```
+/// use embedded_graphics::mock_display::MockDisplay;
+/// use embedded_graphics::pixelcolor::Rgb888;
+/// use fixed::types::I16F16;
+/// use fixray::{Camera, Renderer, Scene, Sphere, Vec3};
+///
+/// let n = |x: f64| I16F16::from_num(x);
+/// let mut scene = Scene::<I16F16, 4>::new(Camera::lecture(6, 6)?, [n(1.0); 3], [n(0.0); 3])?;
+/// scene.push(Sphere::new(Vec3::new(n(0.0), n(0.0), n(3.0)), n(2.5), [n(1.0), n(0.0), n(0.0)])?)?;
+///
+/// let mut display = MockDisplay::<Rgb888>::new();
+/// Renderer::new(&scene).draw(&mut display)?;
+/// display.assert_pattern(&[
+///     "KKKKKK",
+///     "KRRRRK",
+///     "KRRRRK",
+///     "KRRRRK",
+///     "KRRRRK",
+///     "KKKKKK",
+/// ]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Renderer<S, const N: usize> {
+    size: Size,
+    /// `(TL − e)·2^−view_exp`: the ray to the top-left corner.
+    origin: Vec3<S>,
+    /// `(TR − TL)·2^−view_exp`.
+    across: Vec3<S>,
+    /// `(BL − TL)·2^−view_exp`.
+    down: Vec3<S>,
+    spheres: Vec<PreparedSphere<S>, N>,
+    background: Rgb888,
+}
+
+/// The shift `k` that brings a magnitude `m ≥ 0` to at most `2^work_exp`
+/// (and above half of it): `m·2^−k ≤ W`.
+pub(crate) fn fit_shift(magnitude: f64, work_exp: i32) -> i32 {
+    if !(magnitude > 0.0) || !magnitude.is_finite() {
+        return 0;
+    }
+    // m = mantissa·2^e with mantissa ∈ [0.5, 1), so m < 2^e.
+    let (_, exp) = libm::frexp(magnitude);
+    exp - work_exp
+}
+
+impl<S: Real, const N: usize> Renderer<S, N> {
+    /// Prepares `scene` for rendering.
+    pub fn new(scene: &Scene<S, N>) -> Self {
+        let camera = scene.camera();
+        let eye = camera.eye();
+        let [tl, tr, br, bl] = camera.view_plane();
+        // Every sample lies in the parallelogram, so the farthest corner
+        // bounds |s − e| over the whole grid.
+        let e = eye.to_f64();
+        let reach = [tl, tr, br, bl].iter().fold(0.0f64, |m, c| m.max(c.to_f64().sub(e).length()));
+        let view_exp = fit_shift(reach, S::WORK_EXP);
+
+        let mut spheres = Vec::new();
+        for sphere in scene.spheres() {
+            let center = sphere.center();
+            let extent = center.to_f64().sub(e).length() + sphere.radius().to_f64();
+            let exp = fit_shift(extent, S::WORK_EXP);
+            let radius = sphere.radius().saturating_scale_down(exp);
+            let prepared = PreparedSphere {
+                offset: center.saturating_scaled_diff(eye, exp),
+                radius_sq: radius.saturating_mul_nearest(radius),
+                exp,
+                color: shade(scene.ambient(), sphere.ambient()),
+            };
+            // Same capacity as the scene: this push cannot fail.
+            let _ = spheres.push(prepared);
+        }
+        Self {
+            size: camera.size(),
+            origin: tl.saturating_scaled_diff(eye, view_exp),
+            across: tr.saturating_scaled_diff(tl, view_exp),
+            down: bl.saturating_scaled_diff(tl, view_exp),
+            spheres,
+            background: quantize_rgb(scene.background()),
+        }
+    }
+
+    /// The image size: columns × rows.
+    pub const fn size(&self) -> Size {
+        self.size
+    }
+
+    /// The ray direction through the centre of cell (`row`, `col`),
+    /// normalized to length `W`; `None` if it rounds to zero.
+    fn direction(&self, row: u32, col: u32) -> Option<Vec3<S>> {
+        let (cols, rows) = (self.size.width, self.size.height);
+        // (2j + 1)/(2·cols) ≤ 1, so neither term can exceed its edge vector.
+        let d = self
+            .origin
+            .saturating_add(self.across.map(|c| c.saturating_mul_ratio(2 * col + 1, 2 * cols)))
+            .saturating_add(self.down.map(|c| c.saturating_mul_ratio(2 * row + 1, 2 * rows)));
+        // |d| ≤ W (every sample is inside the corners' reach), so d·d ≤ W².
+        let length = d.saturating_dot(d).clamped_sqrt();
+        if length == S::ZERO {
+            return None;
+        }
+        let w = S::saturating_pow2(S::WORK_EXP);
+        // |c| ≤ |d|, so c·W/|d| ≤ W (up to the root's rounding).
+        Some(d.map(|c| c.checked_mul_div(w, length).unwrap_or(S::ZERO)))
+    }
+
+    /// The ray parameter `τ > 0` at which direction `u` (length `W`) first
+    /// hits `sphere`, in the sphere's scale.
+    fn hit(sphere: &PreparedSphere<S>, u: Vec3<S>) -> Option<S> {
+        let f = sphere.offset;
+        // |f|, |u| ≤ W: the dot product is at most W², /W gives |b| ≤ |f|.
+        let b = f.saturating_dot(u).saturating_scale_down(S::WORK_EXP);
+        // b·u_i ≤ W², /W ≤ W; p is the centre seen from the closest point.
+        let p = f.map_with(u, |fi, ui| {
+            fi.saturating_sub(ui.saturating_mul_nearest(b).saturating_scale_down(S::WORK_EXP))
+        });
+        // |p| ≤ |f| ≤ W.
+        let discriminant = sphere.radius_sq.saturating_sub(p.saturating_dot(p));
+        if discriminant < S::ZERO {
+            return None;
+        }
+        // √Δ ≤ r and b ≤ |f|, so b + √Δ ≤ |f| + r ≤ W.
+        let root = discriminant.clamped_sqrt();
+        let near = b.saturating_sub(root);
+        if near > S::ZERO {
+            return Some(near);
+        }
+        let far = b.saturating_add(root);
+        if far > S::ZERO { Some(far) } else { None }
+    }
+
+    /// The index of the sphere visible at (`row`, `col`): the smallest
+    /// positive ray parameter, the first-listed sphere on an exact tie.
+    /// `None` shows the background, as does a position outside the image.
+    pub fn trace(&self, row: u32, col: u32) -> Option<usize> {
+        if row >= self.size.height || col >= self.size.width {
+            return None;
+        }
+        let u = self.direction(row, col)?;
+        let mut nearest: Option<(usize, S, i32)> = None;
+        for (index, sphere) in self.spheres.iter().enumerate() {
+            if let Some(tau) = Self::hit(sphere, u) {
+                let closer = match nearest {
+                    None => true,
+                    Some((_, best, best_exp)) => tau.scaled_lt(sphere.exp, best, best_exp),
+                };
+                if closer {
+                    nearest = Some((index, tau, sphere.exp));
+                }
+            }
+        }
+        nearest.map(|(index, _, _)| index)
+    }
+
+    /// The colour at (`row`, `col`).
+    pub fn color(&self, row: u32, col: u32) -> Rgb888 {
+        match self.trace(row, col) {
+            Some(index) => self.sphere_color(index),
+            None => self.background,
+        }
+    }
+
+    /// The quantized colour of sphere `index` (the background if there is
+    /// no such sphere).
+    pub fn sphere_color(&self, index: usize) -> Rgb888 {
+        self.spheres.get(index).map_or(self.background, |s| s.color)
+    }
+
+    /// The quantized background colour.
+    pub const fn background(&self) -> Rgb888 {
+        self.background
+    }
+
+    /// The colours of `area` (clipped to the image), row-major, computed
+    /// lazily: iterating holds one pixel's state, whatever the resolution.
+    pub fn colors(&self, area: &Rectangle) -> impl Iterator<Item = Rgb888> + '_ {
+        points(self.clip(area)).map(move |(row, col)| self.color(row, col))
+    }
+
+    /// `area` clipped to the image.
+    fn clip(&self, area: &Rectangle) -> Rectangle {
+        area.intersection(&Rectangle::new(Point::zero(), self.size))
+    }
+
+    /// Renders the whole frame with its top-left pixel at the target's
+    /// origin, converting colours with embedded-graphics' own conversions
+    /// (Rgb565, Rgb888, Gray8, BinaryColor, …). Returns the target's error.
+    pub fn draw<D>(&self, target: &mut D) -> Result<(), D::Error>
+    where
+        D: DrawTarget,
+        D::Color: From<Rgb888>,
+    {
+        self.draw_area(target, &Rectangle::new(Point::zero(), self.size))
+    }
+
+    /// Renders the part of the frame inside `area` (in frame coordinates,
+    /// clipped to the image) at the same coordinates of the target: a band
+    /// or a tile, so that a frame can be split across calls, DMA buffers or
+    /// cores. Each pixel is drawn exactly once.
+    pub fn draw_area<D>(&self, target: &mut D, area: &Rectangle) -> Result<(), D::Error>
+    where
+        D: DrawTarget,
+        D::Color: From<Rgb888>,
+    {
+        let clipped = self.clip(area);
+        target.fill_contiguous(&clipped, self.colors(&clipped).map(D::Color::from))
+    }
+
+    /// Renders the frame to a 1-bit panel (SSD1306-class OLED) with 4×4
+    /// ordered dithering of each pixel's luma, so that ambient shades stay
+    /// visible. See [`crate::dither_on`].
+    pub fn draw_dithered<D>(&self, target: &mut D) -> Result<(), D::Error>
+    where
+        D: DrawTarget<Color = BinaryColor>,
+    {
+        let area = Rectangle::new(Point::zero(), self.size).intersection(&target.bounding_box());
+        let colors = points(area).map(|(y, x)| BinaryColor::from(dither_on(self.color(y, x), x, y)));
+        target.fill_contiguous(&area, colors)
+    }
+}
+
+/// The (row, column) of every pixel of `area`, row-major; `area` must lie
+/// in the first quadrant (a clipped area does).
+fn points(area: Rectangle) -> impl Iterator<Item = (u32, u32)> {
+    let left = area.top_left.x.max(0) as u32;
+    let top = area.top_left.y.max(0) as u32;
+    let Size { width, height } = area.size;
+    (top..top + height).flat_map(move |row| (left..left + width).map(move |col| (row, col)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Camera, Sphere};
+    use embedded_graphics::mock_display::MockDisplay;
+    use embedded_graphics::pixelcolor::{Gray8, Rgb565, RgbColor};
+    use fixed::types::{I16F16, I32F32, I8F8};
+
+    fn scene<S: Real>(width: u32, height: u32, spheres: &[([f64; 3], f64, [f64; 3])]) -> Scene<S, 8> {
+        let mut scene = Scene::<f64, 8>::new(Camera::lecture(width, height).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
+        for &(c, r, rho) in spheres {
+            scene.push(Sphere::new(Vec3::new(c[0], c[1], c[2]), r, rho).unwrap()).unwrap();
+        }
+        scene.to_format().unwrap()
+    }
+
+    const RED: [f64; 3] = [1.0, 0.0, 0.0];
+    const GREEN: [f64; 3] = [0.0, 1.0, 0.0];
+
+    fn pattern<S: Real>(s: &Scene<S, 8>) -> MockDisplay<Rgb888> {
+        let mut display = MockDisplay::new();
+        Renderer::new(s).draw(&mut display).unwrap();
+        display
+    }
+
+    /// The reference's image as a MockDisplay pattern.
+    fn reference_pattern(s: &Scene<f64, 8>) -> MockDisplay<Rgb888> {
+        let reference = crate::Reference::new(s);
+        let size = s.camera().size();
+        let mut display = MockDisplay::new();
+        for row in 0..size.height {
+            for col in 0..size.width {
+                display.set_pixel(Point::new(col as i32, row as i32), Some(reference.color(row, col)));
+            }
+        }
+        display
+    }
+
+    #[test]
+    fn nearer_sphere_wins_in_every_format() {
+        let spheres = [([0.5, 0.0, 3.0], 1.0, RED), ([-0.5, 0.0, 2.0], 1.0, GREEN)];
+        // Checked by hand against the reference: green is nearer and covers
+        // the left, red shows right of it.
+        let expected = ["KKKKKK", "KKKKKK", "KGGRKK", "KGGRKK", "KKKKKK", "KKKKKK"];
+        reference_pattern(&scene::<f64>(6, 6, &spheres)).assert_pattern(&expected);
+        pattern(&scene::<f64>(6, 6, &spheres)).assert_pattern(&expected);
+        pattern(&scene::<f32>(6, 6, &spheres)).assert_pattern(&expected);
+        pattern(&scene::<I16F16>(6, 6, &spheres)).assert_pattern(&expected);
+        pattern(&scene::<I32F32>(6, 6, &spheres)).assert_pattern(&expected);
+        pattern(&scene::<I8F8>(6, 6, &spheres)).assert_pattern(&expected);
+    }
+
+    #[test]
+    fn identical_spheres_first_wins() {
+        let spheres = [([0.0, 0.0, 3.0], 1.0, RED), ([0.0, 0.0, 3.0], 1.0, GREEN)];
+        let r = Renderer::new(&scene::<I16F16>(5, 5, &spheres));
+        assert_eq!(r.trace(2, 2), Some(0));
+    }
+
+    #[test]
+    fn sphere_behind_the_eye_is_invisible_and_inside_shows_everywhere() {
+        let behind = Renderer::new(&scene::<I16F16>(4, 4, &[([0.0, 0.0, -5.0], 1.0, RED)]));
+        assert!((0..4).all(|y| (0..4).all(|x| behind.trace(y, x).is_none())));
+        let inside = Renderer::new(&scene::<I16F16>(4, 4, &[([0.0, 0.0, -1.0], 0.5, RED)]));
+        assert!((0..4).all(|y| (0..4).all(|x| inside.trace(y, x) == Some(0))));
+    }
+
+    #[test]
+    fn bands_tile_the_frame_without_overdraw() {
+        let spheres = [([0.5, 0.0, 3.0], 1.0, RED), ([-0.5, 0.0, 2.0], 1.0, GREEN)];
+        let s = scene::<I16F16>(6, 6, &spheres);
+        let r = Renderer::new(&s);
+        let mut display = MockDisplay::<Rgb888>::new();
+        for band in 0..3 {
+            r.draw_area(&mut display, &Rectangle::new(Point::new(0, 2 * band), Size::new(6, 2))).unwrap();
+        }
+        // Out-of-frame parts are clipped, not drawn.
+        r.draw_area(&mut display, &Rectangle::new(Point::new(-3, 6), Size::new(20, 5))).unwrap();
+        display.assert_eq(&pattern(&s));
+    }
+
+    #[test]
+    fn other_colour_types() {
+        let s = scene::<I16F16>(3, 3, &[([0.0, 0.0, 3.0], 0.5, RED)]);
+        let mut rgb565 = MockDisplay::<Rgb565>::new();
+        Renderer::new(&s).draw(&mut rgb565).unwrap();
+        rgb565.assert_pattern(&["KKK", "KRK", "KKK"]);
+        let mut gray = MockDisplay::<Gray8>::new();
+        Renderer::new(&s).draw(&mut gray).unwrap();
+        assert_eq!(gray.get_pixel(Point::new(1, 1)), Some(Gray8::from(Rgb888::RED)));
+        let mut mono = MockDisplay::<BinaryColor>::new();
+        Renderer::new(&scene::<I16F16>(4, 4, &[([0.0, 0.0, 3.0], 3.0, [1.0; 3])])).draw_dithered(&mut mono).unwrap();
+        mono.assert_pattern(&["####", "####", "####", "####"]);
+    }
+
+    #[test]
+    fn far_sphere_past_the_naive_range_of_i16f16() {
+        // C = |e − q|² − r² ≈ 3.4e8 overflows I16F16 by four orders of
+        // magnitude; the rescaled test does not care.
+        let far = [([0.0, 0.0, 20000.0], 8000.0, RED)];
+        let expected = ["KKKKKKK", "KKKKKKK", "KKRRRKK", "KKRRRKK", "KKRRRKK", "KKKKKKK", "KKKKKKK"];
+        reference_pattern(&scene::<f64>(7, 7, &far)).assert_pattern(&expected);
+        pattern(&scene::<I16F16>(7, 7, &far)).assert_pattern(&expected);
+    }
+
+    #[test]
+    fn fit_shift_brackets_the_magnitude() {
+        for m in [1e-30, 0.3, 1.0, 4.0, 4.0001, 20000.0, 1e30] {
+            let k = fit_shift(m, 6);
+            let scaled = m * crate::real::pow2_f64(-k);
+            assert!(scaled <= 64.0 && scaled >= 32.0, "{m} → {scaled}");
+        }
+        assert_eq!(fit_shift(0.0, 3), 0);
+        assert_eq!(fit_shift(f64::NAN, 3), 0);
+    }
+}
