@@ -50,6 +50,8 @@
 #![warn(missing_debug_implementations)]
 
 mod analysis;
+#[cfg(feature = "baselines")]
+pub mod baseline;
 mod camera;
 mod color;
 mod compare;

@@ -1,0 +1,196 @@
+//! What a user would write instead: the anchors every speed claim is a
+//! ratio against (feature `baselines`).
+//!
+//! - [`textbook_f32`] and [`textbook_f64`]: the lecture's formulas in a
+//!   straightforward float loop, `B² − AC` and all, with libm's square root.
+//! - [`textbook_q16`]: a hand-rolled Q16.16 version: `i32` values, `i64`
+//!   products, an integer square root and an `i64` division.
+//!
+//! They stream to any [`DrawTarget`] exactly like [`crate::Renderer`], so a
+//! benchmark of each measures the same work: trace every pixel, emit it.
+//! They make none of the renderer's guarantees: the Q16.16 one overflows
+//! silently (wrapping) once a product leaves ±2^47, as a naive port would.
+
+use embedded_graphics_core::draw_target::DrawTarget;
+use embedded_graphics_core::geometry::Point;
+use embedded_graphics_core::pixelcolor::Rgb888;
+use embedded_graphics_core::primitives::Rectangle;
+
+use crate::color::quantize;
+use crate::scene::Scene;
+
+macro_rules! textbook {
+    ($name:ident, $float:ty, $sqrt:path) => {
+        /// Renders `scene` with the textbook formulas in this float type.
+        pub fn $name<const N: usize, D>(scene: &Scene<f64, N>, target: &mut D) -> Result<(), D::Error>
+        where
+            D: DrawTarget,
+            D::Color: From<Rgb888>,
+        {
+            type F = $float;
+            let v = |v: crate::Vec3<f64>| [v.x as F, v.y as F, v.z as F];
+            let camera = scene.camera();
+            let e = v(camera.eye());
+            let [tl, tr, _, bl] = camera.view_plane().map(v);
+            let (cols, rows) = (camera.width(), camera.height());
+            let spheres = scene.spheres();
+            let colors = (0..rows).flat_map(move |i| {
+                (0..cols).map(move |j| {
+                    let a = (j as F + 0.5) / cols as F;
+                    let b = (i as F + 0.5) / rows as F;
+                    let mut d = [0.0 as F; 3];
+                    for k in 0..3 {
+                        d[k] = tl[k] + a * (tr[k] - tl[k]) + b * (bl[k] - tl[k]) - e[k];
+                    }
+                    let mut best: Option<(usize, F)> = None;
+                    for (index, s) in spheres.iter().enumerate() {
+                        let q = v(s.center());
+                        let r = s.radius() as F;
+                        let f = [e[0] - q[0], e[1] - q[1], e[2] - q[2]];
+                        let aa = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                        let bb = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
+                        let cc = f[0] * f[0] + f[1] * f[1] + f[2] * f[2] - r * r;
+                        let disc = bb * bb - aa * cc;
+                        if disc < 0.0 {
+                            continue;
+                        }
+                        let root = $sqrt(disc);
+                        let t0 = (-bb - root) / aa;
+                        let t = if t0 > 0.0 { t0 } else { (-bb + root) / aa };
+                        if t > 0.0 && best.is_none_or(|(_, bt)| t < bt) {
+                            best = Some((index, t));
+                        }
+                    }
+                    D::Color::from(color_of(scene, best.map(|(index, _)| index)))
+                })
+            });
+            target.fill_contiguous(&Rectangle::new(Point::zero(), camera.size()), colors)
+        }
+    };
+}
+
+textbook!(textbook_f32, f32, libm::sqrtf);
+textbook!(textbook_f64, f64, libm::sqrt);
+
+/// Q16.16: one unit is `2^16`.
+const ONE: i64 = 1 << 16;
+
+/// A Q16.16 product, truncated, as a hand-rolled port would write it.
+fn q_mul(a: i64, b: i64) -> i64 {
+    a.wrapping_mul(b) >> 16
+}
+
+/// The integer square root of `x ≥ 0`, bit by bit.
+fn isqrt(x: u64) -> u64 {
+    let mut op = x;
+    let mut res = 0u64;
+    let mut one = 1u64 << 62;
+    while one > op {
+        one >>= 2;
+    }
+    while one != 0 {
+        if op >= res + one {
+            op -= res + one;
+            res = (res >> 1) + one;
+        } else {
+            res >>= 1;
+        }
+        one >>= 2;
+    }
+    res
+}
+
+/// Renders `scene` in hand-rolled Q16.16 (see the module docs).
+pub fn textbook_q16<const N: usize, D>(scene: &Scene<f64, N>, target: &mut D) -> Result<(), D::Error>
+where
+    D: DrawTarget,
+    D::Color: From<Rgb888>,
+{
+    let q = |x: f64| (x * ONE as f64) as i64;
+    let v = |v: crate::Vec3<f64>| [q(v.x), q(v.y), q(v.z)];
+    let camera = scene.camera();
+    let e = v(camera.eye());
+    let [tl, tr, _, bl] = camera.view_plane().map(v);
+    let (cols, rows) = (i64::from(camera.width()), i64::from(camera.height()));
+    let spheres = scene.spheres();
+    let colors = (0..rows).flat_map(move |i| {
+        (0..cols).map(move |j| {
+            let mut d = [0i64; 3];
+            for k in 0..3 {
+                // (j + 0.5)/cols in Q16.16 is (2j + 1)·2^15/cols.
+                let a = ((2 * j + 1) << 15) / cols;
+                let b = ((2 * i + 1) << 15) / rows;
+                d[k] = tl[k] + q_mul(a, tr[k] - tl[k]) + q_mul(b, bl[k] - tl[k]) - e[k];
+            }
+            let mut best: Option<(usize, i64)> = None;
+            for (index, s) in spheres.iter().enumerate() {
+                let c = v(s.center());
+                let r = q(s.radius());
+                let f = [e[0] - c[0], e[1] - c[1], e[2] - c[2]];
+                let aa = q_mul(d[0], d[0]) + q_mul(d[1], d[1]) + q_mul(d[2], d[2]);
+                let bb = q_mul(d[0], f[0]) + q_mul(d[1], f[1]) + q_mul(d[2], f[2]);
+                let cc = q_mul(f[0], f[0]) + q_mul(f[1], f[1]) + q_mul(f[2], f[2]) - q_mul(r, r);
+                let disc = q_mul(bb, bb) - q_mul(aa, cc);
+                if disc < 0 || aa == 0 {
+                    continue;
+                }
+                // √(x·2^-16)·2^16 = √(x·2^16).
+                let root = isqrt((disc as u64) << 16) as i64;
+                let t0 = ((-bb - root) << 16) / aa;
+                let t = if t0 > 0 { t0 } else { ((-bb + root) << 16) / aa };
+                if t > 0 && best.is_none_or(|(_, bt)| t < bt) {
+                    best = Some((index, t));
+                }
+            }
+            D::Color::from(color_of(scene, best.map(|(index, _)| index)))
+        })
+    });
+    target.fill_contiguous(&Rectangle::new(Point::zero(), camera.size()), colors)
+}
+
+fn color_of<const N: usize>(scene: &Scene<f64, N>, visible: Option<usize>) -> Rgb888 {
+    match visible.and_then(|i| scene.spheres().get(i)) {
+        Some(s) => crate::color::shade(scene.ambient(), s.ambient()),
+        None => {
+            let bg = scene.background();
+            Rgb888::new(quantize(bg[0]), quantize(bg[1]), quantize(bg[2]))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Camera, Comparison, Reference, Renderer, Sphere, Vec3};
+    use embedded_graphics::mock_display::MockDisplay;
+    use embedded_graphics::primitives::PointsIter;
+
+    fn scene() -> Scene<f64, 4> {
+        let mut s = Scene::new(Camera::lecture(16, 16).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
+        s.push(Sphere::new(Vec3::new(0.3, 0.0, 3.0), 1.0, [0.9, 0.2, 0.2]).unwrap()).unwrap();
+        s.push(Sphere::new(Vec3::new(-0.5, 0.2, 2.0), 0.6, [0.2, 0.9, 0.2]).unwrap()).unwrap();
+        s
+    }
+
+    #[test]
+    fn baselines_draw_what_the_reference_draws() {
+        let s = scene();
+        let mut expected = MockDisplay::<Rgb888>::new();
+        Renderer::new(&s).draw(&mut expected).unwrap();
+        assert_eq!(Comparison::new(&Reference::new(&s), &Renderer::new(&s)).mismatches(), 0);
+        for render in [textbook_f32::<4, MockDisplay<Rgb888>>, textbook_f64, textbook_q16] {
+            let mut got = MockDisplay::<Rgb888>::new();
+            render(&s, &mut got).unwrap();
+            let differing = expected.affected_area().points().filter(|&p| got.get_pixel(p) != expected.get_pixel(p)).count();
+            assert!(differing <= 4, "{differing} pixels differ");
+        }
+    }
+
+    #[test]
+    fn isqrt_is_exact() {
+        for x in [0u64, 1, 2, 3, 4, 15, 16, 17, u64::MAX] {
+            let r = isqrt(x);
+            assert!(r * r <= x && (r + 1).checked_mul(r + 1).is_none_or(|s| s > x), "{x}");
+        }
+    }
+}
