@@ -55,6 +55,7 @@ pub mod baseline;
 mod camera;
 mod color;
 mod compare;
+mod dispatch;
 mod error;
 mod format;
 mod real;
@@ -68,6 +69,7 @@ pub use analysis::{Analysis, CANDIDATE_FORMATS, auto_format, smallest_accepting_
 pub use camera::{Camera, MAX_RESOLUTION};
 pub use color::{dither_on, quantize, shade};
 pub use compare::{Comparison, SEARCH_RADIUS};
+pub use dispatch::{FormatVisitor, try_with_format, with_format};
 pub use error::{Field, SceneError};
 pub use format::{Format, ParseFormatError};
 pub use real::Real;
