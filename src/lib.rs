@@ -62,6 +62,8 @@ mod real;
 mod reference;
 mod render;
 mod scene;
+#[cfg(feature = "scene-file")]
+mod scene_file;
 mod sphere;
 mod vector;
 
@@ -76,6 +78,8 @@ pub use real::Real;
 pub use reference::Reference;
 pub use render::Renderer;
 pub use scene::Scene;
+#[cfg(feature = "scene-file")]
+pub use scene_file::{FileScene, SCENE_FILE_CAPACITY, SceneFileError, load_scene, parse_scene};
 pub use sphere::Sphere;
 pub use vector::Vec3;
 
