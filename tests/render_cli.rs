@@ -1,0 +1,714 @@
+//! The `render` tool's contract (issue 2): every bad input exits non-zero
+//! with one line on stderr that names the problem and leaves no output file
+//! (an existing one byte-identical); good input writes a PPM or PNG and
+//! prints the summary and checksum lines.
+//!
+//! The example binary is built by this test with the test's own profile
+//! (`cargo build --example render`, plus `--release` under
+//! `cargo test --release`), so that it is never stale and never missing
+//! when only this test is run.
+#![cfg(feature = "scene-file")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use embedded_graphics::pixelcolor::{Rgb565, Rgb888};
+use embedded_graphics::prelude::*;
+use fixray::{Reference, parse_scene};
+
+/// A valid scene, edited by each bad-input case.
+const BASE: &str = "\
+width = 8
+height = 6
+ambient = [1.0, 1.0, 1.0]
+[[sphere]]
+center = [0.0, 0.0, 3.0]
+radius = 1.0
+ambient = [0.8, 0.2, 0.4]
+";
+
+const SPHERE: &str =
+    "[[sphere]]\ncenter = [0.0, 0.0, 3.0]\nradius = 1.0\nambient = [0.8, 0.2, 0.4]\n";
+
+/// The render binary, built once per test run with this test's profile.
+fn render_binary() -> &'static Path {
+    static BINARY: OnceLock<PathBuf> = OnceLock::new();
+    BINARY.get_or_init(|| {
+        // This test runs from <target>/<profile>/deps/; the example lands
+        // in <target>/<profile>/examples/.
+        let exe = std::env::current_exe().expect("current_exe");
+        let profile_dir = exe
+            .parent()
+            .and_then(Path::parent)
+            .expect("target/<profile>/deps");
+        let profile = profile_dir
+            .file_name()
+            .and_then(|n| n.to_str())
+            .expect("profile name");
+        let target_dir = profile_dir.parent().expect("target dir");
+        // A --target build adds <triple>/ between the target dir and the profile.
+        let (target_dir, triple) = match target_dir.file_name().and_then(|n| n.to_str()) {
+            Some(t)
+                if t.contains('-')
+                    && target_dir
+                        .parent()
+                        .is_some_and(|p| p.join("CACHEDIR.TAG").exists()) =>
+            {
+                (
+                    target_dir.parent().unwrap_or(target_dir),
+                    Some(t.to_owned()),
+                )
+            }
+            _ => (target_dir, None),
+        };
+        let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+        let mut build = Command::new(cargo);
+        build
+            .args(["build", "--quiet", "--example", "render", "--manifest-path"])
+            .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"))
+            .arg("--target-dir")
+            .arg(target_dir);
+        match profile {
+            "debug" => {}
+            "release" => {
+                build.arg("--release");
+            }
+            other => {
+                build.args(["--profile", other]);
+            }
+        }
+        if let Some(triple) = &triple {
+            build.args(["--target", triple]);
+        }
+        let status = build.status().expect("run cargo build --example render");
+        assert!(status.success(), "cargo build --example render failed");
+        let binary = profile_dir
+            .join("examples")
+            .join(format!("render{}", std::env::consts::EXE_SUFFIX));
+        assert!(
+            binary.exists(),
+            "{} missing after the build",
+            binary.display()
+        );
+        binary
+    })
+}
+
+/// A scratch directory per case, removed when dropped.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Self {
+        let dir =
+            std::env::temp_dir().join(format!("fixray-render-cli-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Scratch(dir)
+    }
+
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.0.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    /// The names in the directory, sorted.
+    fn listing(&self) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(&self.0)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn run(dir: &Path, args: &[&str]) -> Output {
+    Command::new(render_binary())
+        .args(args)
+        .current_dir(dir)
+        // A panic would print a backtrace: the one-line check catches it.
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("run render")
+}
+
+/// Runs `render` on `scene` (a file's text, or `None` for a missing file)
+/// with `extra` arguments, twice: without an output file and with one in
+/// place. Each time it must fail with exactly one stderr line that starts
+/// with `render: ` and contains every one of `expected`, and leave the
+/// directory as it was.
+fn refuses(case: &str, scene: Option<&str>, extra: &[&str], expected: &[&str]) {
+    for existing in [false, true] {
+        let dir = Scratch::new(case);
+        if let Some(text) = scene {
+            dir.write("scene.toml", text);
+        }
+        let out = if extra.contains(&"--out") {
+            None
+        } else {
+            Some("out.png")
+        };
+        let previous = b"an earlier render, which a failed run must keep".as_slice();
+        if existing {
+            // Both possible output names, so a wrong default is caught too.
+            dir.write("out.png", std::str::from_utf8(previous).unwrap());
+            dir.write("render.png", std::str::from_utf8(previous).unwrap());
+        }
+        let before = dir.listing();
+        let mut args = vec!["scene.toml"];
+        if let Some(out) = out {
+            args.extend(["--out", out]);
+        }
+        args.extend(extra);
+        let output = run(&dir.0, &args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        let lines: Vec<&str> = stderr.lines().collect();
+        assert!(
+            !output.status.success(),
+            "{case}: exit 0; stderr {stderr:?}"
+        );
+        assert_eq!(output.status.code(), Some(2), "{case}: {stderr:?}");
+        assert_eq!(lines.len(), 1, "{case}: not one stderr line: {stderr:?}");
+        let line = lines[0];
+        assert!(line.starts_with("render: "), "{case}: {line:?}");
+        for needle in expected {
+            assert!(
+                line.contains(needle),
+                "{case}: {line:?} does not contain {needle:?}"
+            );
+        }
+        assert!(!line.contains("panicked"), "{case}: {line:?}");
+        assert_eq!(
+            dir.listing(),
+            before,
+            "{case}: the directory changed (existing output: {existing})"
+        );
+        if existing {
+            for name in ["out.png", "render.png"] {
+                assert_eq!(
+                    std::fs::read(dir.0.join(name)).unwrap(),
+                    previous,
+                    "{case}: {name} was modified"
+                );
+            }
+        }
+    }
+}
+
+/// `BASE` with one substring replaced (which must be present).
+fn edit(from: &str, to: &str) -> String {
+    assert!(BASE.contains(from), "{from:?}");
+    BASE.replacen(from, to, 1)
+}
+
+#[test]
+fn missing_field() {
+    refuses(
+        "missing",
+        Some(&edit("height = 6\n", "")),
+        &[],
+        &["scene.toml", "missing field `height`"],
+    );
+    refuses(
+        "missing-radius",
+        Some(&edit("radius = 1.0\n", "")),
+        &[],
+        &["sphere[0]", "missing field `radius`"],
+    );
+}
+
+#[test]
+fn misspelt_field() {
+    refuses(
+        "misspelt",
+        Some(&edit("radius", "radus")),
+        &[],
+        &["line 6, column 1", "unknown field `radus`"],
+    );
+}
+
+#[test]
+fn wrong_type() {
+    let text = edit("radius = 1.0", "radius = \"one\"");
+    refuses(
+        "type",
+        Some(&text),
+        &[],
+        &[
+            "line 6",
+            "sphere[0].radius",
+            "invalid type: string \"one\", expected a number",
+        ],
+    );
+    refuses(
+        "type-width",
+        Some(&edit("width = 8", "width = true")),
+        &[],
+        &["width", "invalid type: boolean"],
+    );
+}
+
+#[test]
+fn vector_of_two_numbers() {
+    let text = edit("center = [0.0, 0.0, 3.0]", "center = [0.0, 3.0]");
+    refuses(
+        "vec2",
+        Some(&text),
+        &[],
+        &[
+            "sphere[0].center",
+            "invalid length 2, expected an array of 3 numbers",
+        ],
+    );
+    let text = edit(
+        "ambient = [1.0, 1.0, 1.0]",
+        "ambient = [1.0, 1.0, 1.0, 1.0]",
+    );
+    refuses("vec4", Some(&text), &[], &["ambient", "invalid length 4"]);
+}
+
+#[test]
+fn nan() {
+    refuses(
+        "nan",
+        Some(&edit("radius = 1.0", "radius = nan")),
+        &[],
+        &["sphere[0].radius", "NaN or infinity"],
+    );
+}
+
+#[test]
+fn inf() {
+    let text = edit("center = [0.0, 0.0, 3.0]", "center = [0.0, -inf, 3.0]");
+    refuses(
+        "inf",
+        Some(&text),
+        &[],
+        &["sphere[0].center", "NaN or infinity"],
+    );
+}
+
+#[test]
+fn radius_not_positive() {
+    let text = edit("radius = 1.0", "radius = -1");
+    refuses(
+        "radius-neg",
+        Some(&text),
+        &[],
+        &["sphere[0].radius = -1: a radius must be greater than 0"],
+    );
+    refuses(
+        "radius-zero",
+        Some(&edit("radius = 1.0", "radius = 0")),
+        &[],
+        &["sphere[0].radius = 0"],
+    );
+}
+
+#[test]
+fn colour_outside_unit_interval() {
+    let text = edit("ambient = [0.8, 0.2, 0.4]", "ambient = [0.8, 1.5, 0.4]");
+    refuses(
+        "colour",
+        Some(&text),
+        &[],
+        &["sphere[0].ambient", "1.5", "outside [0, 1]"],
+    );
+    let text = format!("{BASE}background = [0, 0, -0.1]\n").replace(SPHERE, "") + SPHERE;
+    refuses("background", Some(&text), &[], &["background", "-0.1"]);
+}
+
+#[test]
+fn width_zero_and_over_the_limit() {
+    refuses(
+        "width0",
+        Some(&edit("width = 8", "width = 0")),
+        &[],
+        &["resolution 0x6", "1..=16384"],
+    );
+    refuses(
+        "width-max",
+        Some(&edit("width = 8", "width = 16385")),
+        &[],
+        &["resolution 16385x6"],
+    );
+    refuses(
+        "height-max",
+        Some(&edit("height = 6", "height = 16385")),
+        &[],
+        &["resolution 8x16385"],
+    );
+}
+
+#[test]
+fn sixty_five_spheres() {
+    let text = format!("{BASE}{}", SPHERE.repeat(64));
+    refuses("spheres", Some(&text), &[], &["too many spheres", "64"]);
+}
+
+#[test]
+fn non_parallelogram() {
+    let camera = "[camera]\neye = [0, 0, -1]\nview_plane = [[-1, 1, 0], [1, 1, 0], [1.2, -1, 0], [-1, -1, 0]]\n";
+    refuses(
+        "skew",
+        Some(&format!("{BASE}{camera}").replace(SPHERE, "")),
+        &[],
+        &["not a parallelogram"],
+    );
+}
+
+#[test]
+fn eye_in_plane() {
+    let camera = "[camera]\neye = [3, 0, 0]\nview_plane = [[-1, 1, 0], [1, 1, 0], [1, -1, 0], [-1, -1, 0]]\n";
+    refuses(
+        "eye",
+        Some(&format!("{BASE}{camera}").replace(SPHERE, "")),
+        &[],
+        &["camera.eye lies in the plane"],
+    );
+}
+
+#[test]
+fn unknown_format() {
+    refuses(
+        "format",
+        Some(BASE),
+        &["--format", "i9f9"],
+        &["\"i9f9\"", "unknown format"],
+    );
+    refuses(
+        "format-case",
+        Some(BASE),
+        &["--format", "I16F16"],
+        &["unknown format"],
+    );
+}
+
+#[test]
+fn value_not_fitting_the_format() {
+    let far = edit("center = [0.0, 0.0, 3.0]", "center = [0.0, 0.0, 40000.0]");
+    refuses(
+        "fit",
+        Some(&far),
+        &["--format", "i16f16"],
+        &[
+            "sphere[0].center",
+            "40000",
+            "i16f16",
+            "smallest format that accepts this scene is i17f15",
+        ],
+    );
+    // auto takes a format that holds it, and renders it.
+    let dir = Scratch::new("fit-auto");
+    dir.write("scene.toml", &far);
+    let output = run(&dir.0, &["scene.toml", "--out", "far.ppm"]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(dir.0.join("far.ppm").exists());
+}
+
+#[test]
+fn missing_file() {
+    refuses(
+        "nofile",
+        None,
+        &[],
+        &["scene.toml", "cannot read the scene file"],
+    );
+}
+
+#[test]
+fn toml_syntax_error() {
+    let text = edit("radius = 1.0", "radius = = 1.0");
+    refuses(
+        "syntax",
+        Some(&text),
+        &[],
+        &["scene.toml", "line 6, column 10", "TOML syntax error"],
+    );
+    refuses(
+        "syntax-eof",
+        Some(&edit("ambient = [1.0, 1.0, 1.0]", "ambient = [1.0, 1.0")),
+        &[],
+        &["line 4, column 1", "missing comma"],
+    );
+}
+
+#[test]
+fn command_line_misuse() {
+    refuses(
+        "option",
+        Some(BASE),
+        &["--colour"],
+        &["unknown option \"--colour\"", "usage"],
+    );
+    refuses(
+        "no-value",
+        Some(BASE),
+        &["--format"],
+        &["--format needs a value"],
+    );
+    refuses("no-out", Some(BASE), &["--out"], &["--out needs a value"]);
+    refuses(
+        "bad-out",
+        Some(BASE),
+        &["--out", "x.jpg"],
+        &["x.jpg", ".png or .ppm"],
+    );
+    refuses(
+        "twice",
+        Some(BASE),
+        &["--format", "f32", "--format", "f64"],
+        &["--format given twice"],
+    );
+    refuses("extra", Some(BASE), &["other.toml"], &["given twice"]);
+    // No arguments at all.
+    let dir = Scratch::new("no-args");
+    let output = run(&dir.0, &[]);
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr:?}");
+    assert!(
+        stderr.starts_with("render: missing SCENE.toml"),
+        "{stderr:?}"
+    );
+    assert!(dir.listing().is_empty());
+}
+
+/// The pixels of a binary P6 file with maxval 255.
+fn read_ppm(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+    let text = String::from_utf8_lossy(&bytes[..bytes.len().min(64)]).into_owned();
+    let mut fields = text.split_ascii_whitespace();
+    assert_eq!(fields.next(), Some("P6"));
+    let width: u32 = fields.next().unwrap().parse().unwrap();
+    let height: u32 = fields.next().unwrap().parse().unwrap();
+    assert_eq!(fields.next(), Some("255"));
+    let header = format!("P6\n{width} {height}\n255\n");
+    assert!(bytes.starts_with(header.as_bytes()), "header {text:?}");
+    let data = bytes[header.len()..].to_vec();
+    assert_eq!(data.len(), 3 * (width * height) as usize);
+    (width, height, data)
+}
+
+fn read_png(path: &Path) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut data = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut data).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    assert_eq!(info.bit_depth, png::BitDepth::Eight);
+    data.truncate(info.buffer_size());
+    (info.width, info.height, data)
+}
+
+/// FNV-1a over the Rgb565 raw values, little-endian, as the contract says.
+fn fnv1a_rgb565(rgb: &[u8]) -> u32 {
+    let mut hash: u32 = 0x811c_9dc5;
+    for p in rgb.chunks_exact(3) {
+        for byte in Rgb565::from(Rgb888::new(p[0], p[1], p[2]))
+            .into_storage()
+            .to_le_bytes()
+        {
+            hash = (hash ^ u32::from(byte)).wrapping_mul(0x0100_0193);
+        }
+    }
+    hash
+}
+
+fn scene_path(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn writes_ppm_and_png_of_the_same_image() {
+    let dir = Scratch::new("ok");
+    let scene = scene_path("bench.toml");
+    let ppm = run(
+        &dir.0,
+        &[
+            &scene,
+            "--format",
+            "f64",
+            "--out",
+            "bench.ppm",
+            "--checksum",
+        ],
+    );
+    assert!(
+        ppm.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ppm.stderr)
+    );
+    assert!(ppm.stderr.is_empty());
+    let png = run(&dir.0, &[&scene, "--format", "f64", "--out", "bench.png"]);
+    assert!(
+        png.status.success(),
+        "{}",
+        String::from_utf8_lossy(&png.stderr)
+    );
+    assert_eq!(
+        dir.listing(),
+        ["bench.png", "bench.ppm"],
+        "no temporary file is left"
+    );
+
+    let (w, h, from_ppm) = read_ppm(&std::fs::read(dir.0.join("bench.ppm")).unwrap());
+    assert_eq!((w, h), (128, 128));
+    assert_eq!(read_png(&dir.0.join("bench.png")), (w, h, from_ppm.clone()));
+    // In f64 the render is the reference's image.
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let parsed = parse_scene(&text).unwrap();
+    let reference = Reference::new(&parsed);
+    for (i, p) in from_ppm.chunks_exact(3).enumerate() {
+        let (row, col) = (i as u32 / w, i as u32 % w);
+        let c = reference.color(row, col);
+        assert_eq!(p, [c.r(), c.g(), c.b()], "pixel ({row}, {col})");
+    }
+
+    let stdout = String::from_utf8(ppm.stdout).unwrap();
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 2, "{stdout}");
+    assert!(
+        lines[0].starts_with("f64 128x128 rendered in "),
+        "{}",
+        lines[0]
+    );
+    assert!(
+        lines[0].contains("0 of 16384 pixels show another sphere"),
+        "{}",
+        lines[0]
+    );
+    assert_eq!(
+        lines[1],
+        format!("checksum=0x{:08x} pixels=16384", fnv1a_rgb565(&from_ppm))
+    );
+}
+
+#[test]
+fn checksum_line_matches_the_written_image() {
+    let dir = Scratch::new("checksum");
+    for format in ["i16f16", "i32f32", "f32", "auto"] {
+        let out = format!("{format}.ppm");
+        let output = run(
+            &dir.0,
+            &[
+                &scene_path("bench.toml"),
+                "--format",
+                format,
+                "--out",
+                &out,
+                "--checksum",
+            ],
+        );
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let stdout = String::from_utf8(output.stdout).unwrap();
+        let last = stdout.lines().last().unwrap();
+        let (_, _, rgb) = read_ppm(&std::fs::read(dir.0.join(&out)).unwrap());
+        assert_eq!(
+            last,
+            format!("checksum=0x{:08x} pixels=16384", fnv1a_rgb565(&rgb)),
+            "{format}"
+        );
+        // The shape other scripts parse: ten characters of hex, lowercase.
+        let hex = last
+            .strip_prefix("checksum=0x")
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap();
+        assert!(
+            hex.len() == 8
+                && hex
+                    .bytes()
+                    .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b)),
+            "{last}"
+        );
+    }
+}
+
+#[test]
+fn default_output_is_render_png_and_overwrites() {
+    let dir = Scratch::new("default");
+    dir.write("render.png", "stale");
+    let output = run(&dir.0, &[&scene_path("tiny.toml")]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert_eq!(dir.listing(), ["render.png"]);
+    let (w, h, rgb) = read_png(&dir.0.join("render.png"));
+    assert_eq!((w, h, rgb.len()), (1, 1, 3));
+    // tiny.toml's one ray shows the front sphere, ρa = (1, 0.5, 0).
+    assert_eq!(rgb, [255, 128, 0]);
+}
+
+#[test]
+fn compare_and_explain_report() {
+    let dir = Scratch::new("report");
+    let output = run(
+        &dir.0,
+        &[
+            &scene_path("demo.toml"),
+            "--out",
+            "a.png",
+            "--compare",
+            "--explain",
+        ],
+    );
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stdout = String::from_utf8(output.stdout).unwrap();
+    assert!(stdout.starts_with("format auto -> "), "{stdout}");
+    // Every cheaper candidate has a verdict: i0f16 is the very first.
+    assert!(
+        stdout.contains("  i0f16: refused: camera.eye: -1 does not fit"),
+        "{stdout}"
+    );
+    for metric in [
+        "wrong sphere, interior      0",
+        "wrong sphere, silhouette",
+        "largest channel error",
+        "PSNR",
+    ] {
+        assert!(stdout.contains(metric), "{metric}: {stdout}");
+    }
+    let explicit = run(
+        &dir.0,
+        &[
+            &scene_path("demo.toml"),
+            "--out",
+            "b.png",
+            "--format",
+            "i8f8",
+            "--explain",
+        ],
+    );
+    let stdout = String::from_utf8(explicit.stdout).unwrap();
+    assert!(
+        stdout.starts_with("format i8f8 (explicit): silhouette error bound "),
+        "{stdout}"
+    );
+}
