@@ -1,0 +1,121 @@
+//! Build script: puts the machine's `memory.x` on the linker path and turns
+//! `scenes/bench.toml` into Rust constants plus the number type `Num`
+//! selected by a cargo feature (`auto`: the format `fixray::auto_format`
+//! picks for the scene).
+
+use std::env;
+use std::fmt::Write as _;
+use std::fs;
+use std::path::PathBuf;
+
+use fixray::{Format, Scene, auto_format};
+
+/// Sphere capacity of the firmware's scene: the RAM budget is stated for
+/// eight spheres.
+const CAPACITY: usize = 8;
+
+/// The features that name a format, and the format each names.
+const FORMAT_FEATURES: [(&str, &str); 6] =
+    [("F32", "f32"), ("F64", "f64"), ("I8F8", "i8f8"), ("I16F16", "i16f16"), ("I12F20", "i12f20"), ("I32F32", "i32f32")];
+
+fn main() -> Result<(), String> {
+    let out = PathBuf::from(env::var("OUT_DIR").map_err(|e| e.to_string())?);
+    let target = env::var("TARGET").map_err(|e| e.to_string())?;
+    let manifest = PathBuf::from(env::var("CARGO_MANIFEST_DIR").map_err(|e| e.to_string())?);
+
+    // The QEMU machine each target runs on, its memory map and its core
+    // clock (SysTick's processor clock source, in Hz).
+    let (memory, machine, clock_hz) = if target.starts_with("thumbv6m") {
+        ("memory-microbit.x", "microbit", 16_000_000u32)
+    } else {
+        ("memory-mps2-an386.x", "mps2-an386", 25_000_000u32)
+    };
+    fs::copy(manifest.join(memory), out.join("memory.x")).map_err(|e| format!("{memory}: {e}"))?;
+    println!("cargo:rustc-link-search={}", out.display());
+    println!("cargo:rerun-if-changed={memory}");
+
+    let scene_path = manifest.join("..").join("scenes").join("bench.toml");
+    println!("cargo:rerun-if-changed={}", scene_path.display());
+    let scene = hard_coded_bench().map_err(|e| e.to_string())?;
+    if scene.spheres().len() > CAPACITY {
+        return Err(format!("{}: {} spheres, the firmware holds {CAPACITY}", scene_path.display(), scene.spheres().len()));
+    }
+
+    let format = selected_format(&scene)?;
+    let mut code = String::new();
+    let w = |code: &mut String, s: String| code.push_str(&s);
+    w(&mut code, format!("/// The render's number format.\npub type Num = {};\n", rust_type(format)?));
+    w(&mut code, format!("/// The name of [`Num`]'s format.\npub const FORMAT_NAME: &str = \"{format}\";\n"));
+    w(&mut code, format!("/// The QEMU machine of this target.\npub const MACHINE: &str = \"{machine}\";\n"));
+    w(&mut code, format!("/// SysTick's processor clock on that machine, in Hz.\npub const CORE_CLOCK_HZ: u32 = {clock_hz};\n"));
+    w(&mut code, format!("/// Sphere capacity of the scene.\npub const CAPACITY: usize = {CAPACITY};\n"));
+    let camera = scene.camera();
+    let v = |p: fixray::Vec3<f64>| format!("[{:?}, {:?}, {:?}]", p.x, p.y, p.z);
+    let c = |p: [f64; 3]| format!("[{:?}, {:?}, {:?}]", p[0], p[1], p[2]);
+    let _ = write!(
+        code,
+        "/// The bench scene, from scenes/bench.toml (f64 values printed exactly).\n\
+         pub const BENCH: SceneData = SceneData {{\n    width: {},\n    height: {},\n    eye: {},\n    view_plane: [{}],\n    ambient: {},\n    background: {},\n    spheres: &[\n",
+        camera.width(),
+        camera.height(),
+        v(camera.eye()),
+        camera.view_plane().map(v).join(", "),
+        c(scene.ambient()),
+        c(scene.background()),
+    );
+    for s in scene.spheres() {
+        let _ = writeln!(code, "        SphereData {{ center: {}, radius: {:?}, ambient: {} }},", v(s.center()), s.radius(), c(s.ambient()));
+    }
+    code.push_str("    ],\n};\n");
+    fs::write(out.join("bench_scene.rs"), code).map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// The format named by the enabled feature; `auto` asks the analysis.
+fn selected_format<const N: usize>(scene: &Scene<f64, N>) -> Result<Format, String> {
+    let enabled = |name: &str| env::var_os(format!("CARGO_FEATURE_{name}")).is_some();
+    let mut chosen: Vec<Format> = Vec::new();
+    for (feature, name) in FORMAT_FEATURES {
+        if enabled(feature) {
+            chosen.push(name.parse().map_err(|e| format!("{name}: {e}"))?);
+        }
+    }
+    if enabled("AUTO") {
+        chosen.push(auto_format(scene));
+    }
+    match chosen.as_slice() {
+        [] => Ok(Format::Fixed { bits: 32, frac: 16 }),
+        [one] => Ok(*one),
+        _ => Err(format!("enable one format feature, not {}", chosen.len())),
+    }
+}
+
+/// The Rust type that implements `format`.
+fn rust_type(format: Format) -> Result<String, String> {
+    match format {
+        Format::F32 => Ok("f32".into()),
+        Format::F64 => Ok("f64".into()),
+        Format::Fixed { bits, frac } if matches!(bits, 16 | 32 | 64) && frac <= bits => {
+            Ok(format!("fixray::fixed::FixedI{bits}<fixray::fixed::types::extra::U{frac}>"))
+        }
+        Format::Fixed { .. } => Err(format!("no fixed-point type for {format}")),
+    }
+}
+
+/// Stand-in for scenes/bench.toml until `fixray::scene_file` lands (issue 4's
+/// numbers).
+fn hard_coded_bench() -> Result<Scene<f64, 64>, fixray::SceneError> {
+    use fixray::{Camera, Sphere, Vec3};
+    let mut scene = Scene::new(Camera::lecture(128, 128)?, [1.0; 3], [0.0; 3])?;
+    for (c, r, rho) in [
+        ([0.0, 0.0, 3.0], 1.0, [0.9, 0.2, 0.2]),
+        ([-1.2, 0.6, 4.0], 0.8, [0.2, 0.9, 0.2]),
+        ([1.1, -0.5, 2.5], 0.6, [0.2, 0.3, 0.9]),
+        ([0.4, 1.0, 5.0], 1.2, [0.9, 0.8, 0.2]),
+        ([-0.6, -1.1, 3.5], 0.7, [0.7, 0.3, 0.8]),
+        ([0.0, 0.0, 12.0], 6.0, [0.3, 0.3, 0.3]),
+    ] {
+        scene.push(Sphere::new(Vec3::new(c[0], c[1], c[2]), r, rho)?)?;
+    }
+    Ok(scene)
+}

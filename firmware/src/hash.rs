@@ -1,0 +1,90 @@
+//! A `DrawTarget` that hashes the frame and stores none of it.
+
+use embedded_graphics_core::draw_target::DrawTarget;
+use embedded_graphics_core::geometry::{OriginDimensions, Point, Size};
+use embedded_graphics_core::pixelcolor::{Rgb565, raw::RawU16};
+use embedded_graphics_core::prelude::RawData;
+use embedded_graphics_core::Pixel;
+
+/// FNV-1a's 32-bit offset basis.
+const FNV_OFFSET: u32 = 0x811c_9dc5;
+/// FNV-1a's 32-bit prime.
+const FNV_PRIME: u32 = 0x0100_0193;
+
+/// A pixel arrived out of row-major order: the hash would not be the
+/// frame's row-major checksum, so the target refuses it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OutOfOrder {
+    /// Where the pixel was drawn.
+    pub at: Point,
+    /// Where the next pixel was expected.
+    pub expected: Point,
+}
+
+/// Hashes a `width × height` Rgb565 frame: 32-bit FNV-1a over each pixel's
+/// raw `u16` as two little-endian bytes, row-major, the same checksum as
+/// the host's `render --checksum`.
+///
+/// It holds one cursor and the hash, whatever the resolution. Every pixel
+/// must arrive exactly once, in row-major order (as `fill_contiguous` over
+/// the whole frame delivers them); anything else is an [`OutOfOrder`]
+/// error, so a checksum is never silently computed over another order.
+#[derive(Debug, Clone)]
+pub struct HashTarget {
+    size: Size,
+    next: Point,
+    hash: u32,
+    pixels: u32,
+}
+
+impl HashTarget {
+    /// A target for a frame of `size`.
+    pub const fn new(size: Size) -> Self {
+        Self { size, next: Point::zero(), hash: FNV_OFFSET, pixels: 0 }
+    }
+
+    /// The FNV-1a hash of the pixels drawn so far.
+    pub const fn checksum(&self) -> u32 {
+        self.hash
+    }
+
+    /// The number of pixels drawn so far.
+    pub const fn pixels(&self) -> u32 {
+        self.pixels
+    }
+
+    fn push(&mut self, at: Point, color: Rgb565) -> Result<(), OutOfOrder> {
+        if at != self.next || self.pixels >= self.size.width.saturating_mul(self.size.height) {
+            return Err(OutOfOrder { at, expected: self.next });
+        }
+        let raw: u16 = RawU16::from(color).into_inner();
+        for byte in raw.to_le_bytes() {
+            self.hash = (self.hash ^ u32::from(byte)).wrapping_mul(FNV_PRIME);
+        }
+        self.pixels += 1;
+        // The cursor walks the frame row-major; width ≤ 16384 keeps it in i32.
+        self.next.x += 1;
+        if self.next.x >= self.size.width as i32 {
+            self.next = Point::new(0, self.next.y + 1);
+        }
+        Ok(())
+    }
+}
+
+impl OriginDimensions for HashTarget {
+    fn size(&self) -> Size {
+        self.size
+    }
+}
+
+impl DrawTarget for HashTarget {
+    type Color = Rgb565;
+    type Error = OutOfOrder;
+
+    fn draw_iter<I>(&mut self, pixels: I) -> Result<(), Self::Error>
+    where
+        I: IntoIterator<Item = Pixel<Self::Color>>,
+    {
+        pixels.into_iter().try_for_each(|Pixel(at, color)| self.push(at, color))
+    }
+}

@@ -1,0 +1,102 @@
+//! Support code for running fixray on Cortex-M: the bench scene compiled in
+//! from `scenes/bench.toml`, a `DrawTarget` that hashes the frame instead of
+//! storing it, a SysTick instruction counter for QEMU's `-icount`, stack
+//! painting for the peak-stack measurement, and a minimal embedded-hal shim
+//! for the display-driver examples.
+#![no_std]
+#![warn(missing_docs)]
+
+pub mod hal_shim;
+pub mod hash;
+pub mod icount;
+pub mod report;
+pub mod stack;
+
+use fixray::{Camera, Field, Real, Scene, SceneError, Sphere, Vec3};
+
+/// A sphere of [`SceneData`], in the f64 values of the scene file.
+#[derive(Debug, Clone, Copy)]
+pub struct SphereData {
+    /// Centre `q`.
+    pub center: [f64; 3],
+    /// Radius `r`.
+    pub radius: f64,
+    /// Ambient coefficients `ρa`.
+    pub ambient: [f64; 3],
+}
+
+/// A scene as constants: the f64 values of the scene file, converted to
+/// the render's format on the device exactly as the host converts them
+/// (`Real::checked_from_f64`, round to nearest), then validated by the
+/// library's constructors.
+#[derive(Debug, Clone, Copy)]
+pub struct SceneData {
+    /// Columns of the image.
+    pub width: u32,
+    /// Rows of the image.
+    pub height: u32,
+    /// Eye `e`.
+    pub eye: [f64; 3],
+    /// View-plane corners: top-left, top-right, bottom-right, bottom-left.
+    pub view_plane: [[f64; 3]; 4],
+    /// Ambient light `Ia`.
+    pub ambient: [f64; 3],
+    /// Background colour.
+    pub background: [f64; 3],
+    /// The spheres, in drawing-priority order.
+    pub spheres: &'static [SphereData],
+}
+
+// `Num`, `FORMAT_NAME`, `MACHINE`, `CORE_CLOCK_HZ`, `CAPACITY` and `BENCH`,
+// written by build.rs from scenes/bench.toml and the format feature.
+include!(concat!(env!("OUT_DIR"), "/bench_scene.rs"));
+
+impl SceneData {
+    /// The scene in format `S` with capacity `N`: the same conversions and
+    /// validations as `Scene::<f64, _>::to_format` on the host, without an
+    /// f64 copy of the scene on the stack.
+    pub fn to_scene<S: Real, const N: usize>(&self) -> Result<Scene<S, N>, SceneError> {
+        let num = |value: f64, field: Field| S::checked_from_f64(value).ok_or(SceneError::DoesNotFit { field, value, format: S::FORMAT });
+        let vector = |v: [f64; 3], field: Field| -> Result<Vec3<S>, SceneError> { Vec3::new(v[0], v[1], v[2]).try_map(|c| num(c, field)) };
+        let color = |c: [f64; 3], field: Field| -> Result<[S; 3], SceneError> { Ok([num(c[0], field)?, num(c[1], field)?, num(c[2], field)?]) };
+        let [tl, tr, br, bl] = self.view_plane;
+        let camera = Camera::new(
+            vector(self.eye, Field::Eye)?,
+            [
+                vector(tl, Field::ViewPlane(0))?,
+                vector(tr, Field::ViewPlane(1))?,
+                vector(br, Field::ViewPlane(2))?,
+                vector(bl, Field::ViewPlane(3))?,
+            ],
+            self.width,
+            self.height,
+        )?;
+        let mut scene = Scene::new(camera, color(self.ambient, Field::AmbientLight)?, color(self.background, Field::Background)?)?;
+        for (i, s) in self.spheres.iter().enumerate() {
+            let sphere = Sphere::new(
+                vector(s.center, Field::SphereCenter(i))?,
+                num(s.radius, Field::SphereRadius(i))?,
+                color(s.ambient, Field::SphereAmbient(i))?,
+            )
+            .map_err(|e| sphere_error(e, i))?;
+            scene.push(sphere)?;
+        }
+        Ok(scene)
+    }
+}
+
+/// `Sphere::new` names sphere 0 in its errors; name sphere `index`.
+fn sphere_error(error: SceneError, index: usize) -> SceneError {
+    let relabel = |field: Field| match field {
+        Field::SphereCenter(_) => Field::SphereCenter(index),
+        Field::SphereRadius(_) => Field::SphereRadius(index),
+        Field::SphereAmbient(_) => Field::SphereAmbient(index),
+        other => other,
+    };
+    match error {
+        SceneError::NonPositiveRadius { field, value } => SceneError::NonPositiveRadius { field: relabel(field), value },
+        SceneError::NotFinite { field } => SceneError::NotFinite { field: relabel(field) },
+        SceneError::ColorOutOfRange { field, value } => SceneError::ColorOutOfRange { field: relabel(field), value },
+        other => other,
+    }
+}

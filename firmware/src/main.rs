@@ -1,0 +1,250 @@
+//! The bench firmware: renders scenes/bench.toml once, in the format chosen
+//! by a cargo feature, into a target that hashes every pixel, and reports
+//! over semihosting:
+//!
+//! ```text
+//! checksum=0xXXXXXXXX pixels=N
+//! instructions=N per_pixel=X.Y setup=N
+//! stack=N
+//! format=F machine=M calibration_expected=N calibration_measured=N
+//! ```
+//!
+//! It exits 0 through semihosting; an error or a panic exits non-zero.
+#![no_std]
+#![no_main]
+
+use cortex_m_rt::{entry, exception};
+use cortex_m_semihosting::debug;
+use embedded_graphics_core::geometry::Size;
+use fixray::{Analysis, Real, Renderer, Scene, SceneError};
+use fixray_firmware::hash::{HashTarget, OutOfOrder};
+use fixray_firmware::icount::{self, Counter};
+use fixray_firmware::report::Line;
+use fixray_firmware::{BENCH, CAPACITY, CORE_CLOCK_HZ, FORMAT_NAME, MACHINE, Num, stack};
+
+/// Iterations of the calibration loops (2·N instructions each): two
+/// lengths, so that a constant offset and a wrong scale both show; long
+/// against one tick (at most 62.5 instructions).
+const CALIBRATION_ITERATIONS: [u32; 2] = [12_345, 1_000_000];
+
+/// Why a run failed.
+#[derive(Clone, Copy)]
+enum Failure {
+    /// The scene does not convert to, or validate in, the format.
+    Scene(SceneError),
+    /// The analysis refuses the format for this scene.
+    Refused(SceneError),
+    /// The hashing target saw a pixel out of row-major order.
+    Order(OutOfOrder),
+}
+
+/// What a render produced.
+struct Frame {
+    checksum: u32,
+    pixels: u32,
+    /// The analysis' silhouette bound, in thousandths of a pixel.
+    bound_millipixels: u64,
+}
+
+#[exception]
+fn SysTick() {
+    icount::on_wrap();
+}
+
+/// What a run measured.
+struct Measured {
+    frame: Frame,
+    /// Instructions of the draw (every pixel).
+    instructions: u64,
+    /// Instructions of validation, analysis and preparation.
+    setup: u64,
+    /// Peak stack bytes, from the top of the stack, during setup and
+    /// during the draw.
+    setup_stack: usize,
+    render_stack: usize,
+    /// Stack bytes of the draw call alone (below the harness' frames).
+    draw_stack: usize,
+    painted: usize,
+}
+
+#[entry]
+fn main() -> ! {
+    let painted = stack::paint();
+    // SAFETY: the only use of the core peripherals in this program.
+    let peripherals = unsafe { cortex_m::Peripherals::steal() };
+    let counter = Counter::start(peripherals.SYST, CORE_CLOCK_HZ);
+
+    // The method's check: loops of exactly 2·N instructions.
+    let calibration = CALIBRATION_ITERATIONS.map(|n| counter.measure(|| icount::known_loop(n)).1);
+
+    let outcome = run(&counter, painted);
+    counter.stop();
+    let code = match outcome {
+        Ok(measured) => {
+            report(&measured, calibration);
+            debug::EXIT_SUCCESS
+        }
+        Err(failure) => {
+            report_failure(&failure);
+            debug::EXIT_FAILURE
+        }
+    };
+    debug::exit(code);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// Setup, then the draw, each measured for instructions and peak stack.
+/// Not inlined, so that the report's buffers are not on the stack while
+/// the frame renders.
+#[inline(never)]
+fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> {
+    let (prepared, setup) = counter.measure(prepare);
+    let setup_stack = painted.peak();
+    // Borrowed, not moved: a move would copy the renderer on the stack.
+    let (renderer, bound_millipixels) = match &prepared {
+        Ok((renderer, bound)) => (renderer, *bound),
+        Err(failure) => return Err(*failure),
+    };
+    // Paint again: the draw's own peak, the prepared renderer held here.
+    let repainted = stack::paint();
+    let (drawn, instructions) = counter.measure(|| draw(renderer));
+    let render_stack = repainted.peak();
+    let draw_stack = repainted.peak_below_paint();
+    let (checksum, pixels) = drawn?;
+    Ok(Measured {
+        frame: Frame { checksum, pixels, bound_millipixels },
+        instructions,
+        setup,
+        setup_stack,
+        render_stack,
+        draw_stack,
+        painted: painted.painted().min(repainted.painted()),
+    })
+}
+
+/// Scene validation, analysis and preparation: everything before the
+/// pixels. Each step is a function of its own, so that their temporaries
+/// share stack rather than add up.
+#[inline(never)]
+fn prepare() -> Result<(Renderer<Num, CAPACITY>, u64), Failure> {
+    let scene = validate()?;
+    let bound = analyse(&scene)?;
+    Ok((prepare_renderer(&scene), bound))
+}
+
+/// The bench scene in the render's format, validated.
+#[inline(never)]
+fn validate() -> Result<Scene<Num, CAPACITY>, Failure> {
+    BENCH.to_scene::<Num, CAPACITY>().map_err(Failure::Scene)
+}
+
+/// The analysis: refuses a format the scene does not fit, else gives the
+/// silhouette bound in thousandths of a pixel.
+#[inline(never)]
+fn analyse(scene: &Scene<Num, CAPACITY>) -> Result<u64, Failure> {
+    let analysis = Analysis::new(scene, Num::FORMAT);
+    match analysis.refusal {
+        Some(refusal) => Err(Failure::Refused(refusal)),
+        // `as` saturates (and maps NaN to 0): a huge bound prints as u64::MAX.
+        None => Ok((analysis.silhouette_bound * 1000.0) as u64),
+    }
+}
+
+/// The eye-relative, rescaled scene.
+#[inline(never)]
+fn prepare_renderer(scene: &Scene<Num, CAPACITY>) -> Renderer<Num, CAPACITY> {
+    Renderer::new(scene)
+}
+
+/// The render: every pixel, streamed to the hash.
+#[inline(never)]
+fn draw(renderer: &Renderer<Num, CAPACITY>) -> Result<(u32, u32), Failure> {
+    let mut target = HashTarget::new(Size::new(BENCH.width, BENCH.height));
+    renderer.draw(&mut target).map_err(Failure::Order)?;
+    Ok((target.checksum(), target.pixels()))
+}
+
+/// Prints the report lines.
+#[inline(never)]
+fn report(m: &Measured, calibration: [u64; 2]) {
+    let mut line = Line::new();
+    line.str("checksum=").hex32(m.frame.checksum).str(" pixels=").dec(m.frame.pixels.into()).print();
+    let tenths = m.instructions.saturating_mul(10) / u64::from(m.frame.pixels.max(1));
+    line.str("instructions=").dec(m.instructions).str(" per_pixel=").fixed_point(tenths, 1);
+    line.str(" setup=").dec(m.setup).print();
+    line.str("stack=").dec(m.setup_stack.max(m.render_stack) as u64).str(" setup_stack=").dec(m.setup_stack as u64);
+    line.str(" render_stack=").dec(m.render_stack as u64).str(" draw_stack=").dec(m.draw_stack as u64);
+    line.str(" painted=").dec(m.painted as u64);
+    line.str(" renderer_bytes=").dec(core::mem::size_of::<Renderer<Num, CAPACITY>>() as u64);
+    line.str(" scene_bytes=").dec(core::mem::size_of::<Scene<Num, CAPACITY>>() as u64).print();
+    line.str("format=").str(FORMAT_NAME).str(" machine=").str(MACHINE);
+    line.str(" silhouette_bound=").fixed_point(m.frame.bound_millipixels, 3).print();
+    for (n, measured) in CALIBRATION_ITERATIONS.iter().zip(calibration) {
+        line.str("calibration_expected=").dec(2 * u64::from(*n)).str(" calibration_measured=").dec(measured).print();
+    }
+}
+
+/// Prints what failed.
+#[inline(never)]
+fn report_failure(failure: &Failure) {
+    let mut line = Line::new();
+    let what = match failure {
+        Failure::Scene(_) => "error: the bench scene does not convert to ",
+        Failure::Refused(_) => "error: the analysis refuses ",
+        Failure::Order(_) => "error: pixels out of row-major order in ",
+    };
+    line.str(what).str(FORMAT_NAME);
+    match failure {
+        Failure::Scene(e) | Failure::Refused(e) => {
+            line.str(": ").str(error_kind(e));
+        }
+        Failure::Order(e) => {
+            // Coordinates of a frame of at most 16384² are non-negative.
+            line.str(": pixel (").dec(e.at.x.max(0) as u64).str(", ").dec(e.at.y.max(0) as u64).str(")");
+        }
+    }
+    line.print();
+}
+
+/// The kind of a scene error. The library's `Display` gives the field and
+/// value, but formatting an f64 would pull `core::fmt`'s float code (20 KB
+/// of flash, with panic paths) into the firmware.
+fn error_kind(error: &SceneError) -> &'static str {
+    match error {
+        SceneError::CapacityExceeded { .. } => "more spheres than the firmware holds",
+        SceneError::NonPositiveRadius { .. } => "a radius rounds to zero or less",
+        SceneError::NotFinite { .. } => "a value is not finite",
+        SceneError::ColorOutOfRange { .. } => "a colour is outside [0, 1]",
+        SceneError::DoesNotFit { .. } => "a value does not fit the format",
+        SceneError::NotParallelogram { .. } => "the view plane is not a parallelogram",
+        SceneError::DegenerateViewPlane => "the view plane is degenerate",
+        SceneError::EyeInViewPlane => "the eye lies in the view plane",
+        SceneError::ResolutionOutOfRange { .. } => "the resolution is out of range",
+    }
+}
+
+#[cfg(not(feature = "panic-proof"))]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    let mut line = Line::new();
+    line.str("panic").print();
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// The link-time proof: this symbol is defined nowhere, so the firmware
+/// links only if the optimizer removed every call to the panic handler,
+/// i.e. no panic path is reachable from `main`.
+#[cfg(feature = "panic-proof")]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    unsafe extern "C" {
+        fn fixray_panic_path_is_reachable() -> !;
+    }
+    // SAFETY: never runs: the program does not link if this is reachable.
+    unsafe { fixray_panic_path_is_reachable() }
+}
