@@ -198,14 +198,9 @@ fn run() -> Result<(), String> {
                 SimulatorEvent::KeyDown { keycode, .. } => match keycode {
                     Keycode::ESCAPE | Keycode::Q => return Ok(()),
                     Keycode::O => toggle = !toggle,
-                    // A format given on the command line that is not in the
-                    // list steps to the list's ends.
-                    Keycode::RIGHT => next = Some(index.map_or(0, |i| (i + 1) % CHOICES.len())),
-                    Keycode::LEFT => {
-                        next = Some(index.map_or(CHOICES.len() - 1, |i| {
-                            (i + CHOICES.len() - 1) % CHOICES.len()
-                        }))
-                    }
+                    // Several presses in one batch of events add up.
+                    Keycode::RIGHT => next = Some(cycle(next.or(index), true)),
+                    Keycode::LEFT => next = Some(cycle(next.or(index), false)),
                     key => {
                         if let Some(i) = DIGITS.iter().position(|&d| d == key) {
                             next = Some(i);
@@ -215,15 +210,30 @@ fn run() -> Result<(), String> {
                 _ => {}
             }
         }
+        // Both can arrive in one batch of events: apply both.
+        if toggle {
+            overlay = !overlay;
+        }
         if let Some(i) = next.filter(|&i| Some(i) != index) {
             index = Some(i);
             choice = CHOICES.get(i).copied().unwrap_or(Choice::Auto);
             frame = Frame::render(&scene, &reference, choice, &mut display);
-            frame.show(&mut display, overlay);
-        } else if toggle {
-            overlay = !overlay;
+        }
+        if toggle || next.is_some() {
             frame.show(&mut display, overlay);
         }
+    }
+}
+
+/// The choice after (or before) `from`, wrapping around; a format given on
+/// the command line that is not in the list steps to the list's ends.
+fn cycle(from: Option<usize>, forward: bool) -> usize {
+    let n = CHOICES.len();
+    match (from, forward) {
+        (Some(i), true) => (i + 1) % n,
+        (Some(i), false) => (i + n - 1) % n,
+        (None, true) => 0,
+        (None, false) => n - 1,
     }
 }
 
