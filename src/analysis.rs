@@ -4,39 +4,72 @@
 //! # Range
 //!
 //! The renderer rescales every sphere and the ray directions by powers of
-//! two into the format's working magnitude (see [`crate::Renderer`]), and
-//! forms every difference of points in a double-width intermediate. So no
-//! derived quantity (|e − q| + r, |s − e|, A, B, C) can leave the range:
-//! a format accepts a scene exactly when every input value fits it.
+//! two into the format's working magnitude `W` (see [`crate::Renderer`]),
+//! and forms every difference of points in a double-width intermediate. So
+//! no derived quantity (|e − q| + r, |s − e|, A, B, C) can leave the range:
+//! a format accepts a scene exactly when every input value fits it (and no
+//! radius rounds to zero).
 //!
 //! # Silhouette error
 //!
-//! Let `ε` be the format's [relative resolution](Format::relative_resolution)
-//! and `U = ε·W` its spacing at the working magnitude. Per sphere, in the
-//! sphere's scale (`|f| + r ≤ W`):
+//! The bound is an angle, converted to pixels by the smallest angle one
+//! pixel subtends anywhere on the view plane, `θ = pitch·h/R²` (`pitch` the
+//! shorter grid step times the sine of the plane's skew, `h` the eye's
+//! distance to the plane, `R` the farthest corner's). The angle is the ray
+//! direction's error plus the largest of the sphere and pair terms below.
 //!
-//! - the direction `u` is off by a relative `δu ≤ 3·U/|d|min + 3·ε`: three
-//!   roundings of each component of `d`, whose shortest length is the eye's
-//!   distance to the plane, and the normalization;
-//! - the distance `h = |p|` from the centre to the ray is off by
-//!   `δh ≤ 4·U + |f|·δu + δ(h²)/(2r)`, where `δ(h²)` is `2.5·U` for fixed
-//!   point (absolute roundings of `p·p` and `r²`) and `3·ε·r²` for floats;
-//! - inputs rounded into the format move the centre, the radius and the eye
-//!   by half an ulp per component each, and the view-plane corners likewise.
+//! Rounding model, in scaled units (lengths ≤ `W`): a result rounded to
+//! nearest is off by `½U` in fixed point (`U = ε·W` the spacing) and by
+//! `½ε·|x|` in floating point; a truncation or floor by `U`; fixed-point sums
+//! and differences are exact; float power-of-two scaling is exact.
 //!
-//! A change `δh` moves the silhouette by the angle `δh/L`, where
-//! `L = √(|f|² − r²)` is the length of the tangent from the eye. One pixel
-//! subtends at least `θ = pitch·h_e/reach²` (the grid pitch, the eye's
-//! distance `h_e` to the plane and the farthest corner `reach`). The bound is
-//! twice the worst sphere's `δθ/θ`, in pixels.
+//! - **Ray direction.** Each component of `d = (TL − e) + ρ₁·(TR − TL) +
+//!   ρ₂·(BL − TL)` (scaled so that `R ≤ W`) carries the roundings of the
+//!   three scaled vectors and of the two ratios: `2.5U` in fixed point. Its
+//!   length is at least `h·2^−v`, which gives the angle. Normalizing to
+//!   `|u| = W` truncates each component (`U`), a further `√3·U/W`, and
+//!   leaves a length error `η` (from the rounded `d·d` and its floor root).
+//! - **One sphere** (scale `2^k`, `|f| + r ≤ W` with `f = q − e`): the
+//!   centre moves by `|δf| ≤ √3·½U`, the radius by `½U`; `p = f − b·u/W`
+//!   has a component error across the ray of `√3·(½U/W + ½U)`, and along
+//!   the ray of `2η·|f| + δb`, which enters `|p|²` squared. `Δ = r² − |p|²`
+//!   is then exact ([`Real::checked_root_of_squares_diff`]). So `|p|` — the
+//!   ray's distance to the centre — is off by at most
+//!   `E = δr + |δp⊥| + along²/(2r) + |δf|`, scaled back by `2^k`, plus the
+//!   rounding of the inputs into the format when the scene is given in
+//!   another one. The silhouette cone, `sin α = r/|f|`, then widens or
+//!   narrows to `sin α = (r ± E)/|f|`; the difference of the two angles is
+//!   the sphere's term.
+//! - **Depth order of two spheres.** Each computed hit lies within
+//!   `E' = E + δb + η·|f| + δ√` of its sphere, measured along the normal
+//!   (the error of `τ` times `|n·u|`: the `1/√Δ` of the root cancels).
+//!   Two computed hits can swap only on a ray that meets both shells: the
+//!   band of each sphere within `E'₁ + E'₂` of the other. Its arc length
+//!   from the intersection circle (on either side, or its whole width when
+//!   the spheres do not intersect) over the eye's distance to the band is
+//!   the pair's term. Where the spheres meet at an angle `θ₁₂` this is
+//!   about `(E'₁ + E'₂)/(τ·sin θ₁₂)`: grazing and tangent spheres get large
+//!   bounds, as they must. Spheres identical in every input are exempt: the
+//!   renderer computes bit-identical depths and the first wins, as in the
+//!   reference.
+//! - An eye within `E'` of a sphere's surface cannot tell the near root
+//!   from the far one: the bound is then infinite.
 //!
-//! The tests in `tests/numerics.rs` check it against the f64 reference on
-//! named extremes and random scenes.
+//! All terms are first-order upper bounds; [`SAFETY`] covers the neglected
+//! second-order terms. The guarantee is checked, not just derived, by
+//! `tests/numerics.rs` (named extremes in every format) and
+//! `tests/properties.rs` (random scenes); `examples/error_table.rs` prints
+//! the bound next to the measured error.
+//!
+//! A feature smaller than a pixel (a far sphere, a thin protrusion) may
+//! fall between the reference's samples and so have no silhouette pixel;
+//! the bound still limits how far from the feature a wrong pixel can be.
 
-use crate::format::Format;
-use crate::real::Real;
-use crate::scene::Scene;
 use crate::error::{Field, SceneError};
+use crate::format::Format;
+use crate::real::{Real, pow2_f64};
+use crate::render::fit_shift;
+use crate::scene::Scene;
 use crate::vector::Vec3;
 
 /// What a format can do with a scene.
@@ -49,12 +82,142 @@ pub struct Analysis {
     pub refusal: Option<SceneError>,
     /// The silhouette error bound in pixels: every pixel farther than
     /// `max(bound, 1)` from a reference silhouette shows the reference's
-    /// sphere.
+    /// sphere. `f64::INFINITY` when nothing can be promised.
     pub silhouette_bound: f64,
 }
 
-/// Safety factor over the first-order error estimate.
-const SAFETY: f64 = 2.0;
+/// Factor over the first-order error terms, for the neglected
+/// second-order ones (products of two errors, the curvature of `asin`).
+const SAFETY: f64 = 1.5;
+
+/// How far each kind of operation of the render path can be from its exact
+/// result, in one format (see the module docs).
+#[derive(Debug, Clone, Copy)]
+struct Rounding {
+    fixed: bool,
+    /// Relative resolution `ε`.
+    eps: f64,
+    /// The spacing `U = ε·W` of fixed point (for floats, `ε` at `W = 1`).
+    unit: f64,
+    /// The working magnitude `W`.
+    w: f64,
+    /// Half the smallest subnormal (floats): the floor of any rounding.
+    tiny: f64,
+}
+
+impl Rounding {
+    fn new(format: Format) -> Self {
+        let eps = format.relative_resolution();
+        let w = pow2_f64(format.work_exp());
+        let tiny = match format {
+            Format::F32 => pow2_f64(-150),
+            _ => 0.0,
+        };
+        Self {
+            fixed: matches!(format, Format::Fixed { .. }),
+            eps,
+            unit: eps * w,
+            w,
+            tiny,
+        }
+    }
+
+    /// Rounding to nearest of a result of magnitude at most `m`.
+    fn nearest(&self, m: f64) -> f64 {
+        if self.fixed {
+            0.5 * self.unit
+        } else {
+            (0.5 * self.eps * m).max(self.tiny)
+        }
+    }
+
+    /// A floor or truncation (fixed point); to nearest for floats.
+    fn down(&self, m: f64) -> f64 {
+        if self.fixed {
+            self.unit
+        } else {
+            self.nearest(m)
+        }
+    }
+
+    /// A sum or difference: exact in fixed point.
+    fn add(&self, m: f64) -> f64 {
+        if self.fixed { 0.0 } else { self.nearest(m) }
+    }
+
+    /// A power-of-two scaling: exact for floats (but for underflow).
+    fn scale(&self, m: f64) -> f64 {
+        if self.fixed {
+            self.nearest(m)
+        } else {
+            self.tiny
+        }
+    }
+
+    /// `x·num/den` or `x·y/z`: one rounding in fixed point, two in floats.
+    fn ratio(&self, m: f64) -> f64 {
+        if self.fixed {
+            self.nearest(m)
+        } else {
+            2.0 * self.nearest(m)
+        }
+    }
+
+    /// The dot product of two vectors of length at most `W`: three rounded
+    /// products and two sums.
+    fn dot(&self) -> f64 {
+        let w2 = self.w * self.w;
+        3.0 * self.nearest(w2) + 2.0 * self.add(w2)
+    }
+}
+
+/// The geometry of the view, in `f64`.
+struct View {
+    eye: Vec3<f64>,
+    /// The eye's distance to the view plane.
+    eye_distance: f64,
+    /// The farthest corner's distance to the eye.
+    reach: f64,
+    /// The smallest angle a pixel subtends.
+    pixel_angle: f64,
+}
+
+impl View {
+    fn new<T: Real>(camera: &crate::Camera<T>) -> Self {
+        let eye = camera.eye().to_f64();
+        let [tl, tr, br, bl] = camera.view_plane().map(Vec3::to_f64);
+        let across = tr.sub(tl);
+        let down = bl.sub(tl);
+        let normal = across.cross(down);
+        let area = normal.length();
+        let eye_distance = libm::fabs(normal.dot(eye.sub(tl))) / area;
+        let reach = [tl, tr, br, bl]
+            .iter()
+            .fold(0.0f64, |m, c| m.max(c.sub(eye).length()));
+        // Chebyshev pixel distance ≤ plane distance / (shorter step · sin skew).
+        let skew = area / (across.length() * down.length());
+        let pitch = (across.length() / f64::from(camera.width()))
+            .min(down.length() / f64::from(camera.height()))
+            * skew;
+        // A plane displacement δs at distance ρ ≤ R from the eye, seen at
+        // obliquity cos ψ = h/ρ, subtends at least δs·h/R².
+        let pixel_angle = pitch * eye_distance / (reach * reach);
+        Self {
+            eye,
+            eye_distance,
+            reach,
+            pixel_angle,
+        }
+    }
+}
+
+/// The per-sphere error: how far the computed silhouette (`sil`) and the
+/// computed hit points (`depth`) can be from the sphere, in scene units.
+#[derive(Debug, Clone, Copy)]
+struct SphereError {
+    sil: f64,
+    depth: f64,
+}
 
 impl Analysis {
     /// Analyses `scene` (in any format) for rendering in `format`.
@@ -64,49 +227,102 @@ impl Analysis {
     /// scene as given.
     pub fn new<T: Real, const N: usize>(scene: &Scene<T, N>, format: Format) -> Self {
         let input_rounding = T::FORMAT != format;
-        let refusal = first_misfit(scene, format);
+        let refusal = first_misfit(scene, format, input_rounding);
         let camera = scene.camera();
-        let eye = camera.eye().to_f64();
-        let [tl, tr, br, bl] = camera.view_plane().map(Vec3::to_f64);
-        let across = tr.sub(tl);
-        let down = bl.sub(tl);
-        let normal = across.cross(down);
-        let area = normal.length();
-        let eye_distance = libm::fabs(normal.dot(eye.sub(tl))) / area;
-        let reach = [tl, tr, br, bl].iter().fold(0.0f64, |m, c| m.max(c.sub(eye).length()));
-        let skew = area / (across.length() * down.length());
-        let pitch = (across.length() / f64::from(camera.width())).min(down.length() / f64::from(camera.height())) * skew;
-        let pixel_angle = pitch * eye_distance / (reach * reach);
+        let view = View::new(camera);
+        let rd = Rounding::new(format);
+        let w = rd.w;
+        // Half an ulp of the format at magnitude m: the rounding of an input.
+        let half_ulp = |m: f64| {
+            if input_rounding {
+                0.5 * format.ulp_at(m)
+            } else {
+                0.0
+            }
+        };
+        let sqrt3 = libm::sqrt(3.0);
 
-        let eps = format.relative_resolution();
-        // |d| ≥ eye_distance and the directions are scaled so reach ≤ W.
-        let direction_error = 3.0 * eps * (2.0 * reach / eye_distance) + 3.0 * eps;
-        let half_ulp = |m: f64| if input_rounding { 0.5 * format.ulp_at(m) * 1.75 } else { 0.0 };
-        let corner_rounding = [tl, tr, bl].iter().fold(0.0f64, |m, c| m.max(half_ulp(c.max_abs())));
-        let direction_error = direction_error + (corner_rounding + half_ulp(eye.max_abs())) / eye_distance;
+        // Ray direction, in the view scale 2^−v (R·2^−v ≤ W).
+        let view_scale = pow2_f64(-fit_shift(view.reach, format.work_exp()));
+        let component = rd.nearest(w) + 2.0 * (rd.nearest(2.0 * w) + rd.ratio(2.0 * w) + rd.add(w));
+        let d_error = sqrt3 * component;
+        let d_min = view.eye_distance * view_scale;
+        let dd_error = rd.dot();
+        let length_error = dd_error / (2.0 * d_min * d_min) + rd.down(w) / d_min;
+        let normalize = sqrt3 * rd.ratio(w) / w;
+        let eta = length_error / (1.0 - length_error).max(f64::MIN_POSITIVE) + normalize;
+        let [tl, tr, _, bl] = camera.view_plane().map(Vec3::to_f64);
+        let corner_rounding = [tl, tr, bl]
+            .iter()
+            .fold(0.0f64, |m, c| m.max(sqrt3 * half_ulp(c.max_abs())));
+        let eye_rounding = sqrt3 * half_ulp(view.eye.max_abs());
+        // A sample point is an affine combination of three corners with
+        // weights of total magnitude at most 3.
+        let ray_angle = if d_error < 0.5 * d_min && eta < 0.5 {
+            d_error / (d_min - d_error)
+                + normalize
+                + (3.0 * corner_rounding + eye_rounding) / view.eye_distance
+        } else {
+            f64::INFINITY
+        };
+
+        // Per sphere.
+        let errors: heapless::Vec<SphereError, N> = scene
+            .spheres()
+            .iter()
+            .map(|sphere| {
+                let q = sphere.center().to_f64();
+                let r = sphere.radius().to_f64();
+                let dist = q.sub(view.eye).length();
+                let scale = pow2_f64(-fit_shift(dist + r, format.work_exp()));
+                let (d_s, r_s) = (dist * scale, r * scale);
+                let df = sqrt3 * rd.nearest(w);
+                let dr = rd.scale(r_s);
+                let db = dd_error / w + rd.scale(w);
+                let dp = rd.nearest(w * w) / w + rd.scale(w) + rd.add(w);
+                let along = (2.0 * eta + eta * eta) * d_s + db * (1.0 + eta) + sqrt3 * dp;
+                // f32 forms Δ in f64, f64 in itself: four roundings at 2^−53.
+                let disc = if rd.fixed {
+                    0.0
+                } else {
+                    8.0 * pow2_f64(-53) * r_s * r_s
+                };
+                let dh2 = 2.0 * r_s * (dr + sqrt3 * dp) + along * along + disc;
+                let dh = (r_s - libm::sqrt((r_s * r_s - dh2).max(0.0))).max(dh2 / (2.0 * r_s)) + df;
+                let input = sqrt3 * half_ulp(q.max_abs()) + half_ulp(r) + eye_rounding;
+                let sil = dh / scale + input;
+                let depth = (dh + db + eta * d_s + rd.down(r_s) + rd.add(w)) / scale + input;
+                SphereError { sil, depth }
+            })
+            .collect();
 
         let mut worst = 0.0f64;
-        for sphere in scene.spheres() {
-            let center = sphere.center().to_f64();
-            let r = sphere.radius().to_f64();
-            let dist = center.sub(eye).length();
-            if dist <= r {
-                continue; // the eye is inside: the sphere has no silhouette
-            }
-            let tangent = libm::sqrt((dist - r) * (dist + r));
-            // Scaled units: the sphere's extent is brought to between W/2
-            // and W, so one U there is at most 2ε·(|f| + r) here.
-            let unit = 2.0 * eps * (dist + r);
-            let squares = match format {
-                Format::Fixed { .. } => 1.25 * unit * unit / r,
-                _ => 1.5 * eps * r,
-            };
-            let rounding = half_ulp(center.max_abs()) + half_ulp(r) + half_ulp(eye.max_abs());
-            let dh = 4.0 * unit + dist * direction_error + squares + rounding;
-            worst = worst.max(dh / tangent);
+        for (sphere, error) in scene.spheres().iter().zip(&errors) {
+            worst = worst.max(silhouette_angle(
+                sphere.center().to_f64().sub(view.eye).length(),
+                sphere.radius().to_f64(),
+                *error,
+            ));
         }
-        let silhouette_bound = SAFETY * worst / pixel_angle;
-        Self { format, refusal, silhouette_bound: if silhouette_bound.is_finite() { silhouette_bound } else { f64::MAX } }
+        let spheres = scene.spheres();
+        for (i, (a, ea)) in spheres.iter().zip(&errors).enumerate() {
+            for (b, eb) in spheres.iter().zip(&errors).skip(i + 1) {
+                if a.center() == b.center() && a.radius() == b.radius() {
+                    continue; // bit-identical depths: the first wins, as in the reference
+                }
+                worst = worst.max(pair_angle(&view, a, b, ea.depth + eb.depth));
+            }
+        }
+        let silhouette_bound = SAFETY * (ray_angle + worst) / view.pixel_angle;
+        Self {
+            format,
+            refusal,
+            silhouette_bound: if silhouette_bound.is_nan() {
+                f64::INFINITY
+            } else {
+                silhouette_bound
+            },
+        }
     }
 
     /// Whether the format renders the scene (every input fits).
@@ -121,19 +337,121 @@ impl Analysis {
     }
 }
 
-/// The first scene value that `format` cannot represent.
-fn first_misfit<T: Real, const N: usize>(scene: &Scene<T, N>, format: Format) -> Option<SceneError> {
+/// The widening of a sphere's silhouette cone when the ray's distance to
+/// the centre is off by `error.sil` (its depth error for an eye near the
+/// surface), as an angle.
+fn silhouette_angle(dist: f64, r: f64, error: SphereError) -> f64 {
+    if libm::fabs(dist - r) <= error.depth {
+        return f64::INFINITY; // near and far root are indistinguishable
+    }
+    if dist < r {
+        return 0.0; // the eye is inside: no silhouette
+    }
+    let e = error.sil;
+    let cone = libm::asin(r / dist);
+    let wider = libm::asin(((r + e) / dist).min(1.0));
+    let narrower = libm::asin(((r - e) / dist).max(0.0));
+    (wider - cone).max(cone - narrower)
+}
+
+/// The angular reach of the depth-order ambiguity of two spheres whose
+/// computed hits are each within `error` (the sum of both) of their
+/// surfaces: the band of either sphere within `error` of the other, seen
+/// from the eye.
+fn pair_angle<T: Real>(view: &View, a: &crate::Sphere<T>, b: &crate::Sphere<T>, error: f64) -> f64 {
+    let (qa, ra) = (a.center().to_f64(), a.radius().to_f64());
+    let (qb, rb) = (b.center().to_f64(), b.radius().to_f64());
+    let d = qa.sub(qb).length();
+    if d >= ra + rb + error || d <= libm::fabs(ra - rb) - error {
+        return 0.0; // the shells are disjoint: the order cannot flip
+    }
+    // The eye's distance to the band: to either surface, less the shell.
+    let near = libm::fabs(qa.sub(view.eye).length() - ra)
+        .max(libm::fabs(qb.sub(view.eye).length() - rb))
+        - error;
+    if !(near > 0.0) {
+        return f64::INFINITY;
+    }
+    let band = band_arc(ra, rb, d, error).max(band_arc(rb, ra, d, error));
+    ((band + error) / near).min(core::f64::consts::PI)
+}
+
+/// On a sphere of radius `ra`, the arc length from the intersection circle
+/// with a sphere of radius `rb` at centre distance `d` to the farthest
+/// point within `error` of the other sphere (the band's whole width when
+/// they do not intersect).
+fn band_arc(ra: f64, rb: f64, d: f64, error: f64) -> f64 {
+    if !(d > 0.0) {
+        return core::f64::consts::PI * ra; // concentric: the whole sphere
+    }
+    // Polar angle φ on sphere a from the axis towards b: |x − q_b|² =
+    // ra² + d² − 2·ra·d·cos φ.
+    let cos_at = |rho: f64| ((ra * ra + d * d - rho * rho) / (2.0 * ra * d)).clamp(-1.0, 1.0);
+    let lo = libm::acos(cos_at((rb - error).max(0.0)));
+    let hi = libm::acos(cos_at(rb + error));
+    let c0 = (ra * ra + d * d - rb * rb) / (2.0 * ra * d);
+    if c0 > -1.0 && c0 < 1.0 {
+        let circle = libm::acos(c0);
+        ra * (circle - lo).max(hi - circle)
+    } else {
+        2.0 * ra * (hi - lo)
+    }
+}
+
+/// The first scene value that `format` cannot represent (with
+/// `input_rounding`, also a radius that rounds to zero).
+fn first_misfit<T: Real, const N: usize>(
+    scene: &Scene<T, N>,
+    format: Format,
+    input_rounding: bool,
+) -> Option<SceneError> {
     let check = |values: &[T], field: Field| {
-        values.iter().map(|v| v.to_f64()).find(|&v| !format.fits(v)).map(|value| SceneError::DoesNotFit { field, value, format })
+        values
+            .iter()
+            .map(|v| v.to_f64())
+            .find(|&v| !format.fits(v))
+            .map(|value| SceneError::DoesNotFit {
+                field,
+                value,
+                format,
+            })
     };
+    let vanishes = |r: f64| input_rounding && !(rounded(format, r) > 0.0);
     let camera = scene.camera();
     check(&camera.eye().to_array(), Field::Eye)
-        .or_else(|| (0u8..).zip(camera.view_plane()).find_map(|(i, c)| check(&c.to_array(), Field::ViewPlane(i))))
+        .or_else(|| {
+            (0u8..)
+                .zip(camera.view_plane())
+                .find_map(|(i, c)| check(&c.to_array(), Field::ViewPlane(i)))
+        })
+        // Colours are values of the format too: 1.0 does not fit I1F15.
+        .or_else(|| check(&scene.ambient(), Field::AmbientLight))
+        .or_else(|| check(&scene.background(), Field::Background))
         .or_else(|| {
             scene.spheres().iter().enumerate().find_map(|(i, s)| {
-                check(&s.center().to_array(), Field::SphereCenter(i)).or_else(|| check(&[s.radius()], Field::SphereRadius(i)))
+                check(&s.center().to_array(), Field::SphereCenter(i))
+                    .or_else(|| check(&[s.radius()], Field::SphereRadius(i)))
+                    .or_else(|| check(&s.ambient(), Field::SphereAmbient(i)))
+                    .or_else(|| {
+                        let r = s.radius().to_f64();
+                        vanishes(r).then_some(SceneError::NonPositiveRadius {
+                            field: Field::SphereRadius(i),
+                            value: rounded(format, r),
+                        })
+                    })
             })
         })
+}
+
+/// `x` rounded to `format` (for a value that fits).
+fn rounded(format: Format, x: f64) -> f64 {
+    match format {
+        Format::F32 => f64::from(x as f32),
+        Format::F64 => x,
+        Format::Fixed { frac, .. } => {
+            libm::rint(x * pow2_f64(i32::from(frac))) * pow2_f64(-i32::from(frac))
+        }
+    }
 }
 
 /// Every format `auto` may pick, cheapest first: narrowest storage first,
@@ -151,7 +469,10 @@ const fn candidates() -> [Format; 117] {
         let bits = widths[w];
         let mut frac = bits as i32;
         while frac >= 0 {
-            out[n] = Format::Fixed { bits, frac: frac as u8 };
+            out[n] = Format::Fixed {
+                bits,
+                frac: frac as u8,
+            };
             n += 1;
             frac -= 1;
         }
@@ -178,13 +499,21 @@ const fn candidates() -> [Format; 117] {
 /// # Ok::<(), fixray::SceneError>(())
 /// ```
 pub fn auto_format<T: Real, const N: usize>(scene: &Scene<T, N>) -> Format {
-    CANDIDATE_FORMATS.iter().copied().find(|&f| Analysis::new(scene, f).correct()).unwrap_or(Format::F64)
+    CANDIDATE_FORMATS
+        .iter()
+        .copied()
+        .find(|&f| Analysis::new(scene, f).correct())
+        .unwrap_or(Format::F64)
 }
 
 /// The narrowest format (in [`CANDIDATE_FORMATS`] order) that accepts
 /// every input of `scene`, whatever its error.
 pub fn smallest_accepting_format<T: Real, const N: usize>(scene: &Scene<T, N>) -> Format {
-    CANDIDATE_FORMATS.iter().copied().find(|&f| first_misfit(scene, f).is_none()).unwrap_or(Format::F64)
+    CANDIDATE_FORMATS
+        .iter()
+        .copied()
+        .find(|&f| first_misfit(scene, f, T::FORMAT != f).is_none())
+        .unwrap_or(Format::F64)
 }
 
 #[cfg(test)]
@@ -203,11 +532,24 @@ mod tests {
 
     #[test]
     fn refusal_names_the_value() {
-        let mut scene = Scene::<f64, 1>::new(Camera::lecture(8, 8).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
-        scene.push(Sphere::new(Vec3::new(0.0, 0.0, 40000.0), 1.0, [0.5; 3]).unwrap()).unwrap();
+        let mut scene =
+            Scene::<f64, 1>::new(Camera::lecture(8, 8).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
+        scene
+            .push(Sphere::new(Vec3::new(0.0, 0.0, 40000.0), 1.0, [0.5; 3]).unwrap())
+            .unwrap();
         let i16f16 = Format::Fixed { bits: 32, frac: 16 };
         let a = Analysis::new(&scene, i16f16);
-        assert_eq!(a.refusal, Some(SceneError::DoesNotFit { field: Field::SphereCenter(0), value: 40000.0, format: i16f16 }));
-        assert_eq!(smallest_accepting_format(&scene), Format::Fixed { bits: 32, frac: 15 });
+        assert_eq!(
+            a.refusal,
+            Some(SceneError::DoesNotFit {
+                field: Field::SphereCenter(0),
+                value: 40000.0,
+                format: i16f16
+            })
+        );
+        assert_eq!(
+            smallest_accepting_format(&scene),
+            Format::Fixed { bits: 32, frac: 15 }
+        );
     }
 }

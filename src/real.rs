@@ -93,6 +93,16 @@ pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
     /// `2^exp`, clamped to the format's range.
     fn saturating_pow2(exp: i32) -> Self;
 
+    /// `√(self² − |p|²)`, rounded down (fixed point) or to nearest
+    /// (floating point); `None` when `|p| > |self|`.
+    ///
+    /// The squares and their difference are exact (double-width integers
+    /// for fixed point; `f64` for `f32`), so hit or miss is decided exactly
+    /// for the rounded inputs. Rounding `r²` and `p·p` to the format instead
+    /// would move a silhouette by `U/r`: a sphere that is small against its
+    /// distance, scaled to the working magnitude, would lose all precision.
+    fn checked_root_of_squares_diff(self, p: [Self; 3]) -> Option<Self>;
+
     /// Whether `self · 2^self_exp < rhs · 2^rhs_exp`, exactly, for
     /// non-negative `self` and `rhs`.
     ///
@@ -196,6 +206,18 @@ macro_rules! impl_float {
 
             fn saturating_pow2(exp: i32) -> Self {
                 clamp_float(ldexp!(1.0, exp, $float, $step))
+            }
+
+            fn checked_root_of_squares_diff(self, p: [Self; 3]) -> Option<Self> {
+                // f32 products are exact in f64, whose sum rounds at 2^−53;
+                // f64 rounds each step at 2^−53 relative.
+                let sq = |x: $float| f64::from(x) * f64::from(x);
+                let diff = sq(self) - (sq(p[0]) + sq(p[1]) + sq(p[2]));
+                // `!(>=)` also refuses NaN (∞ − ∞ of hostile inputs).
+                if !(diff >= 0.0) {
+                    return None;
+                }
+                Some(clamp_float(libm::sqrt(diff) as $float))
             }
 
             fn scaled_lt(self, self_exp: i32, rhs: Self, rhs_exp: i32) -> bool {
@@ -314,6 +336,22 @@ macro_rules! impl_fixed {
 
             fn saturating_pow2(exp: i32) -> Self {
                 Self::from_bits(saturate_raw(round_shr(<$Wide>::from(1i8), -(exp + Self::FRAC_NBITS as i32))))
+            }
+
+            fn checked_root_of_squares_diff(self, p: [Self; 3]) -> Option<Self> {
+                // A square of a raw value is below 2^(2·bits − 2): it fits
+                // $Wide. The sum saturates, which keeps the comparison with
+                // r² exact (a saturated sum exceeds every square).
+                let sq = |x: Self| <$Wide>::from(x.to_bits()) * <$Wide>::from(x.to_bits());
+                let sum = sq(p[0]).saturating_add(sq(p[1])).saturating_add(sq(p[2]));
+                // Both terms are ≥ 0: the difference cannot overflow.
+                let diff = sq(self) - sum;
+                if diff < 0 {
+                    return None;
+                }
+                // `diff` has 2·FRAC fraction bits, so its integer root has
+                // FRAC: rounded down and at most |self|, so it fits.
+                Some(Self::from_bits(saturate_raw(diff.isqrt())))
             }
 
             fn scaled_lt(self, self_exp: i32, rhs: Self, rhs_exp: i32) -> bool {
@@ -567,6 +605,24 @@ mod tests {
         assert_eq!(I16F16::from_num(4).clamped_sqrt(), I16F16::from_num(2));
         assert_eq!(I16F16::MAX.clamped_sqrt().to_bits(), 11_863_283); // floor(√(2^31−1)·2^8)... exact root of the raw value
         assert_eq!((-1.0f32).clamped_sqrt(), 0.0);
+    }
+
+    #[test]
+    fn root_of_squares_diff_is_exact_at_the_edges() {
+        let d = I8F8::DELTA;
+        // r = 2 ulp, p = (0, 0, 2 ulp): tangent, a hit at root 0; one more
+        // ulp of p is a miss, though r² and p² both round to 0 in I8F8.
+        assert_eq!(d.saturating_add(d).checked_root_of_squares_diff([I8F8::ZERO, I8F8::ZERO, d.saturating_add(d)]), Some(I8F8::ZERO));
+        assert_eq!(d.saturating_add(d).checked_root_of_squares_diff([d, d, d]), Some(d)); // √(4 − 3) ulp
+        assert_eq!(d.saturating_add(d).checked_root_of_squares_diff([d, I8F8::ZERO, d.saturating_add(d)]), None);
+        assert_eq!(I16F16::from_num(5).checked_root_of_squares_diff([I16F16::from_num(3), I16F16::ZERO, I16F16::ZERO]), Some(I16F16::from_num(4)));
+        // Extremes saturate the sum instead of overflowing.
+        assert_eq!(I64F0::MAX.checked_root_of_squares_diff([I64F0::MIN; 3]), None);
+        assert_eq!(I64F0::MIN.checked_root_of_squares_diff([I64F0::ZERO; 3]), Some(I64F0::MAX));
+        assert_eq!(I32F32::MAX.checked_root_of_squares_diff([I32F32::MAX, I32F32::ZERO, I32F32::ZERO]), Some(I32F32::ZERO));
+        assert_eq!(3.0f32.checked_root_of_squares_diff([0.0, 0.0, 5.0]), None);
+        assert_eq!(5.0f32.checked_root_of_squares_diff([0.0, 3.0, 0.0]), Some(4.0));
+        assert_eq!(f64::MAX.checked_root_of_squares_diff([f64::MAX; 3]), None);
     }
 
     #[test]

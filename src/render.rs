@@ -25,7 +25,10 @@
 //! vector from there to the centre. The ray hits iff `Δ = r² − |p|² ≥ 0`,
 //! at `τ = b ∓ √Δ`. This is the geometric discriminant of *Ray Tracing
 //! Gems* ch. 7: `|p|²` is small near a silhouette, so it is not the
-//! difference of two large numbers as `B² − AC` is.
+//! difference of two large numbers as `B² − AC` is. `Δ` itself is formed
+//! exactly in a double-width type ([`Real::checked_root_of_squares_diff`]):
+//! rounding `r²` to the format would cost a small, far sphere (small `r`
+//! after scaling) its precision.
 
 use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{Point, Size};
@@ -43,8 +46,8 @@ use crate::vector::Vec3;
 struct PreparedSphere<S> {
     /// `(q − e)·2^−exp`.
     offset: Vec3<S>,
-    /// `(r·2^−exp)²`.
-    radius_sq: S,
+    /// `r·2^−exp`.
+    radius: S,
     /// The sphere's scale exponent `k`: `|q − e| + r ≤ W·2^k`.
     exp: i32,
     /// `Ia·ρa`, quantized.
@@ -120,10 +123,9 @@ impl<S: Real, const N: usize> Renderer<S, N> {
             let center = sphere.center();
             let extent = center.to_f64().sub(e).length() + sphere.radius().to_f64();
             let exp = fit_shift(extent, S::WORK_EXP);
-            let radius = sphere.radius().saturating_scale_down(exp);
             let prepared = PreparedSphere {
                 offset: center.saturating_scaled_diff(eye, exp),
-                radius_sq: radius.saturating_mul_nearest(radius),
+                radius: sphere.radius().saturating_scale_down(exp),
                 exp,
                 color: shade(scene.ambient(), sphere.ambient()),
             };
@@ -174,13 +176,9 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         let p = f.map_with(u, |fi, ui| {
             fi.saturating_sub(ui.saturating_mul_nearest(b).saturating_scale_down(S::WORK_EXP))
         });
-        // |p| ≤ |f| ≤ W.
-        let discriminant = sphere.radius_sq.saturating_sub(p.saturating_dot(p));
-        if discriminant < S::ZERO {
-            return None;
-        }
-        // √Δ ≤ r and b ≤ |f|, so b + √Δ ≤ |f| + r ≤ W.
-        let root = discriminant.clamped_sqrt();
+        // √Δ = √(r² − p·p), with Δ exact: a miss iff Δ < 0. √Δ ≤ r and
+        // b ≤ |f|, so b + √Δ ≤ |f| + r ≤ W.
+        let root = sphere.radius.checked_root_of_squares_diff(p.to_array())?;
         let near = b.saturating_sub(root);
         if near > S::ZERO {
             return Some(near);
