@@ -452,7 +452,10 @@ fn write_atomically(
         let _ = std::fs::remove_file(&temp);
         format!("{}: cannot write the image: {e}", path.display())
     };
-    let file = File::create_new(&temp).map_err(|e| fail(e.to_string()))?;
+    // `create_new`: never truncate a file this run did not create (and so
+    // never remove one either: the error returns before `fail` can).
+    let file = File::create_new(&temp)
+        .map_err(|e| format!("{}: cannot write the image: {e}", path.display()))?;
     let mut out = BufWriter::new(file);
     write(&mut out).map_err(&fail)?;
     let file = out.into_inner().map_err(|e| fail(e.error().to_string()))?;
