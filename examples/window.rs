@@ -31,10 +31,9 @@ use embedded_graphics_simulator::{
     OutputSettingsBuilder, SimulatorDisplay, SimulatorEvent, Window,
 };
 use fixray::{
-    Format, FormatVisitor, Real, Reference, Renderer, SceneError, auto_format, with_format,
+    FileScene, Format, FormatVisitor, Real, Reference, Renderer, SCENE_FILE_CAPACITY, SceneError,
+    auto_format, load_scene, with_format,
 };
-// TEMPORARY until fixray::scene_file lands.
-use pending::{FileScene, SCENE_FILE_CAPACITY, load_scene};
 
 /// The scene shown when no file is named.
 const DEFAULT_SCENE: &str = "scenes/demo.toml";
@@ -61,8 +60,7 @@ const DIGITS: [Keycode; 7] = [
     Keycode::NUM_7,
 ];
 
-/// Marks a pixel that differs from the reference: a colour no ambient
-/// shade of the demo scenes uses, so it stands out.
+/// Marks a pixel that differs from the reference, on the dimmed render.
 const MARK: Rgb888 = Rgb888::MAGENTA;
 
 /// Lines of status text under the image: the format, then the counts (or
@@ -241,9 +239,13 @@ fn cycle(from: Option<usize>, forward: bool) -> usize {
 struct Frame {
     choice: Choice,
     format: Format,
-    /// The differing pixels with the colour the render gave them (to undo
-    /// the overlay), or the reason the format refuses the scene.
-    outcome: Result<Vec<(Point, Rgb888)>, SceneError>,
+    /// Where the image is drawn: the top-left of the display.
+    image: Rectangle,
+    /// The rendered colours, row-major, to redraw under the overlay.
+    colors: Vec<Rgb888>,
+    /// The pixels whose visible sphere differs from the reference, or the
+    /// reason the format refuses the scene.
+    outcome: Result<Vec<Point>, SceneError>,
     /// How many differing pixels have no reference silhouette next to them.
     interior: usize,
 }
@@ -266,22 +268,23 @@ impl Frame {
                 display,
             },
         );
-        if outcome.is_err() {
+        let colors = match outcome {
+            Ok(_) => image.points().map(|p| display.get_pixel(p)).collect(),
             // Nothing to show: grey, so that it is not taken for a black
             // background.
-            let _ = image
-                .into_styled(PrimitiveStyle::with_fill(Rgb888::CSS_DIM_GRAY))
-                .draw(display);
-        }
+            Err(_) => vec![Rgb888::CSS_DIM_GRAY; image.points().count()],
+        };
         let interior = outcome.as_ref().map_or(0, |differs| {
             differs
                 .iter()
-                .filter(|(p, _)| !reference.is_silhouette(p.y.unsigned_abs(), p.x.unsigned_abs()))
+                .filter(|p| !reference.is_silhouette(p.y.unsigned_abs(), p.x.unsigned_abs()))
                 .count()
         });
         let frame = Self {
             choice,
             format,
+            image,
+            colors,
             outcome,
             interior,
         };
@@ -310,13 +313,18 @@ impl Frame {
         }
     }
 
-    /// Marks (or unmarks) the differing pixels and writes the status lines.
+    /// Draws the render, with the overlay if asked, and the status lines.
     fn show(&self, display: &mut SimulatorDisplay<Rgb888>, overlay: bool) {
-        if let Ok(differs) = &self.outcome {
-            let pixels = differs
-                .iter()
-                .map(|&(point, color)| Pixel(point, if overlay { MARK } else { color }));
-            let Ok(()) = display.draw_iter(pixels);
+        // Under the overlay the render is dimmed to a quarter, so that the
+        // marks stand out even on a magenta sphere.
+        let dim = |c: Rgb888| Rgb888::new(c.r() / 4, c.g() / 4, c.b() / 4);
+        let colors = self
+            .colors
+            .iter()
+            .map(|&c| if overlay { dim(c) } else { c });
+        let Ok(()) = display.fill_contiguous(&self.image, colors);
+        if let (true, Ok(differs)) = (overlay, &self.outcome) {
+            let Ok(()) = display.draw_iter(differs.iter().map(|&p| Pixel(p, MARK)));
         }
         let status_top = display.size().height.saturating_sub(STATUS_HEIGHT);
         let status = Rectangle::new(
@@ -359,7 +367,7 @@ struct Draw<'a> {
 }
 
 impl FormatVisitor for Draw<'_> {
-    type Output = Result<Vec<(Point, Rgb888)>, SceneError>;
+    type Output = Result<Vec<Point>, SceneError>;
 
     fn visit<S: Real>(self) -> Self::Output {
         let scene = self.scene.to_format::<S, SCENE_FILE_CAPACITY>()?;
@@ -372,33 +380,10 @@ impl FormatVisitor for Draw<'_> {
             for col in 0..size.width {
                 if renderer.trace(row, col) != self.reference.trace(row, col) {
                     // Both are at most MAX_SIDE, far inside i32.
-                    differs.push((Point::new(col as i32, row as i32), renderer.color(row, col)));
+                    differs.push(Point::new(col as i32, row as i32));
                 }
             }
         }
         Ok(differs)
-    }
-}
-
-/// TEMPORARY stand-in for `fixray::scene_file` (being written): a fixed
-/// scene, whatever the path.
-mod pending {
-    use fixray::{Camera, Scene, SceneError, Sphere, Vec3};
-    pub const SCENE_FILE_CAPACITY: usize = 64;
-    pub type FileScene = Scene<f64, SCENE_FILE_CAPACITY>;
-    pub fn load_scene(_path: &std::path::Path) -> Result<FileScene, SceneError> {
-        let mut scene = Scene::new(Camera::lecture(160, 120)?, [1.0; 3], [0.0; 3])?;
-        scene.push(Sphere::new(
-            Vec3::new(-0.6, 0.0, 2.0),
-            1.2,
-            [0.0, 1.0, 0.0],
-        )?)?;
-        scene.push(Sphere::new(Vec3::new(0.9, 0.2, 4.0), 2.5, [0.2, 0.3, 1.0])?)?;
-        scene.push(Sphere::new(
-            Vec3::new(0.0, -40.0, 30.0),
-            39.0,
-            [0.6, 0.6, 0.6],
-        )?)?;
-        Ok(scene)
     }
 }
