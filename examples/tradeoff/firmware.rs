@@ -1,0 +1,299 @@
+//! Cortex-M numbers from the QEMU firmware in `firmware/`.
+//!
+//! The firmware renders `scenes/bench.toml` once in the format named by a
+//! cargo feature and prints `checksum=0x… pixels=N`, `instructions=N
+//! per_pixel=X` and `stack=N` through semihosting. Under `-icount shift=0`
+//! QEMU executes one instruction per nanosecond of virtual time, so the
+//! counts are exact and repeatable: one run per build suffices.
+//!
+//! Builds go to a target directory of this tool's own, so that they never
+//! overwrite an ELF someone else is testing in `firmware/target`.
+
+use std::fmt;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A QEMU machine and the Rust target that runs on it.
+#[derive(Debug, Clone, Copy)]
+pub struct Machine {
+    /// Short name for files and columns: `m0`, `m4f`.
+    pub key: &'static str,
+    /// The core, as in the report.
+    pub label: &'static str,
+    /// The Rust target triple.
+    pub target: &'static str,
+    /// `qemu-system-arm -machine` value.
+    pub qemu: &'static str,
+}
+
+/// The two machines of the embedded issue.
+pub const MACHINES: [Machine; 2] = [
+    Machine {
+        key: "m0",
+        label: "Cortex-M0",
+        target: "thumbv6m-none-eabi",
+        qemu: "microbit",
+    },
+    Machine {
+        key: "m4f",
+        label: "Cortex-M4F",
+        target: "thumbv7em-none-eabihf",
+        qemu: "mps2-an386",
+    },
+];
+
+/// What one firmware run printed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FirmwareRun {
+    /// FNV-1a over the Rgb565 frame.
+    pub checksum: u32,
+    /// Pixels rendered.
+    pub pixels: u64,
+    /// Instructions spent rendering.
+    pub instructions: u64,
+    /// The firmware's own `per_pixel` value.
+    pub per_pixel: f64,
+    /// Peak stack of the render in bytes, if the firmware reports it.
+    pub stack: Option<u64>,
+}
+
+/// A firmware number, or why there is none.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Mcu {
+    /// The firmware ran and reported.
+    Ran(FirmwareRun),
+    /// No number, and the reason.
+    NotAvailable(String),
+}
+
+impl Mcu {
+    /// The run, if there is one.
+    pub fn run(&self) -> Option<&FirmwareRun> {
+        match self {
+            Mcu::Ran(run) => Some(run),
+            Mcu::NotAvailable(_) => None,
+        }
+    }
+}
+
+impl fmt::Display for Mcu {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Mcu::Ran(run) => write!(f, "{:.1}", run.per_pixel),
+            Mcu::NotAvailable(_) => f.write_str("n/a"),
+        }
+    }
+}
+
+/// Builds and runs the firmware, or says why it cannot.
+#[derive(Debug)]
+pub struct Firmware {
+    dir: PathBuf,
+    target_dir: PathBuf,
+    features: Vec<String>,
+    /// Why nothing can run at all (no firmware crate, no QEMU), if so.
+    unavailable: Option<String>,
+}
+
+/// The longest a QEMU run may take: the slowest build (f64 soft-float on
+/// the M0) renders the bench scene in a few seconds.
+const RUN_TIMEOUT: Duration = Duration::from_secs(300);
+
+impl Firmware {
+    /// Looks for the firmware crate in `dir` and for `qemu-system-arm`.
+    /// `disabled` carries the reason when the caller skips the MCU columns.
+    pub fn new(dir: &Path, target_dir: &Path, disabled: Option<String>) -> Self {
+        let mut firmware = Self {
+            dir: dir.to_path_buf(),
+            target_dir: target_dir.to_path_buf(),
+            features: Vec::new(),
+            unavailable: disabled,
+        };
+        if firmware.unavailable.is_some() {
+            return firmware;
+        }
+        match std::fs::read_to_string(dir.join("Cargo.toml")) {
+            Err(e) => {
+                firmware.unavailable = Some(format!(
+                    "no firmware crate ({}: {e})",
+                    dir.join("Cargo.toml").display()
+                ))
+            }
+            Ok(text) => match text.parse::<toml::Table>() {
+                Err(e) => firmware.unavailable = Some(format!("firmware/Cargo.toml: {e}")),
+                Ok(table) => {
+                    if let Some(features) = table.get("features").and_then(toml::Value::as_table) {
+                        firmware.features = features.keys().cloned().collect();
+                    }
+                }
+            },
+        }
+        if firmware.unavailable.is_none() {
+            let qemu = Command::new("qemu-system-arm")
+                .arg("--version")
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .status();
+            if !qemu.is_ok_and(|s| s.success()) {
+                firmware.unavailable =
+                    Some("qemu-system-arm not found (apt-get install qemu-system-arm)".into());
+            }
+        }
+        firmware
+    }
+
+    /// Why no firmware number can be had at all, if so.
+    pub fn unavailable(&self) -> Option<&str> {
+        self.unavailable.as_deref()
+    }
+
+    /// Whether the firmware has a cargo feature named `feature`.
+    pub fn has_feature(&self, feature: &str) -> bool {
+        self.features.iter().any(|f| f == feature)
+    }
+
+    /// Builds the firmware with `feature` for `machine` and runs it once.
+    pub fn measure(&self, machine: &Machine, feature: &str) -> Mcu {
+        if let Some(reason) = &self.unavailable {
+            return Mcu::NotAvailable(reason.clone());
+        }
+        if !self.has_feature(feature) {
+            return Mcu::NotAvailable(format!("firmware has no `{feature}` feature"));
+        }
+        match self
+            .build(machine, feature)
+            .and_then(|elf| run_qemu(machine, &elf))
+        {
+            Ok(run) => Mcu::Ran(run),
+            Err(reason) => Mcu::NotAvailable(reason),
+        }
+    }
+
+    fn build(&self, machine: &Machine, feature: &str) -> Result<PathBuf, String> {
+        let output = Command::new("cargo")
+            .current_dir(&self.dir)
+            .args([
+                "build",
+                "--release",
+                "--quiet",
+                "--target",
+                machine.target,
+                "--features",
+                feature,
+                "--target-dir",
+            ])
+            .arg(&self.target_dir)
+            .stdin(Stdio::null())
+            .output()
+            .map_err(|e| format!("cargo: {e}"))?;
+        if !output.status.success() {
+            let stderr = String::from_utf8_lossy(&output.stderr);
+            let first = stderr
+                .lines()
+                .find(|l| l.contains("error"))
+                .unwrap_or("no message");
+            return Err(format!(
+                "firmware build failed ({feature}, {}): {first}",
+                machine.target
+            ));
+        }
+        let elf = self
+            .target_dir
+            .join(machine.target)
+            .join("release")
+            .join("bench");
+        if elf.is_file() {
+            Ok(elf)
+        } else {
+            Err(format!("no ELF at {}", elf.display()))
+        }
+    }
+}
+
+/// Runs `elf` on `machine` under QEMU with exact instruction counting.
+fn run_qemu(machine: &Machine, elf: &Path) -> Result<FirmwareRun, String> {
+    let mut child = Command::new("qemu-system-arm")
+        .args([
+            "-machine",
+            machine.qemu,
+            "-nographic",
+            "-semihosting-config",
+            "enable=on,target=native",
+        ])
+        .args(["-icount", "shift=0", "-kernel"])
+        .arg(elf)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("qemu-system-arm: {e}"))?;
+    let start = Instant::now();
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(status)) => break status,
+            Ok(None) if start.elapsed() > RUN_TIMEOUT => {
+                // Our own child: end it by its handle, nothing broader.
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(format!(
+                    "QEMU ({}) did not finish in {} s",
+                    machine.qemu,
+                    RUN_TIMEOUT.as_secs()
+                ));
+            }
+            Ok(None) => std::thread::sleep(Duration::from_millis(20)),
+            Err(e) => return Err(format!("waiting for QEMU: {e}")),
+        }
+    };
+    let mut stdout = String::new();
+    if let Some(mut out) = child.stdout.take() {
+        let _ = out.read_to_string(&mut stdout);
+    }
+    if !status.success() {
+        return Err(format!("firmware exited with {status} on {}", machine.qemu));
+    }
+    parse(&stdout).ok_or_else(|| {
+        format!(
+            "firmware output lacks checksum= or instructions= lines: {:?}",
+            stdout.trim()
+        )
+    })
+}
+
+/// Reads the `key=value` lines the firmware prints.
+fn parse(output: &str) -> Option<FirmwareRun> {
+    let value = |key: &str| -> Option<&str> {
+        output.split_whitespace().find_map(|word| {
+            word.strip_prefix(key)
+                .and_then(|rest| rest.strip_prefix('='))
+        })
+    };
+    let checksum = u32::from_str_radix(value("checksum")?.trim_start_matches("0x"), 16).ok()?;
+    Some(FirmwareRun {
+        checksum,
+        pixels: value("pixels")?.parse().ok()?,
+        instructions: value("instructions")?.parse().ok()?,
+        per_pixel: value("per_pixel")?.parse().ok()?,
+        stack: value("stack").and_then(|s| s.parse().ok()),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_the_contract_lines() {
+        let out =
+            "checksum=0x1234abcd pixels=16384\ninstructions=4915200 per_pixel=300.0\nstack=612\n";
+        let run = parse(out).unwrap();
+        assert_eq!(run.checksum, 0x1234_abcd);
+        assert_eq!(
+            (run.pixels, run.instructions, run.stack),
+            (16384, 4_915_200, Some(612))
+        );
+        assert!(parse("checksum=0x12 pixels=1").is_none());
+    }
+}

@@ -1,0 +1,487 @@
+//! The speed/accuracy trade-off report: for each scene of the benchmark set
+//! and each number format, what a render costs (host time, Cortex-M
+//! instructions, memory) against how far it is from the f64 reference.
+//!
+//! ```text
+//! cargo run --release --features baselines --example tradeoff            # full report -> docs/tradeoff/
+//! cargo run --release --features baselines --example tradeoff -- --quick # CI: small scenes, one run
+//! ```
+//!
+//! Options: `--quick` (scenes shrunk to at most 48×48, one run each, no
+//! firmware, output to `target/tradeoff-quick/`), `--runs N` (timings per
+//! median, default 7), `--out DIR`, `--no-firmware`.
+//!
+//! Every host ratio is against `fixray::baseline::textbook_f64`, the
+//! straightforward f64 loop a user would write, timed in the same run on
+//! the same scene. The accuracy reference is `fixray::Reference`.
+
+mod accuracy;
+mod firmware;
+mod measure;
+mod plots;
+mod report;
+mod scaling;
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use fixray::{
+    Analysis, Camera, FileScene, Format, FormatVisitor, Real, Reference, SCENE_FILE_CAPACITY,
+    Scene, SceneError,
+};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use accuracy::{Accuracy, ReferenceImage};
+use firmware::{Firmware, MACHINES, Mcu};
+use measure::{Baseline, BufferTarget, HashTarget};
+
+/// The benchmark set, relative to the package root.
+const SCENES: [&str; 4] = [
+    "scenes/bench.toml",
+    "scenes/tradeoff/many.toml",
+    "scenes/tradeoff/far.toml",
+    "scenes/tradeoff/fine.toml",
+];
+
+/// The formats of the report, besides `auto`.
+const FORMATS: [&str; 6] = ["f64", "f32", "i8f8", "i16f16", "i12f20", "i32f32"];
+
+/// The largest width or height of a scene in `--quick` mode.
+const QUICK_SIZE: u32 = 48;
+
+/// Command-line options.
+#[derive(Debug)]
+struct Options {
+    quick: bool,
+    runs: usize,
+    out: PathBuf,
+    firmware: bool,
+}
+
+fn parse_options(root: &Path) -> Result<Options, String> {
+    let mut options = Options {
+        quick: false,
+        runs: 7,
+        out: root.join("docs/tradeoff"),
+        firmware: true,
+    };
+    let mut out = None;
+    let mut runs = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        match arg.as_str() {
+            "--quick" => options.quick = true,
+            "--no-firmware" => options.firmware = false,
+            "--runs" => {
+                let n = args.next().ok_or("--runs needs a number")?;
+                runs = Some(
+                    n.parse::<usize>()
+                        .ok()
+                        .filter(|&n| n > 0)
+                        .ok_or(format!("--runs {n}: expected a positive integer"))?,
+                );
+            }
+            "--out" => out = Some(PathBuf::from(args.next().ok_or("--out needs a directory")?)),
+            other => {
+                return Err(format!(
+                    "unknown argument {other:?}; usage: tradeoff [--quick] [--runs N] [--out DIR] [--no-firmware]"
+                ));
+            }
+        }
+    }
+    if options.quick {
+        options.runs = 1;
+        options.firmware = false;
+        options.out = root.join("target/tradeoff-quick");
+    }
+    options.runs = runs.unwrap_or(options.runs);
+    options.out = out.unwrap_or(options.out);
+    Ok(options)
+}
+
+/// What was measured for one format or baseline on one scene.
+#[derive(Debug)]
+pub struct Row {
+    /// As in the table: `i16f16`, `auto (i18f14)`, `textbook_q16`.
+    pub name: String,
+    /// What the row is.
+    pub kind: Kind,
+    /// Accepted (with the analysis' silhouette bound) or refused and why.
+    pub verdict: String,
+    /// Median host time per pixel, ns.
+    pub host_ns: Option<f64>,
+    /// `host_ns` over textbook_f64's.
+    pub ratio: Option<f64>,
+    /// Per machine of [`MACHINES`], in order.
+    pub mcu: Vec<Mcu>,
+    /// Renderer state per sphere, bytes.
+    pub bytes_per_sphere: Option<usize>,
+    /// Accuracy against the reference.
+    pub accuracy: Option<Accuracy>,
+    /// Host checksum of the frame (Rgb565 FNV-1a).
+    pub checksum: Option<u32>,
+}
+
+/// What a row measures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    /// The generic renderer in this format.
+    Format(Format),
+    /// A straightforward tracer.
+    Baseline(Baseline),
+    /// `fixray::Reference`, the accuracy anchor (timed for scale).
+    Reference,
+}
+
+/// One scene's results.
+#[derive(Debug)]
+pub struct SceneReport {
+    /// Short name: the file stem.
+    pub name: String,
+    /// The file, relative to the package root.
+    pub path: String,
+    /// The scene as measured (shrunk in `--quick` mode).
+    pub scene: FileScene,
+    /// The reference frame.
+    pub image: ReferenceImage,
+    /// Rows: baselines, reference, formats, auto.
+    pub rows: Vec<Row>,
+    /// Whether MCU columns apply (the firmware renders this scene).
+    pub firmware_scene: bool,
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("tradeoff: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<(), String> {
+    let started = Instant::now();
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let options = parse_options(&root)?;
+    std::fs::create_dir_all(&options.out).map_err(|e| format!("{}: {e}", options.out.display()))?;
+
+    let mut scenes = Vec::new();
+    for path in SCENES {
+        let scene = fixray::load_scene(&root.join(path)).map_err(|e| e.to_string())?;
+        let scene = if options.quick {
+            shrink(&scene, QUICK_SIZE).map_err(|e| format!("{path}: {e}"))?
+        } else {
+            scene
+        };
+        let name = Path::new(path)
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or(path)
+            .to_string();
+        scenes.push((name, path.to_string(), scene));
+    }
+
+    let disabled = if options.quick {
+        Some("skipped by --quick".to_string())
+    } else if !options.firmware {
+        Some("skipped by --no-firmware".to_string())
+    } else {
+        None
+    };
+    let firmware = Firmware::new(
+        &root.join("firmware"),
+        &root.join("target/tradeoff-firmware"),
+        disabled,
+    );
+
+    let rows_per_scene = Baseline::ALL.len() + 1 + FORMATS.len() + 1;
+    let firmware_steps = if firmware.unavailable().is_none() {
+        MACHINES.len() * (FORMATS.len() + 1 + Baseline::ALL.len())
+    } else {
+        0
+    };
+    let plan = scaling::Plan::new(options.quick);
+    let total = scenes.len() * rows_per_scene + firmware_steps + plan.steps();
+    let progress = progress_bar(total as u64, options.quick);
+
+    let mut reports = Vec::new();
+    for (name, path, scene) in scenes {
+        progress.set_message(format!("{name}: reference"));
+        let image = ReferenceImage::new(&scene);
+        // The firmware renders scenes/bench.toml at its own size: its
+        // numbers belong to that scene only, and only at full size.
+        let firmware_scene = path == "scenes/bench.toml" && !options.quick;
+        let mut rows = measure_scene(&name, &scene, &image, options.runs, &progress);
+        for row in &mut rows {
+            row.mcu = MACHINES
+                .iter()
+                .map(|machine| {
+                    if !firmware_scene {
+                        let reason = if options.quick {
+                            "skipped by --quick"
+                        } else {
+                            "the firmware renders scenes/bench.toml only"
+                        };
+                        return Mcu::NotAvailable(reason.into());
+                    }
+                    let Some(feature) = firmware_feature(row) else {
+                        return Mcu::NotAvailable("not a firmware build".into());
+                    };
+                    if firmware.unavailable().is_none() {
+                        progress.set_message(format!("{}: {feature} on {}", name, machine.label));
+                        progress.inc(1);
+                    }
+                    firmware.measure(machine, &feature)
+                })
+                .collect();
+        }
+        let report = SceneReport {
+            name,
+            path,
+            scene,
+            image,
+            rows,
+            firmware_scene,
+        };
+        let table = report::markdown_table(&report);
+        progress.suspend(|| println!("{}\n{table}", report::scene_heading(&report)));
+        reports.push(report);
+    }
+
+    progress.set_message("scaling curves");
+    let bench = reports.first().map(|r| r.scene.clone());
+    let curves = match bench {
+        Some(bench) => scaling::measure(&plan, &bench, options.runs.min(5), &progress)?,
+        None => Vec::new(),
+    };
+    progress.finish_and_clear();
+    println!("{}", report::scaling_markdown(&curves));
+
+    let figures = plots::draw_all(&options.out, &reports, &curves);
+    let plot_note = match &figures {
+        Ok(files) => format!("{} figures", files.len()),
+        Err(e) => format!("no figures: {e}"),
+    };
+    let elapsed = started.elapsed().as_secs_f64();
+    let context = report::Context {
+        command: if options.quick {
+            "cargo run --release --features baselines --example tradeoff -- --quick".into()
+        } else {
+            "cargo run --release --features baselines --example tradeoff".into()
+        },
+        runs: options.runs,
+        seconds: elapsed,
+        firmware: firmware.unavailable().map(str::to_string),
+        figures: figures.unwrap_or_default(),
+    };
+    report::write(&options.out, &reports, &curves, &context)?;
+    eprintln!(
+        "tradeoff: wrote {} ({plot_note}) in {elapsed:.1} s",
+        options.out.display()
+    );
+    Ok(())
+}
+
+/// A progress bar on stderr, hidden when stdout is not a terminal (CI,
+/// redirection) or in `--quick` mode.
+fn progress_bar(total: u64, quick: bool) -> ProgressBar {
+    if quick || !std::io::stdout().is_terminal() {
+        return ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
+    }
+    let bar = ProgressBar::new(total);
+    if let Ok(style) =
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} {msg}")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+/// The same scene with at most `max` columns and rows, aspect kept.
+fn shrink(scene: &FileScene, max: u32) -> Result<FileScene, SceneError> {
+    let camera = scene.camera();
+    let (w, h) = (camera.width(), camera.height());
+    let scale = f64::from(max) / f64::from(w.max(h));
+    if scale >= 1.0 {
+        return Ok(scene.clone());
+    }
+    let size = |n: u32| ((f64::from(n) * scale).round() as u32).max(1);
+    let camera = Camera::new(camera.eye(), camera.view_plane(), size(w), size(h))?;
+    let mut small = Scene::new(camera, scene.ambient(), scene.background())?;
+    for sphere in scene.spheres() {
+        small.push(*sphere)?;
+    }
+    Ok(small)
+}
+
+/// The firmware feature that builds what `row` measures, if any.
+fn firmware_feature(row: &Row) -> Option<String> {
+    match row.kind {
+        Kind::Format(_) if row.name.starts_with("auto") => Some("auto".into()),
+        Kind::Format(format) => Some(format.to_string()),
+        Kind::Baseline(b) => Some(b.name().to_string()),
+        Kind::Reference => None,
+    }
+}
+
+/// Every host row of one scene: baselines, the reference, each format
+/// and `auto`.
+fn measure_scene(
+    name: &str,
+    scene: &FileScene,
+    image: &ReferenceImage,
+    runs: usize,
+    progress: &ProgressBar,
+) -> Vec<Row> {
+    let pixels = image.pixels().max(1) as f64;
+    let mut rows = Vec::new();
+    for baseline in Baseline::ALL {
+        progress.set_message(format!("{name}: {}", baseline.name()));
+        let (frame_ns, checksum) = measure::median_frame_ns(runs, || baseline.frame(scene));
+        let mut buffer = BufferTarget::new(scene.camera().size());
+        let Ok(()) = baseline.draw(scene, &mut buffer);
+        rows.push(Row {
+            name: baseline.name().into(),
+            kind: Kind::Baseline(baseline),
+            verdict: "baseline (no checks)".into(),
+            host_ns: Some(frame_ns / pixels),
+            ratio: None,
+            mcu: Vec::new(),
+            // It traces straight from the f64 scene it is given.
+            bytes_per_sphere: Some(std::mem::size_of::<fixray::Sphere<f64>>()),
+            accuracy: Some(accuracy::of_colors(image, &buffer.pixels)),
+            checksum: Some(checksum),
+        });
+        progress.inc(1);
+    }
+
+    progress.set_message(format!("{name}: reference"));
+    let (frame_ns, checksum) = measure::median_frame_ns(runs, || reference_frame(scene));
+    rows.push(Row {
+        name: "reference".into(),
+        kind: Kind::Reference,
+        verdict: "the accuracy anchor".into(),
+        host_ns: Some(frame_ns / pixels),
+        ratio: None,
+        mcu: Vec::new(),
+        bytes_per_sphere: Some(std::mem::size_of::<fixray::Sphere<f64>>()),
+        accuracy: None,
+        checksum: Some(checksum),
+    });
+    progress.inc(1);
+
+    let auto = fixray::auto_format(scene);
+    let formats = FORMATS
+        .iter()
+        .filter_map(|f| f.parse::<Format>().ok())
+        .map(|f| (f.to_string(), f));
+    for (label, format) in formats.chain([(format!("auto ({auto})"), auto)]) {
+        progress.set_message(format!("{name}: {label}"));
+        rows.push(measure_format(scene, image, runs, label, format));
+        progress.inc(1);
+    }
+
+    let anchor = rows
+        .iter()
+        .find(|r| r.kind == Kind::Baseline(Baseline::TextbookF64))
+        .and_then(|r| r.host_ns);
+    for row in &mut rows {
+        row.ratio = row.host_ns.zip(anchor).map(|(t, a)| t / a);
+    }
+    rows
+}
+
+/// One frame of the reference path, pixel by pixel into a hash target.
+fn reference_frame(scene: &FileScene) -> (u32, u64) {
+    use embedded_graphics::prelude::*;
+    let reference = Reference::new(std::hint::black_box(scene));
+    let camera = scene.camera();
+    let mut target = HashTarget::new(camera.size());
+    let area = embedded_graphics::primitives::Rectangle::new(Point::zero(), camera.size());
+    let (w, h) = (camera.width(), camera.height());
+    let colors = (0..h)
+        .flat_map(|row| (0..w).map(move |col| (row, col)))
+        .map(|(row, col)| reference.color(row, col).into());
+    let Ok(()) = target.fill_contiguous(&area, colors);
+    target.finish()
+}
+
+/// A format's row: refused with the analysis' reason, or measured.
+fn measure_format(
+    scene: &FileScene,
+    image: &ReferenceImage,
+    runs: usize,
+    name: String,
+    format: Format,
+) -> Row {
+    let analysis = Analysis::new(scene, format);
+    let mut row = Row {
+        name,
+        kind: Kind::Format(format),
+        verdict: String::new(),
+        host_ns: None,
+        ratio: None,
+        mcu: Vec::new(),
+        bytes_per_sphere: None,
+        accuracy: None,
+        checksum: None,
+    };
+    if let Some(refusal) = analysis.refusal {
+        row.verdict = format!("refused: {refusal}");
+        return row;
+    }
+    match fixray::with_format(format, HostRun { scene, image, runs }) {
+        Err(e) => row.verdict = format!("refused: {e}"),
+        Ok(m) => {
+            let bound = analysis.silhouette_bound;
+            row.verdict = if analysis.correct() {
+                format!("accepted (bound {} px)", report::short(bound))
+            } else {
+                format!(
+                    "accepted, bound {} px ≥ 1: not guaranteed",
+                    report::short(bound)
+                )
+            };
+            row.host_ns = Some(m.frame_ns / image.pixels().max(1) as f64);
+            row.bytes_per_sphere = Some(m.bytes_per_sphere);
+            row.accuracy = Some(m.accuracy);
+            row.checksum = Some(m.checksum);
+        }
+    }
+    row
+}
+
+/// The host measurements of one format.
+struct Measured {
+    frame_ns: f64,
+    checksum: u32,
+    bytes_per_sphere: usize,
+    accuracy: Accuracy,
+}
+
+/// Converts the scene to the visited format, times it and compares it.
+struct HostRun<'a> {
+    scene: &'a FileScene,
+    image: &'a ReferenceImage,
+    runs: usize,
+}
+
+impl FormatVisitor for HostRun<'_> {
+    type Output = Result<Measured, SceneError>;
+
+    fn visit<S: Real>(self) -> Self::Output {
+        let scene = self.scene.to_format::<S, SCENE_FILE_CAPACITY>()?;
+        let (frame_ns, checksum) =
+            measure::median_frame_ns(self.runs, || measure::render_frame(&scene));
+        let renderer = fixray::Renderer::new(&scene);
+        Ok(Measured {
+            frame_ns,
+            checksum,
+            bytes_per_sphere: measure::bytes_per_sphere::<S>(),
+            accuracy: accuracy::of_renderer(self.scene, self.image, &renderer),
+        })
+    }
+}

@@ -1,0 +1,214 @@
+//! Host measurements: render into a target that hashes every pixel and
+//! stores none, so that the timing is the tracer's and not a buffer's.
+
+use std::convert::Infallible;
+use std::hint::black_box;
+use std::mem::size_of;
+use std::time::Instant;
+
+use embedded_graphics::pixelcolor::raw::RawU16;
+use embedded_graphics::pixelcolor::{Rgb565, Rgb888};
+use embedded_graphics::prelude::*;
+use embedded_graphics::primitives::Rectangle;
+use fixray::baseline::{textbook_f32, textbook_f64, textbook_q16};
+use fixray::{FileScene, Real, Renderer, SCENE_FILE_CAPACITY};
+
+/// 32-bit FNV-1a over Rgb565 raw values, two little-endian bytes each, in
+/// the order the pixels arrive: the firmware's and `render --checksum`'s
+/// checksum, so that host and MCU renders can be compared by one number.
+#[derive(Debug)]
+pub struct HashTarget {
+    size: Size,
+    hash: u32,
+    pixels: u64,
+}
+
+const FNV_OFFSET: u32 = 0x811c_9dc5;
+const FNV_PRIME: u32 = 0x0100_0193;
+
+impl HashTarget {
+    /// A target of `size` with an empty hash.
+    pub fn new(size: Size) -> Self {
+        Self {
+            size,
+            hash: FNV_OFFSET,
+            pixels: 0,
+        }
+    }
+
+    fn push(&mut self, color: Rgb565) {
+        for byte in RawU16::from(color).into_inner().to_le_bytes() {
+            self.hash = (self.hash ^ u32::from(byte)).wrapping_mul(FNV_PRIME);
+        }
+        self.pixels += 1;
+    }
+
+    /// The checksum and the number of pixels hashed.
+    pub fn finish(&self) -> (u32, u64) {
+        (self.hash, self.pixels)
+    }
+}
+
+impl OriginDimensions for HashTarget {
+    fn size(&self) -> Size {
+        self.size
+    }
+}
+
+impl DrawTarget for HashTarget {
+    type Color = Rgb565;
+    type Error = Infallible;
+
+    fn draw_iter<I>(&mut self, pixels: I) -> Result<(), Self::Error>
+    where
+        I: IntoIterator<Item = Pixel<Self::Color>>,
+    {
+        for Pixel(_, color) in pixels {
+            self.push(color);
+        }
+        Ok(())
+    }
+
+    /// Every caller here fills the whole frame row-major, so the colours
+    /// arrive in checksum order; skipping the per-pixel `Point` keeps the
+    /// target's share of the timing small.
+    fn fill_contiguous<I>(&mut self, _area: &Rectangle, colors: I) -> Result<(), Self::Error>
+    where
+        I: IntoIterator<Item = Self::Color>,
+    {
+        for color in colors {
+            self.push(color);
+        }
+        Ok(())
+    }
+}
+
+/// A target that keeps the frame as Rgb888, row-major: for the accuracy of
+/// the baselines, which report colours, not sphere indices.
+#[derive(Debug)]
+pub struct BufferTarget {
+    size: Size,
+    /// The pixels, row-major.
+    pub pixels: Vec<Rgb888>,
+}
+
+impl BufferTarget {
+    /// A black frame of `size`.
+    pub fn new(size: Size) -> Self {
+        let count = size.width as usize * size.height as usize;
+        Self {
+            size,
+            pixels: vec![Rgb888::BLACK; count],
+        }
+    }
+}
+
+impl OriginDimensions for BufferTarget {
+    fn size(&self) -> Size {
+        self.size
+    }
+}
+
+impl DrawTarget for BufferTarget {
+    type Color = Rgb888;
+    type Error = Infallible;
+
+    fn draw_iter<I>(&mut self, pixels: I) -> Result<(), Self::Error>
+    where
+        I: IntoIterator<Item = Pixel<Self::Color>>,
+    {
+        let (w, h) = (self.size.width as i32, self.size.height as i32);
+        for Pixel(p, color) in pixels {
+            if (0..w).contains(&p.x) && (0..h).contains(&p.y) {
+                let index = p.y as usize * w as usize + p.x as usize;
+                if let Some(slot) = self.pixels.get_mut(index) {
+                    *slot = color;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The median of `runs` (at least one) timings of `frame`, in nanoseconds
+/// per frame, and the checksum of the last frame.
+pub fn median_frame_ns(runs: usize, mut frame: impl FnMut() -> (u32, u64)) -> (f64, u32) {
+    let mut times = Vec::with_capacity(runs.max(1));
+    let mut checksum = 0;
+    for _ in 0..runs.max(1) {
+        let start = Instant::now();
+        let (hash, _) = black_box(frame());
+        times.push(start.elapsed().as_secs_f64() * 1e9);
+        checksum = hash;
+    }
+    times.sort_by(f64::total_cmp);
+    let median = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
+    (median, checksum)
+}
+
+/// One frame of `scene` in format `S`: prepare the renderer and stream
+/// every pixel into a [`HashTarget`]. Preparation is `O(N)` and included,
+/// as it is in the baselines, which set up their values per call.
+pub fn render_frame<S: Real>(scene: &fixray::Scene<S, SCENE_FILE_CAPACITY>) -> (u32, u64) {
+    let renderer = Renderer::new(black_box(scene));
+    let mut target = HashTarget::new(renderer.size());
+    let Ok(()) = renderer.draw(&mut target);
+    target.finish()
+}
+
+/// The straightforward tracers a user would write instead.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Baseline {
+    /// `fixray::baseline::textbook_f64`: the anchor of every host ratio.
+    TextbookF64,
+    /// `fixray::baseline::textbook_f32`.
+    TextbookF32,
+    /// `fixray::baseline::textbook_q16`: hand-rolled Q16.16.
+    TextbookQ16,
+}
+
+impl Baseline {
+    /// Every baseline, the ratio's anchor first.
+    pub const ALL: [Baseline; 3] = [
+        Baseline::TextbookF64,
+        Baseline::TextbookF32,
+        Baseline::TextbookQ16,
+    ];
+
+    /// The function's name, as in the report.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Baseline::TextbookF64 => "textbook_f64",
+            Baseline::TextbookF32 => "textbook_f32",
+            Baseline::TextbookQ16 => "textbook_q16",
+        }
+    }
+
+    /// Draws one frame of `scene` into `target`.
+    pub fn draw<D>(self, scene: &FileScene, target: &mut D) -> Result<(), D::Error>
+    where
+        D: DrawTarget,
+        D::Color: From<Rgb888>,
+    {
+        match self {
+            Baseline::TextbookF64 => textbook_f64(scene, target),
+            Baseline::TextbookF32 => textbook_f32(scene, target),
+            Baseline::TextbookQ16 => textbook_q16(scene, target),
+        }
+    }
+
+    /// One frame into a [`HashTarget`].
+    pub fn frame(self, scene: &FileScene) -> (u32, u64) {
+        let mut target = HashTarget::new(scene.camera().size());
+        let Ok(()) = self.draw(black_box(scene), &mut target);
+        target.finish()
+    }
+}
+
+/// Bytes of renderer state per sphere in format `S`: the stride of the
+/// renderer's sphere list, measured as the growth of the renderer between
+/// capacities 1 and 65 (the list is inline, so that difference is exactly
+/// 64 elements, padding included).
+pub fn bytes_per_sphere<S: Real>() -> usize {
+    (size_of::<Renderer<S, 65>>() - size_of::<Renderer<S, 1>>()) / 64
+}
