@@ -36,7 +36,7 @@ fn main() -> Result<(), String> {
 
     let scene_path = manifest.join("..").join("scenes").join("bench.toml");
     println!("cargo:rerun-if-changed={}", scene_path.display());
-    let scene = hard_coded_bench().map_err(|e| e.to_string())?;
+    let scene = fixray::load_scene(&scene_path).map_err(|e| e.to_string())?;
     if scene.spheres().len() > CAPACITY {
         return Err(format!("{}: {} spheres, the firmware holds {CAPACITY}", scene_path.display(), scene.spheres().len()));
     }
@@ -100,22 +100,4 @@ fn rust_type(format: Format) -> Result<String, String> {
         }
         Format::Fixed { .. } => Err(format!("no fixed-point type for {format}")),
     }
-}
-
-/// Stand-in for scenes/bench.toml until `fixray::scene_file` lands (issue 4's
-/// numbers).
-fn hard_coded_bench() -> Result<Scene<f64, 64>, fixray::SceneError> {
-    use fixray::{Camera, Sphere, Vec3};
-    let mut scene = Scene::new(Camera::lecture(128, 128)?, [1.0; 3], [0.0; 3])?;
-    for (c, r, rho) in [
-        ([0.0, 0.0, 3.0], 1.0, [0.9, 0.2, 0.2]),
-        ([-1.2, 0.6, 4.0], 0.8, [0.2, 0.9, 0.2]),
-        ([1.1, -0.5, 2.5], 0.6, [0.2, 0.3, 0.9]),
-        ([0.4, 1.0, 5.0], 1.2, [0.9, 0.8, 0.2]),
-        ([-0.6, -1.1, 3.5], 0.7, [0.7, 0.3, 0.8]),
-        ([0.0, 0.0, 12.0], 6.0, [0.3, 0.3, 0.3]),
-    ] {
-        scene.push(Sphere::new(Vec3::new(c[0], c[1], c[2]), r, rho)?)?;
-    }
-    Ok(scene)
 }

@@ -42,8 +42,8 @@ enum Failure {
 struct Frame {
     checksum: u32,
     pixels: u32,
-    /// The analysis' silhouette bound, in thousandths of a pixel.
-    bound_millipixels: u64,
+    /// The analysis' silhouette bound, in millionths of a pixel.
+    bound_micropixels: u64,
 }
 
 #[exception]
@@ -103,7 +103,7 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
     let (prepared, setup) = counter.measure(prepare);
     let setup_stack = painted.peak();
     // Borrowed, not moved: a move would copy the renderer on the stack.
-    let (renderer, bound_millipixels) = match &prepared {
+    let (renderer, bound_micropixels) = match &prepared {
         Ok((renderer, bound)) => (renderer, *bound),
         Err(failure) => return Err(*failure),
     };
@@ -114,7 +114,7 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
     let draw_stack = repainted.peak_below_paint();
     let (checksum, pixels) = drawn?;
     Ok(Measured {
-        frame: Frame { checksum, pixels, bound_millipixels },
+        frame: Frame { checksum, pixels, bound_micropixels },
         instructions,
         setup,
         setup_stack,
@@ -141,14 +141,14 @@ fn validate() -> Result<Scene<Num, CAPACITY>, Failure> {
 }
 
 /// The analysis: refuses a format the scene does not fit, else gives the
-/// silhouette bound in thousandths of a pixel.
+/// silhouette bound in millionths of a pixel.
 #[inline(never)]
 fn analyse(scene: &Scene<Num, CAPACITY>) -> Result<u64, Failure> {
     let analysis = Analysis::new(scene, Num::FORMAT);
     match analysis.refusal {
         Some(refusal) => Err(Failure::Refused(refusal)),
         // `as` saturates (and maps NaN to 0): a huge bound prints as u64::MAX.
-        None => Ok((analysis.silhouette_bound * 1000.0) as u64),
+        None => Ok((analysis.silhouette_bound * 1e6) as u64),
     }
 }
 
@@ -180,7 +180,7 @@ fn report(m: &Measured, calibration: [u64; 2]) {
     line.str(" renderer_bytes=").dec(core::mem::size_of::<Renderer<Num, CAPACITY>>() as u64);
     line.str(" scene_bytes=").dec(core::mem::size_of::<Scene<Num, CAPACITY>>() as u64).print();
     line.str("format=").str(FORMAT_NAME).str(" machine=").str(MACHINE);
-    line.str(" silhouette_bound=").fixed_point(m.frame.bound_millipixels, 3).print();
+    line.str(" silhouette_bound=").fixed_point(m.frame.bound_micropixels, 6).print();
     for (n, measured) in CALIBRATION_ITERATIONS.iter().zip(calibration) {
         line.str("calibration_expected=").dec(2 * u64::from(*n)).str(" calibration_measured=").dec(measured).print();
     }

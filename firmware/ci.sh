@@ -1,0 +1,142 @@
+#!/usr/bin/env bash
+# Firmware CI (issue 4): builds the bench firmware for Cortex-M0 (thumbv6m,
+# QEMU microbit) and Cortex-M4F (thumbv7em, QEMU mps2-an386) in every
+# format, runs each under QEMU with -icount shift=0, compares each checksum
+# with the host's `render --checksum`, runs the panic-free link proof,
+# checks the RAM/flash budgets, builds the display-driver examples and
+# prints the footprint table. Any failure exits non-zero.
+#
+#   bash firmware/ci.sh            # from anywhere
+#   FORMATS="i16f16 f32" bash firmware/ci.sh   # a subset
+set -euo pipefail
+
+FW="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+ROOT="$(cd "$FW/.." && pwd)"
+OUT="$FW/target/ci"
+TARGETS=(thumbv6m-none-eabi thumbv7em-none-eabihf)
+read -r -a FORMATS <<<"${FORMATS:-f32 i8f8 i16f16 i12f20 i32f32 auto}"
+# Formats whose firmware checksum must equal the host's: fixed point is
+# deterministic integer arithmetic. f32 is reported, not required.
+is_fixed() { [[ "$1" == i*f* ]]; }
+
+# Budgets (bytes), i16f16 on thumbv6m with room for 8 spheres, set from
+# measured values plus a small margin (see README.md for the numbers):
+# - RENDER_RAM: static RAM + the prepared renderer + the draw call's stack:
+#   what a board needs while it streams a frame;
+# - PEAK_RAM: static RAM + the firmware's peak stack, which is reached in
+#   setup (validation and analysis in soft-float f64);
+# - FLASH: .text + .rodata of the whole bench firmware.
+BUDGET_RENDER_RAM=900
+BUDGET_PEAK_RAM=2450
+BUDGET_FLASH=40000
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+machine_of() { case "$1" in thumbv6m*) echo microbit ;; *) echo mps2-an386 ;; esac; }
+
+echo "== setup"
+rustup target add "${TARGETS[@]}" >/dev/null
+need_apt=()
+command -v qemu-system-arm >/dev/null || need_apt+=(qemu-system-arm)
+command -v arm-none-eabi-size >/dev/null || need_apt+=(binutils-arm-none-eabi)
+if ((${#need_apt[@]})); then
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}" >/dev/null
+fi
+qemu-system-arm --version | head -1
+mkdir -p "$OUT"
+rm -f "$OUT"/*.log "$OUT"/*.elf "$OUT"/host-*.txt
+
+# run_qemu MACHINE ELF LOG: runs the firmware, fails unless it exits 0.
+run_qemu() {
+    local status=0
+    timeout 300 qemu-system-arm -machine "$1" -nographic -monitor none \
+        -semihosting-config enable=on,target=native -icount shift=0 -kernel "$2" >"$3" 2>&1 </dev/null || status=$?
+    ((status == 0)) || { cat "$3" >&2; fail "$2 on $1 exited $status"; }
+}
+field() { grep -o "\b$1=[^ ]*" "$2" | head -1 | cut -d= -f2; }
+
+echo "== build and run under QEMU"
+cd "$FW"
+for target in "${TARGETS[@]}"; do
+    machine="$(machine_of "$target")"
+    for format in "${FORMATS[@]}"; do
+        cargo build --quiet --release --target "$target" --features "$format"
+        elf="$OUT/bench-$target-$format.elf"
+        cp "target/$target/release/bench" "$elf"
+        log="$OUT/$target-$format.log"
+        run_qemu "$machine" "$elf" "$log"
+        grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$log" || fail "$log: no checksum line"
+        # The counting method against loops of exactly known length: within
+        # two ticks (≤ 125 instructions) of the expected count.
+        while read -r expected measured; do
+            ((measured - expected <= 125 && expected - measured <= 125)) ||
+                fail "$log: calibration loop of $expected instructions measured $measured"
+        done < <(sed -n 's/^calibration_expected=\([0-9]*\) calibration_measured=\([0-9]*\)$/\1 \2/p' "$log")
+        echo "$target $format: $(head -1 "$log") $(field per_pixel "$log") instr/px stack=$(field stack "$log")"
+    done
+done
+
+echo "== host checksums"
+cd "$ROOT"
+cargo build --quiet --release --example render
+for format in "${FORMATS[@]}"; do
+    host="$OUT/host-$format.txt"
+    ppm="$(mktemp --suffix=.ppm)"
+    cargo run --quiet --release --example render -- scenes/bench.toml --format "$format" --checksum --out "$ppm" >"$host"
+    rm -f "$ppm"
+    host_sum="$(grep -o '^checksum=0x[0-9a-f]*' "$host" | cut -d= -f2)"
+    [[ -n "$host_sum" ]] || fail "host render --checksum printed no checksum for $format"
+    for target in "${TARGETS[@]}"; do
+        log="$OUT/$target-$format.log"
+        mcu_sum="$(field checksum "$log")"
+        if [[ "$mcu_sum" == "$host_sum" ]]; then
+            echo "match $target $format $mcu_sum"
+        elif is_fixed "$format"; then
+            fail "$target $format: firmware $mcu_sum, host $host_sum"
+        else
+            echo "DIFFER $target $format: firmware $mcu_sum, host $host_sum (reported, not required)"
+        fi
+    done
+done
+
+echo "== panic-free link proof (thumbv6m, release)"
+cd "$FW"
+for format in "${FORMATS[@]}"; do
+    # Links only if no panic path survives in validation, analysis, render
+    # and reporting: the panic handler calls an undefined symbol.
+    cargo build --quiet --release --target thumbv6m-none-eabi --features "$format,panic-proof" ||
+        fail "panic-proof build for $format: a panic path is reachable (undefined fixray_panic_path_is_reachable)"
+    elf="$OUT/proof-thumbv6m-none-eabi-$format.elf"
+    cp target/thumbv6m-none-eabi/release/bench "$elf"
+    run_qemu microbit "$elf" "$OUT/proof-$format.log"
+    [[ "$(field checksum "$OUT/proof-$format.log")" == "$(field checksum "$OUT/thumbv6m-none-eabi-$format.log")" ]] ||
+        fail "panic-proof firmware for $format renders another checksum"
+    echo "panic-free: $format"
+done
+
+echo "== display-driver examples"
+cargo build --quiet --release --target thumbv6m-none-eabi --examples
+cargo build --quiet --release --target thumbv7em-none-eabihf --examples
+for example in st7789 ssd1306; do
+    for target in "${TARGETS[@]}"; do
+        log="$OUT/example-$example-$target.log"
+        run_qemu "$(machine_of "$target")" "target/$target/release/examples/$example" "$log"
+        echo "$example $target: $(cat "$log")"
+    done
+done
+
+echo "== budgets (i16f16, thumbv6m, capacity 8 spheres)"
+log="$OUT/thumbv6m-none-eabi-i16f16.log"
+elf="$OUT/bench-thumbv6m-none-eabi-i16f16.elf"
+if [[ -f "$log" ]]; then
+    read -r flash static < <("$FW/footprint.sh" --sizes "$elf")
+    render_ram=$((static + $(field renderer_bytes "$log") + $(field draw_stack "$log")))
+    peak_ram=$((static + $(field stack "$log")))
+    echo "render RAM $render_ram <= $BUDGET_RENDER_RAM; peak RAM $peak_ram <= $BUDGET_PEAK_RAM; flash $flash <= $BUDGET_FLASH"
+    ((render_ram <= BUDGET_RENDER_RAM)) || fail "render RAM $render_ram B exceeds the budget of $BUDGET_RENDER_RAM B"
+    ((peak_ram <= BUDGET_PEAK_RAM)) || fail "peak RAM $peak_ram B exceeds the budget of $BUDGET_PEAK_RAM B"
+    ((flash <= BUDGET_FLASH)) || fail "flash $flash B exceeds the budget of $BUDGET_FLASH B"
+fi
+
+echo "== footprint"
+"$FW/footprint.sh"
+echo "firmware ci: all passed"
