@@ -37,7 +37,7 @@
 //!   ray's distance to the centre — is off by at most
 //!   `E = δr + |δp⊥| + along²/(2r) + |δf|`, scaled back by `2^k`, plus the
 //!   rounding of the inputs into the format when the scene is given in
-//!   another one. The silhouette cone, `sin α = r/|f|`, then widens or
+//!   another one (computed exactly, value by value). The silhouette cone, `sin α = r/|f|`, then widens or
 //!   narrows to `sin α = (r ± E)/|f|`; the difference of the two angles is
 //!   the sphere's term.
 //! - **Depth order of two spheres.** Each computed hit lies within
@@ -232,13 +232,17 @@ impl Analysis {
         let view = View::new(camera);
         let rd = Rounding::new(format);
         let w = rd.w;
-        // Half an ulp of the format at magnitude m: the rounding of an input.
-        let half_ulp = |m: f64| {
+        // The rounding of an input into the format, exactly: a scene whose
+        // values are representable (the lecture camera) pays nothing.
+        let moved = |x: f64| {
             if input_rounding {
-                0.5 * format.ulp_at(m)
+                libm::fabs(rounded(format, x) - x)
             } else {
                 0.0
             }
+        };
+        let moved3 = |v: Vec3<f64>| {
+            libm::sqrt(moved(v.x) * moved(v.x) + moved(v.y) * moved(v.y) + moved(v.z) * moved(v.z))
         };
         let sqrt3 = libm::sqrt(3.0);
 
@@ -252,10 +256,8 @@ impl Analysis {
         let normalize = sqrt3 * rd.ratio(w) / w;
         let eta = length_error / (1.0 - length_error).max(f64::MIN_POSITIVE) + normalize;
         let [tl, tr, _, bl] = camera.view_plane().map(Vec3::to_f64);
-        let corner_rounding = [tl, tr, bl]
-            .iter()
-            .fold(0.0f64, |m, c| m.max(sqrt3 * half_ulp(c.max_abs())));
-        let eye_rounding = sqrt3 * half_ulp(view.eye.max_abs());
+        let corner_rounding = [tl, tr, bl].iter().fold(0.0f64, |m, &c| m.max(moved3(c)));
+        let eye_rounding = moved3(view.eye);
         // A sample point is an affine combination of three corners with
         // weights of total magnitude at most 3.
         let ray_angle = if d_error < 0.5 * d_min && eta < 0.5 {
@@ -289,7 +291,7 @@ impl Analysis {
                 };
                 let dh2 = 2.0 * r_s * (dr + sqrt3 * dp) + along * along + disc;
                 let dh = (r_s - libm::sqrt((r_s * r_s - dh2).max(0.0))).max(dh2 / (2.0 * r_s)) + df;
-                let input = sqrt3 * half_ulp(q.max_abs()) + half_ulp(r) + eye_rounding;
+                let input = moved3(q) + moved(r) + eye_rounding;
                 let sil = dh / scale + input;
                 let depth = (dh + db + eta * d_s + rd.down(r_s) + rd.add(w)) / scale + input;
                 SphereError { sil, depth }

@@ -3,14 +3,17 @@
 //! `max(⌈bound⌉, 1)` from a reference silhouette shows another sphere, and
 //! a bound under one pixel means only silhouette pixels differ. Where the
 //! sampled reference has no silhouette near a wrong pixel (a feature
-//! smaller than a pixel), a reference sampled 7 times finer per axis
+//! smaller than a pixel, or one just outside the image), a reference
+//! sampled 7 times finer per axis, on a view plane extended by the bound,
 //! decides whether the exact image changes within the bound.
 //!
 //! `PROPTEST_CASES` overrides the number of cases per format (default 40:
 //! the whole file then runs in well under a minute in debug).
 
 use fixed::types::{I8F8, I12F20, I16F16, I32F32};
-use fixray::{Analysis, Camera, Comparison, Real, Reference, Renderer, SEARCH_RADIUS, Scene, Sphere, Vec3};
+use fixray::{
+    Analysis, Camera, Comparison, Real, Reference, Renderer, SEARCH_RADIUS, Scene, Sphere, Vec3,
+};
 use proptest::prelude::*;
 
 const N: usize = 4;
@@ -25,12 +28,25 @@ type Ball = ((f64, f64, f64), f64);
 /// ±`scale` wide) at `eye`, with spheres placed relative to it.
 fn build(eye: (f64, f64, f64), scale: f64, balls: &[Ball]) -> Option<Scene<f64, N>> {
     let e = Vec3::new(eye.0, eye.1, eye.2);
-    let at = |x: f64, y: f64, z: f64| Vec3::new(eye.0 + scale * x, eye.1 + scale * y, eye.2 + scale * z);
-    let corners = [at(-1.0, 1.0, 1.0), at(1.0, 1.0, 1.0), at(1.0, -1.0, 1.0), at(-1.0, -1.0, 1.0)];
-    let mut scene = Scene::new(Camera::new(e, corners, SIZE, SIZE).ok()?, [0.45; 3], [0.0; 3]).ok()?;
+    let at =
+        |x: f64, y: f64, z: f64| Vec3::new(eye.0 + scale * x, eye.1 + scale * y, eye.2 + scale * z);
+    let corners = [
+        at(-1.0, 1.0, 1.0),
+        at(1.0, 1.0, 1.0),
+        at(1.0, -1.0, 1.0),
+        at(-1.0, -1.0, 1.0),
+    ];
+    let mut scene = Scene::new(
+        Camera::new(e, corners, SIZE, SIZE).ok()?,
+        [0.45; 3],
+        [0.0; 3],
+    )
+    .ok()?;
     for (i, &((x, y, z), r)) in balls.iter().enumerate() {
         let rho = [i as f64 / 10.0, 0.45 - i as f64 / 10.0, 0.2];
-        scene.push(Sphere::new(at(x, y, z), scale * r, rho).ok()?).ok()?;
+        scene
+            .push(Sphere::new(at(x, y, z), scale * r, rho).ok()?)
+            .ok()?;
     }
     Some(scene)
 }
@@ -45,10 +61,26 @@ fn balls() -> impl Strategy<Value = Vec<Ball>> {
 /// every pixel centre is a fine sample).
 const FINE: u32 = 7;
 
-/// `scene` on a grid `FINE` times finer.
-fn fine(scene: &Scene<f64, N>) -> Scene<f64, N> {
+/// `scene` on a grid `FINE` times finer, its view plane extended by
+/// `margin` pixels on every side: a boundary just outside the image still
+/// counts (a sliver of a sphere at the border).
+fn fine(scene: &Scene<f64, N>, margin: u32) -> Scene<f64, N> {
     let cam = scene.camera();
-    let camera = Camera::new(cam.eye(), cam.view_plane(), cam.width() * FINE, cam.height() * FINE).expect("finer grid");
+    let [tl, tr, br, bl] = cam.view_plane();
+    let m = f64::from(margin);
+    let across = tr.sub(tl).scale(m / f64::from(cam.width()));
+    let down = bl.sub(tl).scale(m / f64::from(cam.height()));
+    let corners = [
+        tl.sub(across).sub(down),
+        tr.add(across).sub(down),
+        br.add(across).add(down),
+        bl.sub(across).add(down),
+    ];
+    let (w, h) = (
+        (cam.width() + 2 * margin) * FINE,
+        (cam.height() + 2 * margin) * FINE,
+    );
+    let camera = Camera::new(cam.eye(), corners, w, h).expect("finer grid");
     let mut out = Scene::new(camera, scene.ambient(), scene.background()).expect("same light");
     for s in scene.spheres() {
         out.push(*s).expect("same capacity");
@@ -57,22 +89,19 @@ fn fine(scene: &Scene<f64, N>) -> Scene<f64, N> {
 }
 
 /// Whether the exact image changes within `radius` pixels (Chebyshev) of
-/// pixel (`row`, `col`)'s centre, sampled `FINE` times per pixel.
+/// pixel (`row`, `col`)'s centre, sampled `FINE` times per pixel; `fine`
+/// has a margin of `radius` pixels.
 ///
 /// The comparison's silhouettes are those of the sampled reference: a
 /// feature narrower than a pixel (a far sphere, a sliver at the border) may
 /// cover no sample and so have none. This is the guarantee for it.
 fn exact_boundary_near(fine: &Reference<'_, N>, row: u32, col: u32, radius: u32) -> bool {
-    let cam = fine.scene().camera();
-    let centre = |i: u32| i64::from(i * FINE + FINE / 2);
+    let centre = |i: u32| i64::from((i + radius) * FINE + FINE / 2);
     let (r0, c0) = (centre(row), centre(col));
     let here = fine.trace(r0 as u32, c0 as u32);
     let reach = i64::from(radius * FINE);
-    let rows = (r0 - reach).max(0)..=(r0 + reach).min(i64::from(cam.height()) - 1);
-    rows.into_iter().any(|r| {
-        let cols = (c0 - reach).max(0)..=(c0 + reach).min(i64::from(cam.width()) - 1);
-        cols.into_iter().any(|c| fine.trace(r as u32, c as u32) != here)
-    })
+    (r0 - reach..=r0 + reach)
+        .any(|r| (c0 - reach..=c0 + reach).any(|c| fine.trace(r as u32, c as u32) != here))
 }
 
 /// Checks the guarantee for `scene` rendered in `S`.
@@ -86,15 +115,16 @@ fn check<S: Real>(scene: &Scene<f64, N>) -> Result<(), TestCaseError> {
     let renderer = Renderer::new(&converted);
     let cmp = Comparison::new(&reference, &renderer);
     let allowed = bound.ceil().max(1.0);
-    let distance_ok = allowed > f64::from(SEARCH_RADIUS) || f64::from(cmp.max_silhouette_distance) <= allowed;
+    let distance_ok =
+        allowed > f64::from(SEARCH_RADIUS) || f64::from(cmp.max_silhouette_distance) <= allowed;
     if distance_ok && (bound >= 1.0 || cmp.interior_mismatches == 0) {
         return Ok(());
     }
     // Some wrong pixel is far from every sampled silhouette: it must still
     // be within the bound of the exact image's boundary.
-    let fine_scene = fine(scene);
-    let fine_reference = Reference::new(&fine_scene);
     let radius = allowed.min(f64::from(SEARCH_RADIUS)) as u32;
+    let fine_scene = fine(scene, radius);
+    let fine_reference = Reference::new(&fine_scene);
     for row in 0..SIZE {
         for col in 0..SIZE {
             if renderer.trace(row, col) != reference.trace(row, col) {
@@ -110,7 +140,10 @@ fn check<S: Real>(scene: &Scene<f64, N>) -> Result<(), TestCaseError> {
 }
 
 fn cases() -> u32 {
-    std::env::var("PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(40)
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(40)
 }
 
 /// One property per format: the eye anywhere in the middle half of the
