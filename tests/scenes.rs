@@ -10,17 +10,31 @@ use fixray::{
     SCENE_FILE_CAPACITY, Sphere, Vec3, auto_format, load_scene, with_format,
 };
 
-/// The scene files, sorted by name.
+/// The scene files under `scenes/`, subfolders included, sorted by path.
 fn scene_files() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|entry| entry.unwrap().path())
-        .filter(|path| path.extension().is_some_and(|e| e == "toml"))
-        .collect();
+    fn collect(dir: &Path, files: &mut Vec<PathBuf>) {
+        let entries = std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        for entry in entries {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                collect(&path, files);
+            } else if path.extension().is_some_and(|e| e == "toml") {
+                files.push(path);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    collect(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes"),
+        &mut files,
+    );
     files.sort();
     files
 }
+
+/// Debug builds trace about 30 times slower; scenes above this many pixels
+/// are left to the release run (`cargo test --release`), which CI also runs.
+const DEBUG_PIXEL_LIMIT: u64 = 1 << 18;
 
 fn load(name: &str) -> FileScene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -49,8 +63,14 @@ fn every_scene_differs_from_the_reference_only_at_silhouettes() {
     assert!(!files.is_empty());
     let mut failures = Vec::new();
     for path in &files {
-        let name = path.file_name().unwrap().to_string_lossy();
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+        let name = path.strip_prefix(&root).unwrap_or(path).to_string_lossy();
         let scene = load_scene(path).unwrap_or_else(|e| panic!("{e}"));
+        let pixels = u64::from(scene.camera().width()) * u64::from(scene.camera().height());
+        if cfg!(debug_assertions) && pixels > DEBUG_PIXEL_LIMIT {
+            println!("{name}: {pixels} pixels, checked by the release run only");
+            continue;
+        }
         let auto = auto_format(&scene);
         let formats = [
             ("f64", Format::F64),
@@ -67,12 +87,12 @@ fn every_scene_differs_from_the_reference_only_at_silhouettes() {
                     label != "auto" && label != "f64",
                     "{name}: {label} refused: {refusal}"
                 );
-                println!("{name:14} {label:6}            refused: {refusal}");
+                println!("{name:20} {label:6}            refused: {refusal}");
                 continue;
             }
             let c = with_format(format, CompareIn(&scene));
             println!(
-                "{name:14} {label:6} = {:7} interior {:3}  silhouette {:4}  of {:6}  max channel error {:3}  bound {:.2e} px",
+                "{name:20} {label:6} = {:7} interior {:3}  silhouette {:4}  of {:6}  max channel error {:3}  bound {:.2e} px",
                 format.to_string(),
                 c.interior_mismatches,
                 c.silhouette_mismatches,
