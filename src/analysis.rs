@@ -269,34 +269,36 @@ impl Analysis {
         };
 
         // Per sphere.
-        let errors: heapless::Vec<SphereError, N> = scene
-            .spheres()
-            .iter()
-            .map(|sphere| {
-                let q = sphere.center().to_f64();
-                let r = sphere.radius().to_f64();
-                let dist = q.sub(view.eye).length();
-                let scale = pow2_f64(-fit_shift(dist + r, format.work_exp()));
-                let (d_s, r_s) = (dist * scale, r * scale);
-                let df = sqrt3 * rd.nearest(w);
-                let dr = rd.scale(r_s);
-                let db = dd_error / w + rd.scale(w);
-                let dp = rd.nearest(w * w) / w + rd.scale(w) + rd.add(w);
-                let along = (2.0 * eta + eta * eta) * d_s + db * (1.0 + eta) + sqrt3 * dp;
-                // f32 forms Δ in f64, f64 in itself: four roundings at 2^−53.
-                let disc = if rd.fixed {
-                    0.0
-                } else {
-                    8.0 * pow2_f64(-53) * r_s * r_s
-                };
-                let dh2 = 2.0 * r_s * (dr + sqrt3 * dp) + along * along + disc;
-                let dh = (r_s - libm::sqrt((r_s * r_s - dh2).max(0.0))).max(dh2 / (2.0 * r_s)) + df;
-                let input = moved3(q) + moved(r) + eye_rounding;
-                let sil = dh / scale + input;
-                let depth = (dh + db + eta * d_s + rd.down(r_s) + rd.add(w)) / scale + input;
-                SphereError { sil, depth }
-            })
-            .collect();
+        let per_sphere = scene.spheres().iter().map(|sphere| {
+            let q = sphere.center().to_f64();
+            let r = sphere.radius().to_f64();
+            let dist = q.sub(view.eye).length();
+            let scale = pow2_f64(-fit_shift(dist + r, format.work_exp()));
+            let (d_s, r_s) = (dist * scale, r * scale);
+            let df = sqrt3 * rd.nearest(w);
+            let dr = rd.scale(r_s);
+            let db = dd_error / w + rd.scale(w);
+            let dp = rd.nearest(w * w) / w + rd.scale(w) + rd.add(w);
+            let along = (2.0 * eta + eta * eta) * d_s + db * (1.0 + eta) + sqrt3 * dp;
+            // f32 forms Δ in f64, f64 in itself: four roundings at 2^−53.
+            let disc = if rd.fixed {
+                0.0
+            } else {
+                8.0 * pow2_f64(-53) * r_s * r_s
+            };
+            let dh2 = 2.0 * r_s * (dr + sqrt3 * dp) + along * along + disc;
+            let dh = (r_s - libm::sqrt((r_s * r_s - dh2).max(0.0))).max(dh2 / (2.0 * r_s)) + df;
+            let input = moved3(q) + moved(r) + eye_rounding;
+            let sil = dh / scale + input;
+            let depth = (dh + db + eta * d_s + rd.down(r_s) + rd.add(w)) / scale + input;
+            SphereError { sil, depth }
+        });
+        // At most N spheres, so no push fails; `collect` into a heapless
+        // Vec would carry a panic path (its overflow `expect`).
+        let mut errors: heapless::Vec<SphereError, N> = heapless::Vec::new();
+        per_sphere.for_each(|e| {
+            let _ = errors.push(e);
+        });
 
         let mut worst = 0.0f64;
         for (sphere, error) in scene.spheres().iter().zip(&errors) {
@@ -371,7 +373,7 @@ fn pair_angle<T: Real>(view: &View, a: &crate::Sphere<T>, b: &crate::Sphere<T>, 
     let near = libm::fabs(qa.sub(view.eye).length() - ra)
         .max(libm::fabs(qb.sub(view.eye).length() - rb))
         - error;
-    if !(near > 0.0) {
+    if near.is_nan() || near <= 0.0 {
         return f64::INFINITY;
     }
     let band = band_arc(ra, rb, d, error).max(band_arc(rb, ra, d, error));
@@ -383,7 +385,7 @@ fn pair_angle<T: Real>(view: &View, a: &crate::Sphere<T>, b: &crate::Sphere<T>, 
 /// point within `error` of the other sphere (the band's whole width when
 /// they do not intersect).
 fn band_arc(ra: f64, rb: f64, d: f64, error: f64) -> f64 {
-    if !(d > 0.0) {
+    if d.is_nan() || d <= 0.0 {
         return core::f64::consts::PI * ra; // concentric: the whole sphere
     }
     // Polar angle φ on sphere a from the axis towards b: |x − q_b|² =
@@ -418,7 +420,9 @@ fn first_misfit<T: Real, const N: usize>(
                 format,
             })
     };
-    let vanishes = |r: f64| input_rounding && !(rounded(format, r) > 0.0);
+    let vanishes = |r: f64| {
+        input_rounding && rounded(format, r).partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater)
+    };
     let camera = scene.camera();
     check(&camera.eye().to_array(), Field::Eye)
         .or_else(|| {

@@ -213,8 +213,8 @@ macro_rules! impl_float {
                 // f64 rounds each step at 2^−53 relative.
                 let sq = |x: $float| f64::from(x) * f64::from(x);
                 let diff = sq(self) - (sq(p[0]) + sq(p[1]) + sq(p[2]));
-                // `!(>=)` also refuses NaN (∞ − ∞ of hostile inputs).
-                if !(diff >= 0.0) {
+                // NaN comes from ∞ − ∞ of hostile inputs: a miss too.
+                if diff.is_nan() || diff < 0.0 {
                     return None;
                 }
                 Some(clamp_float(libm::sqrt(diff) as $float))
