@@ -15,8 +15,14 @@ use fixray::{Format, Scene, auto_format};
 const CAPACITY: usize = 8;
 
 /// The features that name a format, and the format each names.
-const FORMAT_FEATURES: [(&str, &str); 6] =
-    [("F32", "f32"), ("F64", "f64"), ("I8F8", "i8f8"), ("I16F16", "i16f16"), ("I12F20", "i12f20"), ("I32F32", "i32f32")];
+const FORMAT_FEATURES: [(&str, &str); 6] = [
+    ("F32", "f32"),
+    ("F64", "f64"),
+    ("I8F8", "i8f8"),
+    ("I16F16", "i16f16"),
+    ("I12F20", "i12f20"),
+    ("I32F32", "i32f32"),
+];
 
 fn main() -> Result<(), String> {
     let out = PathBuf::from(env::var("OUT_DIR").map_err(|e| e.to_string())?);
@@ -38,17 +44,41 @@ fn main() -> Result<(), String> {
     println!("cargo:rerun-if-changed={}", scene_path.display());
     let scene = fixray::load_scene(&scene_path).map_err(|e| e.to_string())?;
     if scene.spheres().len() > CAPACITY {
-        return Err(format!("{}: {} spheres, the firmware holds {CAPACITY}", scene_path.display(), scene.spheres().len()));
+        return Err(format!(
+            "{}: {} spheres, the firmware holds {CAPACITY}",
+            scene_path.display(),
+            scene.spheres().len()
+        ));
     }
 
     let format = selected_format(&scene)?;
     let mut code = String::new();
     let w = |code: &mut String, s: String| code.push_str(&s);
-    w(&mut code, format!("/// The render's number format.\npub type Num = {};\n", rust_type(format)?));
-    w(&mut code, format!("/// The name of [`Num`]'s format.\npub const FORMAT_NAME: &str = \"{format}\";\n"));
-    w(&mut code, format!("/// The QEMU machine of this target.\npub const MACHINE: &str = \"{machine}\";\n"));
-    w(&mut code, format!("/// SysTick's processor clock on that machine, in Hz.\npub const CORE_CLOCK_HZ: u32 = {clock_hz};\n"));
-    w(&mut code, format!("/// Sphere capacity of the scene.\npub const CAPACITY: usize = {CAPACITY};\n"));
+    w(
+        &mut code,
+        format!(
+            "/// The render's number format.\npub type Num = {};\n",
+            rust_type(format)?
+        ),
+    );
+    w(
+        &mut code,
+        format!("/// The name of [`Num`]'s format.\npub const FORMAT_NAME: &str = \"{format}\";\n"),
+    );
+    w(
+        &mut code,
+        format!("/// The QEMU machine of this target.\npub const MACHINE: &str = \"{machine}\";\n"),
+    );
+    w(
+        &mut code,
+        format!(
+            "/// SysTick's processor clock on that machine, in Hz.\npub const CORE_CLOCK_HZ: u32 = {clock_hz};\n"
+        ),
+    );
+    w(
+        &mut code,
+        format!("/// Sphere capacity of the scene.\npub const CAPACITY: usize = {CAPACITY};\n"),
+    );
     let camera = scene.camera();
     let v = |p: fixray::Vec3<f64>| format!("[{:?}, {:?}, {:?}]", p.x, p.y, p.z);
     let c = |p: [f64; 3]| format!("[{:?}, {:?}, {:?}]", p[0], p[1], p[2]);
@@ -64,7 +94,13 @@ fn main() -> Result<(), String> {
         c(scene.background()),
     );
     for s in scene.spheres() {
-        let _ = writeln!(code, "        SphereData {{ center: {}, radius: {:?}, ambient: {} }},", v(s.center()), s.radius(), c(s.ambient()));
+        let _ = writeln!(
+            code,
+            "        SphereData {{ center: {}, radius: {:?}, ambient: {} }},",
+            v(s.center()),
+            s.radius(),
+            c(s.ambient())
+        );
     }
     code.push_str("    ],\n};\n");
     fs::write(out.join("bench_scene.rs"), code).map_err(|e| e.to_string())?;
@@ -95,9 +131,9 @@ fn rust_type(format: Format) -> Result<String, String> {
     match format {
         Format::F32 => Ok("f32".into()),
         Format::F64 => Ok("f64".into()),
-        Format::Fixed { bits, frac } if matches!(bits, 16 | 32 | 64) && frac <= bits => {
-            Ok(format!("fixray::fixed::FixedI{bits}<fixray::fixed::types::extra::U{frac}>"))
-        }
+        Format::Fixed { bits, frac } if matches!(bits, 16 | 32 | 64) && frac <= bits => Ok(
+            format!("fixray::fixed::FixedI{bits}<fixray::fixed::types::extra::U{frac}>"),
+        ),
         Format::Fixed { .. } => Err(format!("no fixed-point type for {format}")),
     }
 }

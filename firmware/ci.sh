@@ -54,8 +54,12 @@ run_qemu() {
 }
 field() { grep -o "\b$1=[^ ]*" "$2" | head -1 | cut -d= -f2; }
 
-echo "== build and run under QEMU"
+echo "== fmt and clippy"
 cd "$FW"
+cargo fmt --check
+cargo clippy --quiet --release --target thumbv6m-none-eabi --features i16f16 --all-targets -- -D warnings
+
+echo "== build and run under QEMU"
 for target in "${TARGETS[@]}"; do
     machine="$(machine_of "$target")"
     for format in "${FORMATS[@]}"; do
@@ -77,11 +81,14 @@ done
 
 echo "== host checksums"
 cd "$ROOT"
+# `cargo run --release --example render -- ...`, built once and then run
+# directly: one build, not a fingerprint check per format.
 cargo build --quiet --release --example render
+render="${CARGO_TARGET_DIR:-$ROOT/target}/release/examples/render"
 for format in "${FORMATS[@]}"; do
     host="$OUT/host-$format.txt"
     ppm="$(mktemp --suffix=.ppm)"
-    cargo run --quiet --release --example render -- scenes/bench.toml --format "$format" --checksum --out "$ppm" >"$host"
+    "$render" scenes/bench.toml --format "$format" --checksum --out "$ppm" >"$host"
     rm -f "$ppm"
     host_sum="$(grep -o '^checksum=0x[0-9a-f]*' "$host" | cut -d= -f2)"
     [[ -n "$host_sum" ]] || fail "host render --checksum printed no checksum for $format"

@@ -10,7 +10,6 @@
 #![no_main]
 
 use cortex_m_rt::entry;
-use cortex_m_semihosting::debug;
 use fixray::Renderer;
 use fixray::fixed::types::I16F16;
 use fixray_firmware::hal_shim::{I2cShim, Tally};
@@ -24,7 +23,12 @@ use ssd1306::{I2CDisplayInterface, Ssd1306};
 const OLED: SceneData = SceneData {
     width: 128,
     height: 64,
-    view_plane: [[-1.0, 0.5, 0.0], [1.0, 0.5, 0.0], [1.0, -0.5, 0.0], [-1.0, -0.5, 0.0]],
+    view_plane: [
+        [-1.0, 0.5, 0.0],
+        [1.0, 0.5, 0.0],
+        [1.0, -0.5, 0.0],
+        [-1.0, -0.5, 0.0],
+    ],
     ..BENCH
 };
 
@@ -32,16 +36,21 @@ const OLED: SceneData = SceneData {
 fn main() -> ! {
     let tally = Tally::new();
     let ok = render(&tally).is_some();
-    Line::new().str("ssd1306 i2c_bytes=").dec(tally.bytes().into()).str(" i2c_hash=").hex32(tally.hash()).print();
-    debug::exit(if ok { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
-    loop {}
+    Line::new()
+        .str("ssd1306 i2c_bytes=")
+        .dec(tally.bytes().into())
+        .str(" i2c_hash=")
+        .hex32(tally.hash())
+        .print();
+    fixray_firmware::exit(ok)
 }
 
 /// Everything a board needs: the driver, the scene, one draw call, flush.
 fn render(tally: &Tally) -> Option<()> {
     let interface = I2CDisplayInterface::new(I2cShim::new(tally));
     // Buffered mode: the driver keeps the panel's 1 KiB frame buffer.
-    let mut display = Ssd1306::new(interface, DisplaySize128x64, DisplayRotation::Rotate0).into_buffered_graphics_mode();
+    let mut display = Ssd1306::new(interface, DisplaySize128x64, DisplayRotation::Rotate0)
+        .into_buffered_graphics_mode();
     display.init().ok()?;
     let scene = OLED.to_scene::<I16F16, 8>().ok()?;
     Renderer::new(&scene).draw_dithered(&mut display).ok()?;
@@ -50,6 +59,5 @@ fn render(tally: &Tally) -> Option<()> {
 
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
-    debug::exit(debug::EXIT_FAILURE);
-    loop {}
+    fixray_firmware::exit(false)
 }

@@ -8,24 +8,27 @@
 #![no_main]
 
 use cortex_m_rt::entry;
-use cortex_m_semihosting::debug;
 use fixray::Renderer;
 use fixray::fixed::types::I16F16;
+use fixray_firmware::BENCH;
 use fixray_firmware::hal_shim::{DelayShim, PinShim, SpiShim, Tally};
 use fixray_firmware::report::Line;
-use fixray_firmware::BENCH;
+use mipidsi::Builder;
 use mipidsi::interface::SpiInterface;
 use mipidsi::models::ST7789;
 use mipidsi::options::ColorInversion;
-use mipidsi::Builder;
 
 #[entry]
 fn main() -> ! {
     let tally = Tally::new();
     let ok = render(&tally).is_some();
-    Line::new().str("st7789 spi_bytes=").dec(tally.bytes().into()).str(" spi_hash=").hex32(tally.hash()).print();
-    debug::exit(if ok { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
-    loop {}
+    Line::new()
+        .str("st7789 spi_bytes=")
+        .dec(tally.bytes().into())
+        .str(" spi_hash=")
+        .hex32(tally.hash())
+        .print();
+    fixray_firmware::exit(ok)
 }
 
 /// Everything a board needs: the driver, the scene, one draw call.
@@ -45,6 +48,5 @@ fn render(tally: &Tally) -> Option<()> {
 
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
-    debug::exit(debug::EXIT_FAILURE);
-    loop {}
+    fixray_firmware::exit(false)
 }

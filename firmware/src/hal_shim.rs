@@ -32,7 +32,10 @@ impl Default for Tally {
 impl Tally {
     /// Nothing seen yet.
     pub const fn new() -> Self {
-        Self { bytes: Cell::new(0), hash: Cell::new(0x811c_9dc5) }
+        Self {
+            bytes: Cell::new(0),
+            hash: Cell::new(0x811c_9dc5),
+        }
     }
 
     /// Bytes written to the bus so far.
@@ -46,10 +49,13 @@ impl Tally {
     }
 
     fn feed(&self, data: &[u8]) {
-        let hash = data.iter().fold(self.hash.get(), |h, &b| (h ^ u32::from(b)).wrapping_mul(0x0100_0193));
+        let hash = data.iter().fold(self.hash.get(), |h, &b| {
+            (h ^ u32::from(b)).wrapping_mul(0x0100_0193)
+        });
         self.hash.set(hash);
         // A frame is far below 4 GiB; wrapping keeps the shim panic-free.
-        self.bytes.set(self.bytes.get().wrapping_add(data.len() as u32));
+        self.bytes
+            .set(self.bytes.get().wrapping_add(data.len() as u32));
     }
 }
 
@@ -111,7 +117,11 @@ impl i2c::ErrorType for I2cShim<'_> {
 }
 
 impl I2c for I2cShim<'_> {
-    fn transaction(&mut self, _address: u8, operations: &mut [i2c::Operation<'_>]) -> Result<(), Infallible> {
+    fn transaction(
+        &mut self,
+        _address: u8,
+        operations: &mut [i2c::Operation<'_>],
+    ) -> Result<(), Infallible> {
         for operation in operations {
             match operation {
                 i2c::Operation::Write(data) => self.tally.feed(data),

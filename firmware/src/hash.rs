@@ -1,10 +1,10 @@
 //! A `DrawTarget` that hashes the frame and stores none of it.
 
+use embedded_graphics_core::Pixel;
 use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{OriginDimensions, Point, Size};
 use embedded_graphics_core::pixelcolor::{Rgb565, raw::RawU16};
 use embedded_graphics_core::prelude::RawData;
-use embedded_graphics_core::Pixel;
 
 /// FNV-1a's 32-bit offset basis.
 const FNV_OFFSET: u32 = 0x811c_9dc5;
@@ -40,7 +40,12 @@ pub struct HashTarget {
 impl HashTarget {
     /// A target for a frame of `size`.
     pub const fn new(size: Size) -> Self {
-        Self { size, next: Point::zero(), hash: FNV_OFFSET, pixels: 0 }
+        Self {
+            size,
+            next: Point::zero(),
+            hash: FNV_OFFSET,
+            pixels: 0,
+        }
     }
 
     /// The FNV-1a hash of the pixels drawn so far.
@@ -55,7 +60,10 @@ impl HashTarget {
 
     fn push(&mut self, at: Point, color: Rgb565) -> Result<(), OutOfOrder> {
         if at != self.next || self.pixels >= self.size.width.saturating_mul(self.size.height) {
-            return Err(OutOfOrder { at, expected: self.next });
+            return Err(OutOfOrder {
+                at,
+                expected: self.next,
+            });
         }
         let raw: u16 = RawU16::from(color).into_inner();
         for byte in raw.to_le_bytes() {
@@ -85,6 +93,8 @@ impl DrawTarget for HashTarget {
     where
         I: IntoIterator<Item = Pixel<Self::Color>>,
     {
-        pixels.into_iter().try_for_each(|Pixel(at, color)| self.push(at, color))
+        pixels
+            .into_iter()
+            .try_for_each(|Pixel(at, color)| self.push(at, color))
     }
 }

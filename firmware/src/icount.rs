@@ -25,7 +25,10 @@ static WRAPS: AtomicU32 = AtomicU32::new(0);
 
 /// Call from the `SysTick` exception handler: counts one wrap.
 pub fn on_wrap() {
-    WRAPS.store(WRAPS.load(Ordering::Relaxed).wrapping_add(1), Ordering::Relaxed);
+    WRAPS.store(
+        WRAPS.load(Ordering::Relaxed).wrapping_add(1),
+        Ordering::Relaxed,
+    );
 }
 
 /// A running SysTick in processor-clock mode, counting elapsed ticks.
@@ -61,7 +64,8 @@ impl Counter {
             let before = WRAPS.load(Ordering::Relaxed);
             let current = SYST::get_current();
             if WRAPS.load(Ordering::Relaxed) == before {
-                return u64::from(before) * (u64::from(RELOAD) + 1) + u64::from(RELOAD - current.min(RELOAD));
+                return u64::from(before) * (u64::from(RELOAD) + 1)
+                    + u64::from(RELOAD - current.min(RELOAD));
             }
         }
     }

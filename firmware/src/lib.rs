@@ -14,6 +14,19 @@ pub mod stack;
 
 use fixray::{Camera, Field, Real, Scene, SceneError, Sphere, Vec3};
 
+/// Ends the program through semihosting with QEMU exit code 0 (`success`)
+/// or 1; on a board without a debugger it sleeps forever.
+pub fn exit(success: bool) -> ! {
+    cortex_m_semihosting::debug::exit(if success {
+        cortex_m_semihosting::debug::EXIT_SUCCESS
+    } else {
+        cortex_m_semihosting::debug::EXIT_FAILURE
+    });
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
 /// A sphere of [`SceneData`], in the f64 values of the scene file.
 #[derive(Debug, Clone, Copy)]
 pub struct SphereData {
@@ -56,9 +69,19 @@ impl SceneData {
     /// validations as `Scene::<f64, _>::to_format` on the host, without an
     /// f64 copy of the scene on the stack.
     pub fn to_scene<S: Real, const N: usize>(&self) -> Result<Scene<S, N>, SceneError> {
-        let num = |value: f64, field: Field| S::checked_from_f64(value).ok_or(SceneError::DoesNotFit { field, value, format: S::FORMAT });
-        let vector = |v: [f64; 3], field: Field| -> Result<Vec3<S>, SceneError> { Vec3::new(v[0], v[1], v[2]).try_map(|c| num(c, field)) };
-        let color = |c: [f64; 3], field: Field| -> Result<[S; 3], SceneError> { Ok([num(c[0], field)?, num(c[1], field)?, num(c[2], field)?]) };
+        let num = |value: f64, field: Field| {
+            S::checked_from_f64(value).ok_or(SceneError::DoesNotFit {
+                field,
+                value,
+                format: S::FORMAT,
+            })
+        };
+        let vector = |v: [f64; 3], field: Field| -> Result<Vec3<S>, SceneError> {
+            Vec3::new(v[0], v[1], v[2]).try_map(|c| num(c, field))
+        };
+        let color = |c: [f64; 3], field: Field| -> Result<[S; 3], SceneError> {
+            Ok([num(c[0], field)?, num(c[1], field)?, num(c[2], field)?])
+        };
         let [tl, tr, br, bl] = self.view_plane;
         let camera = Camera::new(
             vector(self.eye, Field::Eye)?,
@@ -71,7 +94,11 @@ impl SceneData {
             self.width,
             self.height,
         )?;
-        let mut scene = Scene::new(camera, color(self.ambient, Field::AmbientLight)?, color(self.background, Field::Background)?)?;
+        let mut scene = Scene::new(
+            camera,
+            color(self.ambient, Field::AmbientLight)?,
+            color(self.background, Field::Background)?,
+        )?;
         for (i, s) in self.spheres.iter().enumerate() {
             let sphere = Sphere::new(
                 vector(s.center, Field::SphereCenter(i))?,
@@ -94,9 +121,17 @@ fn sphere_error(error: SceneError, index: usize) -> SceneError {
         other => other,
     };
     match error {
-        SceneError::NonPositiveRadius { field, value } => SceneError::NonPositiveRadius { field: relabel(field), value },
-        SceneError::NotFinite { field } => SceneError::NotFinite { field: relabel(field) },
-        SceneError::ColorOutOfRange { field, value } => SceneError::ColorOutOfRange { field: relabel(field), value },
+        SceneError::NonPositiveRadius { field, value } => SceneError::NonPositiveRadius {
+            field: relabel(field),
+            value,
+        },
+        SceneError::NotFinite { field } => SceneError::NotFinite {
+            field: relabel(field),
+        },
+        SceneError::ColorOutOfRange { field, value } => SceneError::ColorOutOfRange {
+            field: relabel(field),
+            value,
+        },
         other => other,
     }
 }

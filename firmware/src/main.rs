@@ -114,7 +114,11 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
     let draw_stack = repainted.peak_below_paint();
     let (checksum, pixels) = drawn?;
     Ok(Measured {
-        frame: Frame { checksum, pixels, bound_micropixels },
+        frame: Frame {
+            checksum,
+            pixels,
+            bound_micropixels,
+        },
         instructions,
         setup,
         setup_stack,
@@ -170,19 +174,44 @@ fn draw(renderer: &Renderer<Num, CAPACITY>) -> Result<(u32, u32), Failure> {
 #[inline(never)]
 fn report(m: &Measured, calibration: [u64; 2]) {
     let mut line = Line::new();
-    line.str("checksum=").hex32(m.frame.checksum).str(" pixels=").dec(m.frame.pixels.into()).print();
+    line.str("checksum=")
+        .hex32(m.frame.checksum)
+        .str(" pixels=")
+        .dec(m.frame.pixels.into())
+        .print();
     let tenths = m.instructions.saturating_mul(10) / u64::from(m.frame.pixels.max(1));
-    line.str("instructions=").dec(m.instructions).str(" per_pixel=").fixed_point(tenths, 1);
+    line.str("instructions=")
+        .dec(m.instructions)
+        .str(" per_pixel=")
+        .fixed_point(tenths, 1);
     line.str(" setup=").dec(m.setup).print();
-    line.str("stack=").dec(m.setup_stack.max(m.render_stack) as u64).str(" setup_stack=").dec(m.setup_stack as u64);
-    line.str(" render_stack=").dec(m.render_stack as u64).str(" draw_stack=").dec(m.draw_stack as u64);
+    line.str("stack=")
+        .dec(m.setup_stack.max(m.render_stack) as u64)
+        .str(" setup_stack=")
+        .dec(m.setup_stack as u64);
+    line.str(" render_stack=")
+        .dec(m.render_stack as u64)
+        .str(" draw_stack=")
+        .dec(m.draw_stack as u64);
     line.str(" painted=").dec(m.painted as u64);
-    line.str(" renderer_bytes=").dec(core::mem::size_of::<Renderer<Num, CAPACITY>>() as u64);
-    line.str(" scene_bytes=").dec(core::mem::size_of::<Scene<Num, CAPACITY>>() as u64).print();
-    line.str("format=").str(FORMAT_NAME).str(" machine=").str(MACHINE);
-    line.str(" silhouette_bound=").fixed_point(m.frame.bound_micropixels, 6).print();
+    line.str(" renderer_bytes=")
+        .dec(core::mem::size_of::<Renderer<Num, CAPACITY>>() as u64);
+    line.str(" scene_bytes=")
+        .dec(core::mem::size_of::<Scene<Num, CAPACITY>>() as u64)
+        .print();
+    line.str("format=")
+        .str(FORMAT_NAME)
+        .str(" machine=")
+        .str(MACHINE);
+    line.str(" silhouette_bound=")
+        .fixed_point(m.frame.bound_micropixels, 6)
+        .print();
     for (n, measured) in CALIBRATION_ITERATIONS.iter().zip(calibration) {
-        line.str("calibration_expected=").dec(2 * u64::from(*n)).str(" calibration_measured=").dec(measured).print();
+        line.str("calibration_expected=")
+            .dec(2 * u64::from(*n))
+            .str(" calibration_measured=")
+            .dec(measured)
+            .print();
     }
 }
 
@@ -202,7 +231,11 @@ fn report_failure(failure: &Failure) {
         }
         Failure::Order(e) => {
             // Coordinates of a frame of at most 16384² are non-negative.
-            line.str(": pixel (").dec(e.at.x.max(0) as u64).str(", ").dec(e.at.y.max(0) as u64).str(")");
+            line.str(": pixel (")
+                .dec(e.at.x.max(0) as u64)
+                .str(", ")
+                .dec(e.at.y.max(0) as u64)
+                .str(")");
         }
     }
     line.print();

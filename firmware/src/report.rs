@@ -23,7 +23,10 @@ impl Default for Line {
 impl Line {
     /// An empty line.
     pub const fn new() -> Self {
-        Self { buf: [0; CAPACITY], len: 0 }
+        Self {
+            buf: [0; CAPACITY],
+            len: 0,
+        }
     }
 
     fn byte(&mut self, b: u8) {
@@ -82,7 +85,11 @@ impl Line {
         self.str("0x");
         for shift in (0..8).rev() {
             let nibble = ((n >> (4 * shift)) & 0xf) as u8;
-            self.byte(if nibble < 10 { b'0' + nibble } else { b'a' + nibble - 10 });
+            self.byte(if nibble < 10 {
+                b'0' + nibble
+            } else {
+                b'a' + nibble - 10
+            });
         }
         self
     }

@@ -54,7 +54,10 @@ pub fn paint() -> Painted {
             options(nostack),
         );
     }
-    Painted { bottom, top: top.max(bottom) }
+    Painted {
+        bottom,
+        top: top.max(bottom),
+    }
 }
 
 impl Painted {
