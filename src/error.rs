@@ -60,6 +60,15 @@ pub enum SceneError {
         /// The radius given.
         value: f64,
     },
+    /// A positive radius that rounds to 0 in the number format.
+    RadiusRoundsToZero {
+        /// Which sphere.
+        field: Field,
+        /// The radius given.
+        value: f64,
+        /// The format it vanishes in.
+        format: Format,
+    },
     /// NaN or ±inf.
     NotFinite {
         /// Where.
@@ -110,6 +119,9 @@ impl SceneError {
         };
         match self {
             SceneError::NonPositiveRadius { field, value } => SceneError::NonPositiveRadius { field: relabel(field), value },
+            SceneError::RadiusRoundsToZero { field, value, format } => {
+                SceneError::RadiusRoundsToZero { field: relabel(field), value, format }
+            }
             SceneError::NotFinite { field } => SceneError::NotFinite { field: relabel(field) },
             SceneError::ColorOutOfRange { field, value } => SceneError::ColorOutOfRange { field: relabel(field), value },
             SceneError::DoesNotFit { field, value, format } => SceneError::DoesNotFit { field: relabel(field), value, format },
@@ -126,6 +138,9 @@ impl fmt::Display for SceneError {
             }
             SceneError::NonPositiveRadius { field, value } => {
                 write!(f, "{field} = {value}: a radius must be greater than 0")
+            }
+            SceneError::RadiusRoundsToZero { field, value, format } => {
+                write!(f, "{field} = {value} rounds to 0 in the {format} format; a radius must be greater than 0")
             }
             SceneError::NotFinite { field } => write!(f, "{field}: NaN or infinity is not allowed"),
             SceneError::ColorOutOfRange { field, value } => {

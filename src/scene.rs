@@ -100,9 +100,15 @@ impl<S: Real, const N: usize> Scene<S, N> {
         )?;
         let mut scene = Scene::new(camera, color(self.ambient, Field::AmbientLight)?, color(self.background, Field::Background)?)?;
         for (i, s) in self.spheres.iter().enumerate() {
+            let field = Field::SphereRadius(i);
+            let radius: T = convert(s.radius(), field)?;
+            if radius <= T::ZERO {
+                // The source radius is > 0 (validated): it vanished in T.
+                return Err(SceneError::RadiusRoundsToZero { field, value: s.radius().to_f64(), format: T::FORMAT });
+            }
             let sphere = Sphere::new(
                 vector(s.center(), Field::SphereCenter(i))?,
-                convert(s.radius(), Field::SphereRadius(i))?,
+                radius,
                 color(s.ambient(), Field::SphereAmbient(i))?,
             )
             .map_err(|e| e.for_sphere(i))?;
@@ -132,10 +138,16 @@ mod tests {
     fn conversion_names_the_sphere_that_breaks() {
         let mut scene = one_sphere(1.0);
         scene.push(Sphere::new(Vec3::new(0.0, 0.0, 3.0), 0.001, [0.5; 3]).unwrap()).unwrap();
-        // 0.001 rounds to 0 in I8F8 (ulp 1/256): refused as a radius, for sphere 1.
+        // 0.001 rounds to 0 in I8F8 (ulp 1/256): refused, naming sphere 1
+        // and the radius as given.
+        let err = scene.to_format::<I8F8, 2>().unwrap_err();
         assert_eq!(
-            scene.to_format::<I8F8, 2>(),
-            Err(SceneError::NonPositiveRadius { field: Field::SphereRadius(1), value: 0.0 })
+            err,
+            SceneError::RadiusRoundsToZero { field: Field::SphereRadius(1), value: 0.001, format: I8F8::FORMAT }
+        );
+        assert_eq!(
+            err.to_string(),
+            "sphere[1].radius = 0.001 rounds to 0 in the i8f8 format; a radius must be greater than 0"
         );
         assert!(scene.to_format::<I16F16, 2>().is_ok());
         assert_eq!(scene.to_format::<f64, 1>(), Err(SceneError::CapacityExceeded { capacity: 1 }));
