@@ -110,8 +110,12 @@ cd "$FW"
 for format in "${FORMATS[@]}"; do
     # Links only if no panic path survives in validation, analysis, render
     # and reporting: the panic handler calls an undefined symbol.
-    cargo build --quiet --release --target thumbv6m-none-eabi --features "$format,panic-proof" ||
-        fail "panic-proof build for $format: a panic path is reachable (undefined fixray_panic_path_is_reachable)"
+    if ! cargo build --quiet --release --target thumbv6m-none-eabi --features "$format,panic-proof" 2>"$OUT/proof-$format.err"; then
+        cat "$OUT/proof-$format.err" >&2
+        grep -q 'undefined symbol: fixray_panic_path_is_reachable' "$OUT/proof-$format.err" &&
+            fail "panic-proof build for $format: a panic path is reachable"
+        fail "panic-proof build for $format does not compile"
+    fi
     elf="$OUT/proof-thumbv6m-none-eabi-$format.elf"
     cp target/thumbv6m-none-eabi/release/bench "$elf"
     run_qemu microbit "$elf" "$OUT/proof-$format.log"

@@ -255,6 +255,10 @@ fn error_kind(error: &SceneError) -> &'static str {
         SceneError::DegenerateViewPlane => "the view plane is degenerate",
         SceneError::EyeInViewPlane => "the eye lies in the view plane",
         SceneError::ResolutionOutOfRange { .. } => "the resolution is out of range",
+        SceneError::RadiusRoundsToZero { .. } => "a radius rounds to zero",
+        // Kinds the library adds later still report something.
+        #[allow(unreachable_patterns)]
+        _ => "invalid scene",
     }
 }
 
