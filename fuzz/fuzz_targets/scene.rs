@@ -3,9 +3,12 @@
 
 #![no_main]
 
+use fixray::fixed::types::{
+    I0F16, I1F15, I1F31, I8F8, I12F20, I16F0, I16F16, I24F40, I32F32, I64F0,
+};
 use fixray::{
-    Analysis, Camera, Comparison, FileScene, Format, FormatVisitor, Real, Reference, Renderer, SCENE_FILE_CAPACITY,
-    Scene, auto_format, parse_scene, smallest_accepting_format, with_format,
+    Analysis, Camera, Comparison, FileScene, Real, Reference, Renderer, SCENE_FILE_CAPACITY, Scene,
+    auto_format, parse_scene, smallest_accepting_format,
 };
 use libfuzzer_sys::fuzz_target;
 
@@ -13,30 +16,31 @@ use libfuzzer_sys::fuzz_target;
 /// the same per pixel, and throughput matters more than size.
 const MAX_SIDE: u32 = 16;
 
-/// Formats at the edges of the layouts: the narrowest, the widest, no
-/// fraction or no integer bits, and the floats.
-const FORMATS: [&str; 12] =
-    ["i8f8", "i0f16", "i1f15", "i16f0", "i16f16", "i12f20", "i1f31", "i32f32", "i64f0", "i24f40", "f32", "f64"];
-
 /// Converts, renders every pixel (and one outside) and compares with the
-/// reference.
-struct Render<'a>(&'a FileScene);
-
-impl FormatVisitor for Render<'_> {
-    type Output = ();
-
-    fn visit<S: Real>(self) {
-        let Ok(scene) = self.0.to_format::<S, SCENE_FILE_CAPACITY>() else { return };
-        let renderer = Renderer::new(&scene);
-        let size = renderer.size();
-        for row in 0..size.height {
-            for col in 0..size.width {
-                let _ = renderer.color(row, col);
-            }
+/// reference, in `S`.
+fn render<S: Real>(scene: &FileScene) {
+    let Ok(converted) = scene.to_format::<S, SCENE_FILE_CAPACITY>() else {
+        return;
+    };
+    let renderer = Renderer::new(&converted);
+    let size = renderer.size();
+    for row in 0..size.height {
+        for col in 0..size.width {
+            let _ = renderer.color(row, col);
         }
-        let _ = renderer.trace(size.height, size.width);
-        let _ = Comparison::new(&Reference::new(self.0), &renderer);
     }
+    let _ = renderer.trace(size.height, size.width);
+    let _ = Comparison::new(&Reference::new(scene), &renderer);
+}
+
+/// Formats at the edges of the layouts: the narrowest, the widest, no
+/// fraction or no integer bits, and the floats. Named types rather than
+/// `with_format`, which would build all 117 under the sanitizer.
+macro_rules! each_format {
+    ($scene:expr, $small:expr; $($t:ty),*) => {$(
+        let _ = Analysis::new($scene, <$t as Real>::FORMAT);
+        render::<$t>($small);
+    )*};
 }
 
 /// `scene` with its grid clamped to `MAX_SIDE`.
@@ -52,16 +56,13 @@ fn small(scene: &FileScene) -> Option<FileScene> {
 }
 
 fuzz_target!(|data: &[u8]| {
-    let Ok(text) = std::str::from_utf8(data) else { return };
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
     let Ok(scene) = parse_scene(text) else { return };
     // The analysis runs on the scene as given (any grid size).
-    let auto = auto_format(&scene);
+    let _ = auto_format(&scene);
     let _ = smallest_accepting_format(&scene);
     let Some(small) = small(&scene) else { return };
-    for name in FORMATS {
-        let Ok(format) = name.parse::<Format>() else { continue };
-        let _ = Analysis::new(&scene, format);
-        with_format(format, Render(&small));
-    }
-    with_format(auto, Render(&small));
+    each_format!(&scene, &small; I8F8, I0F16, I1F15, I16F0, I16F16, I12F20, I1F31, I32F32, I64F0, I24F40, f32, f64);
 });
