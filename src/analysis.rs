@@ -186,14 +186,14 @@ impl View {
     fn new<T: Real>(camera: &crate::Camera<T>) -> Self {
         let eye = camera.eye().to_f64();
         let [tl, tr, br, bl] = camera.view_plane().map(Vec3::to_f64);
-        let across = tr.sub(tl);
-        let down = bl.sub(tl);
+        let across = tr.minus(tl);
+        let down = bl.minus(tl);
         let normal = across.cross(down);
         let area = normal.length();
-        let eye_distance = libm::fabs(normal.dot(eye.sub(tl))) / area;
+        let eye_distance = libm::fabs(normal.dot(eye.minus(tl))) / area;
         let reach = [tl, tr, br, bl]
             .iter()
-            .fold(0.0f64, |m, c| m.max(c.sub(eye).length()));
+            .fold(0.0f64, |m, c| m.max(c.minus(eye).length()));
         // Chebyshev pixel distance ≤ plane distance / (shorter step · sin skew).
         let skew = area / (across.length() * down.length());
         let pitch = (across.length() / f64::from(camera.width()))
@@ -272,7 +272,7 @@ impl Analysis {
         let per_sphere = scene.spheres().iter().map(|sphere| {
             let q = sphere.center().to_f64();
             let r = sphere.radius().to_f64();
-            let dist = q.sub(view.eye).length();
+            let dist = q.minus(view.eye).length();
             let scale = pow2_f64(-fit_shift(dist + r, format.work_exp()));
             let (d_s, r_s) = (dist * scale, r * scale);
             let df = sqrt3 * rd.nearest(w);
@@ -303,7 +303,7 @@ impl Analysis {
         let mut worst = 0.0f64;
         for (sphere, error) in scene.spheres().iter().zip(&errors) {
             worst = worst.max(silhouette_angle(
-                sphere.center().to_f64().sub(view.eye).length(),
+                sphere.center().to_f64().minus(view.eye).length(),
                 sphere.radius().to_f64(),
                 *error,
             ));
@@ -365,13 +365,13 @@ fn silhouette_angle(dist: f64, r: f64, error: SphereError) -> f64 {
 fn pair_angle<T: Real>(view: &View, a: &crate::Sphere<T>, b: &crate::Sphere<T>, error: f64) -> f64 {
     let (qa, ra) = (a.center().to_f64(), a.radius().to_f64());
     let (qb, rb) = (b.center().to_f64(), b.radius().to_f64());
-    let d = qa.sub(qb).length();
+    let d = qa.minus(qb).length();
     if d >= ra + rb + error || d <= libm::fabs(ra - rb) - error {
         return 0.0; // the shells are disjoint: the order cannot flip
     }
     // The eye's distance to the band: to either surface, less the shell.
-    let near = libm::fabs(qa.sub(view.eye).length() - ra)
-        .max(libm::fabs(qb.sub(view.eye).length() - rb))
+    let near = libm::fabs(qa.minus(view.eye).length() - ra)
+        .max(libm::fabs(qb.minus(view.eye).length() - rb))
         - error;
     if near.is_nan() || near <= 0.0 {
         return f64::INFINITY;

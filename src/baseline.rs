@@ -22,7 +22,10 @@ use crate::scene::Scene;
 macro_rules! textbook {
     ($name:ident, $float:ty, $sqrt:path) => {
         /// Renders `scene` with the textbook formulas in this float type.
-        pub fn $name<const N: usize, D>(scene: &Scene<f64, N>, target: &mut D) -> Result<(), D::Error>
+        pub fn $name<const N: usize, D>(
+            scene: &Scene<f64, N>,
+            target: &mut D,
+        ) -> Result<(), D::Error>
         where
             D: DrawTarget,
             D::Color: From<Rgb888>,
@@ -101,7 +104,10 @@ fn isqrt(x: u64) -> u64 {
 }
 
 /// Renders `scene` in hand-rolled Q16.16 (see the module docs).
-pub fn textbook_q16<const N: usize, D>(scene: &Scene<f64, N>, target: &mut D) -> Result<(), D::Error>
+pub fn textbook_q16<const N: usize, D>(
+    scene: &Scene<f64, N>,
+    target: &mut D,
+) -> Result<(), D::Error>
 where
     D: DrawTarget,
     D::Color: From<Rgb888>,
@@ -137,7 +143,11 @@ where
                 // √(x·2^-16)·2^16 = √(x·2^16).
                 let root = isqrt((disc as u64) << 16) as i64;
                 let t0 = ((-bb - root) << 16) / aa;
-                let t = if t0 > 0 { t0 } else { ((-bb + root) << 16) / aa };
+                let t = if t0 > 0 {
+                    t0
+                } else {
+                    ((-bb + root) << 16) / aa
+                };
                 if t > 0 && best.is_none_or(|(_, bt)| t < bt) {
                     best = Some((index, t));
                 }
@@ -167,8 +177,10 @@ mod tests {
 
     fn scene() -> Scene<f64, 4> {
         let mut s = Scene::new(Camera::lecture(16, 16).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
-        s.push(Sphere::new(Vec3::new(0.3, 0.0, 3.0), 1.0, [0.9, 0.2, 0.2]).unwrap()).unwrap();
-        s.push(Sphere::new(Vec3::new(-0.5, 0.2, 2.0), 0.6, [0.2, 0.9, 0.2]).unwrap()).unwrap();
+        s.push(Sphere::new(Vec3::new(0.3, 0.0, 3.0), 1.0, [0.9, 0.2, 0.2]).unwrap())
+            .unwrap();
+        s.push(Sphere::new(Vec3::new(-0.5, 0.2, 2.0), 0.6, [0.2, 0.9, 0.2]).unwrap())
+            .unwrap();
         s
     }
 
@@ -177,11 +189,22 @@ mod tests {
         let s = scene();
         let mut expected = MockDisplay::<Rgb888>::new();
         Renderer::new(&s).draw(&mut expected).unwrap();
-        assert_eq!(Comparison::new(&Reference::new(&s), &Renderer::new(&s)).mismatches(), 0);
-        for render in [textbook_f32::<4, MockDisplay<Rgb888>>, textbook_f64, textbook_q16] {
+        assert_eq!(
+            Comparison::new(&Reference::new(&s), &Renderer::new(&s)).mismatches(),
+            0
+        );
+        for render in [
+            textbook_f32::<4, MockDisplay<Rgb888>>,
+            textbook_f64,
+            textbook_q16,
+        ] {
             let mut got = MockDisplay::<Rgb888>::new();
             render(&s, &mut got).unwrap();
-            let differing = expected.affected_area().points().filter(|&p| got.get_pixel(p) != expected.get_pixel(p)).count();
+            let differing = expected
+                .affected_area()
+                .points()
+                .filter(|&p| got.get_pixel(p) != expected.get_pixel(p))
+                .count();
             assert!(differing <= 4, "{differing} pixels differ");
         }
     }
@@ -190,7 +213,10 @@ mod tests {
     fn isqrt_is_exact() {
         for x in [0u64, 1, 2, 3, 4, 15, 16, 17, u64::MAX] {
             let r = isqrt(x);
-            assert!(r * r <= x && (r + 1).checked_mul(r + 1).is_none_or(|s| s > x), "{x}");
+            assert!(
+                r * r <= x && (r + 1).checked_mul(r + 1).is_none_or(|s| s > x),
+                "{x}"
+            );
         }
     }
 }

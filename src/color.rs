@@ -33,7 +33,11 @@ pub fn shade<S: Real>(light: [S; 3], coefficients: [S; 3]) -> Rgb888 {
 
 /// A quantized colour with no light applied (the background).
 pub fn quantize_rgb<S: Real>(color: [S; 3]) -> Rgb888 {
-    Rgb888::new(quantize(color[0].to_f64()), quantize(color[1].to_f64()), quantize(color[2].to_f64()))
+    Rgb888::new(
+        quantize(color[0].to_f64()),
+        quantize(color[1].to_f64()),
+        quantize(color[2].to_f64()),
+    )
 }
 
 /// The 4×4 Bayer matrix: each entry is the rank at which that cell turns on.

@@ -47,7 +47,10 @@ pub struct Comparison {
 
 impl Comparison {
     /// Compares every pixel of `render` with `reference`.
-    pub fn new<S: Real, const N: usize, const M: usize>(reference: &Reference<'_, N>, render: &Renderer<S, M>) -> Self {
+    pub fn new<S: Real, const N: usize, const M: usize>(
+        reference: &Reference<'_, N>,
+        render: &Renderer<S, M>,
+    ) -> Self {
         let camera = reference.scene().camera();
         let (rows, cols) = (camera.height(), camera.width());
         let mut cmp = Comparison {
@@ -64,7 +67,11 @@ impl Comparison {
                 let got = render.trace(row, col);
                 let want = reference.color_of(expected);
                 let have = render.color(row, col);
-                for (a, b) in [(want.r(), have.r()), (want.g(), have.g()), (want.b(), have.b())] {
+                for (a, b) in [
+                    (want.r(), have.r()),
+                    (want.g(), have.g()),
+                    (want.b(), have.b()),
+                ] {
                     let diff = a.abs_diff(b);
                     cmp.max_channel_error = cmp.max_channel_error.max(diff);
                     cmp.squared_error += u64::from(diff) * u64::from(diff);
@@ -72,7 +79,8 @@ impl Comparison {
                 if expected == got {
                     continue;
                 }
-                let on_edge = neighbours(row, col, rows, cols).any(|(r, c)| reference.trace(r, c) != expected);
+                let on_edge = neighbours(row, col, rows, cols)
+                    .any(|(r, c)| reference.trace(r, c) != expected);
                 if on_edge {
                     cmp.silhouette_mismatches += 1;
                 } else {
@@ -115,7 +123,11 @@ impl fmt::Display for Comparison {
             self.max_channel_error,
         )?;
         let psnr = self.psnr();
-        if psnr.is_finite() { write!(f, "{psnr:.1} dB") } else { f.write_str("inf dB") }
+        if psnr.is_finite() {
+            write!(f, "{psnr:.1} dB")
+        } else {
+            f.write_str("inf dB")
+        }
     }
 }
 
@@ -132,7 +144,12 @@ fn silhouette_distance<const N: usize>(reference: &Reference<'_, N>, row: u32, c
                     continue; // inside the ring: already searched
                 }
                 let (r, c) = (row + dr, col + dc);
-                if r >= 0 && c >= 0 && r < rows && c < cols && reference.is_silhouette(r as u32, c as u32) {
+                if r >= 0
+                    && c >= 0
+                    && r < rows
+                    && c < cols
+                    && reference.is_silhouette(r as u32, c as u32)
+                {
                     return radius as u32;
                 }
             }

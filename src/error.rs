@@ -118,13 +118,35 @@ impl SceneError {
             other => other,
         };
         match self {
-            SceneError::NonPositiveRadius { field, value } => SceneError::NonPositiveRadius { field: relabel(field), value },
-            SceneError::RadiusRoundsToZero { field, value, format } => {
-                SceneError::RadiusRoundsToZero { field: relabel(field), value, format }
-            }
-            SceneError::NotFinite { field } => SceneError::NotFinite { field: relabel(field) },
-            SceneError::ColorOutOfRange { field, value } => SceneError::ColorOutOfRange { field: relabel(field), value },
-            SceneError::DoesNotFit { field, value, format } => SceneError::DoesNotFit { field: relabel(field), value, format },
+            SceneError::NonPositiveRadius { field, value } => SceneError::NonPositiveRadius {
+                field: relabel(field),
+                value,
+            },
+            SceneError::RadiusRoundsToZero {
+                field,
+                value,
+                format,
+            } => SceneError::RadiusRoundsToZero {
+                field: relabel(field),
+                value,
+                format,
+            },
+            SceneError::NotFinite { field } => SceneError::NotFinite {
+                field: relabel(field),
+            },
+            SceneError::ColorOutOfRange { field, value } => SceneError::ColorOutOfRange {
+                field: relabel(field),
+                value,
+            },
+            SceneError::DoesNotFit {
+                field,
+                value,
+                format,
+            } => SceneError::DoesNotFit {
+                field: relabel(field),
+                value,
+                format,
+            },
             other => other,
         }
     }
@@ -139,14 +161,25 @@ impl fmt::Display for SceneError {
             SceneError::NonPositiveRadius { field, value } => {
                 write!(f, "{field} = {value}: a radius must be greater than 0")
             }
-            SceneError::RadiusRoundsToZero { field, value, format } => {
-                write!(f, "{field} = {value} rounds to 0 in the {format} format; a radius must be greater than 0")
+            SceneError::RadiusRoundsToZero {
+                field,
+                value,
+                format,
+            } => {
+                write!(
+                    f,
+                    "{field} = {value} rounds to 0 in the {format} format; a radius must be greater than 0"
+                )
             }
             SceneError::NotFinite { field } => write!(f, "{field}: NaN or infinity is not allowed"),
             SceneError::ColorOutOfRange { field, value } => {
                 write!(f, "{field}: component {value} is outside [0, 1]")
             }
-            SceneError::DoesNotFit { field, value, format } => {
+            SceneError::DoesNotFit {
+                field,
+                value,
+                format,
+            } => {
                 write!(f, "{field}: {value} does not fit the {format} format")?;
                 if let Some((lo, hi)) = format.range() {
                     write!(f, " (range {lo} to {hi})")?;
@@ -157,10 +190,12 @@ impl fmt::Display for SceneError {
                 f,
                 "camera.view_plane is not a parallelogram: top-left + bottom-right differs from top-right + bottom-left by {residual}"
             ),
-            SceneError::DegenerateViewPlane => {
-                f.write_str("camera.view_plane is degenerate: its edges are parallel or of zero length")
+            SceneError::DegenerateViewPlane => f.write_str(
+                "camera.view_plane is degenerate: its edges are parallel or of zero length",
+            ),
+            SceneError::EyeInViewPlane => {
+                f.write_str("camera.eye lies in the plane of the view plane")
             }
-            SceneError::EyeInViewPlane => f.write_str("camera.eye lies in the plane of the view plane"),
             SceneError::ResolutionOutOfRange { width, height } => write!(
                 f,
                 "resolution {width}x{height}: width and height must be in 1..={}",

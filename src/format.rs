@@ -161,7 +161,8 @@ impl FromStr for Format {
         }
         let rest = s.strip_prefix('i').ok_or(ParseFormatError)?;
         let (int, frac) = rest.split_once('f').ok_or(ParseFormatError)?;
-        let digits = |t: &str| !t.is_empty() && t.len() <= 2 && t.bytes().all(|b| b.is_ascii_digit());
+        let digits =
+            |t: &str| !t.is_empty() && t.len() <= 2 && t.bytes().all(|b| b.is_ascii_digit());
         if !digits(int) || !digits(frac) {
             return Err(ParseFormatError);
         }
@@ -194,7 +195,10 @@ mod tests {
 
     #[test]
     fn refuses_malformed_names() {
-        for bad in ["", "f16", "i16", "i16f", "if16", "i8f9", "i+8f8", "i008f8", "I16F16", "i16f16 ", "auto", "i255f255"] {
+        for bad in [
+            "", "f16", "i16", "i16f", "if16", "i8f9", "i+8f8", "i008f8", "I16F16", "i16f16 ",
+            "auto", "i255f255",
+        ] {
             assert_eq!(bad.parse::<Format>(), Err(ParseFormatError), "{bad:?}");
         }
     }

@@ -197,7 +197,9 @@ macro_rules! impl_float {
 
             fn saturating_scaled_diff(self, rhs: Self, shift: i32) -> Self {
                 // Scale first: the difference of two finite values may overflow.
-                clamp_float(ldexp!(self, -shift, $float, $step) - ldexp!(rhs, -shift, $float, $step))
+                clamp_float(
+                    ldexp!(self, -shift, $float, $step) - ldexp!(rhs, -shift, $float, $step),
+                )
             }
 
             fn clamped_sqrt(self) -> Self {
@@ -280,7 +282,11 @@ macro_rules! impl_fixed {
             const RELATIVE_RESOLUTION: f64 = Self::FORMAT.relative_resolution();
 
             fn checked_from_f64(x: f64) -> Option<Self> {
-                if x.is_finite() { Self::checked_from_num(x) } else { None }
+                if x.is_finite() {
+                    Self::checked_from_num(x)
+                } else {
+                    None
+                }
             }
 
             fn to_f64(self) -> f64 {
@@ -335,7 +341,10 @@ macro_rules! impl_fixed {
             }
 
             fn saturating_pow2(exp: i32) -> Self {
-                Self::from_bits(saturate_raw(round_shr(<$Wide>::from(1i8), -(exp + Self::FRAC_NBITS as i32))))
+                Self::from_bits(saturate_raw(round_shr(
+                    <$Wide>::from(1i8),
+                    -(exp + Self::FRAC_NBITS as i32),
+                )))
             }
 
             fn checked_root_of_squares_diff(self, p: [Self; 3]) -> Option<Self> {
@@ -499,7 +508,7 @@ fn scaled_lt_raw<R: RawInt>(a: R, ea: i32, b: R, eb: i32) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fixed::types::{I0F16, I16F0, I16F16, I32F32, I8F8};
+    use fixed::types::{I0F16, I8F8, I16F0, I16F16, I32F32};
 
     #[test]
     fn working_magnitude_leaves_room_for_a_dot_product() {
@@ -508,7 +517,12 @@ mod tests {
             let w2 = w.saturating_mul_nearest(w);
             let three = w2.saturating_add(w2).saturating_add(w2);
             // Exact (not clamped): 3·W² is representable.
-            assert_eq!(three.to_f64(), 3.0 * w.to_f64() * w.to_f64(), "{}", S::FORMAT);
+            assert_eq!(
+                three.to_f64(),
+                3.0 * w.to_f64() * w.to_f64(),
+                "{}",
+                S::FORMAT
+            );
         }
         check::<I8F8>();
         check::<I0F16>();
@@ -531,7 +545,10 @@ mod tests {
     #[test]
     fn mul_rounds_to_nearest_and_saturates() {
         let half_ulp = I8F8::from_bits(1);
-        assert_eq!(half_ulp.saturating_mul_nearest(I8F8::from_num(0.5)), I8F8::from_bits(1)); // 0.5 ulp rounds up
+        assert_eq!(
+            half_ulp.saturating_mul_nearest(I8F8::from_num(0.5)),
+            I8F8::from_bits(1)
+        ); // 0.5 ulp rounds up
         assert_eq!(I8F8::MAX.saturating_mul_nearest(I8F8::MAX), I8F8::MAX);
         assert_eq!(I8F8::MIN.saturating_mul_nearest(I8F8::MAX), I8F8::MIN);
         assert_eq!(I8F8::MIN.saturating_mul_nearest(I8F8::MIN), I8F8::MAX);
@@ -547,9 +564,18 @@ mod tests {
         let d = I16F16::MIN.saturating_scaled_diff(I16F16::MAX, 2);
         assert_eq!(d.to_f64(), -16384.0);
         // Scaling up saturates instead of wrapping.
-        assert_eq!(I16F16::from_num(3).saturating_scaled_diff(I16F16::ZERO, -20), I16F16::MAX);
-        assert_eq!(I16F16::from_num(-3).saturating_scaled_diff(I16F16::ZERO, -200), I16F16::MIN);
-        assert_eq!(I16F16::from_num(3).saturating_scaled_diff(I16F16::ZERO, 200), I16F16::ZERO);
+        assert_eq!(
+            I16F16::from_num(3).saturating_scaled_diff(I16F16::ZERO, -20),
+            I16F16::MAX
+        );
+        assert_eq!(
+            I16F16::from_num(-3).saturating_scaled_diff(I16F16::ZERO, -200),
+            I16F16::MIN
+        );
+        assert_eq!(
+            I16F16::from_num(3).saturating_scaled_diff(I16F16::ZERO, 200),
+            I16F16::ZERO
+        );
         let big = f32::MAX.saturating_scaled_diff(f32::MIN, 1);
         assert_eq!(big, f32::MAX);
     }
@@ -559,7 +585,10 @@ mod tests {
         let x = I8F8::from_bits(-32768);
         assert_eq!(x.saturating_mul_ratio(32767, 32768).to_bits(), -32767);
         assert_eq!(I16F16::MAX.saturating_mul_ratio(1, 2).to_bits(), 1 << 30);
-        assert_eq!(I64F0::MAX.saturating_mul_ratio(32767, 32768).to_bits(), 9_223_090_561_878_065_151);
+        assert_eq!(
+            I64F0::MAX.saturating_mul_ratio(32767, 32768).to_bits(),
+            9_223_090_561_878_065_151
+        );
         assert_eq!(I8F8::ONE.saturating_mul_ratio(1, 0), I8F8::ZERO);
         assert_eq!(3.0f32.saturating_mul_ratio(1, 3), 1.0);
     }
@@ -589,7 +618,10 @@ mod tests {
 
     #[test]
     fn conversions_refuse_what_does_not_fit() {
-        assert_eq!(I8F8::checked_from_f64(127.99), Some(I8F8::from_num(127.9883)));
+        assert_eq!(
+            I8F8::checked_from_f64(127.99),
+            Some(I8F8::from_num(127.9883))
+        );
         assert_eq!(I8F8::checked_from_f64(128.0), None);
         assert_eq!(I8F8::checked_from_f64(f64::NAN), None);
         assert_eq!(f32::checked_from_f64(1e39), None);
@@ -601,7 +633,10 @@ mod tests {
     fn sqrt_saturates_and_never_panics() {
         assert_eq!(I8F8::MIN.clamped_sqrt(), I8F8::ZERO);
         assert_eq!(I0F16::MAX.clamped_sqrt(), I0F16::MAX);
-        assert_eq!(I0F16::from_num(0.0625).clamped_sqrt(), I0F16::from_num(0.25));
+        assert_eq!(
+            I0F16::from_num(0.0625).clamped_sqrt(),
+            I0F16::from_num(0.25)
+        );
         assert_eq!(I16F16::from_num(4).clamped_sqrt(), I16F16::from_num(2));
         assert_eq!(I16F16::MAX.clamped_sqrt().to_bits(), 11_863_283); // floor(√(2^31−1)·2^8)... exact root of the raw value
         assert_eq!((-1.0f32).clamped_sqrt(), 0.0);
@@ -612,16 +647,49 @@ mod tests {
         let d = I8F8::DELTA;
         // r = 2 ulp, p = (0, 0, 2 ulp): tangent, a hit at root 0; one more
         // ulp of p is a miss, though r² and p² both round to 0 in I8F8.
-        assert_eq!(d.saturating_add(d).checked_root_of_squares_diff([I8F8::ZERO, I8F8::ZERO, d.saturating_add(d)]), Some(I8F8::ZERO));
-        assert_eq!(d.saturating_add(d).checked_root_of_squares_diff([d, d, d]), Some(d)); // √(4 − 3) ulp
-        assert_eq!(d.saturating_add(d).checked_root_of_squares_diff([d, I8F8::ZERO, d.saturating_add(d)]), None);
-        assert_eq!(I16F16::from_num(5).checked_root_of_squares_diff([I16F16::from_num(3), I16F16::ZERO, I16F16::ZERO]), Some(I16F16::from_num(4)));
+        assert_eq!(
+            d.saturating_add(d).checked_root_of_squares_diff([
+                I8F8::ZERO,
+                I8F8::ZERO,
+                d.saturating_add(d)
+            ]),
+            Some(I8F8::ZERO)
+        );
+        assert_eq!(
+            d.saturating_add(d).checked_root_of_squares_diff([d, d, d]),
+            Some(d)
+        ); // √(4 − 3) ulp
+        assert_eq!(
+            d.saturating_add(d)
+                .checked_root_of_squares_diff([d, I8F8::ZERO, d.saturating_add(d)]),
+            None
+        );
+        assert_eq!(
+            I16F16::from_num(5).checked_root_of_squares_diff([
+                I16F16::from_num(3),
+                I16F16::ZERO,
+                I16F16::ZERO
+            ]),
+            Some(I16F16::from_num(4))
+        );
         // Extremes saturate the sum instead of overflowing.
-        assert_eq!(I64F0::MAX.checked_root_of_squares_diff([I64F0::MIN; 3]), None);
-        assert_eq!(I64F0::MIN.checked_root_of_squares_diff([I64F0::ZERO; 3]), Some(I64F0::MAX));
-        assert_eq!(I32F32::MAX.checked_root_of_squares_diff([I32F32::MAX, I32F32::ZERO, I32F32::ZERO]), Some(I32F32::ZERO));
+        assert_eq!(
+            I64F0::MAX.checked_root_of_squares_diff([I64F0::MIN; 3]),
+            None
+        );
+        assert_eq!(
+            I64F0::MIN.checked_root_of_squares_diff([I64F0::ZERO; 3]),
+            Some(I64F0::MAX)
+        );
+        assert_eq!(
+            I32F32::MAX.checked_root_of_squares_diff([I32F32::MAX, I32F32::ZERO, I32F32::ZERO]),
+            Some(I32F32::ZERO)
+        );
         assert_eq!(3.0f32.checked_root_of_squares_diff([0.0, 0.0, 5.0]), None);
-        assert_eq!(5.0f32.checked_root_of_squares_diff([0.0, 3.0, 0.0]), Some(4.0));
+        assert_eq!(
+            5.0f32.checked_root_of_squares_diff([0.0, 3.0, 0.0]),
+            Some(4.0)
+        );
         assert_eq!(f64::MAX.checked_root_of_squares_diff([f64::MAX; 3]), None);
     }
 

@@ -45,7 +45,7 @@ impl<'a, const N: usize> Reference<'a, N> {
         let [tl, tr, _, bl] = camera.view_plane();
         let a = (f64::from(col) + 0.5) / f64::from(camera.width());
         let b = (f64::from(row) + 0.5) / f64::from(camera.height());
-        tl.add(tr.sub(tl).scale(a)).add(bl.sub(tl).scale(b))
+        tl.plus(tr.minus(tl).scale(a)).plus(bl.minus(tl).scale(b))
     }
 
     /// The index of the sphere visible at (`row`, `col`), or `None` for the
@@ -56,14 +56,14 @@ impl<'a, const N: usize> Reference<'a, N> {
             return None;
         }
         let e = camera.eye();
-        let d = self.sample_point(row, col).sub(e);
+        let d = self.sample_point(row, col).minus(e);
         let mut best: Option<(usize, f64)> = None;
         for (index, sphere) in self.scene.spheres().iter().enumerate() {
             let q = sphere.center();
             let r = sphere.radius();
             let a = d.dot(d);
-            let b = d.dot(e.sub(q));
-            let c = e.sub(q).dot(e.sub(q)) - r * r;
+            let b = d.dot(e.minus(q));
+            let c = e.minus(q).dot(e.minus(q)) - r * r;
             let disc = b * b - a * c;
             if disc < 0.0 {
                 continue;
@@ -92,7 +92,11 @@ impl<'a, const N: usize> Reference<'a, N> {
             Some(sphere) => (self.scene.ambient(), sphere.ambient()),
             None => ([1.0; 3], self.scene.background()),
         };
-        Rgb888::new(quantize(ia[0] * rho[0]), quantize(ia[1] * rho[1]), quantize(ia[2] * rho[2]))
+        Rgb888::new(
+            quantize(ia[0] * rho[0]),
+            quantize(ia[1] * rho[1]),
+            quantize(ia[2] * rho[2]),
+        )
     }
 
     /// The colour at (`row`, `col`).
@@ -110,7 +114,12 @@ impl<'a, const N: usize> Reference<'a, N> {
 }
 
 /// The up to eight neighbours of (`row`, `col`) inside a `rows × cols` grid.
-pub(crate) fn neighbours(row: u32, col: u32, rows: u32, cols: u32) -> impl Iterator<Item = (u32, u32)> {
+pub(crate) fn neighbours(
+    row: u32,
+    col: u32,
+    rows: u32,
+    cols: u32,
+) -> impl Iterator<Item = (u32, u32)> {
     (-1i64..=1)
         .flat_map(move |dr| (-1i64..=1).map(move |dc| (dr, dc)))
         .filter(|&(dr, dc)| dr != 0 || dc != 0)
@@ -131,8 +140,11 @@ mod tests {
     fn tangent_ray_is_a_hit() {
         // The centre ray of a 1×1 grid runs along z through x = 0; a sphere
         // of radius 1 centred at x = 1 touches it at one point.
-        let mut scene = Scene::<f64, 1>::new(Camera::lecture(1, 1).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
-        scene.push(Sphere::new(Vec3::new(1.0, 0.0, 3.0), 1.0, [1.0; 3]).unwrap()).unwrap();
+        let mut scene =
+            Scene::<f64, 1>::new(Camera::lecture(1, 1).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
+        scene
+            .push(Sphere::new(Vec3::new(1.0, 0.0, 3.0), 1.0, [1.0; 3]).unwrap())
+            .unwrap();
         assert_eq!(Reference::new(&scene).trace(0, 0), Some(0));
     }
 

@@ -98,7 +98,7 @@ pub struct Renderer<S, const N: usize> {
 /// The shift `k` that brings a magnitude `m ≥ 0` to at most `2^work_exp`
 /// (and above half of it): `m·2^−k ≤ W`.
 pub(crate) fn fit_shift(magnitude: f64, work_exp: i32) -> i32 {
-    if !(magnitude > 0.0) || !magnitude.is_finite() {
+    if magnitude.is_nan() || magnitude <= 0.0 || magnitude.is_infinite() {
         return 0;
     }
     // m = mantissa·2^e with mantissa ∈ [0.5, 1), so m < 2^e.
@@ -115,13 +115,15 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         // Every sample lies in the parallelogram, so the farthest corner
         // bounds |s − e| over the whole grid.
         let e = eye.to_f64();
-        let reach = [tl, tr, br, bl].iter().fold(0.0f64, |m, c| m.max(c.to_f64().sub(e).length()));
+        let reach = [tl, tr, br, bl]
+            .iter()
+            .fold(0.0f64, |m, c| m.max(c.to_f64().minus(e).length()));
         let view_exp = fit_shift(reach, S::WORK_EXP);
 
         let mut spheres = Vec::new();
         for sphere in scene.spheres() {
             let center = sphere.center();
-            let extent = center.to_f64().sub(e).length() + sphere.radius().to_f64();
+            let extent = center.to_f64().minus(e).length() + sphere.radius().to_f64();
             let exp = fit_shift(extent, S::WORK_EXP);
             let prepared = PreparedSphere {
                 offset: center.saturating_scaled_diff(eye, exp),
@@ -154,8 +156,14 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         // (2j + 1)/(2·cols) ≤ 1, so neither term can exceed its edge vector.
         let d = self
             .origin
-            .saturating_add(self.across.map(|c| c.saturating_mul_ratio(2 * col + 1, 2 * cols)))
-            .saturating_add(self.down.map(|c| c.saturating_mul_ratio(2 * row + 1, 2 * rows)));
+            .saturating_add(
+                self.across
+                    .map(|c| c.saturating_mul_ratio(2 * col + 1, 2 * cols)),
+            )
+            .saturating_add(
+                self.down
+                    .map(|c| c.saturating_mul_ratio(2 * row + 1, 2 * rows)),
+            );
         // |d| ≤ W (every sample is inside the corners' reach), so d·d ≤ W².
         let length = d.saturating_dot(d).clamped_sqrt();
         if length == S::ZERO {
@@ -174,7 +182,10 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         let b = f.saturating_dot(u).saturating_scale_down(S::WORK_EXP);
         // b·u_i ≤ W², /W ≤ W; p is the centre seen from the closest point.
         let p = f.map_with(u, |fi, ui| {
-            fi.saturating_sub(ui.saturating_mul_nearest(b).saturating_scale_down(S::WORK_EXP))
+            fi.saturating_sub(
+                ui.saturating_mul_nearest(b)
+                    .saturating_scale_down(S::WORK_EXP),
+            )
         });
         // √Δ = √(r² − p·p), with Δ exact: a miss iff Δ < 0. √Δ ≤ r and
         // b ≤ |f|, so b + √Δ ≤ |f| + r ≤ W.
@@ -272,7 +283,8 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         D: DrawTarget<Color = BinaryColor>,
     {
         let area = Rectangle::new(Point::zero(), self.size).intersection(&target.bounding_box());
-        let colors = points(area).map(|(y, x)| BinaryColor::from(dither_on(self.color(y, x), x, y)));
+        let colors =
+            points(area).map(|(y, x)| BinaryColor::from(dither_on(self.color(y, x), x, y)));
         target.fill_contiguous(&area, colors)
     }
 }
@@ -292,12 +304,20 @@ mod tests {
     use crate::{Camera, Sphere};
     use embedded_graphics::mock_display::MockDisplay;
     use embedded_graphics::pixelcolor::{Gray8, Rgb565, RgbColor};
-    use fixed::types::{I16F16, I32F32, I8F8};
+    use fixed::types::{I8F8, I16F16, I32F32};
 
-    fn scene<S: Real>(width: u32, height: u32, spheres: &[([f64; 3], f64, [f64; 3])]) -> Scene<S, 8> {
-        let mut scene = Scene::<f64, 8>::new(Camera::lecture(width, height).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
+    fn scene<S: Real>(
+        width: u32,
+        height: u32,
+        spheres: &[([f64; 3], f64, [f64; 3])],
+    ) -> Scene<S, 8> {
+        let mut scene =
+            Scene::<f64, 8>::new(Camera::lecture(width, height).unwrap(), [1.0; 3], [0.0; 3])
+                .unwrap();
         for &(c, r, rho) in spheres {
-            scene.push(Sphere::new(Vec3::new(c[0], c[1], c[2]), r, rho).unwrap()).unwrap();
+            scene
+                .push(Sphere::new(Vec3::new(c[0], c[1], c[2]), r, rho).unwrap())
+                .unwrap();
         }
         scene.to_format().unwrap()
     }
@@ -318,7 +338,10 @@ mod tests {
         let mut display = MockDisplay::new();
         for row in 0..size.height {
             for col in 0..size.width {
-                display.set_pixel(Point::new(col as i32, row as i32), Some(reference.color(row, col)));
+                display.set_pixel(
+                    Point::new(col as i32, row as i32),
+                    Some(reference.color(row, col)),
+                );
             }
         }
         display
@@ -360,10 +383,18 @@ mod tests {
         let r = Renderer::new(&s);
         let mut display = MockDisplay::<Rgb888>::new();
         for band in 0..3 {
-            r.draw_area(&mut display, &Rectangle::new(Point::new(0, 2 * band), Size::new(6, 2))).unwrap();
+            r.draw_area(
+                &mut display,
+                &Rectangle::new(Point::new(0, 2 * band), Size::new(6, 2)),
+            )
+            .unwrap();
         }
         // Out-of-frame parts are clipped, not drawn.
-        r.draw_area(&mut display, &Rectangle::new(Point::new(-3, 6), Size::new(20, 5))).unwrap();
+        r.draw_area(
+            &mut display,
+            &Rectangle::new(Point::new(-3, 6), Size::new(20, 5)),
+        )
+        .unwrap();
         display.assert_eq(&pattern(&s));
     }
 
@@ -375,9 +406,14 @@ mod tests {
         rgb565.assert_pattern(&["KKK", "KRK", "KKK"]);
         let mut gray = MockDisplay::<Gray8>::new();
         Renderer::new(&s).draw(&mut gray).unwrap();
-        assert_eq!(gray.get_pixel(Point::new(1, 1)), Some(Gray8::from(Rgb888::RED)));
+        assert_eq!(
+            gray.get_pixel(Point::new(1, 1)),
+            Some(Gray8::from(Rgb888::RED))
+        );
         let mut mono = MockDisplay::<BinaryColor>::new();
-        Renderer::new(&scene::<I16F16>(4, 4, &[([0.0, 0.0, 3.0], 3.0, [1.0; 3])])).draw_dithered(&mut mono).unwrap();
+        Renderer::new(&scene::<I16F16>(4, 4, &[([0.0, 0.0, 3.0], 3.0, [1.0; 3])]))
+            .draw_dithered(&mut mono)
+            .unwrap();
         mono.assert_pattern(&["####", "####", "####", "####"]);
     }
 
@@ -386,7 +422,9 @@ mod tests {
         // C = |e − q|² − r² ≈ 3.4e8 overflows I16F16 by four orders of
         // magnitude; the rescaled test does not care.
         let far = [([0.0, 0.0, 20000.0], 8000.0, RED)];
-        let expected = ["KKKKKKK", "KKKKKKK", "KKRRRKK", "KKRRRKK", "KKRRRKK", "KKKKKKK", "KKKKKKK"];
+        let expected = [
+            "KKKKKKK", "KKKKKKK", "KKRRRKK", "KKRRRKK", "KKRRRKK", "KKKKKKK", "KKKKKKK",
+        ];
         reference_pattern(&scene::<f64>(7, 7, &far)).assert_pattern(&expected);
         pattern(&scene::<I16F16>(7, 7, &far)).assert_pattern(&expected);
     }
@@ -396,7 +434,7 @@ mod tests {
         for m in [1e-30, 0.3, 1.0, 4.0, 4.0001, 20000.0, 1e30] {
             let k = fit_shift(m, 6);
             let scaled = m * crate::real::pow2_f64(-k);
-            assert!(scaled <= 64.0 && scaled >= 32.0, "{m} → {scaled}");
+            assert!((32.0..=64.0).contains(&scaled), "{m} → {scaled}");
         }
         assert_eq!(fit_shift(0.0, 3), 0);
         assert_eq!(fit_shift(f64::NAN, 3), 0);

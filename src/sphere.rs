@@ -27,10 +27,17 @@ impl<S: Real> Sphere<S> {
         check_finite(center.to_array(), Field::SphereCenter(0))?;
         check_finite([radius], Field::SphereRadius(0))?;
         if radius <= S::ZERO {
-            return Err(SceneError::NonPositiveRadius { field: Field::SphereRadius(0), value: radius.to_f64() });
+            return Err(SceneError::NonPositiveRadius {
+                field: Field::SphereRadius(0),
+                value: radius.to_f64(),
+            });
         }
         check_unit_color(ambient, Field::SphereAmbient(0))?;
-        Ok(Self { center, radius, ambient })
+        Ok(Self {
+            center,
+            radius,
+            ambient,
+        })
     }
 
     /// The centre `q`.
@@ -50,8 +57,15 @@ impl<S: Real> Sphere<S> {
 }
 
 /// Refuses NaN and ±inf.
-pub(crate) fn check_finite<S: Real, const K: usize>(values: [S; K], field: Field) -> Result<(), SceneError> {
-    if values.iter().all(|v| v.is_finite()) { Ok(()) } else { Err(SceneError::NotFinite { field }) }
+pub(crate) fn check_finite<S: Real, const K: usize>(
+    values: [S; K],
+    field: Field,
+) -> Result<(), SceneError> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(SceneError::NotFinite { field })
+    }
 }
 
 /// Refuses a colour component outside `[0, 1]` (or not finite).
@@ -75,12 +89,30 @@ mod tests {
     fn refuses_bad_spheres() {
         let c = Vec3::new(0.0f64, 0.0, 3.0);
         let rho = [0.5; 3];
-        assert!(matches!(Sphere::new(c, -1.0, rho), Err(SceneError::NonPositiveRadius { .. })));
-        assert!(matches!(Sphere::new(c, f64::NAN, rho), Err(SceneError::NotFinite { field: Field::SphereRadius(0) })));
+        assert!(matches!(
+            Sphere::new(c, -1.0, rho),
+            Err(SceneError::NonPositiveRadius { .. })
+        ));
+        assert!(matches!(
+            Sphere::new(c, f64::NAN, rho),
+            Err(SceneError::NotFinite {
+                field: Field::SphereRadius(0)
+            })
+        ));
         let nan_center = Vec3::new(0.0, f64::INFINITY, 0.0);
-        assert!(matches!(Sphere::new(nan_center, 1.0, rho), Err(SceneError::NotFinite { field: Field::SphereCenter(0) })));
-        assert!(matches!(Sphere::new(c, 1.0, [0.5, 1.01, 0.5]), Err(SceneError::ColorOutOfRange { value, .. }) if value == 1.01));
-        assert!(matches!(Sphere::new(c, 1.0, [-0.0, 0.5, -0.01]), Err(SceneError::ColorOutOfRange { .. })));
+        assert!(matches!(
+            Sphere::new(nan_center, 1.0, rho),
+            Err(SceneError::NotFinite {
+                field: Field::SphereCenter(0)
+            })
+        ));
+        assert!(
+            matches!(Sphere::new(c, 1.0, [0.5, 1.01, 0.5]), Err(SceneError::ColorOutOfRange { value, .. }) if value == 1.01)
+        );
+        assert!(matches!(
+            Sphere::new(c, 1.0, [-0.0, 0.5, -0.01]),
+            Err(SceneError::ColorOutOfRange { .. })
+        ));
         assert!(Sphere::new(c, 1e-300, [0.0, 1.0, 0.0]).is_ok());
     }
 

@@ -93,12 +93,12 @@ impl<S: Real> Vec3<S> {
 
 impl Vec3<f64> {
     /// Difference, for the f64 reference and the analysis.
-    pub fn sub(self, rhs: Self) -> Self {
+    pub fn minus(self, rhs: Self) -> Self {
         Vec3::new(self.x - rhs.x, self.y - rhs.y, self.z - rhs.z)
     }
 
     /// Sum, for the f64 reference and the analysis.
-    pub fn add(self, rhs: Self) -> Self {
+    pub fn plus(self, rhs: Self) -> Self {
         Vec3::new(self.x + rhs.x, self.y + rhs.y, self.z + rhs.z)
     }
 
@@ -128,7 +128,9 @@ impl Vec3<f64> {
 
     /// The largest absolute component.
     pub fn max_abs(self) -> f64 {
-        libm::fabs(self.x).max(libm::fabs(self.y)).max(libm::fabs(self.z))
+        libm::fabs(self.x)
+            .max(libm::fabs(self.y))
+            .max(libm::fabs(self.z))
     }
 }
 
@@ -150,7 +152,7 @@ mod tests {
         let a = Vec3::new(1.0, 0.0, 0.0);
         let b = Vec3::new(0.0, 1.0, 0.0);
         assert_eq!(a.cross(b), Vec3::new(0.0, 0.0, 1.0));
-        assert_eq!(a.add(b).sub(b), a);
+        assert_eq!(a.plus(b).minus(b), a);
         assert_eq!(Vec3::new(3.0, -4.0, 0.0).length(), 5.0);
         assert_eq!(Vec3::new(3.0, -4.0, 0.0).max_abs(), 4.0);
     }

@@ -68,13 +68,13 @@ fn fine(scene: &Scene<f64, N>, margin: u32) -> Scene<f64, N> {
     let cam = scene.camera();
     let [tl, tr, br, bl] = cam.view_plane();
     let m = f64::from(margin);
-    let across = tr.sub(tl).scale(m / f64::from(cam.width()));
-    let down = bl.sub(tl).scale(m / f64::from(cam.height()));
+    let across = tr.minus(tl).scale(m / f64::from(cam.width()));
+    let down = bl.minus(tl).scale(m / f64::from(cam.height()));
     let corners = [
-        tl.sub(across).sub(down),
-        tr.add(across).sub(down),
-        br.add(across).add(down),
-        bl.sub(across).add(down),
+        tl.minus(across).minus(down),
+        tr.plus(across).minus(down),
+        br.plus(across).plus(down),
+        bl.minus(across).plus(down),
     ];
     let (w, h) = (
         (cam.width() + 2 * margin) * FINE,

@@ -147,7 +147,7 @@ fn the_required_scenes_exist_and_cover_their_cases() {
     assert_eq!((demo.camera().width(), demo.camera().height()), (160, 120));
     // The rotated plane's normal is along no axis: every component matters.
     let [tl, tr, _, bl] = load("rotated.toml").camera().view_plane();
-    let normal = tr.sub(tl).cross(bl.sub(tl));
+    let normal = tr.minus(tl).cross(bl.minus(tl));
     let unit = normal.scale(1.0 / normal.length());
     assert!(
         [unit.x, unit.y, unit.z].iter().all(|c| c.abs() > 0.1),
