@@ -84,3 +84,8 @@ pub use sphere::Sphere;
 pub use vector::Vec3;
 
 pub use fixed;
+
+/// The README's code blocks, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
