@@ -55,8 +55,11 @@ pub struct FirmwareRun {
     pub instructions: u64,
     /// The firmware's own `per_pixel` value.
     pub per_pixel: f64,
-    /// Peak stack of the render in bytes, if the firmware reports it.
+    /// Peak stack in bytes (`stack=`: setup or render, whichever is
+    /// deeper), if the firmware reports it.
     pub stack: Option<u64>,
+    /// Peak stack of the render alone (`render_stack=`), if reported.
+    pub render_stack: Option<u64>,
 }
 
 /// A firmware number, or why there is none.
@@ -277,6 +280,7 @@ fn parse(output: &str) -> Option<FirmwareRun> {
         instructions: value("instructions")?.parse().ok()?,
         per_pixel: value("per_pixel")?.parse().ok()?,
         stack: value("stack").and_then(|s| s.parse().ok()),
+        render_stack: value("render_stack").and_then(|s| s.parse().ok()),
     })
 }
 

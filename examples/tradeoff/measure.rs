@@ -4,7 +4,6 @@
 use std::convert::Infallible;
 use std::hint::black_box;
 use std::mem::size_of;
-use std::time::Instant;
 
 use embedded_graphics::pixelcolor::raw::RawU16;
 use embedded_graphics::pixelcolor::{Rgb565, Rgb888};
@@ -132,11 +131,15 @@ impl DrawTarget for BufferTarget {
 
 /// The median of `runs` (at least one) timings of `frame`, in nanoseconds
 /// per frame, and the checksum of the last frame.
+///
+/// The time is the thread's CPU time, not wall time: the machine is shared
+/// (two cores, other builds running), and time spent descheduled would
+/// otherwise land in whichever measurement it interrupted.
 pub fn median_frame_ns(runs: usize, mut frame: impl FnMut() -> (u32, u64)) -> (f64, u32) {
     let mut times = Vec::with_capacity(runs.max(1));
     let mut checksum = 0;
     for _ in 0..runs.max(1) {
-        let start = Instant::now();
+        let start = cpu_time::ThreadTime::now();
         let (hash, _) = black_box(frame());
         times.push(start.elapsed().as_secs_f64() * 1e9);
         checksum = hash;

@@ -224,7 +224,7 @@ pub fn write(
     let _ = writeln!(md, "- Host: {}, one core.", cpu_name());
     let _ = writeln!(
         md,
-        "- *host ns/px*: the median of the runs of one frame into a target that hashes every pixel (Rgb565 FNV-1a) and stores none, preparation included, divided by the pixels."
+        "- *host ns/px*: the median over the runs of the thread CPU time of one frame into a target that hashes every pixel (Rgb565 FNV-1a) and stores none, preparation included, divided by the pixels."
     );
     let _ = writeln!(
         md,
@@ -236,7 +236,7 @@ pub fn write(
     );
     let _ = writeln!(
         md,
-        "- *B/sphere*: renderer state per sphere (baselines and reference: the f64 `Sphere` they trace from); *stack*: the firmware's measured peak."
+        "- *B/sphere*: renderer state per sphere (baselines and reference: the f64 `Sphere` they trace from); *stack*: the firmware's measured peak (`stack=`: setup with validation and analysis, or the render, whichever is deeper; the CSV also has the render's alone)."
     );
     let _ = writeln!(
         md,
@@ -287,7 +287,7 @@ pub fn write(
     std::fs::write(&md_path, md).map_err(|e| format!("{}: {e}", md_path.display()))?;
 
     let mut csv = String::from(
-        "scene,renderer,kind,verdict,host_ns_per_pixel,ratio_vs_textbook_f64,m0_instructions_per_pixel,m4f_instructions_per_pixel,m0_checksum_agrees,m4f_checksum_agrees,bytes_per_sphere,m0_stack_bytes,m4f_stack_bytes,interior_mismatches,silhouette_mismatches,max_channel_error,psnr_db,max_silhouette_distance,checksum,mcu_notes\n",
+        "scene,renderer,kind,verdict,host_ns_per_pixel,ratio_vs_textbook_f64,m0_instructions_per_pixel,m4f_instructions_per_pixel,m0_checksum_agrees,m4f_checksum_agrees,bytes_per_sphere,m0_stack_bytes,m4f_stack_bytes,m0_render_stack_bytes,m4f_render_stack_bytes,interior_mismatches,silhouette_mismatches,max_channel_error,psnr_db,max_silhouette_distance,checksum,mcu_notes\n",
     );
     for report in reports {
         for row in &report.rows {
@@ -342,6 +342,15 @@ fn csv_row(csv: &mut String, scene: &str, row: &Row) {
                 .get(i)
                 .and_then(Mcu::run)
                 .and_then(|r| r.stack)
+                .map_or(String::new(), |s| s.to_string()),
+        );
+    }
+    for i in 0..MACHINES.len() {
+        fields.push(
+            row.mcu
+                .get(i)
+                .and_then(Mcu::run)
+                .and_then(|r| r.render_stack)
                 .map_or(String::new(), |s| s.to_string()),
         );
     }
