@@ -38,7 +38,8 @@ use fixray::{
 /// The scene shown when no file is named.
 const DEFAULT_SCENE: &str = "scenes/demo.toml";
 
-/// The formats the keys step through, widest first, then `auto`.
+/// The formats the keys step through: the floats, fixed point from 64 bits
+/// down to 16, then `auto`.
 const CHOICES: [Choice; 7] = [
     Choice::Fixed(Format::F64),
     Choice::Fixed(Format::F32),
@@ -163,8 +164,21 @@ fn run() -> Result<(), String> {
             size.height
         ));
     }
-    let headless = std::env::var_os("EG_SIMULATOR_DUMP").is_some()
-        || std::env::var_os("EG_SIMULATOR_DUMP_RAW").is_some();
+    let dumps: Vec<PathBuf> = ["EG_SIMULATOR_DUMP", "EG_SIMULATOR_DUMP_RAW"]
+        .iter()
+        .filter_map(|v| std::env::var_os(v).map(PathBuf::from))
+        .collect();
+    for dump in &dumps {
+        // The simulator panics if it cannot write the PNG: check the folder.
+        let folder = dump.parent().filter(|p| !p.as_os_str().is_empty());
+        if folder.is_some_and(|f| !f.is_dir()) {
+            return Err(format!(
+                "{}: no such folder to write the frame to",
+                dump.display()
+            ));
+        }
+    }
+    let headless = !dumps.is_empty();
     let has_screen = ["DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER"]
         .iter()
         .any(|v| std::env::var_os(v).is_some());
