@@ -63,7 +63,10 @@ fn main() -> Result<(), String> {
     );
     w(
         &mut code,
-        format!("/// The name of [`Num`]'s format.\npub const FORMAT_NAME: &str = \"{format}\";\n"),
+        format!(
+            "/// The name of [`Num`]'s format, or of the baseline drawn instead.\npub const FORMAT_NAME: &str = \"{}\";\n",
+            baseline_name().unwrap_or(&format.to_string())
+        ),
     );
     w(
         &mut code,
@@ -105,6 +108,13 @@ fn main() -> Result<(), String> {
     code.push_str("    ],\n};\n");
     fs::write(out.join("bench_scene.rs"), code).map_err(|e| e.to_string())?;
     Ok(())
+}
+
+/// The baseline feature enabled, if any.
+fn baseline_name() -> Option<&'static str> {
+    ["textbook_f32", "textbook_f64", "textbook_q16"]
+        .into_iter()
+        .find(|name| env::var_os(format!("CARGO_FEATURE_{}", name.to_uppercase())).is_some())
 }
 
 /// The format named by the enabled feature; `auto` asks the analysis.

@@ -45,12 +45,12 @@ macro_rules! textbook {
                     for k in 0..3 {
                         d[k] = tl[k] + a * (tr[k] - tl[k]) + b * (bl[k] - tl[k]) - e[k];
                     }
+                    let aa = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                     let mut best: Option<(usize, F)> = None;
                     for (index, s) in spheres.iter().enumerate() {
                         let q = v(s.center());
                         let r = s.radius() as F;
                         let f = [e[0] - q[0], e[1] - q[1], e[2] - q[2]];
-                        let aa = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                         let bb = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
                         let cc = f[0] * f[0] + f[1] * f[1] + f[2] * f[2] - r * r;
                         let disc = bb * bb - aa * cc;
@@ -121,19 +121,19 @@ where
     let spheres = scene.spheres();
     let colors = (0..rows).flat_map(move |i| {
         (0..cols).map(move |j| {
+            // (j + 0.5)/cols in Q16.16 is (2j + 1)·2^15/cols.
+            let a = ((2 * j + 1) << 15) / cols;
+            let b = ((2 * i + 1) << 15) / rows;
             let mut d = [0i64; 3];
             for k in 0..3 {
-                // (j + 0.5)/cols in Q16.16 is (2j + 1)·2^15/cols.
-                let a = ((2 * j + 1) << 15) / cols;
-                let b = ((2 * i + 1) << 15) / rows;
                 d[k] = tl[k] + q_mul(a, tr[k] - tl[k]) + q_mul(b, bl[k] - tl[k]) - e[k];
             }
+            let aa = q_mul(d[0], d[0]) + q_mul(d[1], d[1]) + q_mul(d[2], d[2]);
             let mut best: Option<(usize, i64)> = None;
             for (index, s) in spheres.iter().enumerate() {
                 let c = v(s.center());
                 let r = q(s.radius());
                 let f = [e[0] - c[0], e[1] - c[1], e[2] - c[2]];
-                let aa = q_mul(d[0], d[0]) + q_mul(d[1], d[1]) + q_mul(d[2], d[2]);
                 let bb = q_mul(d[0], f[0]) + q_mul(d[1], f[1]) + q_mul(d[2], f[2]);
                 let cc = q_mul(f[0], f[0]) + q_mul(f[1], f[1]) + q_mul(f[2], f[2]) - q_mul(r, r);
                 let disc = q_mul(bb, bb) - q_mul(aa, cc);

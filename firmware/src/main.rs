@@ -109,7 +109,22 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
     };
     // Paint again: the draw's own peak, the prepared renderer held here.
     let repainted = stack::paint();
+    #[cfg(not(any(
+        feature = "textbook_f32",
+        feature = "textbook_f64",
+        feature = "textbook_q16"
+    )))]
     let (drawn, instructions) = counter.measure(|| draw(renderer));
+    // A baseline draws from the f64 scene, converted before the count starts.
+    #[cfg(any(
+        feature = "textbook_f32",
+        feature = "textbook_f64",
+        feature = "textbook_q16"
+    ))]
+    let (drawn, instructions) = {
+        let scene = BENCH.to_scene::<f64, CAPACITY>().map_err(Failure::Scene)?;
+        counter.measure(|| draw_baseline(&scene))
+    };
     let render_stack = repainted.peak();
     let draw_stack = repainted.peak_below_paint();
     let (checksum, pixels) = drawn?;
@@ -163,10 +178,34 @@ fn prepare_renderer(scene: &Scene<Num, CAPACITY>) -> Renderer<Num, CAPACITY> {
 }
 
 /// The render: every pixel, streamed to the hash.
+#[cfg(not(any(
+    feature = "textbook_f32",
+    feature = "textbook_f64",
+    feature = "textbook_q16"
+)))]
 #[inline(never)]
 fn draw(renderer: &Renderer<Num, CAPACITY>) -> Result<(u32, u32), Failure> {
     let mut target = HashTarget::new(Size::new(BENCH.width, BENCH.height));
     renderer.draw(&mut target).map_err(Failure::Order)?;
+    Ok((target.checksum(), target.pixels()))
+}
+
+/// A baseline's render: every pixel, streamed to the hash.
+#[cfg(any(
+    feature = "textbook_f32",
+    feature = "textbook_f64",
+    feature = "textbook_q16"
+))]
+#[inline(never)]
+fn draw_baseline(scene: &Scene<f64, CAPACITY>) -> Result<(u32, u32), Failure> {
+    #[cfg(feature = "textbook_f32")]
+    use fixray::baseline::textbook_f32 as textbook;
+    #[cfg(feature = "textbook_f64")]
+    use fixray::baseline::textbook_f64 as textbook;
+    #[cfg(feature = "textbook_q16")]
+    use fixray::baseline::textbook_q16 as textbook;
+    let mut target = HashTarget::new(Size::new(BENCH.width, BENCH.height));
+    textbook(scene, &mut target).map_err(Failure::Order)?;
     Ok((target.checksum(), target.pixels()))
 }
 
