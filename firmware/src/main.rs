@@ -122,6 +122,8 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
         feature = "textbook_q16"
     ))]
     let (drawn, instructions) = {
+        // The prepared renderer only keeps the setup the same as the others'.
+        let _ = renderer;
         let scene = BENCH.to_scene::<f64, CAPACITY>().map_err(Failure::Scene)?;
         counter.measure(|| draw_baseline(&scene))
     };
