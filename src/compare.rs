@@ -135,7 +135,29 @@ impl fmt::Display for Comparison {
 /// silhouette pixel, searched ring by ring up to [`SEARCH_RADIUS`].
 fn silhouette_distance<const N: usize>(reference: &Reference<'_, N>, row: u32, col: u32) -> u32 {
     let camera = reference.scene().camera();
-    let (rows, cols) = (i64::from(camera.height()), i64::from(camera.width()));
+    ring_distance(row, col, camera.height(), camera.width(), |r, c| {
+        reference.is_silhouette(r, c)
+    })
+}
+
+/// The Chebyshev distance from (`row`, `col`) to the nearest pixel of a
+/// `rows × cols` grid for which `hit(row, col)` holds, searched ring by
+/// ring out to [`SEARCH_RADIUS`]; `SEARCH_RADIUS + 1` if there is none that
+/// close. The pixel itself is not tested (distance 0 is the caller's case).
+///
+/// ```
+/// // The nearest pixel in column 5, seen from (2, 1): four columns away.
+/// assert_eq!(fixray::ring_distance(2, 1, 8, 8, |_, c| c == 5), 4);
+/// assert_eq!(fixray::ring_distance(2, 1, 8, 8, |_, _| false), fixray::SEARCH_RADIUS + 1);
+/// ```
+pub fn ring_distance(
+    row: u32,
+    col: u32,
+    rows: u32,
+    cols: u32,
+    mut hit: impl FnMut(u32, u32) -> bool,
+) -> u32 {
+    let (rows, cols) = (i64::from(rows), i64::from(cols));
     let (row, col) = (i64::from(row), i64::from(col));
     for radius in 1..=i64::from(SEARCH_RADIUS) {
         for dr in -radius..=radius {
@@ -144,12 +166,7 @@ fn silhouette_distance<const N: usize>(reference: &Reference<'_, N>, row: u32, c
                     continue; // inside the ring: already searched
                 }
                 let (r, c) = (row + dr, col + dc);
-                if r >= 0
-                    && c >= 0
-                    && r < rows
-                    && c < cols
-                    && reference.is_silhouette(r as u32, c as u32)
-                {
+                if r >= 0 && c >= 0 && r < rows && c < cols && hit(r as u32, c as u32) {
                     return radius as u32;
                 }
             }

@@ -109,8 +109,15 @@ pub enum SceneError {
 }
 
 impl SceneError {
-    /// The same error, about sphere `index` (see the type's docs).
-    pub(crate) fn for_sphere(self, index: usize) -> Self {
+    /// The same error, about sphere `index`: [`crate::Sphere::new`] says
+    /// sphere 0, a scene builder knows the position in its list.
+    ///
+    /// ```
+    /// use fixray::{Field, SceneError};
+    /// let e = SceneError::NotFinite { field: Field::SphereRadius(0) };
+    /// assert_eq!(e.for_sphere(3), SceneError::NotFinite { field: Field::SphereRadius(3) });
+    /// ```
+    pub fn for_sphere(self, index: usize) -> Self {
         let relabel = |field: Field| match field {
             Field::SphereCenter(_) => Field::SphereCenter(index),
             Field::SphereRadius(_) => Field::SphereRadius(index),

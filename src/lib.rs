@@ -70,7 +70,7 @@ mod vector;
 pub use analysis::{Analysis, CANDIDATE_FORMATS, auto_format, smallest_accepting_format};
 pub use camera::{Camera, MAX_RESOLUTION};
 pub use color::{dither_on, quantize, shade};
-pub use compare::{Comparison, SEARCH_RADIUS};
+pub use compare::{Comparison, SEARCH_RADIUS, ring_distance};
 pub use dispatch::{FormatVisitor, try_with_format, with_format};
 pub use error::{Field, SceneError};
 pub use format::{Format, ParseFormatError};

@@ -9,7 +9,7 @@
 //! no scene of the set has two.
 
 use embedded_graphics::pixelcolor::{Rgb888, RgbColor};
-use fixray::{Comparison, FileScene, Real, Reference, Renderer, SEARCH_RADIUS};
+use fixray::{Comparison, FileScene, Real, Reference, Renderer, ring_distance};
 
 /// The reference's frame, computed once per scene.
 #[derive(Debug)]
@@ -76,29 +76,14 @@ impl ReferenceImage {
     /// pixel, searched ring by ring up to `SEARCH_RADIUS` (`SEARCH_RADIUS
     /// + 1` past it), as `fixray::Comparison` does.
     fn silhouette_distance(&self, i: usize) -> u32 {
-        let (w, h) = (i64::from(self.width), i64::from(self.height));
-        let (row, col) = ((i as i64) / w, (i as i64) % w);
-        for radius in 1..=i64::from(SEARCH_RADIUS) {
-            for dr in -radius..=radius {
-                for dc in -radius..=radius {
-                    if dr.abs() != radius && dc.abs() != radius {
-                        continue; // inside the ring: already searched
-                    }
-                    let (r, c) = (row + dr, col + dc);
-                    let inside = r >= 0 && c >= 0 && r < h && c < w;
-                    if inside
-                        && self
-                            .silhouette
-                            .get((r * w + c) as usize)
-                            .copied()
-                            .unwrap_or(false)
-                    {
-                        return radius as u32;
-                    }
-                }
-            }
-        }
-        SEARCH_RADIUS + 1
+        let w = self.width as usize;
+        let (row, col) = ((i / w) as u32, (i % w) as u32);
+        ring_distance(row, col, self.height, self.width, |r, c| {
+            self.silhouette
+                .get(r as usize * w + c as usize)
+                .copied()
+                .unwrap_or(false)
+        })
     }
 }
 

@@ -105,33 +105,9 @@ impl SceneData {
                 num(s.radius, Field::SphereRadius(i))?,
                 color(s.ambient, Field::SphereAmbient(i))?,
             )
-            .map_err(|e| sphere_error(e, i))?;
+            .map_err(|e| e.for_sphere(i))?;
             scene.push(sphere)?;
         }
         Ok(scene)
-    }
-}
-
-/// `Sphere::new` names sphere 0 in its errors; name sphere `index`.
-fn sphere_error(error: SceneError, index: usize) -> SceneError {
-    let relabel = |field: Field| match field {
-        Field::SphereCenter(_) => Field::SphereCenter(index),
-        Field::SphereRadius(_) => Field::SphereRadius(index),
-        Field::SphereAmbient(_) => Field::SphereAmbient(index),
-        other => other,
-    };
-    match error {
-        SceneError::NonPositiveRadius { field, value } => SceneError::NonPositiveRadius {
-            field: relabel(field),
-            value,
-        },
-        SceneError::NotFinite { field } => SceneError::NotFinite {
-            field: relabel(field),
-        },
-        SceneError::ColorOutOfRange { field, value } => SceneError::ColorOutOfRange {
-            field: relabel(field),
-            value,
-        },
-        other => other,
     }
 }
