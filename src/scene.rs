@@ -88,47 +88,93 @@ impl<S: Real, const N: usize> Scene<S, N> {
     /// # Ok::<(), SceneError>(())
     /// ```
     pub fn to_format<T: Real, const M: usize>(&self) -> Result<Scene<T, M>, SceneError> {
-        let vector = |v: Vec3<S>, field: Field| v.try_map(|c| convert(c, field));
-        let color = |c: [S; 3], field: Field| -> Result<[T; 3], SceneError> {
+        let cam = &self.camera;
+        Scene::from_f64_values(
+            cam.eye().to_f64(),
+            cam.view_plane().map(Vec3::to_f64),
+            cam.width(),
+            cam.height(),
+            self.ambient.map(Real::to_f64),
+            self.background.map(Real::to_f64),
+            self.spheres.iter().map(|s| {
+                (
+                    s.center().to_f64(),
+                    s.radius().to_f64(),
+                    s.ambient().map(Real::to_f64),
+                )
+            }),
+        )
+    }
+
+    /// A scene in this format from its values in `f64`: eye, view-plane
+    /// corners (TL, TR, BR, BL), grid size, ambient light, background and
+    /// the spheres as (centre, radius, `ρa`), in priority order.
+    ///
+    /// Each value is rounded to nearest, and the result is validated as the
+    /// constructors do. [`Scene::to_format`] is this function; firmware can
+    /// call it on constants without an `f64` copy of the scene on the stack.
+    /// Fails with [`SceneError::DoesNotFit`] naming the first value the
+    /// format cannot represent, [`SceneError::RadiusRoundsToZero`] for a
+    /// positive radius that vanishes in it, or a validation error.
+    ///
+    /// ```
+    /// use fixed::types::I8F8;
+    /// use fixray::{Field, Scene, SceneError, Vec3};
+    /// let plane = [[-1.0, 1.0], [1.0, 1.0], [1.0, -1.0], [-1.0, -1.0]].map(|[x, y]| Vec3::new(x, y, 0.0));
+    /// let sphere = (Vec3::new(0.0, 0.0, 3.0), 0.001, [0.5; 3]);
+    /// let err = Scene::<I8F8, 1>::from_f64_values(Vec3::new(0.0, 0.0, -1.0), plane, 4, 4, [1.0; 3], [0.0; 3], [sphere]);
+    /// assert!(matches!(err, Err(SceneError::RadiusRoundsToZero { field: Field::SphereRadius(0), .. })));
+    /// ```
+    pub fn from_f64_values<I>(
+        eye: Vec3<f64>,
+        view_plane: [Vec3<f64>; 4],
+        width: u32,
+        height: u32,
+        ambient: [f64; 3],
+        background: [f64; 3],
+        spheres: I,
+    ) -> Result<Self, SceneError>
+    where
+        I: IntoIterator<Item = (Vec3<f64>, f64, [f64; 3])>,
+    {
+        let vector = |v: Vec3<f64>, field: Field| v.try_map(|c| convert(c, field));
+        let color = |c: [f64; 3], field: Field| -> Result<[S; 3], SceneError> {
             Ok([
                 convert(c[0], field)?,
                 convert(c[1], field)?,
                 convert(c[2], field)?,
             ])
         };
-        let cam = &self.camera;
-        let plane = cam.view_plane();
         let camera = Camera::new(
-            vector(cam.eye(), Field::Eye)?,
+            vector(eye, Field::Eye)?,
             [
-                vector(plane[0], Field::ViewPlane(0))?,
-                vector(plane[1], Field::ViewPlane(1))?,
-                vector(plane[2], Field::ViewPlane(2))?,
-                vector(plane[3], Field::ViewPlane(3))?,
+                vector(view_plane[0], Field::ViewPlane(0))?,
+                vector(view_plane[1], Field::ViewPlane(1))?,
+                vector(view_plane[2], Field::ViewPlane(2))?,
+                vector(view_plane[3], Field::ViewPlane(3))?,
             ],
-            cam.width(),
-            cam.height(),
+            width,
+            height,
         )?;
         let mut scene = Scene::new(
             camera,
-            color(self.ambient, Field::AmbientLight)?,
-            color(self.background, Field::Background)?,
+            color(ambient, Field::AmbientLight)?,
+            color(background, Field::Background)?,
         )?;
-        for (i, s) in self.spheres.iter().enumerate() {
+        for (i, (center, radius_value, rho)) in spheres.into_iter().enumerate() {
             let field = Field::SphereRadius(i);
-            let radius: T = convert(s.radius(), field)?;
-            if radius <= T::ZERO {
-                // The source radius is > 0 (validated): it vanished in T.
+            let radius: S = convert(radius_value, field)?;
+            if radius <= S::ZERO && radius_value > 0.0 {
                 return Err(SceneError::RadiusRoundsToZero {
                     field,
-                    value: s.radius().to_f64(),
-                    format: T::FORMAT,
+                    value: radius_value,
+                    format: S::FORMAT,
                 });
             }
             let sphere = Sphere::new(
-                vector(s.center(), Field::SphereCenter(i))?,
+                vector(center, Field::SphereCenter(i))?,
                 radius,
-                color(s.ambient(), Field::SphereAmbient(i))?,
+                color(rho, Field::SphereAmbient(i))?,
             )
             .map_err(|e| e.for_sphere(i))?;
             scene.push(sphere)?;
@@ -137,8 +183,7 @@ impl<S: Real, const N: usize> Scene<S, N> {
     }
 }
 
-fn convert<S: Real, T: Real>(value: S, field: Field) -> Result<T, SceneError> {
-    let value = value.to_f64();
+fn convert<T: Real>(value: f64, field: Field) -> Result<T, SceneError> {
     T::checked_from_f64(value).ok_or(SceneError::DoesNotFit {
         field,
         value,

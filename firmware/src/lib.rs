@@ -12,7 +12,7 @@ pub mod icount;
 pub mod report;
 pub mod stack;
 
-use fixray::{Camera, Field, Real, Scene, SceneError, Sphere, Vec3};
+use fixray::{Real, Scene, SceneError, Vec3};
 
 /// Ends the program through semihosting with QEMU exit code 0 (`success`)
 /// or 1; on a board without a debugger it sleeps forever.
@@ -65,49 +65,21 @@ pub struct SceneData {
 include!(concat!(env!("OUT_DIR"), "/bench_scene.rs"));
 
 impl SceneData {
-    /// The scene in format `S` with capacity `N`: the same conversions and
-    /// validations as `Scene::<f64, _>::to_format` on the host, without an
-    /// f64 copy of the scene on the stack.
+    /// The scene in format `S` with capacity `N`: the library's
+    /// `Scene::from_f64_values`, which `Scene::to_format` uses on the host,
+    /// straight from the constants (no f64 copy of the scene on the stack).
     pub fn to_scene<S: Real, const N: usize>(&self) -> Result<Scene<S, N>, SceneError> {
-        let num = |value: f64, field: Field| {
-            S::checked_from_f64(value).ok_or(SceneError::DoesNotFit {
-                field,
-                value,
-                format: S::FORMAT,
-            })
-        };
-        let vector = |v: [f64; 3], field: Field| -> Result<Vec3<S>, SceneError> {
-            Vec3::new(v[0], v[1], v[2]).try_map(|c| num(c, field))
-        };
-        let color = |c: [f64; 3], field: Field| -> Result<[S; 3], SceneError> {
-            Ok([num(c[0], field)?, num(c[1], field)?, num(c[2], field)?])
-        };
-        let [tl, tr, br, bl] = self.view_plane;
-        let camera = Camera::new(
-            vector(self.eye, Field::Eye)?,
-            [
-                vector(tl, Field::ViewPlane(0))?,
-                vector(tr, Field::ViewPlane(1))?,
-                vector(br, Field::ViewPlane(2))?,
-                vector(bl, Field::ViewPlane(3))?,
-            ],
+        let v = |[x, y, z]: [f64; 3]| Vec3::new(x, y, z);
+        Scene::from_f64_values(
+            v(self.eye),
+            self.view_plane.map(v),
             self.width,
             self.height,
-        )?;
-        let mut scene = Scene::new(
-            camera,
-            color(self.ambient, Field::AmbientLight)?,
-            color(self.background, Field::Background)?,
-        )?;
-        for (i, s) in self.spheres.iter().enumerate() {
-            let sphere = Sphere::new(
-                vector(s.center, Field::SphereCenter(i))?,
-                num(s.radius, Field::SphereRadius(i))?,
-                color(s.ambient, Field::SphereAmbient(i))?,
-            )
-            .map_err(|e| e.for_sphere(i))?;
-            scene.push(sphere)?;
-        }
-        Ok(scene)
+            self.ambient,
+            self.background,
+            self.spheres
+                .iter()
+                .map(|s| (v(s.center), s.radius, s.ambient)),
+        )
     }
 }
