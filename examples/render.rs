@@ -27,8 +27,8 @@ use std::time::{Duration, Instant};
 use embedded_graphics::pixelcolor::{Rgb565, Rgb888, RgbColor};
 use embedded_graphics::prelude::*;
 use fixray::{
-    Analysis, CANDIDATE_FORMATS, Comparison, FileScene, Format, FormatVisitor, Real, Reference,
-    Renderer, SCENE_FILE_CAPACITY, auto_format, smallest_accepting_format, with_format,
+    Analysis, CANDIDATE_FORMATS, Comparison, FileScene, Format, FormatVisitor, FrameChecksum, Real,
+    Reference, Renderer, SCENE_FILE_CAPACITY, auto_format, smallest_accepting_format, with_format,
 };
 
 const USAGE: &str = "usage: render SCENE.toml [--format f64|f32|iNfM|auto] [--out FILE.png|FILE.ppm] [--compare] [--explain] [--checksum]";
@@ -306,17 +306,13 @@ impl Frame {
         u64::from(self.width) * u64::from(self.height)
     }
 
-    /// FNV-1a (32-bit) over each pixel's Rgb565 raw value, little-endian.
+    /// The frame checksum the firmware prints too ([`FrameChecksum`]).
     fn checksum(&self) -> u32 {
-        const OFFSET: u32 = 0x811c_9dc5;
-        const PRIME: u32 = 0x0100_0193;
-        self.rgb
-            .chunks_exact(3)
-            .map(|p| Rgb565::from(Rgb888::new(p[0], p[1], p[2])).into_storage())
-            .flat_map(u16::to_le_bytes)
-            .fold(OFFSET, |hash, byte| {
-                (hash ^ u32::from(byte)).wrapping_mul(PRIME)
-            })
+        let mut sum = FrameChecksum::new();
+        for p in self.rgb.chunks_exact(3) {
+            sum.push(Rgb565::from(Rgb888::new(p[0], p[1], p[2])));
+        }
+        sum.value()
     }
 }
 

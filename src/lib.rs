@@ -53,6 +53,7 @@ mod analysis;
 #[cfg(feature = "baselines")]
 pub mod baseline;
 mod camera;
+mod checksum;
 mod color;
 mod compare;
 mod dispatch;
@@ -69,6 +70,7 @@ mod vector;
 
 pub use analysis::{Analysis, CANDIDATE_FORMATS, auto_format, smallest_accepting_format};
 pub use camera::{Camera, MAX_RESOLUTION};
+pub use checksum::FrameChecksum;
 pub use color::{dither_on, quantize, shade};
 pub use compare::{Comparison, SEARCH_RADIUS, ring_distance};
 pub use dispatch::{FormatVisitor, try_with_format, with_format};

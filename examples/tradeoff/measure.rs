@@ -5,12 +5,11 @@ use std::convert::Infallible;
 use std::hint::black_box;
 use std::mem::size_of;
 
-use embedded_graphics::pixelcolor::raw::RawU16;
 use embedded_graphics::pixelcolor::{Rgb565, Rgb888};
 use embedded_graphics::prelude::*;
 use embedded_graphics::primitives::Rectangle;
 use fixray::baseline::{textbook_f32, textbook_f64, textbook_q16};
-use fixray::{FileScene, Real, Renderer, SCENE_FILE_CAPACITY};
+use fixray::{FileScene, FrameChecksum, Real, Renderer, SCENE_FILE_CAPACITY};
 
 /// 32-bit FNV-1a over Rgb565 raw values, two little-endian bytes each, in
 /// the order the pixels arrive: the firmware's and `render --checksum`'s
@@ -18,33 +17,21 @@ use fixray::{FileScene, Real, Renderer, SCENE_FILE_CAPACITY};
 #[derive(Debug)]
 pub struct HashTarget {
     size: Size,
-    hash: u32,
-    pixels: u64,
+    sum: FrameChecksum,
 }
-
-const FNV_OFFSET: u32 = 0x811c_9dc5;
-const FNV_PRIME: u32 = 0x0100_0193;
 
 impl HashTarget {
     /// A target of `size` with an empty hash.
     pub fn new(size: Size) -> Self {
         Self {
             size,
-            hash: FNV_OFFSET,
-            pixels: 0,
+            sum: FrameChecksum::new(),
         }
-    }
-
-    fn push(&mut self, color: Rgb565) {
-        for byte in RawU16::from(color).into_inner().to_le_bytes() {
-            self.hash = (self.hash ^ u32::from(byte)).wrapping_mul(FNV_PRIME);
-        }
-        self.pixels += 1;
     }
 
     /// The checksum and the number of pixels hashed.
     pub fn finish(&self) -> (u32, u64) {
-        (self.hash, self.pixels)
+        (self.sum.value(), self.sum.pixels())
     }
 }
 
@@ -63,7 +50,7 @@ impl DrawTarget for HashTarget {
         I: IntoIterator<Item = Pixel<Self::Color>>,
     {
         for Pixel(_, color) in pixels {
-            self.push(color);
+            self.sum.push(color);
         }
         Ok(())
     }
@@ -76,7 +63,7 @@ impl DrawTarget for HashTarget {
         I: IntoIterator<Item = Self::Color>,
     {
         for color in colors {
-            self.push(color);
+            self.sum.push(color);
         }
         Ok(())
     }

@@ -3,13 +3,8 @@
 use embedded_graphics_core::Pixel;
 use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{OriginDimensions, Point, Size};
-use embedded_graphics_core::pixelcolor::{Rgb565, raw::RawU16};
-use embedded_graphics_core::prelude::RawData;
-
-/// FNV-1a's 32-bit offset basis.
-const FNV_OFFSET: u32 = 0x811c_9dc5;
-/// FNV-1a's 32-bit prime.
-const FNV_PRIME: u32 = 0x0100_0193;
+use embedded_graphics_core::pixelcolor::Rgb565;
+use fixray::FrameChecksum;
 
 /// A pixel arrived out of row-major order: the hash would not be the
 /// frame's row-major checksum, so the target refuses it.
@@ -33,8 +28,7 @@ pub struct OutOfOrder {
 pub struct HashTarget {
     size: Size,
     next: Point,
-    hash: u32,
-    pixels: u32,
+    sum: FrameChecksum,
 }
 
 impl HashTarget {
@@ -43,33 +37,30 @@ impl HashTarget {
         Self {
             size,
             next: Point::zero(),
-            hash: FNV_OFFSET,
-            pixels: 0,
+            sum: FrameChecksum::new(),
         }
     }
 
     /// The FNV-1a hash of the pixels drawn so far.
     pub const fn checksum(&self) -> u32 {
-        self.hash
+        self.sum.value()
     }
 
     /// The number of pixels drawn so far.
     pub const fn pixels(&self) -> u32 {
-        self.pixels
+        // At most width × height ≤ 16384², which fits u32 (see `push`).
+        self.sum.pixels() as u32
     }
 
     fn push(&mut self, at: Point, color: Rgb565) -> Result<(), OutOfOrder> {
-        if at != self.next || self.pixels >= self.size.width.saturating_mul(self.size.height) {
+        let frame = self.size.width.saturating_mul(self.size.height);
+        if at != self.next || self.sum.pixels() >= u64::from(frame) {
             return Err(OutOfOrder {
                 at,
                 expected: self.next,
             });
         }
-        let raw: u16 = RawU16::from(color).into_inner();
-        for byte in raw.to_le_bytes() {
-            self.hash = (self.hash ^ u32::from(byte)).wrapping_mul(FNV_PRIME);
-        }
-        self.pixels += 1;
+        self.sum.push(color);
         // The cursor walks the frame row-major; width ≤ 16384 keeps it in i32.
         self.next.x += 1;
         if self.next.x >= self.size.width as i32 {
