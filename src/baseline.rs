@@ -16,7 +16,7 @@ use embedded_graphics_core::geometry::Point;
 use embedded_graphics_core::pixelcolor::Rgb888;
 use embedded_graphics_core::primitives::Rectangle;
 
-use crate::color::quantize;
+use crate::color::quantize_rgb;
 use crate::scene::Scene;
 
 macro_rules! textbook {
@@ -161,10 +161,7 @@ where
 fn color_of<const N: usize>(scene: &Scene<f64, N>, visible: Option<usize>) -> Rgb888 {
     match visible.and_then(|i| scene.spheres().get(i)) {
         Some(s) => crate::color::shade(scene.ambient(), s.ambient()),
-        None => {
-            let bg = scene.background();
-            Rgb888::new(quantize(bg[0]), quantize(bg[1]), quantize(bg[2]))
-        }
+        None => quantize_rgb(scene.background()),
     }
 }
 
