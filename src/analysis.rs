@@ -68,8 +68,9 @@
 use crate::error::{Field, SceneError};
 use crate::format::Format;
 use crate::real::{Real, pow2_f64};
-use crate::render::fit_shift;
+use crate::render::{RenderPath, fit_shift};
 use crate::scene::Scene;
+use crate::span::Spans;
 use crate::vector::Vec3;
 
 /// What a format can do with a scene.
@@ -84,6 +85,10 @@ pub struct Analysis {
     /// `max(bound, 1)` from a reference silhouette shows the reference's
     /// sphere. `f64::INFINITY` when nothing can be promised.
     pub silhouette_bound: f64,
+    /// The path the renderer takes for the scene in this format. On
+    /// [`RenderPath::Spans`] the render is exact for the format's values,
+    /// so only the rounding of the inputs enters the bound.
+    pub path: RenderPath,
 }
 
 /// Factor over the first-order error terms, for the neglected
@@ -106,6 +111,15 @@ struct Rounding {
 }
 
 impl Rounding {
+    /// Exact arithmetic: every operation's error is zero.
+    const EXACT: Self = Self {
+        fixed: true,
+        eps: 0.0,
+        unit: 0.0,
+        w: 1.0,
+        tiny: 0.0,
+    };
+
     fn new(format: Format) -> Self {
         let eps = format.relative_resolution();
         let w = pow2_f64(format.work_exp());
@@ -230,13 +244,20 @@ impl Analysis {
         let refusal = first_misfit(scene, format, input_rounding);
         let camera = scene.camera();
         let view = View::new(camera);
-        let rd = Rounding::new(format);
+        let path = match Spans::for_scene(scene, format) {
+            Some(_) => RenderPath::Spans,
+            None => RenderPath::PerPixel,
+        };
+        let rd = match path {
+            RenderPath::Spans => Rounding::EXACT,
+            RenderPath::PerPixel => Rounding::new(format),
+        };
         let w = rd.w;
         // The rounding of an input into the format, exactly: a scene whose
         // values are representable (the lecture camera) pays nothing.
         let moved = |x: f64| {
             if input_rounding {
-                libm::fabs(rounded(format, x) - x)
+                libm::fabs(format.round(x) - x)
             } else {
                 0.0
             }
@@ -326,6 +347,7 @@ impl Analysis {
             } else {
                 silhouette_bound
             },
+            path,
         }
     }
 
@@ -421,7 +443,7 @@ fn first_misfit<T: Real, const N: usize>(
             })
     };
     let vanishes = |r: f64| {
-        input_rounding && rounded(format, r).partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater)
+        input_rounding && format.round(r).partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater)
     };
     let camera = scene.camera();
     check(&camera.eye().to_array(), Field::Eye)
@@ -442,22 +464,11 @@ fn first_misfit<T: Real, const N: usize>(
                         let r = s.radius().to_f64();
                         vanishes(r).then_some(SceneError::NonPositiveRadius {
                             field: Field::SphereRadius(i),
-                            value: rounded(format, r),
+                            value: format.round(r),
                         })
                     })
             })
         })
-}
-
-/// `x` rounded to `format` (for a value that fits).
-fn rounded(format: Format, x: f64) -> f64 {
-    match format {
-        Format::F32 => f64::from(x as f32),
-        Format::F64 => x,
-        Format::Fixed { frac, .. } => {
-            libm::rint(x * pow2_f64(i32::from(frac))) * pow2_f64(-i32::from(frac))
-        }
-    }
 }
 
 /// Every format `auto` may pick, cheapest first: narrowest storage first,
@@ -495,21 +506,34 @@ const fn candidates() -> [Format; 117] {
 /// The cheapest format that renders `scene` correctly (silhouette bound
 /// under one pixel), or `f64` when none does.
 ///
+/// A format on the exact span path ([`RenderPath::Spans`]) is preferred to
+/// any on the per-pixel path, whatever its width: its cost per pixel does
+/// not depend on the format. Among those, and then among the per-pixel
+/// ones, the first in [`CANDIDATE_FORMATS`] order wins: the narrowest
+/// storage, and within it the most fraction bits.
+///
 /// ```
-/// use fixray::{auto_format, Camera, Format, Scene, Sphere, Vec3};
+/// use fixray::{auto_format, Analysis, Camera, Format, RenderPath, Scene, Sphere, Vec3};
 /// let mut scene = Scene::<f64, 1>::new(Camera::lecture(64, 64)?, [1.0; 3], [0.0; 3])?;
 /// scene.push(Sphere::new(Vec3::new(0.0, 0.0, 40000.0), 20000.0, [0.5; 3])?)?;
 /// // 40000 does not fit any 16-bit format, nor i16f16.
 /// let choice = auto_format(&scene);
 /// assert!(matches!(choice, Format::Fixed { bits: 32, frac } if frac < 16));
+/// assert_eq!(Analysis::new(&scene, choice).path, RenderPath::Spans);
 /// # Ok::<(), fixray::SceneError>(())
 /// ```
 pub fn auto_format<T: Real, const N: usize>(scene: &Scene<T, N>) -> Format {
-    CANDIDATE_FORMATS
-        .iter()
-        .copied()
-        .find(|&f| Analysis::new(scene, f).correct())
-        .unwrap_or(Format::F64)
+    let mut per_pixel = None;
+    for format in CANDIDATE_FORMATS {
+        let analysis = Analysis::new(scene, format);
+        if analysis.correct() {
+            if analysis.path == RenderPath::Spans {
+                return format;
+            }
+            per_pixel.get_or_insert(format);
+        }
+    }
+    per_pixel.unwrap_or(Format::F64)
 }
 
 /// The narrowest format (in [`CANDIDATE_FORMATS`] order) that accepts

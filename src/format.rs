@@ -1,5 +1,6 @@
 //! Names of number formats: `f32`, `f64` and `iNfM`.
 
+use crate::real::pow2_f64;
 use core::fmt;
 use core::str::FromStr;
 
@@ -49,6 +50,18 @@ impl Format {
                 let int = i32::from(bits) - i32::from(frac);
                 let top = crate::real::pow2_f64(int - 1);
                 Some((-top, top - crate::real::pow2_f64(-i32::from(frac))))
+            }
+        }
+    }
+
+    /// `x` rounded to the nearest value of the format (ties to even, as
+    /// the conversions do), for an `x` that fits.
+    pub(crate) fn round(self, x: f64) -> f64 {
+        match self {
+            Self::F32 => f64::from(x as f32),
+            Self::F64 => x,
+            Self::Fixed { frac, .. } => {
+                libm::rint(x * pow2_f64(i32::from(frac))) * pow2_f64(-i32::from(frac))
             }
         }
     }

@@ -65,6 +65,7 @@ mod render;
 mod scene;
 #[cfg(feature = "scene-file")]
 mod scene_file;
+mod span;
 mod sphere;
 mod vector;
 
@@ -78,7 +79,7 @@ pub use error::{Field, SceneError};
 pub use format::{Format, ParseFormatError};
 pub use real::Real;
 pub use reference::Reference;
-pub use render::Renderer;
+pub use render::{RenderPath, Renderer};
 pub use scene::Scene;
 #[cfg(feature = "scene-file")]
 pub use scene_file::{FileScene, SCENE_FILE_CAPACITY, SceneFileError, load_scene, parse_scene};

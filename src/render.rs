@@ -39,6 +39,7 @@ use heapless::Vec;
 use crate::color::{dither_on, quantize_rgb, shade};
 use crate::real::Real;
 use crate::scene::Scene;
+use crate::span::{RowWalk, Spans};
 use crate::vector::Vec3;
 
 /// A sphere ready for the hit test, relative to the eye and rescaled.
@@ -50,8 +51,6 @@ struct PreparedSphere<S> {
     radius: S,
     /// The sphere's scale exponent `k`: `|q − e| + r ≤ W·2^k`.
     exp: i32,
-    /// `Ia·ρa`, quantized.
-    color: Rgb888,
 }
 
 /// A scene prepared for rendering: eye-relative, rescaled geometry and
@@ -85,6 +84,34 @@ struct PreparedSphere<S> {
 #[derive(Debug, Clone)]
 pub struct Renderer<S, const N: usize> {
     size: Size,
+    /// `Ia·ρa` of each sphere, quantized.
+    colors: Vec<Rgb888, N>,
+    background: Rgb888,
+    path: Path<S, N>,
+}
+
+/// How a [`Renderer`] computes its pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RenderPath {
+    /// Exact integer row spans (fixed-point formats of at most 32 bits,
+    /// the eye outside every sphere, magnitudes within `i128`): the exact
+    /// image of the scene's values in the format, at a cost per pixel that
+    /// depends only on the spheres covering it.
+    Spans,
+    /// A ray per pixel in the format's own arithmetic, rescaled per sphere
+    /// (every other scene and format).
+    PerPixel,
+}
+
+#[derive(Debug, Clone)]
+enum Path<S, const N: usize> {
+    Spans(Spans<N>),
+    PerPixel(PerPixel<S, N>),
+}
+
+/// The per-pixel path's prepared geometry.
+#[derive(Debug, Clone)]
+struct PerPixel<S, const N: usize> {
     /// `(TL − e)·2^−view_exp`: the ray to the top-left corner.
     origin: Vec3<S>,
     /// `(TR − TL)·2^−view_exp`.
@@ -92,7 +119,6 @@ pub struct Renderer<S, const N: usize> {
     /// `(BL − TL)·2^−view_exp`.
     down: Vec3<S>,
     spheres: Vec<PreparedSphere<S>, N>,
-    background: Rgb888,
 }
 
 /// The shift `k` that brings a magnitude `m ≥ 0` to at most `2^work_exp`
@@ -107,8 +133,134 @@ pub(crate) fn fit_shift(magnitude: f64, work_exp: i32) -> i32 {
 }
 
 impl<S: Real, const N: usize> Renderer<S, N> {
-    /// Prepares `scene` for rendering.
+    /// Prepares `scene` for rendering, on the span path where it applies
+    /// ([`RenderPath`]).
     pub fn new(scene: &Scene<S, N>) -> Self {
+        let mut colors = Vec::new();
+        for sphere in scene.spheres() {
+            // Same capacity as the scene: this push cannot fail.
+            let _ = colors.push(shade(scene.ambient(), sphere.ambient()));
+        }
+        let path = match Spans::for_scene(scene, S::FORMAT) {
+            Some(spans) => Path::Spans(spans),
+            None => Path::PerPixel(PerPixel::new(scene)),
+        };
+        Self {
+            size: scene.camera().size(),
+            colors,
+            background: quantize_rgb(scene.background()),
+            path,
+        }
+    }
+
+    /// Which path renders the pixels.
+    pub const fn path(&self) -> RenderPath {
+        match self.path {
+            Path::Spans(_) => RenderPath::Spans,
+            Path::PerPixel(_) => RenderPath::PerPixel,
+        }
+    }
+
+    /// The image size: columns × rows.
+    pub const fn size(&self) -> Size {
+        self.size
+    }
+
+    /// The index of the sphere visible at (`row`, `col`): the smallest
+    /// positive ray parameter, the first-listed sphere on an exact tie.
+    /// `None` shows the background, as does a position outside the image.
+    pub fn trace(&self, row: u32, col: u32) -> Option<usize> {
+        if row >= self.size.height || col >= self.size.width {
+            return None;
+        }
+        match &self.path {
+            Path::Spans(spans) => spans.trace(row, col),
+            Path::PerPixel(per_pixel) => per_pixel.trace(self.size, row, col),
+        }
+    }
+
+    /// The colour of what [`Renderer::trace`] returns.
+    fn color_of(&self, visible: Option<usize>) -> Rgb888 {
+        visible.map_or(self.background, |index| self.sphere_color(index))
+    }
+
+    /// The colour at (`row`, `col`).
+    pub fn color(&self, row: u32, col: u32) -> Rgb888 {
+        self.color_of(self.trace(row, col))
+    }
+
+    /// The quantized colour of sphere `index` (the background if there is
+    /// no such sphere).
+    pub fn sphere_color(&self, index: usize) -> Rgb888 {
+        self.colors.get(index).copied().unwrap_or(self.background)
+    }
+
+    /// The quantized background colour.
+    pub const fn background(&self) -> Rgb888 {
+        self.background
+    }
+
+    /// The colours of `area` (clipped to the image), row-major, computed
+    /// lazily: iterating holds one pixel's state, whatever the resolution.
+    pub fn colors(&self, area: &Rectangle) -> impl Iterator<Item = Rgb888> + '_ {
+        let area = self.clip(area);
+        let (left, top) = (area.top_left.x.max(0) as u32, area.top_left.y.max(0) as u32);
+        Colors {
+            renderer: self,
+            left,
+            right: left + area.size.width,
+            bottom: top + area.size.height,
+            row: top,
+            col: left,
+            walk: None,
+        }
+    }
+
+    /// `area` clipped to the image.
+    fn clip(&self, area: &Rectangle) -> Rectangle {
+        area.intersection(&Rectangle::new(Point::zero(), self.size))
+    }
+
+    /// Renders the whole frame with its top-left pixel at the target's
+    /// origin, converting colours with embedded-graphics' own conversions
+    /// (Rgb565, Rgb888, Gray8, BinaryColor, …). Returns the target's error.
+    pub fn draw<D>(&self, target: &mut D) -> Result<(), D::Error>
+    where
+        D: DrawTarget,
+        D::Color: From<Rgb888>,
+    {
+        self.draw_area(target, &Rectangle::new(Point::zero(), self.size))
+    }
+
+    /// Renders the part of the frame inside `area` (in frame coordinates,
+    /// clipped to the image) at the same coordinates of the target: a band
+    /// or a tile, so that a frame can be split across calls, DMA buffers or
+    /// cores. Each pixel is drawn exactly once.
+    pub fn draw_area<D>(&self, target: &mut D, area: &Rectangle) -> Result<(), D::Error>
+    where
+        D: DrawTarget,
+        D::Color: From<Rgb888>,
+    {
+        let clipped = self.clip(area);
+        target.fill_contiguous(&clipped, self.colors(&clipped).map(D::Color::from))
+    }
+
+    /// Renders the frame to a 1-bit panel (SSD1306-class OLED) with 4×4
+    /// ordered dithering of each pixel's luma, so that ambient shades stay
+    /// visible. See [`crate::dither_on`].
+    pub fn draw_dithered<D>(&self, target: &mut D) -> Result<(), D::Error>
+    where
+        D: DrawTarget<Color = BinaryColor>,
+    {
+        let area = Rectangle::new(Point::zero(), self.size).intersection(&target.bounding_box());
+        let colors =
+            points(area).map(|(y, x)| BinaryColor::from(dither_on(self.color(y, x), x, y)));
+        target.fill_contiguous(&area, colors)
+    }
+}
+
+impl<S: Real, const N: usize> PerPixel<S, N> {
+    fn new(scene: &Scene<S, N>) -> Self {
         let camera = scene.camera();
         let eye = camera.eye();
         let [tl, tr, br, bl] = camera.view_plane();
@@ -129,30 +281,22 @@ impl<S: Real, const N: usize> Renderer<S, N> {
                 offset: center.saturating_scaled_diff(eye, exp),
                 radius: sphere.radius().saturating_scale_down(exp),
                 exp,
-                color: shade(scene.ambient(), sphere.ambient()),
             };
             // Same capacity as the scene: this push cannot fail.
             let _ = spheres.push(prepared);
         }
         Self {
-            size: camera.size(),
             origin: tl.saturating_scaled_diff(eye, view_exp),
             across: tr.saturating_scaled_diff(tl, view_exp),
             down: bl.saturating_scaled_diff(tl, view_exp),
             spheres,
-            background: quantize_rgb(scene.background()),
         }
-    }
-
-    /// The image size: columns × rows.
-    pub const fn size(&self) -> Size {
-        self.size
     }
 
     /// The ray direction through the centre of cell (`row`, `col`),
     /// normalized to length `W`; `None` if it rounds to zero.
-    fn direction(&self, row: u32, col: u32) -> Option<Vec3<S>> {
-        let (cols, rows) = (self.size.width, self.size.height);
+    fn direction(&self, size: Size, row: u32, col: u32) -> Option<Vec3<S>> {
+        let (cols, rows) = (size.width, size.height);
         // (2j + 1)/(2·cols) ≤ 1, so neither term can exceed its edge vector.
         let d = self
             .origin
@@ -198,14 +342,9 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         if far > S::ZERO { Some(far) } else { None }
     }
 
-    /// The index of the sphere visible at (`row`, `col`): the smallest
-    /// positive ray parameter, the first-listed sphere on an exact tie.
-    /// `None` shows the background, as does a position outside the image.
-    pub fn trace(&self, row: u32, col: u32) -> Option<usize> {
-        if row >= self.size.height || col >= self.size.width {
-            return None;
-        }
-        let u = self.direction(row, col)?;
+    /// The sphere visible at (`row`, `col`) of a grid of `size`.
+    fn trace(&self, size: Size, row: u32, col: u32) -> Option<usize> {
+        let u = self.direction(size, row, col)?;
         let mut nearest: Option<(usize, S, i32)> = None;
         for (index, sphere) in self.spheres.iter().enumerate() {
             if let Some(tau) = Self::hit(sphere, u) {
@@ -220,72 +359,44 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         }
         nearest.map(|(index, _, _)| index)
     }
+}
 
-    /// The colour at (`row`, `col`).
-    pub fn color(&self, row: u32, col: u32) -> Rgb888 {
-        match self.trace(row, col) {
-            Some(index) => self.sphere_color(index),
-            None => self.background,
+/// The colours of an area, row-major, computed lazily: the state of one
+/// pixel (per-pixel path) or one row's spans (span path).
+struct Colors<'a, S, const N: usize> {
+    renderer: &'a Renderer<S, N>,
+    left: u32,
+    right: u32,
+    bottom: u32,
+    row: u32,
+    col: u32,
+    walk: Option<RowWalk<N>>,
+}
+
+impl<S: Real, const N: usize> Iterator for Colors<'_, S, N> {
+    type Item = Rgb888;
+
+    fn next(&mut self) -> Option<Rgb888> {
+        if self.col >= self.right {
+            self.row += 1;
+            self.col = self.left;
+            self.walk = None;
         }
-    }
-
-    /// The quantized colour of sphere `index` (the background if there is
-    /// no such sphere).
-    pub fn sphere_color(&self, index: usize) -> Rgb888 {
-        self.spheres.get(index).map_or(self.background, |s| s.color)
-    }
-
-    /// The quantized background colour.
-    pub const fn background(&self) -> Rgb888 {
-        self.background
-    }
-
-    /// The colours of `area` (clipped to the image), row-major, computed
-    /// lazily: iterating holds one pixel's state, whatever the resolution.
-    pub fn colors(&self, area: &Rectangle) -> impl Iterator<Item = Rgb888> + '_ {
-        points(self.clip(area)).map(move |(row, col)| self.color(row, col))
-    }
-
-    /// `area` clipped to the image.
-    fn clip(&self, area: &Rectangle) -> Rectangle {
-        area.intersection(&Rectangle::new(Point::zero(), self.size))
-    }
-
-    /// Renders the whole frame with its top-left pixel at the target's
-    /// origin, converting colours with embedded-graphics' own conversions
-    /// (Rgb565, Rgb888, Gray8, BinaryColor, …). Returns the target's error.
-    pub fn draw<D>(&self, target: &mut D) -> Result<(), D::Error>
-    where
-        D: DrawTarget,
-        D::Color: From<Rgb888>,
-    {
-        self.draw_area(target, &Rectangle::new(Point::zero(), self.size))
-    }
-
-    /// Renders the part of the frame inside `area` (in frame coordinates,
-    /// clipped to the image) at the same coordinates of the target: a band
-    /// or a tile, so that a frame can be split across calls, DMA buffers or
-    /// cores. Each pixel is drawn exactly once.
-    pub fn draw_area<D>(&self, target: &mut D, area: &Rectangle) -> Result<(), D::Error>
-    where
-        D: DrawTarget,
-        D::Color: From<Rgb888>,
-    {
-        let clipped = self.clip(area);
-        target.fill_contiguous(&clipped, self.colors(&clipped).map(D::Color::from))
-    }
-
-    /// Renders the frame to a 1-bit panel (SSD1306-class OLED) with 4×4
-    /// ordered dithering of each pixel's luma, so that ambient shades stay
-    /// visible. See [`crate::dither_on`].
-    pub fn draw_dithered<D>(&self, target: &mut D) -> Result<(), D::Error>
-    where
-        D: DrawTarget<Color = BinaryColor>,
-    {
-        let area = Rectangle::new(Point::zero(), self.size).intersection(&target.bounding_box());
-        let colors =
-            points(area).map(|(y, x)| BinaryColor::from(dither_on(self.color(y, x), x, y)));
-        target.fill_contiguous(&area, colors)
+        if self.row >= self.bottom || self.left >= self.right {
+            return None;
+        }
+        let renderer = self.renderer;
+        let visible = match &renderer.path {
+            Path::Spans(spans) => {
+                let (row, left, right) = (self.row, self.left, self.right);
+                self.walk
+                    .get_or_insert_with(|| RowWalk::new(spans, row, left, right))
+                    .visible(spans, self.col)
+            }
+            Path::PerPixel(per_pixel) => per_pixel.trace(renderer.size, self.row, self.col),
+        };
+        self.col += 1;
+        Some(renderer.color_of(visible))
     }
 }
 

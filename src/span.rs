@@ -1,0 +1,732 @@
+//! Exact row spans: the fast path for scenes in narrow fixed-point formats.
+//!
+//! # Exact in integers
+//!
+//! In a fixed-point format with `F` fraction bits every scene value is an
+//! integer multiple of `2^−F`. Multiplying the sample point
+//! `TL + ((2j + 1)/(2·cols))·(TR − TL) + ((2i + 1)/(2·rows))·(BL − TL)` by
+//! `2·rows·cols/g` (`g = gcd(rows, cols)`) makes every ray direction an
+//! integer vector, affine in the pixel's column `j` and row `i`:
+//!
+//! ```text
+//! D(i, j) = origin + j·across + i·down
+//! ```
+//!
+//! The hit test is homogeneous in `D`, so that scale changes nothing. With
+//! `f = q − e` and `C = |f|² − r² > 0` (the eye outside the sphere),
+//! `a = D·f` and `A = D·D`, the ray hits iff `a > 0` and `a² ≥ A·C`: the
+//! lecture's `B² − AC ≥ 0` with `B = −a`, and the positive root. All of it
+//! is evaluated exactly in `i128`, so the image is the exact image of the
+//! scene's values in the format: no rounding happens after the inputs.
+//! Construction refuses ([`Spans::new`] returns `None`) any scene whose
+//! magnitudes could leave `i128`, and the renderer then takes the
+//! per-pixel path.
+//!
+//! # Row spans
+//!
+//! The rays of one row lie in a plane through the eye; the rays that hit a
+//! sphere form a convex cone; so the columns a sphere covers in a row are
+//! one interval. [`Spans::span`] finds it from a floating-point estimate of
+//! the quadratic's roots, then checks and moves each end with the exact
+//! test, so the estimate only decides how fast, never what. A pixel then
+//! costs nothing for a sphere that does not cover it.
+//!
+//! # Depth order
+//!
+//! Along any ray that hits two disjoint spheres, the nearer one has the
+//! smaller `C` (the product of its two roots, for unit `A`, and both roots
+//! of one precede both of the other). Only pixels covered by two
+//! intersecting spheres need a depth test, and [`Spans::in_front`] decides
+//! it exactly without a square root, through the radical plane of the two
+//! spheres (see there).
+
+use embedded_graphics_core::geometry::Size;
+use heapless::Vec;
+
+use crate::format::Format;
+use crate::real::Real;
+use crate::scene::Scene;
+
+/// Every exact sum of products stays below this magnitude (checked at
+/// construction), so that no `i128` step can overflow: each polynomial
+/// the tests evaluate is a sum of at most a few terms below it, and
+/// `2^127` is the type's limit.
+const LIMIT: i128 = 1 << 124;
+
+/// A sphere of the integer scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct SpanSphere {
+    /// `f = q − e`, in units of `2^−F`.
+    offset: [i64; 3],
+    /// `r`, in units of `2^−F`.
+    radius: i64,
+    /// `C = |f|² − r² > 0`, in units of `2^−2F`.
+    power: i64,
+}
+
+/// A scene in exact integers, ready for row spans.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Spans<const N: usize> {
+    size: Size,
+    /// `D(0, 0)`.
+    origin: [i64; 3],
+    /// `D(i, j + 1) − D(i, j)`.
+    across: [i64; 3],
+    /// `D(i + 1, j) − D(i, j)`.
+    down: [i64; 3],
+    spheres: Vec<SpanSphere, N>,
+}
+
+/// The plain values a [`Spans`] is built from: the scene's values in
+/// `f64` (exactly, for the fixed-point formats of at most 32 bits).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SpanInput {
+    /// Fraction bits `F` of the format.
+    pub frac: u32,
+    /// The eye and the corners TL, TR, BL.
+    pub eye: [f64; 3],
+    /// Top-left corner.
+    pub tl: [f64; 3],
+    /// Top-right corner.
+    pub tr: [f64; 3],
+    /// Bottom-left corner.
+    pub bl: [f64; 3],
+    /// The grid.
+    pub size: Size,
+}
+
+/// `x·2^frac` as an integer, if it is one and fits 32 bits signed (every
+/// value of a fixed-point format of at most 32 bits does).
+fn raw(x: f64, frac: u32) -> Option<i64> {
+    let scaled = x * crate::real::pow2_f64(frac as i32);
+    let fits = libm::fabs(scaled) <= 2_147_483_648.0 && libm::floor(scaled) == scaled;
+    // In range and integral, so the cast is exact.
+    fits.then_some(scaled as i64)
+}
+
+fn raw3(v: [f64; 3], frac: u32) -> Option<[i64; 3]> {
+    Some([raw(v[0], frac)?, raw(v[1], frac)?, raw(v[2], frac)?])
+}
+
+fn sub3(a: [i64; 3], b: [i64; 3]) -> [i64; 3] {
+    // Both within ±2^31: the difference within ±2^32.
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// The exact dot product. Callers keep each vector within the bounds
+/// checked in [`Spans::new`], so the sum stays far inside `i128`.
+fn dot(a: [i64; 3], b: [i64; 3]) -> i128 {
+    (0..3).map(|k| i128::from(a[k]) * i128::from(b[k])).sum()
+}
+
+fn gcd(mut a: u32, mut b: u32) -> u32 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
+}
+
+/// `v·k` in `i128`, checked.
+fn scaled(v: [i64; 3], k: i128) -> Option<[i128; 3]> {
+    Some([
+        i128::from(v[0]).checked_mul(k)?,
+        i128::from(v[1]).checked_mul(k)?,
+        i128::from(v[2]).checked_mul(k)?,
+    ])
+}
+
+fn add3(a: [i128; 3], b: [i128; 3]) -> Option<[i128; 3]> {
+    Some([
+        a[0].checked_add(b[0])?,
+        a[1].checked_add(b[1])?,
+        a[2].checked_add(b[2])?,
+    ])
+}
+
+fn narrow3(v: [i128; 3]) -> Option<[i64; 3]> {
+    Some([
+        i64::try_from(v[0]).ok()?,
+        i64::try_from(v[1]).ok()?,
+        i64::try_from(v[2]).ok()?,
+    ])
+}
+
+/// The sign of `x`: −1, 0 or 1.
+fn sign(x: i128) -> i32 {
+    x.signum() as i32
+}
+
+impl<const N: usize> Spans<N> {
+    /// The integer scene, or `None` if a value is not an integer multiple
+    /// of `2^−F` within 32 bits, if the eye is on or inside a sphere, or if
+    /// a product of the exact tests could leave [`LIMIT`].
+    pub(crate) fn new<I>(input: &SpanInput, spheres: I) -> Option<Self>
+    where
+        I: IntoIterator<Item = ([f64; 3], f64)>,
+    {
+        let frac = input.frac;
+        let eye = raw3(input.eye, frac)?;
+        let tl = raw3(input.tl, frac)?;
+        let tr = raw3(input.tr, frac)?;
+        let bl = raw3(input.bl, frac)?;
+        let (rows, cols) = (input.size.height, input.size.width);
+        if rows == 0 || cols == 0 {
+            return None;
+        }
+        let g = gcd(rows, cols);
+        let (kr, kc) = (i128::from(rows / g), i128::from(cols / g));
+        // 2·rows·cols/g ≤ 2^29 for grids of at most 16384².
+        let lcm2 = 2 * kr * i128::from(cols);
+        let (along, over) = (sub3(tr, tl), sub3(bl, tl));
+        let origin = add3(
+            add3(scaled(sub3(tl, eye), lcm2)?, scaled(along, kr)?)?,
+            scaled(over, kc)?,
+        )?;
+        // A one-column (one-row) grid never steps across (down); zero keeps
+        // the step out of the bounds below.
+        let across = if cols > 1 {
+            scaled(along, 2 * kr)?
+        } else {
+            [0; 3]
+        };
+        let down = if rows > 1 {
+            scaled(over, 2 * kc)?
+        } else {
+            [0; 3]
+        };
+
+        // D is affine in (i, j), so each component is largest at a corner
+        // of the grid; every step |across|, |down| is then at most 2·d_max.
+        let mut d_max = 0i128;
+        for i in [0, i128::from(rows - 1)] {
+            for j in [0, i128::from(cols - 1)] {
+                let d = add3(
+                    add3(origin, scaled(narrow3(across)?, j)?)?,
+                    scaled(narrow3(down)?, i)?,
+                )?;
+                d_max = d.iter().fold(d_max, |m, c| m.max(c.abs()));
+            }
+        }
+
+        let mut out = Vec::new();
+        let (mut f_max, mut c_max) = (0i128, 0i128);
+        for (center, radius) in spheres {
+            let offset = sub3(raw3(center, frac)?, eye);
+            let radius = raw(radius, frac)?;
+            // |f_k| ≤ 2^32: the squares sum below 2^67.
+            let power = dot(offset, offset) - i128::from(radius) * i128::from(radius);
+            if power <= 0 {
+                return None; // the eye on or inside: the far root, per pixel
+            }
+            f_max = offset
+                .iter()
+                .fold(f_max, |m, &c| m.max(i128::from(c).abs()));
+            c_max = c_max.max(power);
+            out.push(SpanSphere {
+                offset,
+                radius,
+                power: i64::try_from(power).ok()?,
+            })
+            .ok()?;
+        }
+
+        // |a| = |D·f| ≤ a_max, A = D·D ≤ big_a_max, |ΔC| ≤ 2·c_max.
+        let a_max = d_max.checked_mul(f_max)?.checked_mul(3)?;
+        let big_a_max = d_max.checked_mul(d_max)?.checked_mul(3)?;
+        let a2 = a_max.checked_mul(a_max)?;
+        let ac = big_a_max.checked_mul(c_max)?;
+        // The hit test a² − A·C and the pair tests of `in_front`:
+        // P = A·ΔC² − 4·a·ΔC·Δa + 4·C·Δa² (|Δa| ≤ 2·a_max),
+        // M = ΔC·A − 2·Δa·a and Q = a² − A·C − Δa².
+        let p = ac
+            .checked_mul(c_max)?
+            .checked_mul(4)?
+            .checked_add(a2.checked_mul(c_max)?.checked_mul(32)?)?;
+        let m = ac.checked_mul(2)?.checked_add(a2.checked_mul(4)?)?;
+        let q = a2.checked_mul(5)?.checked_add(ac)?;
+        let bounds = [a2.checked_add(ac)?, p, m, q];
+        // a, A and C are kept in i64 on the hot path.
+        let fits_i64 = [a_max, big_a_max, c_max, d_max.checked_mul(2)?]
+            .iter()
+            .all(|&x| x < i128::from(i64::MAX));
+        if !fits_i64 || bounds.iter().any(|&b| b >= LIMIT) {
+            return None;
+        }
+        Some(Self {
+            size: input.size,
+            origin: narrow3(origin)?,
+            across: narrow3(across)?,
+            down: narrow3(down)?,
+            spheres: out,
+        })
+    }
+
+    /// The integer scene of `scene` rendered in `format`: its values
+    /// rounded to the format, as [`Scene::to_format`] rounds them. `None`
+    /// for formats other than fixed point of at most 32 bits, and where
+    /// [`Spans::new`] refuses.
+    pub(crate) fn for_scene<T: Real>(scene: &Scene<T, N>, format: Format) -> Option<Self> {
+        let Format::Fixed { bits, frac } = format else {
+            return None;
+        };
+        if bits > 32 {
+            return None;
+        }
+        let round = |v: crate::Vec3<T>| v.to_f64().to_array().map(|x| format.round(x));
+        let camera = scene.camera();
+        let [tl, tr, _, bl] = camera.view_plane();
+        let input = SpanInput {
+            frac: u32::from(frac),
+            eye: round(camera.eye()),
+            tl: round(tl),
+            tr: round(tr),
+            bl: round(bl),
+            size: camera.size(),
+        };
+        let spheres = scene
+            .spheres()
+            .iter()
+            .map(|s| (round(s.center()), format.round(s.radius().to_f64())));
+        Self::new(&input, spheres)
+    }
+
+    /// The direction `D(row, col)`; within ±`d_max` inside the grid.
+    fn direction(&self, row: u32, col: u32) -> [i64; 3] {
+        let (i, j) = (i64::from(row), i64::from(col));
+        [0, 1, 2].map(|k| self.origin[k] + j * self.across[k] + i * self.down[k])
+    }
+
+    /// The exact hit test of sphere `s` on ray `d`.
+    fn hits(s: &SpanSphere, d: [i64; 3]) -> bool {
+        // |a| ≤ a_max < 2^63, A ≤ 3·d_max² < 2^63: both fit i64, and
+        // a² − A·C stays below LIMIT.
+        let a = dot(d, s.offset);
+        if a <= 0 {
+            return false;
+        }
+        a * a >= dot(d, d) * i128::from(s.power)
+    }
+
+    /// Whether sphere `index` covers pixel (`row`, `col`) of the grid.
+    pub(crate) fn covers(&self, index: usize, row: u32, col: u32) -> bool {
+        self.spheres
+            .get(index)
+            .is_some_and(|s| Self::hits(s, self.direction(row, col)))
+    }
+
+    /// The sphere visible at (`row`, `col`) of the grid: the same answer as
+    /// a [`RowWalk`] of that row gives.
+    pub(crate) fn trace(&self, row: u32, col: u32) -> Option<usize> {
+        let mut cover: Vec<usize, N> = Vec::new();
+        for index in 0..self.len() {
+            if self.covers(index, row, col) {
+                // One entry per sphere: the push cannot fail.
+                let _ = cover.push(index);
+            }
+        }
+        nearest(self, &cover, row, col)
+    }
+
+    /// The number of spheres.
+    pub(crate) fn len(&self) -> usize {
+        self.spheres.len()
+    }
+
+    /// The columns `lo..=hi` that sphere `index` covers in `row`, exactly.
+    pub(crate) fn span(&self, index: usize, row: u32) -> Option<(u32, u32)> {
+        let s = self.spheres.get(index)?;
+        let cols = self.size.width;
+        let start = self.direction(row, 0);
+        let hit = |j: u32| {
+            Self::hits(
+                s,
+                [0, 1, 2].map(|k| start[k] + i64::from(j) * self.across[k]),
+            )
+        };
+        // disc(j) = a(j)² − A(j)·C = α·j² + 2β·j + γ, exactly; α and β are
+        // sums of products below LIMIT (see `new`).
+        let (a0, a1) = (dot(start, s.offset), dot(self.across, s.offset));
+        let c = i128::from(s.power);
+        let alpha = a1 * a1 - c * dot(self.across, self.across);
+        let beta = a0 * a1 - c * dot(start, self.across);
+        let gamma = a0 * a0 - c * dot(start, start);
+        let (fa, fb, fg) = (alpha as f64, beta as f64, gamma as f64);
+
+        // A column inside the span, or certainty that there is none.
+        let inside = if alpha < 0 {
+            // Concave: disc peaks at j* = −β/α. Each of α, β is exact and
+            // rounded once to f64, so the estimate is within |j*|·2^−50 of
+            // j*: the integer peak (⌊j*⌋ or ⌈j*⌉, clamped) is among the
+            // estimate's rounding and its two neighbours.
+            let peak = -fb / fa;
+            let top = fg - fb * (fb / fa);
+            // The peak value, rounded four times from exact inputs: less
+            // than −2^−40 of its terms' size means it is surely negative.
+            let scale = libm::fabs(fg) + libm::fabs(fb * (fb / fa));
+            if top < -scale * 1e-12 {
+                return None;
+            }
+            let last = f64::from(cols - 1);
+            let k = libm::floor(peak + 0.5).clamp(0.0, last) as u32;
+            [k, k.saturating_sub(1), (k + 1).min(cols - 1)]
+                .into_iter()
+                .find(|&j| hit(j))?
+        } else {
+            // α ≥ 0: the row meets the front cone in a half-line (or not at
+            // all), which contains a column only if it contains an end.
+            [0, cols - 1].into_iter().find(|&j| hit(j))?
+        };
+
+        // The roots of disc, estimated; then each end moved, exactly, to
+        // the last covered column.
+        let roots = if fa != 0.0 {
+            let d = fb * fb - fa * fg;
+            let root = libm::sqrt(d.max(0.0));
+            [(-fb - root) / fa, (-fb + root) / fa]
+        } else if fb != 0.0 {
+            [-fg / (2.0 * fb); 2]
+        } else {
+            [f64::NAN; 2]
+        };
+        let below = roots
+            .iter()
+            .filter(|&&r| r <= f64::from(inside))
+            .fold(0.0f64, |m, &r| m.max(libm::ceil(r)));
+        let above = roots
+            .iter()
+            .filter(|&&r| r >= f64::from(inside))
+            .fold(f64::from(cols - 1), |m, &r| m.min(libm::floor(r)));
+        // Clamped into [0, inside] and [inside, cols − 1]; NaN becomes the
+        // bound (`clamp` keeps NaN, `max`/`min` do not).
+        let lo_guess = below.max(0.0).min(f64::from(inside)) as u32;
+        let hi_guess = above.min(f64::from(cols - 1)).max(f64::from(inside)) as u32;
+        let mut lo = lo_guess;
+        if hit(lo) {
+            while lo > 0 && hit(lo - 1) {
+                lo -= 1;
+            }
+        } else {
+            // Ends at `inside` at the latest.
+            while !hit(lo) {
+                lo += 1;
+            }
+        }
+        let mut hi = hi_guess;
+        if hit(hi) {
+            while hi + 1 < cols && hit(hi + 1) {
+                hi += 1;
+            }
+        } else {
+            while !hit(hi) {
+                hi -= 1;
+            }
+        }
+        Some((lo, hi))
+    }
+
+    /// Whether spheres `a` and `b` (by index) are disjoint balls: then the
+    /// one with the smaller `C` is in front wherever both show.
+    pub(crate) fn disjoint(&self, a: usize, b: usize) -> bool {
+        match (self.spheres.get(a), self.spheres.get(b)) {
+            (Some(x), Some(y)) => {
+                let gap = sub3(x.offset, y.offset);
+                let reach = i128::from(x.radius) + i128::from(y.radius);
+                // Offsets within ±2^32: squares below 2^67.
+                dot(gap, gap) > reach * reach
+            }
+            _ => false,
+        }
+    }
+
+    /// Whether sphere `a` is in front of sphere `b` at (`row`, `col`), both
+    /// covering it: its near root is smaller, or equal with `a < b` (the
+    /// first-listed wins a tie, as in the reference).
+    ///
+    /// On the ray, the powers `A·t² − 2a·t + C` of the two spheres differ
+    /// by a linear function, zero where the ray crosses their radical
+    /// plane, at `t_H = ΔC/(2Δa)` (`Δ` = a's minus b's). At `a`'s near root
+    /// `t₁`, `b`'s power is `2Δa·t₁ − ΔC`: negative iff `t₁` lies inside
+    /// `b` (then `b` is nearer). Its sign is that of `Δa·(t₁ − t_H)`, and
+    /// where `t_H` lies against `a`'s roots follows from `a`'s power at
+    /// `t_H` (`P`, times `4Δa²`) and `t_H` against `a`'s midpoint (`M`):
+    /// polynomials in the inputs, with no square root. When `t₁` lies
+    /// outside `b`, `a` is nearer iff `t₁` precedes `b`'s midpoint.
+    pub(crate) fn in_front(&self, a: usize, b: usize, row: u32, col: u32) -> bool {
+        let (Some(x), Some(y)) = (self.spheres.get(a), self.spheres.get(b)) else {
+            return false;
+        };
+        if self.disjoint(a, b) {
+            return (x.power, a) < (y.power, b);
+        }
+        let d = self.direction(row, col);
+        // Every product below is bounded in `new` (P, M and Q < LIMIT).
+        let big_a = dot(d, d);
+        let (ax, ay) = (dot(d, x.offset), dot(d, y.offset));
+        let (cx, cy) = (i128::from(x.power), i128::from(y.power));
+        let da = ax - ay;
+        let dc = cx - cy;
+        let outside_b = if da == 0 {
+            -sign(dc)
+        } else {
+            let p = big_a * dc * dc - 4 * ax * dc * da + 4 * cx * da * da;
+            let m = dc * big_a - 2 * da * ax;
+            let past_mid = sign(m) * sign(da);
+            let t1_minus_th = match sign(p) {
+                -1 => -1,
+                1 if past_mid < 0 => 1,
+                1 => -1,
+                _ if past_mid <= 0 => 0,
+                _ => -1,
+            };
+            sign(da) * t1_minus_th
+        };
+        // t₁ before b's midpoint a_b/A: Δa < √(a_x² − A·C_x).
+        let disc = ax * ax - big_a * cx;
+        match outside_b {
+            1 => da < 0 || da * da < disc,
+            0 => (da <= 0 || da * da <= disc) && a < b,
+            _ => false,
+        }
+    }
+}
+
+/// What a run of columns shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Run {
+    /// The same sphere (or the background) in every column of the run.
+    Shows(Option<usize>),
+    /// Two or more spheres, some intersecting: a depth test per pixel.
+    Resolve,
+}
+
+/// One row of a render on the span path: the spans of every sphere in the
+/// row, and the run of columns with the same covering spheres that the
+/// current column is in. Each sphere's span costs `O(1)` exact tests per
+/// row; a pixel then costs a comparison, plus a depth test per pair of
+/// intersecting spheres that both cover it.
+#[derive(Debug, Clone)]
+pub(crate) struct RowWalk<const N: usize> {
+    row: u32,
+    /// The columns `lo..=hi` each sphere covers (only spheres that cover
+    /// some column of the area).
+    spans: Vec<(u16, u16, usize), N>,
+    /// The spheres covering the current run, in index order.
+    cover: Vec<usize, N>,
+    /// The first column after the current run.
+    run_end: u32,
+    run: Run,
+    /// The first column after the area.
+    right: u32,
+}
+
+impl<const N: usize> RowWalk<N> {
+    /// Row `row`, for the columns `left..right` of the grid.
+    pub(crate) fn new(spans: &Spans<N>, row: u32, left: u32, right: u32) -> Self {
+        let mut covered = Vec::new();
+        for index in 0..spans.len() {
+            if let Some((lo, hi)) = spans.span(index, row) {
+                // Columns < 16384 fit u16; one entry per sphere, so the push
+                // cannot fail.
+                if hi >= left && lo < right {
+                    let _ = covered.push((lo as u16, hi as u16, index));
+                }
+            }
+        }
+        Self {
+            row,
+            spans: covered,
+            cover: Vec::new(),
+            run_end: left,
+            run: Run::Shows(None),
+            right,
+        }
+    }
+
+    /// The sphere visible at column `col` (columns in increasing order).
+    pub(crate) fn visible(&mut self, spans: &Spans<N>, col: u32) -> Option<usize> {
+        if col >= self.run_end {
+            self.start_run(spans, col);
+        }
+        match self.run {
+            Run::Shows(visible) => visible,
+            Run::Resolve => nearest(spans, &self.cover, self.row, col),
+        }
+    }
+
+    fn start_run(&mut self, spans: &Spans<N>, col: u32) {
+        self.cover.clear();
+        let mut end = self.right;
+        for &(lo, hi, index) in &self.spans {
+            let (lo, hi) = (u32::from(lo), u32::from(hi));
+            if lo <= col && col <= hi {
+                let _ = self.cover.push(index);
+                end = end.min(hi + 1);
+            } else if lo > col {
+                end = end.min(lo);
+            }
+        }
+        self.run_end = end;
+        let cover = &self.cover;
+        let all_disjoint = cover
+            .iter()
+            .enumerate()
+            .all(|(k, &a)| cover[k + 1..].iter().all(|&b| spans.disjoint(a, b)));
+        self.run = if all_disjoint {
+            // Pairwise disjoint: the smallest power is in front everywhere.
+            Run::Shows(
+                cover
+                    .iter()
+                    .copied()
+                    .min_by_key(|&i| (spans.spheres[i].power, i)),
+            )
+        } else {
+            Run::Resolve
+        };
+    }
+}
+
+/// The nearest of the spheres `cover` (all covering the pixel), by the
+/// exact depth order.
+pub(crate) fn nearest<const N: usize>(
+    spans: &Spans<N>,
+    cover: &[usize],
+    row: u32,
+    col: u32,
+) -> Option<usize> {
+    cover.iter().copied().reduce(|best, next| {
+        if spans.in_front(next, best, row, col) {
+            next
+        } else {
+            best
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn input(width: u32, height: u32) -> SpanInput {
+        SpanInput {
+            frac: 8,
+            eye: [0.0, 0.0, -1.0],
+            tl: [-1.0, 1.0, 0.0],
+            tr: [1.0, 1.0, 0.0],
+            bl: [-1.0, -1.0, 0.0],
+            size: Size::new(width, height),
+        }
+    }
+
+    /// The f64 ray of the reference for (row, col).
+    fn ray(inp: &SpanInput, row: u32, col: u32) -> [f64; 3] {
+        let a = (f64::from(col) + 0.5) / f64::from(inp.size.width);
+        let b = (f64::from(row) + 0.5) / f64::from(inp.size.height);
+        [0, 1, 2].map(|k| {
+            inp.tl[k] + a * (inp.tr[k] - inp.tl[k]) + b * (inp.bl[k] - inp.tl[k]) - inp.eye[k]
+        })
+    }
+
+    /// The near root in f64, for a sphere the ray hits.
+    fn near(inp: &SpanInput, d: [f64; 3], c: [f64; 3], r: f64) -> Option<f64> {
+        let f = [0, 1, 2].map(|k| c[k] - inp.eye[k]);
+        let dd: f64 = (0..3).map(|k| d[k] * d[k]).sum();
+        let a: f64 = (0..3).map(|k| d[k] * f[k]).sum();
+        let cc: f64 = (0..3).map(|k| f[k] * f[k]).sum::<f64>() - r * r;
+        let disc = a * a - dd * cc;
+        (disc >= 0.0 && a > 0.0).then(|| (a - libm::sqrt(disc)) / dd)
+    }
+
+    #[test]
+    fn spans_are_exactly_the_covered_columns() {
+        let spheres = [
+            ([0.0, 0.0, 3.0], 1.0),
+            ([-1.25, 0.5, 4.0], 0.75),
+            ([3.0, 0.0, 0.5], 1.0),   // partly beside the eye: a half-line
+            ([0.0, 0.0, -4.0], 1.0),  // behind the eye
+            ([0.0, 40.0, 0.0], 39.0), // nearly tangent to the plane of rows
+        ];
+        for (w, h) in [(1, 1), (7, 5), (64, 48), (33, 128)] {
+            let inp = input(w, h);
+            let s = Spans::<8>::new(&inp, spheres).unwrap();
+            for index in 0..s.len() {
+                for row in 0..h {
+                    let expected: std::vec::Vec<u32> =
+                        (0..w).filter(|&col| s.covers(index, row, col)).collect();
+                    let got = s.span(index, row);
+                    match got {
+                        None => assert!(expected.is_empty(), "{w}x{h} s{index} r{row}"),
+                        Some((lo, hi)) => {
+                            assert_eq!(expected, (lo..=hi).collect::<std::vec::Vec<_>>())
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn depth_order_matches_f64_where_it_is_clear() {
+        // Intersecting pairs at many angles, and a disjoint pair.
+        let spheres = [
+            ([0.0, 0.0, 3.0], 1.0),
+            ([0.5, 0.25, 3.5], 1.0),
+            ([-0.75, 0.0, 2.5], 0.5),
+            ([0.0, 0.0, 3.0], 0.5), // nested in the first
+            ([0.25, -1.5, 6.0], 1.0),
+        ];
+        let inp = input(64, 64);
+        let s = Spans::<8>::new(&inp, spheres).unwrap();
+        let mut decided = 0;
+        for row in 0..64 {
+            for col in 0..64 {
+                let d = ray(&inp, row, col);
+                for a in 0..spheres.len() {
+                    for b in 0..spheres.len() {
+                        if a == b || !s.covers(a, row, col) || !s.covers(b, row, col) {
+                            continue;
+                        }
+                        let ta = near(&inp, d, spheres[a].0, spheres[a].1).unwrap();
+                        let tb = near(&inp, d, spheres[b].0, spheres[b].1).unwrap();
+                        assert_eq!(
+                            s.in_front(a, b, row, col),
+                            !s.in_front(b, a, row, col),
+                            "antisymmetric"
+                        );
+                        if libm::fabs(ta - tb) > 1e-9 {
+                            assert_eq!(s.in_front(a, b, row, col), ta < tb, "{a} {b} {row} {col}");
+                            decided += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(decided > 500, "{decided}");
+    }
+
+    #[test]
+    fn identical_spheres_tie_to_the_first() {
+        let inp = input(3, 3);
+        let s = Spans::<2>::new(&inp, [([0.0, 0.0, 3.0], 1.0); 2]).unwrap();
+        assert!(s.in_front(0, 1, 1, 1));
+        assert!(!s.in_front(1, 0, 1, 1));
+    }
+
+    #[test]
+    fn refuses_what_it_cannot_do_exactly() {
+        let inp = input(8, 8);
+        // The eye inside or on a sphere.
+        assert!(Spans::<1>::new(&inp, [([0.0, 0.0, -1.0], 0.5)]).is_none());
+        assert!(Spans::<1>::new(&inp, [([0.0, 0.0, 0.0], 1.0)]).is_none());
+        // A value between the format's steps.
+        assert!(Spans::<1>::new(&inp, [([0.001, 0.0, 3.0], 1.0)]).is_none());
+        // Products past LIMIT: far spheres at a fine resolution.
+        let fine = SpanInput {
+            frac: 24,
+            size: Size::new(4096, 4096),
+            ..inp
+        };
+        assert!(Spans::<1>::new(&fine, [([0.0, 0.0, 100.0], 1.0)]).is_none());
+        // Too many spheres for the capacity.
+        assert!(Spans::<1>::new(&inp, [([0.0, 0.0, 3.0], 1.0); 2]).is_none());
+    }
+}
