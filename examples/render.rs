@@ -2,12 +2,15 @@
 //!
 //! Renders a scene file in a number format, writes the image (`.png` or
 //! binary `.ppm`) atomically, and prints one summary line: the format, the
-//! size, the render time and the distance from the f64 reference.
+//! size and the render time (with `--compare`, also the distance from the
+//! f64 reference).
 //!
 //! - `--format f64|f32|iNfM|auto` (default `auto`: the cheapest format whose
 //!   silhouette error bound is under one pixel).
 //! - `--out FILE` (default `render.png`).
-//! - `--compare` prints the full metrics against the f64 reference.
+//! - `--compare` traces the f64 reference too, adds its distance to the
+//!   summary line and prints the full metrics. Without it the run does only
+//!   the render and the file: the reference costs more than the render.
 //! - `--explain` prints why the format was chosen, or its expected error.
 //! - `--checksum` prints `checksum=0xXXXXXXXX pixels=N`: 32-bit FNV-1a over
 //!   the frame in Rgb565, each raw value as two little-endian bytes, row-major
@@ -16,20 +19,23 @@
 //! Any bad input exits with status 2 and one line on stderr, `render: ...`,
 //! and leaves no output file (an existing one is untouched).
 
-use std::convert::Infallible;
 use std::ffi::OsString;
-use std::fs::File;
-use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::io::{self, Write};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use embedded_graphics::pixelcolor::{Rgb565, Rgb888, RgbColor};
-use embedded_graphics::prelude::*;
+use embedded_graphics::pixelcolor::{Rgb565, Rgb888};
 use fixray::{
     Analysis, CANDIDATE_FORMATS, Comparison, FileScene, Format, FormatVisitor, FrameChecksum, Real,
-    Reference, Renderer, SCENE_FILE_CAPACITY, auto_format, smallest_accepting_format, with_format,
+    Reference, RenderPath, Renderer, SCENE_FILE_CAPACITY, auto_format, smallest_accepting_format,
+    with_format,
 };
+
+#[path = "shared/image_file.rs"]
+mod image_file;
+
+use image_file::{RgbBuffer, image_kind, write_image};
 
 const USAGE: &str = "usage: render SCENE.toml [--format f64|f32|iNfM|auto] [--out FILE.png|FILE.ppm] [--compare] [--explain] [--checksum]";
 
@@ -58,18 +64,27 @@ fn run(args: Vec<OsString>) -> Result<(), String> {
     if options.explain {
         report.extend(explain(&scene, format, options.format.is_none()));
     }
-    let frame = with_format(format, RenderIn(&scene))?;
-    write_atomically(&options.out, |file| encode(file, &options.out, &frame))?;
-    report.push(format!(
-        "{format} {}x{} rendered in {:.1} ms to {}: {}",
-        frame.width,
-        frame.height,
+    let frame = with_format(
+        format,
+        RenderIn {
+            scene: &scene,
+            compare: options.compare,
+        },
+    )?;
+    write_image(&options.out, &frame.image)?;
+    let summary = format!(
+        "{format} {}x{} rendered in {:.1} ms to {}",
+        frame.image.size.width,
+        frame.image.size.height,
         frame.elapsed.as_secs_f64() * 1e3,
         options.out.display(),
-        frame.comparison
-    ));
-    if options.compare {
-        report.extend(metrics(&frame.comparison, &Analysis::new(&scene, format)));
+    );
+    match &frame.comparison {
+        Some(comparison) => {
+            report.push(format!("{summary}: {comparison}"));
+            report.extend(metrics(comparison, &Analysis::new(&scene, format)));
+        }
+        None => report.push(summary),
     }
     if options.checksum {
         report.push(format!(
@@ -181,23 +196,6 @@ fn output_path(value: OsString) -> Result<PathBuf, String> {
     }
 }
 
-/// The image encodings `render` writes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum ImageKind {
-    Png,
-    Ppm,
-}
-
-fn image_kind(path: &Path) -> Option<ImageKind> {
-    let extension = path.extension()?.to_str()?.to_ascii_lowercase();
-    let has_stem = path.file_stem().is_some_and(|s| !s.is_empty());
-    match extension.as_str() {
-        "png" if has_stem => Some(ImageKind::Png),
-        "ppm" if has_stem => Some(ImageKind::Ppm),
-        _ => None,
-    }
-}
-
 /// Refuses an explicitly chosen format that cannot represent the scene,
 /// naming the value and the smallest format that can.
 fn check_accepts(scene: &FileScene, format: Format) -> Result<Format, String> {
@@ -216,7 +214,8 @@ fn explain(scene: &FileScene, format: Format, auto: bool) -> Vec<String> {
     let analysis = Analysis::new(scene, format);
     if !auto {
         let mut lines = vec![format!(
-            "format {format} (explicit): silhouette error bound {} px",
+            "format {format} (explicit, {} path): silhouette error bound {} px",
+            path_name(analysis.path),
             bound(analysis.silhouette_bound)
         )];
         if !analysis.correct() {
@@ -228,8 +227,9 @@ fn explain(scene: &FileScene, format: Format, auto: bool) -> Vec<String> {
         return lines;
     }
     let mut lines = vec![format!(
-        "format auto -> {format}: the cheapest format whose silhouette error bound is under 1 px ({} px)",
-        bound(analysis.silhouette_bound)
+        "format auto -> {format}: the cheapest format whose silhouette error bound is under 1 px ({} px), on the {} path",
+        bound(analysis.silhouette_bound),
+        path_name(analysis.path)
     )];
     for candidate in CANDIDATE_FORMATS
         .iter()
@@ -239,6 +239,11 @@ fn explain(scene: &FileScene, format: Format, auto: bool) -> Vec<String> {
         let verdict = Analysis::new(scene, candidate);
         lines.push(match verdict.refusal {
             Some(refusal) => format!("  {candidate}: refused: {refusal}"),
+            // Correct, but auto prefers the exact span path.
+            None if verdict.correct() => format!(
+                "  {candidate}: bound {} px, but on the per-pixel path",
+                bound(verdict.silhouette_bound)
+            ),
             None => format!(
                 "  {candidate}: bound {} px, not under 1 px",
                 bound(verdict.silhouette_bound)
@@ -281,6 +286,14 @@ fn metrics(c: &Comparison, analysis: &Analysis) -> Vec<String> {
     ]
 }
 
+/// How `--explain` names a render path.
+fn path_name(path: RenderPath) -> &'static str {
+    match path {
+        RenderPath::Spans => "exact span",
+        RenderPath::PerPixel => "per-pixel",
+    }
+}
+
 /// Prints report lines to stdout; a closed pipe is an error, not a panic.
 fn print(lines: &[String]) -> Result<(), String> {
     let mut out = io::stdout().lock();
@@ -293,38 +306,39 @@ fn print(lines: &[String]) -> Result<(), String> {
 
 /// A rendered frame and how it compares with the reference.
 struct Frame {
-    width: u32,
-    height: u32,
-    /// RGB, 3 bytes per pixel, row-major.
-    rgb: Vec<u8>,
+    image: RgbBuffer,
     elapsed: Duration,
-    comparison: Comparison,
+    /// Against the f64 reference (`--compare`).
+    comparison: Option<Comparison>,
 }
 
 impl Frame {
     fn pixels(&self) -> u64 {
-        u64::from(self.width) * u64::from(self.height)
+        u64::from(self.image.size.width) * u64::from(self.image.size.height)
     }
 
     /// The frame checksum the firmware prints too ([`FrameChecksum`]).
     fn checksum(&self) -> u32 {
         let mut sum = FrameChecksum::new();
-        for p in self.rgb.chunks_exact(3) {
+        for p in self.image.rgb.chunks_exact(3) {
             sum.push(Rgb565::from(Rgb888::new(p[0], p[1], p[2])));
         }
         sum.value()
     }
 }
 
-/// Renders the scene in the visited format, timed, and compares it with
-/// the f64 reference.
-struct RenderIn<'a>(&'a FileScene);
+/// Renders the scene in the visited format, timed, and (`compare`)
+/// compares it with the f64 reference.
+struct RenderIn<'a> {
+    scene: &'a FileScene,
+    compare: bool,
+}
 
 impl FormatVisitor for RenderIn<'_> {
     type Output = Result<Frame, String>;
 
     fn visit<S: Real>(self) -> Self::Output {
-        let scene = self.0;
+        let scene = self.scene;
         // Rounding into the format can still refuse a value (a tiny radius
         // that rounds to 0): name it, and a format that holds it.
         let converted = scene.to_format::<S, SCENE_FILE_CAPACITY>().map_err(|e| {
@@ -339,122 +353,13 @@ impl FormatVisitor for RenderIn<'_> {
         let start = Instant::now();
         let Ok(()) = renderer.draw(&mut target);
         let elapsed = start.elapsed();
-        let comparison = Comparison::new(&Reference::new(scene), &renderer);
-        let Size { width, height } = target.size;
+        let comparison = self
+            .compare
+            .then(|| Comparison::new(&Reference::new(scene), &renderer));
         Ok(Frame {
-            width,
-            height,
-            rgb: target.rgb,
+            image: target,
             elapsed,
             comparison,
         })
     }
-}
-
-/// A DrawTarget that stores Rgb888 pixels in an RGB byte buffer, for the
-/// encoders (the library itself streams and needs no frame buffer).
-struct RgbBuffer {
-    size: Size,
-    rgb: Vec<u8>,
-}
-
-impl RgbBuffer {
-    /// A black buffer; refuses (rather than aborts on) a size the machine
-    /// cannot allocate.
-    fn new(size: Size) -> Result<Self, String> {
-        let bytes = 3 * usize::try_from(u64::from(size.width) * u64::from(size.height))
-            .map_err(|e| e.to_string())?;
-        let mut rgb = Vec::new();
-        rgb.try_reserve_exact(bytes)
-            .map_err(|e| format!("{}x{} image: {e}", size.width, size.height))?;
-        rgb.resize(bytes, 0);
-        Ok(Self { size, rgb })
-    }
-}
-
-impl OriginDimensions for RgbBuffer {
-    fn size(&self) -> Size {
-        self.size
-    }
-}
-
-impl DrawTarget for RgbBuffer {
-    type Color = Rgb888;
-    type Error = Infallible;
-
-    fn draw_iter<I: IntoIterator<Item = Pixel<Rgb888>>>(
-        &mut self,
-        pixels: I,
-    ) -> Result<(), Infallible> {
-        for Pixel(point, color) in pixels {
-            // Points outside the buffer are dropped, as a display would.
-            let (Ok(x), Ok(y)) = (u32::try_from(point.x), u32::try_from(point.y)) else {
-                continue;
-            };
-            if x >= self.size.width || y >= self.size.height {
-                continue;
-            }
-            let at = 3 * (y as usize * self.size.width as usize + x as usize);
-            if let Some(slot) = self.rgb.get_mut(at..at + 3) {
-                slot.copy_from_slice(&[color.r(), color.g(), color.b()]);
-            }
-        }
-        Ok(())
-    }
-}
-
-/// Encodes the frame as the output file's kind asks.
-fn encode(file: &mut BufWriter<File>, path: &Path, frame: &Frame) -> Result<(), String> {
-    match image_kind(path) {
-        Some(ImageKind::Ppm) => {
-            // Binary P6, maxval 255: a header, then RGB bytes row-major.
-            write!(file, "P6\n{} {}\n255\n", frame.width, frame.height)
-                .and_then(|()| file.write_all(&frame.rgb))
-                .map_err(|e| e.to_string())
-        }
-        Some(ImageKind::Png) => {
-            let mut encoder = png::Encoder::new(file, frame.width, frame.height);
-            encoder.set_color(png::ColorType::Rgb);
-            encoder.set_depth(png::BitDepth::Eight);
-            let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-            writer
-                .write_image_data(&frame.rgb)
-                .map_err(|e| e.to_string())?;
-            writer.finish().map_err(|e| e.to_string())
-        }
-        None => Err(format!(
-            "{}: the file name must end in .png or .ppm",
-            path.display()
-        )),
-    }
-}
-
-/// Writes `path` through a temporary file in the same directory, renamed
-/// over it only once complete: a failure leaves no file, and any existing
-/// `path` untouched.
-fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&mut BufWriter<File>) -> Result<(), String>,
-) -> Result<(), String> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| format!("--out {}: not a file name", path.display()))?;
-    let mut temp_name = OsString::from(".");
-    temp_name.push(name);
-    temp_name.push(format!(".{}.tmp", std::process::id()));
-    let temp = path.with_file_name(temp_name);
-    let fail = |e: String| {
-        // Best effort: the temporary file may not exist yet.
-        let _ = std::fs::remove_file(&temp);
-        format!("{}: cannot write the image: {e}", path.display())
-    };
-    // `create_new`: never truncate a file this run did not create (and so
-    // never remove one either: the error returns before `fail` can).
-    let file = File::create_new(&temp)
-        .map_err(|e| format!("{}: cannot write the image: {e}", path.display()))?;
-    let mut out = BufWriter::new(file);
-    write(&mut out).map_err(&fail)?;
-    let file = out.into_inner().map_err(|e| fail(e.error().to_string()))?;
-    file.sync_all().map_err(|e| fail(e.to_string()))?;
-    std::fs::rename(&temp, path).map_err(|e| fail(e.to_string()))
 }

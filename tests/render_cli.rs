@@ -588,11 +588,8 @@ fn writes_ppm_and_png_of_the_same_image() {
         "{}",
         lines[0]
     );
-    assert!(
-        lines[0].contains("0 of 16384 pixels show another sphere"),
-        "{}",
-        lines[0]
-    );
+    // Without --compare the run neither traces nor mentions the reference.
+    assert!(lines[0].ends_with(" ms to bench.ppm"), "{}", lines[0]);
     assert_eq!(
         lines[1],
         format!("checksum=0x{:08x} pixels=16384", fnv1a_rgb565(&from_ppm))
@@ -687,6 +684,7 @@ fn compare_and_explain_report() {
         stdout.contains("  i0f16: refused: camera.eye: -1 does not fit"),
         "{stdout}"
     );
+    assert!(stdout.contains("pixels show another sphere"), "{stdout}");
     for metric in [
         "wrong sphere, interior      0",
         "wrong sphere, silhouette",

@@ -1,0 +1,177 @@
+//! Image files for the host tools: an RGB frame buffer and atomic PNG/PPM
+//! writing, shared by `render` and the `textbook` baseline so that both do
+//! the same I/O.
+
+use std::convert::Infallible;
+use std::ffi::OsString;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use embedded_graphics::pixelcolor::{Rgb888, RgbColor};
+use embedded_graphics::prelude::*;
+use embedded_graphics::primitives::Rectangle;
+
+/// Writes `frame` to `path` in the encoding its name asks for, atomically
+/// (see [`write_atomically`]).
+pub fn write_image(path: &Path, frame: &RgbBuffer) -> Result<(), String> {
+    write_atomically(path, |file| encode(file, path, frame))
+}
+
+/// The image encodings `render` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImageKind {
+    /// PNG, 8-bit RGB.
+    Png,
+    /// Binary PPM (P6, maxval 255).
+    Ppm,
+}
+
+pub fn image_kind(path: &Path) -> Option<ImageKind> {
+    let extension = path.extension()?.to_str()?.to_ascii_lowercase();
+    let has_stem = path.file_stem().is_some_and(|s| !s.is_empty());
+    match extension.as_str() {
+        "png" if has_stem => Some(ImageKind::Png),
+        "ppm" if has_stem => Some(ImageKind::Ppm),
+        _ => None,
+    }
+}
+
+/// A DrawTarget that stores Rgb888 pixels in an RGB byte buffer, for the
+/// encoders (the library itself streams and needs no frame buffer).
+pub struct RgbBuffer {
+    /// Columns × rows.
+    pub size: Size,
+    /// RGB, 3 bytes per pixel, row-major.
+    pub rgb: Vec<u8>,
+}
+
+impl RgbBuffer {
+    /// A black buffer; refuses (rather than aborts on) a size the machine
+    /// cannot allocate.
+    pub fn new(size: Size) -> Result<Self, String> {
+        let bytes = 3 * usize::try_from(u64::from(size.width) * u64::from(size.height))
+            .map_err(|e| e.to_string())?;
+        let mut rgb = Vec::new();
+        rgb.try_reserve_exact(bytes)
+            .map_err(|e| format!("{}x{} image: {e}", size.width, size.height))?;
+        rgb.resize(bytes, 0);
+        Ok(Self { size, rgb })
+    }
+}
+
+impl OriginDimensions for RgbBuffer {
+    fn size(&self) -> Size {
+        self.size
+    }
+}
+
+impl DrawTarget for RgbBuffer {
+    type Color = Rgb888;
+    type Error = Infallible;
+
+    fn draw_iter<I: IntoIterator<Item = Pixel<Rgb888>>>(
+        &mut self,
+        pixels: I,
+    ) -> Result<(), Infallible> {
+        for Pixel(point, color) in pixels {
+            // Points outside the buffer are dropped, as a display would.
+            let (Ok(x), Ok(y)) = (u32::try_from(point.x), u32::try_from(point.y)) else {
+                continue;
+            };
+            if x >= self.size.width || y >= self.size.height {
+                continue;
+            }
+            let at = 3 * (y as usize * self.size.width as usize + x as usize);
+            if let Some(slot) = self.rgb.get_mut(at..at + 3) {
+                slot.copy_from_slice(&[color.r(), color.g(), color.b()]);
+            }
+        }
+        Ok(())
+    }
+
+    /// A row-major stream into an area inside the buffer is copied straight
+    /// into it (the renderers draw whole frames this way); anything else
+    /// goes pixel by pixel.
+    fn fill_contiguous<I>(&mut self, area: &Rectangle, colors: I) -> Result<(), Infallible>
+    where
+        I: IntoIterator<Item = Rgb888>,
+    {
+        if area.intersection(&self.bounding_box()) != *area || area.is_zero_sized() {
+            return self.draw_iter(area.points().zip(colors).map(|(p, c)| Pixel(p, c)));
+        }
+        // Inside the buffer: non-negative and within its size.
+        let (left, top) = (area.top_left.x as usize, area.top_left.y as usize);
+        let (width, height) = (area.size.width as usize, area.size.height as usize);
+        let stride = self.size.width as usize;
+        let mut colors = colors.into_iter();
+        for row in top..top + height {
+            let start = 3 * (row * stride + left);
+            let line = &mut self.rgb[start..start + 3 * width];
+            for (slot, color) in line.chunks_exact_mut(3).zip(colors.by_ref()) {
+                slot.copy_from_slice(&[color.r(), color.g(), color.b()]);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Encodes the frame as the output file's kind asks.
+fn encode(file: &mut BufWriter<File>, path: &Path, frame: &RgbBuffer) -> Result<(), String> {
+    match image_kind(path) {
+        Some(ImageKind::Ppm) => {
+            // Binary P6, maxval 255: a header, then RGB bytes row-major.
+            write!(
+                file,
+                "P6\n{} {}\n255\n",
+                frame.size.width, frame.size.height
+            )
+            .and_then(|()| file.write_all(&frame.rgb))
+            .map_err(|e| e.to_string())
+        }
+        Some(ImageKind::Png) => {
+            let mut encoder = png::Encoder::new(file, frame.size.width, frame.size.height);
+            encoder.set_color(png::ColorType::Rgb);
+            encoder.set_depth(png::BitDepth::Eight);
+            let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+            writer
+                .write_image_data(&frame.rgb)
+                .map_err(|e| e.to_string())?;
+            writer.finish().map_err(|e| e.to_string())
+        }
+        None => Err(format!(
+            "{}: the file name must end in .png or .ppm",
+            path.display()
+        )),
+    }
+}
+
+/// Writes `path` through a temporary file in the same directory, renamed
+/// over it only once complete: a failure leaves no file, and any existing
+/// `path` untouched.
+fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<File>) -> Result<(), String>,
+) -> Result<(), String> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| format!("--out {}: not a file name", path.display()))?;
+    let mut temp_name = OsString::from(".");
+    temp_name.push(name);
+    temp_name.push(format!(".{}.tmp", std::process::id()));
+    let temp = path.with_file_name(temp_name);
+    let fail = |e: String| {
+        // Best effort: the temporary file may not exist yet.
+        let _ = std::fs::remove_file(&temp);
+        format!("{}: cannot write the image: {e}", path.display())
+    };
+    // `create_new`: never truncate a file this run did not create (and so
+    // never remove one either: the error returns before `fail` can).
+    let file = File::create_new(&temp)
+        .map_err(|e| format!("{}: cannot write the image: {e}", path.display()))?;
+    let mut out = BufWriter::new(file);
+    write(&mut out).map_err(&fail)?;
+    let file = out.into_inner().map_err(|e| fail(e.error().to_string()))?;
+    file.sync_all().map_err(|e| fail(e.to_string()))?;
+    std::fs::rename(&temp, path).map_err(|e| fail(e.to_string()))
+}
