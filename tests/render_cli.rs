@@ -706,7 +706,7 @@ fn compare_and_explain_report() {
     );
     let stdout = String::from_utf8(explicit.stdout).unwrap();
     assert!(
-        stdout.starts_with("format i8f8 (explicit): silhouette error bound "),
+        stdout.starts_with("format i8f8 (explicit, exact span path): silhouette error bound "),
         "{stdout}"
     );
 }
