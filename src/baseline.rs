@@ -8,6 +8,8 @@
 //!
 //! They stream to any [`DrawTarget`] exactly like [`crate::Renderer`], so a
 //! benchmark of each measures the same work: trace every pixel, emit it.
+//! Each converts the scene to its number type once, before the pixel loop,
+//! as a port would: the loop itself is only the lecture's formulas.
 //! They make none of the renderer's guarantees: the Q16.16 one overflows
 //! silently (wrapping) once a product leaves ±2^47, as a naive port would.
 
@@ -36,7 +38,13 @@ macro_rules! textbook {
             let e = v(camera.eye());
             let [tl, tr, _, bl] = camera.view_plane().map(v);
             let (cols, rows) = (camera.width(), camera.height());
-            let spheres = scene.spheres();
+            // The spheres' centres and radii in F, converted once.
+            let mut spheres: heapless::Vec<([F; 3], F), N> = heapless::Vec::new();
+            for s in scene.spheres() {
+                // Same capacity as the scene: the push cannot fail.
+                let _ = spheres.push((v(s.center()), s.radius() as F));
+            }
+            let spheres = &spheres;
             let colors = (0..rows).flat_map(move |i| {
                 (0..cols).map(move |j| {
                     let a = (j as F + 0.5) / cols as F;
@@ -47,9 +55,7 @@ macro_rules! textbook {
                     }
                     let aa = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                     let mut best: Option<(usize, F)> = None;
-                    for (index, s) in spheres.iter().enumerate() {
-                        let q = v(s.center());
-                        let r = s.radius() as F;
+                    for (index, &(q, r)) in spheres.iter().enumerate() {
                         let f = [e[0] - q[0], e[1] - q[1], e[2] - q[2]];
                         let bb = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
                         let cc = f[0] * f[0] + f[1] * f[1] + f[2] * f[2] - r * r;
@@ -118,7 +124,12 @@ where
     let e = v(camera.eye());
     let [tl, tr, _, bl] = camera.view_plane().map(v);
     let (cols, rows) = (i64::from(camera.width()), i64::from(camera.height()));
-    let spheres = scene.spheres();
+    let mut spheres: heapless::Vec<([i64; 3], i64), N> = heapless::Vec::new();
+    for s in scene.spheres() {
+        // Same capacity as the scene: the push cannot fail.
+        let _ = spheres.push((v(s.center()), q(s.radius())));
+    }
+    let spheres = &spheres;
     let colors = (0..rows).flat_map(move |i| {
         (0..cols).map(move |j| {
             // (j + 0.5)/cols in Q16.16 is (2j + 1)·2^15/cols.
@@ -130,9 +141,7 @@ where
             }
             let aa = q_mul(d[0], d[0]) + q_mul(d[1], d[1]) + q_mul(d[2], d[2]);
             let mut best: Option<(usize, i64)> = None;
-            for (index, s) in spheres.iter().enumerate() {
-                let c = v(s.center());
-                let r = q(s.radius());
+            for (index, &(c, r)) in spheres.iter().enumerate() {
                 let f = [e[0] - c[0], e[1] - c[1], e[2] - c[2]];
                 let bb = q_mul(d[0], f[0]) + q_mul(d[1], f[1]) + q_mul(d[2], f[2]);
                 let cc = q_mul(f[0], f[0]) + q_mul(f[1], f[1]) + q_mul(f[2], f[2]) - q_mul(r, r);

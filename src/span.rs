@@ -49,9 +49,9 @@ use crate::scene::Scene;
 
 /// Every exact sum of products stays below this magnitude (checked at
 /// construction), so that no `i128` step can overflow: each polynomial
-/// the tests evaluate is a sum of at most a few terms below it, and
-/// `2^127` is the type's limit.
-const LIMIT: i128 = 1 << 124;
+/// the tests evaluate is a sum of at most nine terms below it (a row's
+/// quadratic in Horner form), and `2^127` is the type's limit.
+const LIMIT: i128 = 1 << 122;
 
 /// A sphere of the integer scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -117,6 +117,14 @@ fn sub3(a: [i64; 3], b: [i64; 3]) -> [i64; 3] {
 /// checked in [`Spans::new`], so the sum stays far inside `i128`.
 fn dot(a: [i64; 3], b: [i64; 3]) -> i128 {
     (0..3).map(|k| i128::from(a[k]) * i128::from(b[k])).sum()
+}
+
+/// The exact dot product of two directions or a direction and an offset,
+/// in `i64`: [`Spans::new`] keeps `a`, `A` and the row sums below `2^63`.
+/// (A 64-bit product is a few instructions on a Cortex-M0, a 128-bit one
+/// a library call.)
+fn dot64(a: [i64; 3], b: [i64; 3]) -> i64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 fn gcd(mut a: u32, mut b: u32) -> u32 {
@@ -245,10 +253,16 @@ impl<const N: usize> Spans<N> {
         let m = ac.checked_mul(2)?.checked_add(a2.checked_mul(4)?)?;
         let q = a2.checked_mul(5)?.checked_add(ac)?;
         let bounds = [a2.checked_add(ac)?, p, m, q];
-        // a, A and C are kept in i64 on the hot path.
-        let fits_i64 = [a_max, big_a_max, c_max, d_max.checked_mul(2)?]
-            .iter()
-            .all(|&x| x < i128::from(i64::MAX));
+        // a, A and C are kept in i64 on the hot path, and so are a row's
+        // sums: across·f ≤ 2·a_max, across·across ≤ 4·big_a_max.
+        let fits_i64 = [
+            a_max.checked_mul(2)?,
+            big_a_max.checked_mul(4)?,
+            c_max,
+            d_max.checked_mul(2)?,
+        ]
+        .iter()
+        .all(|&x| x < i128::from(i64::MAX));
         if !fits_i64 || bounds.iter().any(|&b| b >= LIMIT) {
             return None;
         }
@@ -300,11 +314,11 @@ impl<const N: usize> Spans<N> {
     fn hits(s: &SpanSphere, d: [i64; 3]) -> bool {
         // |a| ≤ a_max < 2^63, A ≤ 3·d_max² < 2^63: both fit i64, and
         // a² − A·C stays below LIMIT.
-        let a = dot(d, s.offset);
+        let a = i128::from(dot64(d, s.offset));
         if a <= 0 {
             return false;
         }
-        a * a >= dot(d, d) * i128::from(s.power)
+        a * a >= i128::from(dot64(d, d)) * i128::from(s.power)
     }
 
     /// Whether sphere `index` covers pixel (`row`, `col`) of the grid.
@@ -337,19 +351,20 @@ impl<const N: usize> Spans<N> {
         let s = self.spheres.get(index)?;
         let cols = self.size.width;
         let start = self.direction(row, 0);
-        let hit = |j: u32| {
-            Self::hits(
-                s,
-                [0, 1, 2].map(|k| start[k] + i64::from(j) * self.across[k]),
-            )
-        };
-        // disc(j) = a(j)² − A(j)·C = α·j² + 2β·j + γ, exactly; α and β are
-        // sums of products below LIMIT (see `new`).
-        let (a0, a1) = (dot(start, s.offset), dot(self.across, s.offset));
+        // a(j) = a0 + j·a1 and disc(j) = a(j)² − A(j)·C = α·j² + 2β·j + γ,
+        // exactly: α, β, γ are sums of products below 4·LIMIT (|a1·j| ≤
+        // 2·a_max and |U·j| ≤ 2·d_max within the row), and the Horner form
+        // below stays within 9·LIMIT.
+        let (a0, a1) = (dot64(start, s.offset), dot64(self.across, s.offset));
         let c = i128::from(s.power);
-        let alpha = a1 * a1 - c * dot(self.across, self.across);
-        let beta = a0 * a1 - c * dot(start, self.across);
-        let gamma = a0 * a0 - c * dot(start, start);
+        let (a0w, a1w) = (i128::from(a0), i128::from(a1));
+        let alpha = a1w * a1w - c * i128::from(dot64(self.across, self.across));
+        let beta = a0w * a1w - c * i128::from(dot64(start, self.across));
+        let gamma = a0w * a0w - c * i128::from(dot64(start, start));
+        let hit = |j: u32| {
+            let j = i128::from(j);
+            a0w + j * a1w > 0 && (alpha * j + 2 * beta) * j + gamma >= 0
+        };
         let (fa, fb, fg) = (alpha as f64, beta as f64, gamma as f64);
 
         // A column inside the span, or certainty that there is none.
@@ -458,18 +473,62 @@ impl<const N: usize> Spans<N> {
         if self.disjoint(a, b) {
             return (x.power, a) < (y.power, b);
         }
-        let d = self.direction(row, col);
-        // Every product below is bounded in `new` (P, M and Q < LIMIT).
-        let big_a = dot(d, d);
-        let (ax, ay) = (dot(d, x.offset), dot(d, y.offset));
-        let (cx, cy) = (i128::from(x.power), i128::from(y.power));
+        let terms = PairTerms::at(self.direction(row, col), x, y);
+        terms.x_nearer(i128::from(x.power) - i128::from(y.power), a < b)
+    }
+}
+
+/// The exact quantities of the depth test of sphere `x` against `y` on one
+/// ray (see [`Spans::in_front`]). Each is a polynomial of degree at most 2
+/// in the column, so along a row they also follow by forward differences.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct PairTerms {
+    /// `P = A·ΔC² − 4·a_x·ΔC·Δa + 4·C_x·Δa²`: `x`'s power at `t_H`, times
+    /// `4Δa²`.
+    p: i128,
+    /// `M = ΔC·A − 2·Δa·a_x`: `t_H` against `x`'s midpoint.
+    m: i128,
+    /// `Q = a_x² − A·C_x − Δa²`: `x`'s near root against `y`'s midpoint.
+    q: i128,
+    /// `Δa = a_x − a_y`.
+    da: i128,
+}
+
+impl PairTerms {
+    fn at(d: [i64; 3], x: &SpanSphere, y: &SpanSphere) -> Self {
+        // Every product below is bounded in `Spans::new` (P, M, Q < LIMIT).
+        let big_a = i128::from(dot64(d, d));
+        let (ax, ay) = (
+            i128::from(dot64(d, x.offset)),
+            i128::from(dot64(d, y.offset)),
+        );
+        let cx = i128::from(x.power);
         let da = ax - ay;
-        let dc = cx - cy;
-        let outside_b = if da == 0 {
+        let dc = cx - i128::from(y.power);
+        Self {
+            p: big_a * dc * dc - 4 * ax * dc * da + 4 * cx * da * da,
+            m: dc * big_a - 2 * da * ax,
+            q: ax * ax - big_a * cx - da * da,
+            da,
+        }
+    }
+
+    fn map2(self, other: Self, f: impl Fn(i128, i128) -> i128) -> Self {
+        Self {
+            p: f(self.p, other.p),
+            m: f(self.m, other.m),
+            q: f(self.q, other.q),
+            da: f(self.da, other.da),
+        }
+    }
+
+    /// Whether `x`'s near root is smaller than `y`'s (`dc = C_x − C_y`),
+    /// or equal and `x_first`.
+    fn x_nearer(self, dc: i128, x_first: bool) -> bool {
+        let Self { p, m, q, da } = self;
+        let outside_y = if da == 0 {
             -sign(dc)
         } else {
-            let p = big_a * dc * dc - 4 * ax * dc * da + 4 * cx * da * da;
-            let m = dc * big_a - 2 * da * ax;
             let past_mid = sign(m) * sign(da);
             let t1_minus_th = match sign(p) {
                 -1 => -1,
@@ -480,23 +539,42 @@ impl<const N: usize> Spans<N> {
             };
             sign(da) * t1_minus_th
         };
-        // t₁ before b's midpoint a_b/A: Δa < √(a_x² − A·C_x).
-        let disc = ax * ax - big_a * cx;
-        match outside_b {
-            1 => da < 0 || da * da < disc,
-            0 => (da <= 0 || da * da <= disc) && a < b,
+        // t₁ before y's midpoint a_y/A: Δa < √(a_x² − A·C_x).
+        match outside_y {
+            1 => da < 0 || q > 0,
+            0 => (da <= 0 || q >= 0) && x_first,
             _ => false,
         }
     }
 }
+
+/// A pair of intersecting spheres that both cover a run, with its depth
+/// test stepped along the row: two additions per term and pixel.
+#[derive(Debug, Clone, Copy)]
+struct SteppedPair {
+    /// The lower index `x` and the higher `y`.
+    x: usize,
+    y: usize,
+    dc: i128,
+    now: PairTerms,
+    step: PairTerms,
+    /// The second difference: constant for a quadratic.
+    curve: PairTerms,
+}
+
+/// Pairs a run steps; a run with more intersecting pairs tests each pixel
+/// directly. Three covers every pair of three mutually intersecting
+/// spheres, and keeps the row's state small on a microcontroller.
+const STEPPED_PAIRS: usize = 3;
 
 /// What a run of columns shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Run {
     /// The same sphere (or the background) in every column of the run.
     Shows(Option<usize>),
-    /// Two or more spheres, some intersecting: a depth test per pixel.
-    Resolve,
+    /// Two or more spheres, some intersecting: a depth test per pixel,
+    /// stepped (the pairs in `RowWalk::pairs`) or direct.
+    Resolve { stepped: bool },
 }
 
 /// One row of a render on the span path: the spans of every sphere in the
@@ -517,6 +595,8 @@ pub(crate) struct RowWalk<const N: usize> {
     run: Run,
     /// The first column after the area.
     right: u32,
+    /// The intersecting pairs of a stepped run, at the current column.
+    pairs: Vec<SteppedPair, STEPPED_PAIRS>,
 }
 
 impl<const N: usize> RowWalk<N> {
@@ -539,6 +619,7 @@ impl<const N: usize> RowWalk<N> {
             run_end: left,
             run: Run::Shows(None),
             right,
+            pairs: Vec::new(),
         }
     }
 
@@ -546,10 +627,28 @@ impl<const N: usize> RowWalk<N> {
     pub(crate) fn visible(&mut self, spans: &Spans<N>, col: u32) -> Option<usize> {
         if col >= self.run_end {
             self.start_run(spans, col);
+        } else if let Run::Resolve { stepped: true } = self.run {
+            for pair in &mut self.pairs {
+                // Within the run, so every value stays below LIMIT.
+                pair.now = pair.now.map2(pair.step, |v, d| v + d);
+                pair.step = pair.step.map2(pair.curve, |v, d| v + d);
+            }
         }
         match self.run {
             Run::Shows(visible) => visible,
-            Run::Resolve => nearest(spans, &self.cover, self.row, col),
+            Run::Resolve { stepped: false } => nearest(spans, &self.cover, self.row, col),
+            Run::Resolve { stepped: true } => {
+                let pairs = &self.pairs;
+                self.cover.iter().copied().reduce(|best, next| {
+                    let (x, y) = (best.min(next), best.max(next));
+                    let x_nearer = match pairs.iter().find(|p| p.x == x && p.y == y) {
+                        Some(p) => p.now.x_nearer(p.dc, true),
+                        // Disjoint: the smaller power is in front.
+                        None => spans.spheres[x].power <= spans.spheres[y].power,
+                    };
+                    if x_nearer == (x == next) { next } else { best }
+                })
+            }
         }
     }
 
@@ -566,11 +665,35 @@ impl<const N: usize> RowWalk<N> {
             }
         }
         self.run_end = end;
+        self.pairs.clear();
         let cover = &self.cover;
-        let all_disjoint = cover
-            .iter()
-            .enumerate()
-            .all(|(k, &a)| cover[k + 1..].iter().all(|&b| spans.disjoint(a, b)));
+        let mut stepped = end - col >= 3;
+        let mut all_disjoint = true;
+        for (k, &x) in cover.iter().enumerate() {
+            for &y in &cover[k + 1..] {
+                if spans.disjoint(x, y) {
+                    continue;
+                }
+                all_disjoint = false;
+                if stepped {
+                    let (sx, sy) = (&spans.spheres[x], &spans.spheres[y]);
+                    // Three columns of the run: the terms and their first
+                    // and second differences, exactly.
+                    let at = |j: u32| PairTerms::at(spans.direction(self.row, j), sx, sy);
+                    let (t0, t1, t2) = (at(col), at(col + 1), at(col + 2));
+                    let step = t1.map2(t0, |a, b| a - b);
+                    let pair = SteppedPair {
+                        x,
+                        y,
+                        dc: i128::from(sx.power) - i128::from(sy.power),
+                        now: t0,
+                        step,
+                        curve: t2.map2(t1, |a, b| a - b).map2(step, |a, b| a - b),
+                    };
+                    stepped = self.pairs.push(pair).is_ok();
+                }
+            }
+        }
         self.run = if all_disjoint {
             // Pairwise disjoint: the smallest power is in front everywhere.
             Run::Shows(
@@ -580,7 +703,7 @@ impl<const N: usize> RowWalk<N> {
                     .min_by_key(|&i| (spans.spheres[i].power, i)),
             )
         } else {
-            Run::Resolve
+            Run::Resolve { stepped }
         };
     }
 }
@@ -701,6 +824,36 @@ mod tests {
             }
         }
         assert!(decided > 500, "{decided}");
+    }
+
+    #[test]
+    fn row_walks_show_what_trace_shows() {
+        // Intersecting triples (stepped runs), a nested pair, a disjoint
+        // one, and four mutually intersecting spheres (more pairs than
+        // are stepped: direct tests).
+        let spheres = [
+            ([0.0, 0.0, 3.0], 1.0),
+            ([0.5, 0.25, 3.5], 1.0),
+            ([-0.75, 0.0, 2.5], 0.5),
+            ([0.0, 0.0, 3.0], 0.5),
+            ([0.25, -1.5, 6.0], 1.0),
+            ([0.0, 0.5, 3.25], 0.75),
+        ];
+        for (w, h) in [(64, 64), (5, 3), (97, 40)] {
+            let s = Spans::<8>::new(&input(w, h), spheres).unwrap();
+            for (left, right) in [(0, w), (1, w - 1), (w / 2, w / 2 + 1)] {
+                for row in 0..h {
+                    let mut walk = RowWalk::new(&s, row, left, right);
+                    for col in left..right {
+                        assert_eq!(
+                            walk.visible(&s, col),
+                            s.trace(row, col),
+                            "{w}x{h} ({row}, {col})"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]

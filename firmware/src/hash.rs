@@ -3,6 +3,7 @@
 use embedded_graphics_core::Pixel;
 use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{OriginDimensions, Point, Size};
+use embedded_graphics_core::primitives::{PointsIter, Rectangle};
 use embedded_graphics_core::pixelcolor::Rgb565;
 use fixray::FrameChecksum;
 
@@ -87,5 +88,27 @@ impl DrawTarget for HashTarget {
         pixels
             .into_iter()
             .try_for_each(|Pixel(at, color)| self.push(at, color))
+    }
+
+    /// A stream over the rest of the frame from the cursor on (as a
+    /// whole-frame render delivers it) is hashed colour by colour, without
+    /// a point per pixel; anything else goes through `draw_iter`'s checks.
+    fn fill_contiguous<I>(&mut self, area: &Rectangle, colors: I) -> Result<(), Self::Error>
+    where
+        I: IntoIterator<Item = Self::Color>,
+    {
+        let whole = Rectangle::new(Point::zero(), self.size);
+        if *area != whole || self.sum.pixels() != 0 {
+            return self.draw_iter(area.points().zip(colors).map(|(p, c)| Pixel(p, c)));
+        }
+        let frame = u64::from(self.size.width.saturating_mul(self.size.height));
+        for color in colors {
+            if self.sum.pixels() >= frame {
+                break;
+            }
+            self.sum.push(color);
+        }
+        self.next = Point::new(0, self.size.height as i32);
+        Ok(())
     }
 }
