@@ -24,12 +24,13 @@ is_fixed() { [[ "$1" == i*f* ]]; }
 # - RENDER_RAM: static RAM + the prepared renderer + the draw call's stack:
 #   what a board needs while it streams a frame;
 # - PEAK_RAM: static RAM + the firmware's peak stack, which is reached in
-#   setup (validation and analysis in soft-float f64);
+#   setup (validation and analysis in soft-float f64, and the analysis
+#   building the integer scene of the span path to decide the path);
 # - FLASH: .text + .rodata of the whole bench firmware.
 # Each can be overridden from the environment, e.g. BUDGET_RENDER_RAM=800 to
 # see the check fail.
-BUDGET_RENDER_RAM=${BUDGET_RENDER_RAM:-900}
-BUDGET_PEAK_RAM=${BUDGET_PEAK_RAM:-2450}
+BUDGET_RENDER_RAM=${BUDGET_RENDER_RAM:-960}
+BUDGET_PEAK_RAM=${BUDGET_PEAK_RAM:-3800}
 BUDGET_FLASH=${BUDGET_FLASH:-50000}
 
 fail() { echo "FAIL: $*" >&2; exit 1; }

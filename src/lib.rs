@@ -11,8 +11,10 @@
 //! - [`Scene`] holds a [`Camera`], the light and up to `N` [`Sphere`]s in a
 //!   fixed-capacity list; every constructor validates and returns a typed
 //!   [`SceneError`].
-//! - [`Renderer`] prepares a scene (eye-relative, rescaled per sphere so
-//!   that no step can overflow) and draws it, whole or a sub-rectangle.
+//! - [`Renderer`] prepares a scene and draws it, whole or a sub-rectangle:
+//!   on the exact integer span path ([`RenderPath::Spans`]) where the
+//!   format and scene allow, else per pixel (eye-relative, rescaled per
+//!   sphere so that no step can overflow).
 //! - [`Reference`] is an independent, plain f64 implementation, and
 //!   [`Comparison`] measures a render against it.
 //! - [`Analysis`] bounds a format's silhouette error for a scene before

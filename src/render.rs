@@ -203,16 +203,19 @@ impl<S: Real, const N: usize> Renderer<S, N> {
     /// The colours of `area` (clipped to the image), row-major, computed
     /// lazily: iterating holds one pixel's state, whatever the resolution.
     pub fn colors(&self, area: &Rectangle) -> impl Iterator<Item = Rgb888> + '_ {
-        let area = self.clip(area);
-        let (left, top) = (area.top_left.x.max(0) as u32, area.top_left.y.max(0) as u32);
-        Colors {
-            renderer: self,
-            left,
-            right: left + area.size.width,
-            bottom: top + area.size.height,
-            row: top,
-            col: left,
-            walk: None,
+        let cursor = Cursor::new(&self.clip(area));
+        match &self.path {
+            Path::Spans(spans) => Colors::Spans(SpanColors {
+                renderer: self,
+                spans,
+                cursor,
+                walk: None,
+            }),
+            Path::PerPixel(per_pixel) => Colors::PerPixel(PerPixelColors {
+                renderer: self,
+                per_pixel,
+                cursor,
+            }),
         }
     }
 
@@ -242,7 +245,52 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         D::Color: From<Rgb888>,
     {
         let clipped = self.clip(area);
-        target.fill_contiguous(&clipped, self.colors(&clipped).map(D::Color::from))
+        // One function per path, each building its own iterator, so that
+        // a frame's stack holds only its own path's state (a row's spans
+        // are the larger).
+        match &self.path {
+            Path::Spans(spans) => self.fill_spans(target, &clipped, spans),
+            Path::PerPixel(per_pixel) => self.fill_per_pixel(target, &clipped, per_pixel),
+        }
+    }
+
+    #[inline(never)]
+    fn fill_spans<D>(
+        &self,
+        target: &mut D,
+        area: &Rectangle,
+        spans: &Spans<N>,
+    ) -> Result<(), D::Error>
+    where
+        D: DrawTarget,
+        D::Color: From<Rgb888>,
+    {
+        let colors = SpanColors {
+            renderer: self,
+            spans,
+            cursor: Cursor::new(area),
+            walk: None,
+        };
+        target.fill_contiguous(area, colors.map(D::Color::from))
+    }
+
+    #[inline(never)]
+    fn fill_per_pixel<D>(
+        &self,
+        target: &mut D,
+        area: &Rectangle,
+        per_pixel: &PerPixel<S, N>,
+    ) -> Result<(), D::Error>
+    where
+        D: DrawTarget,
+        D::Color: From<Rgb888>,
+    {
+        let colors = PerPixelColors {
+            renderer: self,
+            per_pixel,
+            cursor: Cursor::new(area),
+        };
+        target.fill_contiguous(area, colors.map(D::Color::from))
     }
 
     /// Renders the frame to a 1-bit panel (SSD1306-class OLED) with 4×4
@@ -253,8 +301,10 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         D: DrawTarget<Color = BinaryColor>,
     {
         let area = Rectangle::new(Point::zero(), self.size).intersection(&target.bounding_box());
-        let colors =
-            points(area).map(|(y, x)| BinaryColor::from(dither_on(self.color(y, x), x, y)));
+        let colors = self
+            .colors(&area)
+            .zip(points(area))
+            .map(|(color, (y, x))| BinaryColor::from(dither_on(color, x, y)));
         target.fill_contiguous(&area, colors)
     }
 }
@@ -361,42 +411,100 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     }
 }
 
-/// The colours of an area, row-major, computed lazily: the state of one
-/// pixel (per-pixel path) or one row's spans (span path).
-struct Colors<'a, S, const N: usize> {
-    renderer: &'a Renderer<S, N>,
+/// A row-major walk over a clipped area.
+#[derive(Debug, Clone, Copy)]
+struct Cursor {
     left: u32,
     right: u32,
     bottom: u32,
     row: u32,
     col: u32,
+}
+
+impl Cursor {
+    /// `area` must lie in the first quadrant (a clipped area does).
+    fn new(area: &Rectangle) -> Self {
+        let (left, top) = (area.top_left.x.max(0) as u32, area.top_left.y.max(0) as u32);
+        Self {
+            left,
+            right: left + area.size.width,
+            bottom: top + area.size.height,
+            row: top,
+            col: left,
+        }
+    }
+
+    /// The next (row, column, first of its row).
+    fn next(&mut self) -> Option<(u32, u32, bool)> {
+        if self.col >= self.right {
+            self.row += 1;
+            self.col = self.left;
+        }
+        if self.row >= self.bottom || self.left >= self.right {
+            return None;
+        }
+        let at = (self.row, self.col, self.col == self.left);
+        self.col += 1;
+        Some(at)
+    }
+}
+
+/// The colours of an area on the span path: one row's spans at a time.
+struct SpanColors<'a, S, const N: usize> {
+    renderer: &'a Renderer<S, N>,
+    spans: &'a Spans<N>,
+    cursor: Cursor,
     walk: Option<RowWalk<N>>,
+}
+
+impl<S: Real, const N: usize> Iterator for SpanColors<'_, S, N> {
+    type Item = Rgb888;
+
+    fn next(&mut self) -> Option<Rgb888> {
+        let (row, col, first) = self.cursor.next()?;
+        if first {
+            self.walk = None;
+        }
+        let (spans, cursor) = (self.spans, self.cursor);
+        let visible = self
+            .walk
+            .get_or_insert_with(|| RowWalk::new(spans, row, cursor.left, cursor.right))
+            .visible(spans, col);
+        Some(self.renderer.color_of(visible))
+    }
+}
+
+/// The colours of an area on the per-pixel path: one pixel's state.
+struct PerPixelColors<'a, S, const N: usize> {
+    renderer: &'a Renderer<S, N>,
+    per_pixel: &'a PerPixel<S, N>,
+    cursor: Cursor,
+}
+
+impl<S: Real, const N: usize> Iterator for PerPixelColors<'_, S, N> {
+    type Item = Rgb888;
+
+    fn next(&mut self) -> Option<Rgb888> {
+        let (row, col, _) = self.cursor.next()?;
+        let visible = self.per_pixel.trace(self.renderer.size, row, col);
+        Some(self.renderer.color_of(visible))
+    }
+}
+
+/// The colours of an area on either path ([`Renderer::colors`]).
+enum Colors<'a, S, const N: usize> {
+    Spans(SpanColors<'a, S, N>),
+    PerPixel(PerPixelColors<'a, S, N>),
 }
 
 impl<S: Real, const N: usize> Iterator for Colors<'_, S, N> {
     type Item = Rgb888;
 
     fn next(&mut self) -> Option<Rgb888> {
-        if self.col >= self.right {
-            self.row += 1;
-            self.col = self.left;
-            self.walk = None;
+        match self {
+            Self::Spans(colors) => colors.next(),
+            Self::PerPixel(colors) => colors.next(),
         }
-        if self.row >= self.bottom || self.left >= self.right {
-            return None;
-        }
-        let renderer = self.renderer;
-        let visible = match &renderer.path {
-            Path::Spans(spans) => {
-                let (row, left, right) = (self.row, self.left, self.right);
-                self.walk
-                    .get_or_insert_with(|| RowWalk::new(spans, row, left, right))
-                    .visible(spans, self.col)
-            }
-            Path::PerPixel(per_pixel) => per_pixel.trace(renderer.size, self.row, self.col),
-        };
-        self.col += 1;
-        Some(renderer.color_of(visible))
     }
 }
 

@@ -56,10 +56,11 @@ const LIMIT: i128 = 1 << 122;
 /// A sphere of the integer scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct SpanSphere {
-    /// `f = q − e`, in units of `2^−F`.
-    offset: [i64; 3],
+    /// `f = q − e`, in units of `2^−F` (32 bits keep a microcontroller's
+    /// scene state small; `new` refuses a wider one).
+    offset: [i32; 3],
     /// `r`, in units of `2^−F`.
-    radius: i64,
+    radius: i32,
     /// `C = |f|² − r² > 0`, in units of `2^−2F`.
     power: i64,
 }
@@ -125,6 +126,11 @@ fn dot(a: [i64; 3], b: [i64; 3]) -> i128 {
 /// a library call.)
 fn dot64(a: [i64; 3], b: [i64; 3]) -> i64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// A sphere's offset as a vector of the directions' type.
+fn wide(v: [i32; 3]) -> [i64; 3] {
+    v.map(i64::from)
 }
 
 fn gcd(mut a: u32, mut b: u32) -> u32 {
@@ -231,8 +237,12 @@ impl<const N: usize> Spans<N> {
                 .fold(f_max, |m, &c| m.max(i128::from(c).abs()));
             c_max = c_max.max(power);
             out.push(SpanSphere {
-                offset,
-                radius,
+                offset: [
+                    i32::try_from(offset[0]).ok()?,
+                    i32::try_from(offset[1]).ok()?,
+                    i32::try_from(offset[2]).ok()?,
+                ],
+                radius: i32::try_from(radius).ok()?,
                 power: i64::try_from(power).ok()?,
             })
             .ok()?;
@@ -314,7 +324,7 @@ impl<const N: usize> Spans<N> {
     fn hits(s: &SpanSphere, d: [i64; 3]) -> bool {
         // |a| ≤ a_max < 2^63, A ≤ 3·d_max² < 2^63: both fit i64, and
         // a² − A·C stays below LIMIT.
-        let a = i128::from(dot64(d, s.offset));
+        let a = i128::from(dot64(d, wide(s.offset)));
         if a <= 0 {
             return false;
         }
@@ -355,7 +365,10 @@ impl<const N: usize> Spans<N> {
         // exactly: α, β, γ are sums of products below 4·LIMIT (|a1·j| ≤
         // 2·a_max and |U·j| ≤ 2·d_max within the row), and the Horner form
         // below stays within 9·LIMIT.
-        let (a0, a1) = (dot64(start, s.offset), dot64(self.across, s.offset));
+        let (a0, a1) = (
+            dot64(start, wide(s.offset)),
+            dot64(self.across, wide(s.offset)),
+        );
         let c = i128::from(s.power);
         let (a0w, a1w) = (i128::from(a0), i128::from(a1));
         let alpha = a1w * a1w - c * i128::from(dot64(self.across, self.across));
@@ -444,7 +457,7 @@ impl<const N: usize> Spans<N> {
     pub(crate) fn disjoint(&self, a: usize, b: usize) -> bool {
         match (self.spheres.get(a), self.spheres.get(b)) {
             (Some(x), Some(y)) => {
-                let gap = sub3(x.offset, y.offset);
+                let gap = sub3(wide(x.offset), wide(y.offset));
                 let reach = i128::from(x.radius) + i128::from(y.radius);
                 // Offsets within ±2^32: squares below 2^67.
                 dot(gap, gap) > reach * reach
@@ -499,8 +512,8 @@ impl PairTerms {
         // Every product below is bounded in `Spans::new` (P, M, Q < LIMIT).
         let big_a = i128::from(dot64(d, d));
         let (ax, ay) = (
-            i128::from(dot64(d, x.offset)),
-            i128::from(dot64(d, y.offset)),
+            i128::from(dot64(d, wide(x.offset))),
+            i128::from(dot64(d, wide(y.offset))),
         );
         let cx = i128::from(x.power);
         let da = ax - ay;

@@ -21,6 +21,7 @@ mod measure;
 mod plots;
 mod report;
 mod scaling;
+mod targets;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -257,8 +258,17 @@ fn run() -> Result<(), String> {
         Some(bench) => scaling::measure(&plan, &bench, options.runs.min(5), &progress)?,
         None => Vec::new(),
     };
+    progress.set_message("whole processes at 2048²");
+    let process = targets::time_processes(&root, &targets::work_dir(&root), options.runs.min(5));
     progress.finish_and_clear();
     println!("{}", report::scaling_markdown(&curves));
+    let targets_md = targets::markdown(
+        reports
+            .iter()
+            .find(|r| r.path == "scenes/bench.toml" && r.firmware_scene),
+        &process,
+    );
+    println!("{targets_md}");
 
     let figures = plots::draw_all(&options.out, &reports, &curves);
     let plot_note = match &figures {
@@ -276,6 +286,7 @@ fn run() -> Result<(), String> {
         seconds: elapsed,
         firmware: firmware.unavailable().map(str::to_string),
         figures: figures.unwrap_or_default(),
+        targets: targets_md,
     };
     report::write(&options.out, &reports, &curves, &context)?;
     eprintln!(

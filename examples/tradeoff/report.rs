@@ -20,6 +20,8 @@ pub struct Context {
     pub firmware: Option<String>,
     /// The figures written.
     pub figures: Vec<PathBuf>,
+    /// The performance targets section ([`crate::targets::markdown`]).
+    pub targets: String,
 }
 
 /// A number in at most three significant figures.
@@ -247,6 +249,7 @@ pub fn write(
         let _ = writeln!(md, "- No firmware numbers: {reason}.");
     }
     let _ = writeln!(md);
+    md.push_str(&context.targets);
     for report in reports {
         let _ = writeln!(
             md,
