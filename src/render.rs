@@ -492,6 +492,9 @@ impl<S: Real, const N: usize> Iterator for PerPixelColors<'_, S, N> {
 }
 
 /// The colours of an area on either path ([`Renderer::colors`]).
+// No heap to box the span state in; the draw functions, which run on
+// microcontrollers, use each path's iterator directly instead.
+#[allow(clippy::large_enum_variant)]
 enum Colors<'a, S, const N: usize> {
     Spans(SpanColors<'a, S, N>),
     PerPixel(PerPixelColors<'a, S, N>),
