@@ -7,6 +7,12 @@
 //! - `row/…`: the middle row of the bench scene (`Renderer::colors` over a
 //!   one-row rectangle);
 //! - `frame/…`: the whole bench scene into a target that hashes pixels.
+//! - `spans/…`: where the exact span path's time goes, in i5f11 (the bench
+//!   scene's `auto`): `prepare` (the integer scene), `row-setup` (one row's
+//!   spans: the middle row clipped to one column), `row` (the same row in
+//!   full: setup plus 128 pixels, so `(row − row-setup)/127` is a pixel),
+//!   and `frame-{128,512,2048}` (the bench scene at three resolutions: the
+//!   time per pixel should stay flat).
 //!
 //! `cargo bench --features baselines` runs them in about a minute;
 //! `cargo bench --features baselines -- frame/` picks one group.
@@ -17,7 +23,7 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use embedded_graphics::prelude::*;
 use embedded_graphics::primitives::Rectangle;
-use fixray::fixed::types::{I8F8, I16F16, I32F32};
+use fixray::fixed::types::{I5F11, I8F8, I16F16, I20F12, I32F32};
 use fixray::{Camera, FileScene, Real, Renderer, SCENE_FILE_CAPACITY, Scene, Sphere, Vec3};
 
 // The report's hash target and baseline wrappers, shared rather than
@@ -83,13 +89,65 @@ fn format<S: Real>(c: &mut Criterion, name: &str, bench: &FileScene) {
     });
 }
 
+/// The bench scene at `size × size`.
+fn resized(bench: &FileScene, size: u32) -> Result<FileScene, fixray::SceneError> {
+    let camera = bench.camera();
+    let mut scene = Scene::new(
+        Camera::new(camera.eye(), camera.view_plane(), size, size)?,
+        bench.ambient(),
+        bench.background(),
+    )?;
+    for sphere in bench.spheres() {
+        scene.push(*sphere)?;
+    }
+    Ok(scene)
+}
+
+/// The span path's costs, split (see the module docs).
+fn spans(c: &mut Criterion, bench: &FileScene) {
+    let Ok(scene) = bench.to_format::<I5F11, SCENE_FILE_CAPACITY>() else {
+        eprintln!("hot_paths: i5f11 cannot hold the bench scene");
+        return;
+    };
+    c.bench_function("spans/prepare", |b| {
+        b.iter(|| Renderer::new(black_box(&scene)))
+    });
+    let renderer = Renderer::new(&scene);
+    let size = renderer.size();
+    let middle = (size.height / 2) as i32;
+    let hash = |colors: &mut dyn Iterator<Item = embedded_graphics::pixelcolor::Rgb888>| {
+        colors.fold(0u32, |h, c| h.rotate_left(5) ^ u32::from(c.r()))
+    };
+    let one = Rectangle::new(Point::new(0, middle), Size::new(1, 1));
+    c.bench_function("spans/row-setup", |b| {
+        b.iter(|| hash(&mut renderer.colors(black_box(&one))))
+    });
+    let row = Rectangle::new(Point::new(0, middle), Size::new(size.width, 1));
+    c.bench_function("spans/row", |b| {
+        b.iter(|| hash(&mut renderer.colors(black_box(&row))))
+    });
+    for side in [128, 512, 2048] {
+        // i20f12 is auto's choice at 2048² (i5f11's bound passes 1 px).
+        let Ok(frame) =
+            resized(bench, side).and_then(|s| s.to_format::<I20F12, SCENE_FILE_CAPACITY>())
+        else {
+            return;
+        };
+        c.bench_function(&format!("spans/frame-{side}"), |b| {
+            b.iter(|| measure::render_frame(black_box(&frame)))
+        });
+    }
+}
+
 fn hot_paths(c: &mut Criterion) {
     let Some(bench) = bench_scene() else { return };
+    spans(c, &bench);
     format::<f64>(c, "f64", &bench);
     format::<f32>(c, "f32", &bench);
     format::<I16F16>(c, "i16f16", &bench);
     format::<I32F32>(c, "i32f32", &bench);
     format::<I8F8>(c, "i8f8", &bench);
+    format::<I5F11>(c, "i5f11", &bench);
     let Ok(single) = one_sphere(1) else { return };
     for baseline in Baseline::ALL {
         c.bench_function(&format!("intersection/{}", baseline.name()), |b| {

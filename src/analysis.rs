@@ -55,6 +55,12 @@
 //! - An eye within `E'` of a sphere's surface cannot tell the near root
 //!   from the far one: the bound is then infinite.
 //!
+//! - **The exact span path.** Where the renderer takes
+//!   [`RenderPath::Spans`] (decided here by the same test the renderer
+//!   makes), its image is the exact image of the scene's values in the
+//!   format: every arithmetic term above is zero, and only the rounding of
+//!   the inputs remains, in the sphere, pair and near-surface terms alike.
+//!
 //! All terms are first-order upper bounds; [`SAFETY`] covers the neglected
 //! second-order terms. The guarantee is checked, not just derived, by
 //! `tests/numerics.rs` (named extremes in every format) and

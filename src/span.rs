@@ -870,6 +870,40 @@ mod tests {
     }
 
     #[test]
+    fn at_the_largest_accepted_magnitude_nothing_overflows() {
+        // The finest format the span path accepts for a far, large scene
+        // at 4096²: the bound on the tests' products is then within a
+        // factor 2^6 of LIMIT (the largest are of degree 6 in the inputs).
+        // Debug builds check every i128 step for overflow, so walking rows
+        // through intersecting spheres there exercises the bounds.
+        let spheres = [
+            ([0.0, 0.0, 12.0], 6.0),
+            ([1.0, 0.5, 10.0], 5.0),
+            ([-2.0, 0.0, 9.0], 1.0),
+        ];
+        let at = |frac: u32| SpanInput {
+            frac,
+            size: Size::new(4096, 4096),
+            ..input(1, 1)
+        };
+        let finest = (0..=24)
+            .rev()
+            .find(|&f| Spans::<4>::new(&at(f), spheres).is_some())
+            .unwrap();
+        assert!(Spans::<4>::new(&at(finest + 1), spheres).is_none());
+        let s = Spans::<4>::new(&at(finest), spheres).unwrap();
+        for row in (0..4096).step_by(97).chain([0, 2047, 4095]) {
+            let mut walk = RowWalk::new(&s, row, 0, 4096);
+            for col in 0..4096 {
+                let shown = walk.visible(&s, col);
+                if col % 61 == 0 || col == 4095 {
+                    assert_eq!(shown, s.trace(row, col), "({row}, {col})");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn identical_spheres_tie_to_the_first() {
         let inp = input(3, 3);
         let s = Spans::<2>::new(&inp, [([0.0, 0.0, 3.0], 1.0); 2]).unwrap();

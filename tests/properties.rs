@@ -10,7 +10,7 @@
 //! `PROPTEST_CASES` overrides the number of cases per format (default 40:
 //! the whole file then runs in well under a minute in debug).
 
-use fixed::types::{I8F8, I12F20, I16F16, I32F32};
+use fixed::types::{I5F11, I8F8, I12F20, I16F16, I32F32};
 use fixray::{
     Analysis, Camera, Comparison, Real, Reference, Renderer, SEARCH_RADIUS, Scene, Sphere, Vec3,
 };
@@ -110,9 +110,12 @@ fn check<S: Real>(scene: &Scene<f64, N>) -> Result<(), TestCaseError> {
         // Rounding may make the camera or a radius invalid: not this test.
         return Ok(());
     };
-    let bound = Analysis::new(scene, S::FORMAT).silhouette_bound;
+    let analysis = Analysis::new(scene, S::FORMAT);
+    let bound = analysis.silhouette_bound;
     let reference = Reference::new(scene);
     let renderer = Renderer::new(&converted);
+    // The analysis bounds the path the renderer takes: both must agree.
+    prop_assert_eq!(analysis.path, renderer.path(), "{}", S::FORMAT);
     let cmp = Comparison::new(&reference, &renderer);
     let allowed = bound.ceil().max(1.0);
     let distance_ok =
@@ -174,6 +177,8 @@ macro_rules! property {
 }
 
 property!(random_scenes_in_i8f8, I8F8, 128.0, 0.05);
+// The bench scene's auto format: mostly the exact span path.
+property!(random_scenes_in_i5f11, I5F11, 16.0, 0.01);
 property!(random_scenes_in_i16f16, I16F16, 32768.0, 1e-3);
 property!(random_scenes_in_i12f20, I12F20, 2048.0, 1e-4);
 property!(random_scenes_in_i32f32, I32F32, 2147483648.0, 1e-5);

@@ -167,6 +167,19 @@ pub fn scaling_markdown(curves: &[Curve]) -> String {
             xs.join(" | ")
         );
         let _ = writeln!(out, "|{}", "---|".repeat(xs.len() + 4));
+        if axis == Axis::Spheres {
+            // What a pixel costs should follow: the spheres covering it.
+            let cells: Vec<String> = first
+                .points
+                .iter()
+                .map(|p| format!("{:.2}", p.coverage))
+                .collect();
+            let _ = writeln!(
+                out,
+                "| *spheres covering a pixel (mean)* | {} | | | |",
+                cells.join(" | ")
+            );
+        }
         for curve in of_axis {
             let cells: Vec<String> = curve.points.iter().map(|p| short(p.ns_per_pixel)).collect();
             let fit = match curve.affine {

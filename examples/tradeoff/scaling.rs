@@ -97,6 +97,9 @@ pub struct Point {
     pub ns_per_pixel: f64,
     /// The format `auto` chose there, for [`Series::Auto`].
     pub format: Option<Format>,
+    /// The mean number of spheres covering a pixel (the reference's hit
+    /// test, in front of the eye), for the scene of the point.
+    pub coverage: f64,
 }
 
 /// One curve with its fit.
@@ -172,7 +175,31 @@ fn point(series: Series, scene: &FileScene, x: f64, runs: usize) -> Result<Point
         x,
         ns_per_pixel: frame_ns / pixels,
         format,
+        coverage: mean_coverage(scene),
     })
+}
+
+/// The mean number of spheres whose textbook hit test (`B² − AC ≥ 0` with
+/// a positive root) passes per pixel of `scene`, in f64.
+pub fn mean_coverage(scene: &FileScene) -> f64 {
+    let reference = fixray::Reference::new(scene);
+    let camera = scene.camera();
+    let e = camera.eye();
+    let mut covered = 0u64;
+    for row in 0..camera.height() {
+        for col in 0..camera.width() {
+            let d = reference.sample_point(row, col).minus(e);
+            for sphere in scene.spheres() {
+                let f = sphere.center().minus(e);
+                let (a, dd) = (d.dot(f), d.dot(d));
+                let c = f.dot(f) - sphere.radius() * sphere.radius();
+                if a * a - dd * c >= 0.0 && (a > 0.0 || c < 0.0) {
+                    covered += 1;
+                }
+            }
+        }
+    }
+    covered as f64 / (f64::from(camera.width()) * f64::from(camera.height()))
 }
 
 fn time_format(format: Format, scene: &FileScene, runs: usize) -> Result<f64, String> {
@@ -309,6 +336,7 @@ mod tests {
     #[test]
     fn quadratic_sphere_cost_is_flagged() {
         let points = [1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0].map(|n: f64| Point {
+            coverage: 0.0,
             x: n,
             ns_per_pixel: 5.0 + n * n,
             format: None,
@@ -316,6 +344,7 @@ mod tests {
         let curve = fit(Axis::Spheres, Series::Auto, points.to_vec());
         assert!(curve.flags.iter().any(Option::is_some));
         let linear = [1.0, 2.0, 4.0, 8.0].map(|n: f64| Point {
+            coverage: 0.0,
             x: n,
             ns_per_pixel: 5.0 + 2.0 * n,
             format: None,

@@ -3,8 +3,8 @@
 use embedded_graphics_core::Pixel;
 use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{OriginDimensions, Point, Size};
-use embedded_graphics_core::primitives::{PointsIter, Rectangle};
 use embedded_graphics_core::pixelcolor::Rgb565;
+use embedded_graphics_core::primitives::{PointsIter, Rectangle};
 use fixray::FrameChecksum;
 
 /// A pixel arrived out of row-major order: the hash would not be the
