@@ -26,12 +26,13 @@ is_fixed() { [[ "$1" == i*f* ]]; }
 # - PEAK_RAM: static RAM + the firmware's peak stack, which is reached in
 #   setup (validation and analysis in soft-float f64, and the analysis
 #   building the integer scene of the span path to decide the path);
-# - FLASH: .text + .rodata of the whole bench firmware.
+# - FLASH: .text + .rodata of the whole bench firmware (both render paths:
+#   the exact span path adds about 21 KB of i128 and f64 code).
 # Each can be overridden from the environment, e.g. BUDGET_RENDER_RAM=800 to
 # see the check fail.
 BUDGET_RENDER_RAM=${BUDGET_RENDER_RAM:-960}
 BUDGET_PEAK_RAM=${BUDGET_PEAK_RAM:-3800}
-BUDGET_FLASH=${BUDGET_FLASH:-50000}
+BUDGET_FLASH=${BUDGET_FLASH:-70000}
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
 machine_of() { case "$1" in thumbv6m*) echo microbit ;; *) echo mps2-an386 ;; esac; }

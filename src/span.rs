@@ -140,31 +140,6 @@ fn gcd(mut a: u32, mut b: u32) -> u32 {
     a
 }
 
-/// `v·k` in `i128`, checked.
-fn scaled(v: [i64; 3], k: i128) -> Option<[i128; 3]> {
-    Some([
-        i128::from(v[0]).checked_mul(k)?,
-        i128::from(v[1]).checked_mul(k)?,
-        i128::from(v[2]).checked_mul(k)?,
-    ])
-}
-
-fn add3(a: [i128; 3], b: [i128; 3]) -> Option<[i128; 3]> {
-    Some([
-        a[0].checked_add(b[0])?,
-        a[1].checked_add(b[1])?,
-        a[2].checked_add(b[2])?,
-    ])
-}
-
-fn narrow3(v: [i128; 3]) -> Option<[i64; 3]> {
-    Some([
-        i64::try_from(v[0]).ok()?,
-        i64::try_from(v[1]).ok()?,
-        i64::try_from(v[2]).ok()?,
-    ])
-}
-
 /// The sign of `x`: −1, 0 or 1.
 fn sign(x: i128) -> i32 {
     x.signum() as i32
@@ -174,6 +149,8 @@ impl<const N: usize> Spans<N> {
     /// The integer scene, or `None` if a value is not an integer multiple
     /// of `2^−F` within 32 bits, if the eye is on or inside a sphere, or if
     /// a product of the exact tests could leave [`LIMIT`].
+    // Once per row or run: kept out of line, for flash.
+    #[inline(never)]
     pub(crate) fn new<I>(input: &SpanInput, spheres: I) -> Option<Self>
     where
         I: IntoIterator<Item = ([f64; 3], f64)>,
@@ -188,42 +165,36 @@ impl<const N: usize> Spans<N> {
             return None;
         }
         let g = gcd(rows, cols);
-        let (kr, kc) = (i128::from(rows / g), i128::from(cols / g));
-        // 2·rows·cols/g ≤ 2^29 for grids of at most 16384².
-        let lcm2 = 2 * kr * i128::from(cols);
+        let (kr, kc) = (i64::from(rows / g), i64::from(cols / g));
+        // Raw values within ±2^31, so differences within ±2^32; with
+        // 2·rows·cols/g ≤ 2^29 and rows/g, cols/g ≤ 2^14, every component
+        // below stays under 2^62: no step can overflow i64.
+        let lcm2 = 2 * kr * i64::from(cols);
         let (along, over) = (sub3(tr, tl), sub3(bl, tl));
-        let origin = add3(
-            add3(scaled(sub3(tl, eye), lcm2)?, scaled(along, kr)?)?,
-            scaled(over, kc)?,
-        )?;
+        let to_tl = sub3(tl, eye);
+        let origin = [0, 1, 2].map(|k| lcm2 * to_tl[k] + kr * along[k] + kc * over[k]);
         // A one-column (one-row) grid never steps across (down); zero keeps
         // the step out of the bounds below.
-        let across = if cols > 1 {
-            scaled(along, 2 * kr)?
-        } else {
-            [0; 3]
-        };
-        let down = if rows > 1 {
-            scaled(over, 2 * kc)?
-        } else {
-            [0; 3]
-        };
+        let across = along.map(|c| if cols > 1 { 2 * kr * c } else { 0 });
+        let down = over.map(|c| if rows > 1 { 2 * kc * c } else { 0 });
 
         // D is affine in (i, j), so each component is largest at a corner
         // of the grid; every step |across|, |down| is then at most 2·d_max.
+        // Each term is below 2^62 (j·across ≤ 2^33·rows·cols/g): i128 holds
+        // the sums.
         let mut d_max = 0i128;
         for i in [0, i128::from(rows - 1)] {
             for j in [0, i128::from(cols - 1)] {
-                let d = add3(
-                    add3(origin, scaled(narrow3(across)?, j)?)?,
-                    scaled(narrow3(down)?, i)?,
-                )?;
-                d_max = d.iter().fold(d_max, |m, c| m.max(c.abs()));
+                for k in 0..3 {
+                    let d =
+                        i128::from(origin[k]) + j * i128::from(across[k]) + i * i128::from(down[k]);
+                    d_max = d_max.max(d.abs());
+                }
             }
         }
 
         let mut out = Vec::new();
-        let (mut f_max, mut c_max) = (0i128, 0i128);
+        let (mut f_max, mut c_max) = (0i64, 0i64);
         for (center, radius) in spheres {
             let offset = sub3(raw3(center, frac)?, eye);
             let radius = raw(radius, frac)?;
@@ -232,11 +203,7 @@ impl<const N: usize> Spans<N> {
             if power <= 0 {
                 return None; // the eye on or inside: the far root, per pixel
             }
-            f_max = offset
-                .iter()
-                .fold(f_max, |m, &c| m.max(i128::from(c).abs()));
-            c_max = c_max.max(power);
-            out.push(SpanSphere {
+            let sphere = SpanSphere {
                 offset: [
                     i32::try_from(offset[0]).ok()?,
                     i32::try_from(offset[1]).ok()?,
@@ -244,43 +211,45 @@ impl<const N: usize> Spans<N> {
                 ],
                 radius: i32::try_from(radius).ok()?,
                 power: i64::try_from(power).ok()?,
-            })
-            .ok()?;
+            };
+            f_max = offset.iter().fold(f_max, |m, &c| m.max(c.abs()));
+            c_max = c_max.max(sphere.power);
+            out.push(sphere).ok()?;
         }
 
+        // The bounds in f64: every value below is a product of at most
+        // seven exact integers, so rounding makes it at most 2^−50 too
+        // small; the factor 1 + 2^−40 makes each an upper bound.
+        let up = 1.0 + crate::real::pow2_f64(-40);
+        let (d, f, c) = (d_max as f64 * up, f_max as f64, c_max as f64);
         // |a| = |D·f| ≤ a_max, A = D·D ≤ big_a_max, |ΔC| ≤ 2·c_max.
-        let a_max = d_max.checked_mul(f_max)?.checked_mul(3)?;
-        let big_a_max = d_max.checked_mul(d_max)?.checked_mul(3)?;
-        let a2 = a_max.checked_mul(a_max)?;
-        let ac = big_a_max.checked_mul(c_max)?;
+        let a_max = 3.0 * d * f * up;
+        let big_a_max = 3.0 * d * d * up;
+        let (a2, ac) = (a_max * a_max * up, big_a_max * c * up);
         // The hit test a² − A·C and the pair tests of `in_front`:
         // P = A·ΔC² − 4·a·ΔC·Δa + 4·C·Δa² (|Δa| ≤ 2·a_max),
         // M = ΔC·A − 2·Δa·a and Q = a² − A·C − Δa².
-        let p = ac
-            .checked_mul(c_max)?
-            .checked_mul(4)?
-            .checked_add(a2.checked_mul(c_max)?.checked_mul(32)?)?;
-        let m = ac.checked_mul(2)?.checked_add(a2.checked_mul(4)?)?;
-        let q = a2.checked_mul(5)?.checked_add(ac)?;
-        let bounds = [a2.checked_add(ac)?, p, m, q];
+        let bounds = [
+            a2 + ac,
+            (4.0 * ac * c + 32.0 * a2 * c) * up,
+            2.0 * ac + 4.0 * a2,
+            5.0 * a2 + ac,
+        ];
         // a, A and C are kept in i64 on the hot path, and so are a row's
         // sums: across·f ≤ 2·a_max, across·across ≤ 4·big_a_max.
-        let fits_i64 = [
-            a_max.checked_mul(2)?,
-            big_a_max.checked_mul(4)?,
-            c_max,
-            d_max.checked_mul(2)?,
-        ]
-        .iter()
-        .all(|&x| x < i128::from(i64::MAX));
-        if !fits_i64 || bounds.iter().any(|&b| b >= LIMIT) {
+        let i64_limit = crate::real::pow2_f64(63);
+        let fits_i64 = [2.0 * a_max, 4.0 * big_a_max, c, 2.0 * d]
+            .iter()
+            .all(|&x| x < i64_limit);
+        let limit = LIMIT as f64;
+        if !fits_i64 || bounds.iter().any(|&b| !(b < limit)) {
             return None;
         }
         Some(Self {
             size: input.size,
-            origin: narrow3(origin)?,
-            across: narrow3(across)?,
-            down: narrow3(down)?,
+            origin,
+            across,
+            down,
             spheres: out,
         })
     }
@@ -340,6 +309,8 @@ impl<const N: usize> Spans<N> {
 
     /// The sphere visible at (`row`, `col`) of the grid: the same answer as
     /// a [`RowWalk`] of that row gives.
+    // Once per row or run: kept out of line, for flash.
+    #[inline(never)]
     pub(crate) fn trace(&self, row: u32, col: u32) -> Option<usize> {
         let mut cover: Vec<usize, N> = Vec::new();
         for index in 0..self.len() {
@@ -351,33 +322,37 @@ impl<const N: usize> Spans<N> {
         nearest(self, &cover, row, col)
     }
 
+    /// `C` of sphere `index` (the largest value for no such sphere).
+    fn power(&self, index: usize) -> i64 {
+        self.spheres.get(index).map_or(i64::MAX, |s| s.power)
+    }
+
     /// The number of spheres.
     pub(crate) fn len(&self) -> usize {
         self.spheres.len()
     }
 
     /// The columns `lo..=hi` that sphere `index` covers in `row`, exactly.
+    // Once per row or run: kept out of line, for flash.
+    #[inline(never)]
     pub(crate) fn span(&self, index: usize, row: u32) -> Option<(u32, u32)> {
         let s = self.spheres.get(index)?;
         let cols = self.size.width;
         let start = self.direction(row, 0);
-        // a(j) = a0 + j·a1 and disc(j) = a(j)² − A(j)·C = α·j² + 2β·j + γ,
-        // exactly: α, β, γ are sums of products below 4·LIMIT (|a1·j| ≤
-        // 2·a_max and |U·j| ≤ 2·d_max within the row), and the Horner form
-        // below stays within 9·LIMIT.
         let (a0, a1) = (
-            dot64(start, wide(s.offset)),
-            dot64(self.across, wide(s.offset)),
+            i128::from(dot64(start, wide(s.offset))),
+            i128::from(dot64(self.across, wide(s.offset))),
         );
         let c = i128::from(s.power);
-        let (a0w, a1w) = (i128::from(a0), i128::from(a1));
-        let alpha = a1w * a1w - c * i128::from(dot64(self.across, self.across));
-        let beta = a0w * a1w - c * i128::from(dot64(start, self.across));
-        let gamma = a0w * a0w - c * i128::from(dot64(start, start));
-        let hit = |j: u32| {
-            let j = i128::from(j);
-            a0w + j * a1w > 0 && (alpha * j + 2 * beta) * j + gamma >= 0
+        let quad = RowQuad {
+            a0,
+            a1,
+            alpha: a1 * a1 - c * i128::from(dot64(self.across, self.across)),
+            beta: a0 * a1 - c * i128::from(dot64(start, self.across)),
+            gamma: a0 * a0 - c * i128::from(dot64(start, start)),
         };
+        let (alpha, beta, gamma) = (quad.alpha, quad.beta, quad.gamma);
+        let hit = |j: u32| quad.hits(j);
         let (fa, fb, fg) = (alpha as f64, beta as f64, gamma as f64);
 
         // A column inside the span, or certainty that there is none.
@@ -479,6 +454,8 @@ impl<const N: usize> Spans<N> {
     /// `t_H` (`P`, times `4Δa²`) and `t_H` against `a`'s midpoint (`M`):
     /// polynomials in the inputs, with no square root. When `t₁` lies
     /// outside `b`, `a` is nearer iff `t₁` precedes `b`'s midpoint.
+    // Once per row or run: kept out of line, for flash.
+    #[inline(never)]
     pub(crate) fn in_front(&self, a: usize, b: usize, row: u32, col: u32) -> bool {
         let (Some(x), Some(y)) = (self.spheres.get(a), self.spheres.get(b)) else {
             return false;
@@ -508,6 +485,8 @@ struct PairTerms {
 }
 
 impl PairTerms {
+    // Once per row or run: kept out of line, for flash.
+    #[inline(never)]
     fn at(d: [i64; 3], x: &SpanSphere, y: &SpanSphere) -> Self {
         // Every product below is bounded in `Spans::new` (P, M, Q < LIMIT).
         let big_a = i128::from(dot64(d, d));
@@ -580,6 +559,28 @@ struct SteppedPair {
 /// spheres, and keeps the row's state small on a microcontroller.
 const STEPPED_PAIRS: usize = 3;
 
+/// One sphere's hit test along one row, exactly: `a(j) = a0 + j·a1` and
+/// `disc(j) = a(j)² − A(j)·C = α·j² + 2β·j + γ`. α, β and γ are sums of
+/// products below `4·LIMIT` (`|a1·j| ≤ 2·a_max` and `|U·j| ≤ 2·d_max`
+/// within the row), and the Horner form of `hits` stays within `9·LIMIT`.
+#[derive(Debug, Clone, Copy)]
+struct RowQuad {
+    a0: i128,
+    a1: i128,
+    alpha: i128,
+    beta: i128,
+    gamma: i128,
+}
+
+impl RowQuad {
+    /// Whether column `j` of the row is hit.
+    #[inline(never)]
+    fn hits(&self, j: u32) -> bool {
+        let j = i128::from(j);
+        self.a0 + j * self.a1 > 0 && (self.alpha * j + 2 * self.beta) * j + self.gamma >= 0
+    }
+}
+
 /// What a run of columns shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Run {
@@ -614,6 +615,8 @@ pub(crate) struct RowWalk<const N: usize> {
 
 impl<const N: usize> RowWalk<N> {
     /// Row `row`, for the columns `left..right` of the grid.
+    // Once per row or run: kept out of line, for flash.
+    #[inline(never)]
     pub(crate) fn new(spans: &Spans<N>, row: u32, left: u32, right: u32) -> Self {
         let mut covered = Vec::new();
         for index in 0..spans.len() {
@@ -657,7 +660,7 @@ impl<const N: usize> RowWalk<N> {
                     let x_nearer = match pairs.iter().find(|p| p.x == x && p.y == y) {
                         Some(p) => p.now.x_nearer(p.dc, true),
                         // Disjoint: the smaller power is in front.
-                        None => spans.spheres[x].power <= spans.spheres[y].power,
+                        None => spans.power(x) <= spans.power(y),
                     };
                     if x_nearer == (x == next) { next } else { best }
                 })
@@ -665,6 +668,8 @@ impl<const N: usize> RowWalk<N> {
         }
     }
 
+    // Once per row or run: kept out of line, for flash.
+    #[inline(never)]
     fn start_run(&mut self, spans: &Spans<N>, col: u32) {
         self.cover.clear();
         let mut end = self.right;
@@ -683,13 +688,15 @@ impl<const N: usize> RowWalk<N> {
         let mut stepped = end - col >= 3;
         let mut all_disjoint = true;
         for (k, &x) in cover.iter().enumerate() {
-            for &y in &cover[k + 1..] {
+            for &y in cover.get(k + 1..).unwrap_or_default() {
                 if spans.disjoint(x, y) {
                     continue;
                 }
                 all_disjoint = false;
                 if stepped {
-                    let (sx, sy) = (&spans.spheres[x], &spans.spheres[y]);
+                    let (Some(sx), Some(sy)) = (spans.spheres.get(x), spans.spheres.get(y)) else {
+                        continue; // cover holds indices of spheres only
+                    };
                     // Three columns of the run: the terms and their first
                     // and second differences, exactly.
                     let at = |j: u32| PairTerms::at(spans.direction(self.row, j), sx, sy);
@@ -709,12 +716,7 @@ impl<const N: usize> RowWalk<N> {
         }
         self.run = if all_disjoint {
             // Pairwise disjoint: the smallest power is in front everywhere.
-            Run::Shows(
-                cover
-                    .iter()
-                    .copied()
-                    .min_by_key(|&i| (spans.spheres[i].power, i)),
-            )
+            Run::Shows(cover.iter().copied().min_by_key(|&i| (spans.power(i), i)))
         } else {
             Run::Resolve { stepped }
         };
@@ -723,6 +725,7 @@ impl<const N: usize> RowWalk<N> {
 
 /// The nearest of the spheres `cover` (all covering the pixel), by the
 /// exact depth order.
+#[inline(never)]
 pub(crate) fn nearest<const N: usize>(
     spans: &Spans<N>,
     cover: &[usize],
