@@ -242,7 +242,8 @@ impl<const N: usize> Spans<N> {
             .iter()
             .all(|&x| x < i64_limit);
         let limit = LIMIT as f64;
-        if !fits_i64 || bounds.iter().any(|&b| !(b < limit)) {
+        // NaN (an infinite bound) is not below the limit either.
+        if !fits_i64 || !bounds.iter().all(|&b| b < limit) {
             return None;
         }
         Some(Self {
