@@ -310,7 +310,7 @@ impl<const N: usize> Spans<N> {
 
     /// The sphere visible at (`row`, `col`) of the grid: the same answer as
     /// a [`RowWalk`] of that row gives.
-    // Once per row or run: kept out of line, for flash.
+    // Kept out of line, for flash: draws use a `RowWalk` instead.
     #[inline(never)]
     pub(crate) fn trace(&self, row: u32, col: u32) -> Option<usize> {
         let mut cover: Vec<usize, N> = Vec::new();
