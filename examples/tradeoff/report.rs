@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::firmware::{MACHINES, Mcu};
+use crate::firmware::{FirmwareRun, MACHINES, Mcu};
 use crate::scaling::{Axis, Curve};
 use crate::{Kind, Row, SceneReport};
 
@@ -335,41 +335,28 @@ fn csv_row(csv: &mut String, scene: &str, row: &Row) {
         num(row.host_ns),
         num(row.ratio),
     ];
-    for i in 0..MACHINES.len() {
-        fields.push(num(row.mcu.get(i).and_then(Mcu::run).map(|r| r.per_pixel)));
-    }
-    for i in 0..MACHINES.len() {
-        fields.push(
-            row.mcu
-                .get(i)
-                .and_then(Mcu::run)
-                .map_or(String::new(), |r| {
-                    (row.checksum == Some(r.checksum)).to_string()
-                }),
-        );
-    }
+    // One column per machine, empty where the firmware did not run.
+    let per_machine = |cell: &dyn Fn(&FirmwareRun) -> String| -> Vec<String> {
+        (0..MACHINES.len())
+            .map(|i| {
+                row.mcu
+                    .get(i)
+                    .and_then(Mcu::run)
+                    .map_or(String::new(), cell)
+            })
+            .collect()
+    };
+    let optional = |x: Option<u64>| x.map_or(String::new(), |v| v.to_string());
+    fields.extend(per_machine(&|r| num(Some(r.per_pixel))));
+    fields.extend(per_machine(&|r| {
+        (row.checksum == Some(r.checksum)).to_string()
+    }));
     fields.push(
         row.bytes_per_sphere
             .map_or(String::new(), |b| b.to_string()),
     );
-    for i in 0..MACHINES.len() {
-        fields.push(
-            row.mcu
-                .get(i)
-                .and_then(Mcu::run)
-                .and_then(|r| r.stack)
-                .map_or(String::new(), |s| s.to_string()),
-        );
-    }
-    for i in 0..MACHINES.len() {
-        fields.push(
-            row.mcu
-                .get(i)
-                .and_then(Mcu::run)
-                .and_then(|r| r.render_stack)
-                .map_or(String::new(), |s| s.to_string()),
-        );
-    }
+    fields.extend(per_machine(&|r| optional(r.stack)));
+    fields.extend(per_machine(&|r| optional(r.render_stack)));
     fields.push(acc.map_or(String::new(), |a| a.interior.to_string()));
     fields.push(acc.map_or(String::new(), |a| a.silhouette.to_string()));
     fields.push(acc.map_or(String::new(), |a| a.max_channel_error.to_string()));
