@@ -2,14 +2,19 @@
 //! ratio against (feature `baselines`).
 //!
 //! - [`textbook_f32`] and [`textbook_f64`]: the lecture's formulas in a
-//!   straightforward float loop, `B² − AC` and all, with libm's square root.
+//!   straightforward float loop, `B² − AC` and all, with libm's square root
+//!   taken only on a hit.
 //! - [`textbook_q16`]: a hand-rolled Q16.16 version: `i32` values, `i64`
-//!   products, an integer square root and an `i64` division.
+//!   products, a bitwise integer square root and an `i64` division.
 //!
-//! They stream to any [`DrawTarget`] exactly like [`crate::Renderer`], so a
-//! benchmark of each measures the same work: trace every pixel, emit it.
-//! Each converts the scene to its number type once, before the pixel loop,
-//! as a port would: the loop itself is only the lecture's formulas.
+//! Each is the loop a competent user writes: the scene converted to the
+//! loop's number type once, the per-sphere constants (`f = e − q` and
+//! `C = f·f − r²`) and the display colours computed once, the sample grid
+//! stepped by precomputed cell vectors (no division to place a sample),
+//! and per pixel only the lecture's arithmetic in that type. They stream
+//! to any [`DrawTarget`] exactly like [`crate::Renderer`], so a benchmark
+//! of each measures the same work: trace every pixel, emit it.
+//!
 //! They make none of the renderer's guarantees: the Q16.16 one overflows
 //! silently (wrapping) once a product leaves ±2^47, as a naive port would.
 
@@ -18,8 +23,21 @@ use embedded_graphics_core::geometry::Point;
 use embedded_graphics_core::pixelcolor::Rgb888;
 use embedded_graphics_core::primitives::Rectangle;
 
-use crate::color::quantize_rgb;
+use crate::color::{quantize_rgb, shade};
 use crate::scene::Scene;
+
+/// The display colour of each sphere and of the background, computed
+/// once before the pixel loop.
+fn display_colors<const N: usize, C: From<Rgb888> + Copy>(
+    scene: &Scene<f64, N>,
+) -> (heapless::Vec<C, N>, C) {
+    let mut colors = heapless::Vec::new();
+    for s in scene.spheres() {
+        // Same capacity as the scene: the push cannot fail.
+        let _ = colors.push(C::from(shade(scene.ambient(), s.ambient())));
+    }
+    (colors, C::from(quantize_rgb(scene.background())))
+}
 
 macro_rules! textbook {
     ($name:ident, $float:ty, $sqrt:path) => {
@@ -38,27 +56,31 @@ macro_rules! textbook {
             let e = v(camera.eye());
             let [tl, tr, _, bl] = camera.view_plane().map(v);
             let (cols, rows) = (camera.width(), camera.height());
-            // The spheres' centres and radii in F, converted once.
+            // One cell across and down, and the ray to the first cell's centre.
+            let dx = [0, 1, 2].map(|k| (tr[k] - tl[k]) / cols as F);
+            let dy = [0, 1, 2].map(|k| (bl[k] - tl[k]) / rows as F);
+            let origin = [0, 1, 2].map(|k| tl[k] - e[k] + 0.5 * dx[k] + 0.5 * dy[k]);
+            // Per sphere: f = e − q and C = f·f − r², in F, once.
             let mut spheres: heapless::Vec<([F; 3], F), N> = heapless::Vec::new();
             for s in scene.spheres() {
+                let q = v(s.center());
+                let r = s.radius() as F;
+                let f = [e[0] - q[0], e[1] - q[1], e[2] - q[2]];
+                let c = f[0] * f[0] + f[1] * f[1] + f[2] * f[2] - r * r;
                 // Same capacity as the scene: the push cannot fail.
-                let _ = spheres.push((v(s.center()), s.radius() as F));
+                let _ = spheres.push((f, c));
             }
-            let spheres = &spheres;
-            let colors = (0..rows).flat_map(move |i| {
-                (0..cols).map(move |j| {
-                    let a = (j as F + 0.5) / cols as F;
-                    let b = (i as F + 0.5) / rows as F;
-                    let mut d = [0.0 as F; 3];
-                    for k in 0..3 {
-                        d[k] = tl[k] + a * (tr[k] - tl[k]) + b * (bl[k] - tl[k]) - e[k];
-                    }
+            let (colors, background) = display_colors::<N, D::Color>(scene);
+            let (spheres, colors) = (&spheres, &colors);
+            let pixels = (0..rows).flat_map(move |i| {
+                // The ray to the row's first cell, stepped one cell at a time.
+                let mut d = [0, 1, 2].map(|k| origin[k] + i as F * dy[k] - dx[k]);
+                (0..cols).map(move |_| {
+                    d = [0, 1, 2].map(|k| d[k] + dx[k]);
                     let aa = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                     let mut best: Option<(usize, F)> = None;
-                    for (index, &(q, r)) in spheres.iter().enumerate() {
-                        let f = [e[0] - q[0], e[1] - q[1], e[2] - q[2]];
+                    for (index, &(f, cc)) in spheres.iter().enumerate() {
                         let bb = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
-                        let cc = f[0] * f[0] + f[1] * f[1] + f[2] * f[2] - r * r;
                         let disc = bb * bb - aa * cc;
                         if disc < 0.0 {
                             continue;
@@ -70,10 +92,11 @@ macro_rules! textbook {
                             best = Some((index, t));
                         }
                     }
-                    D::Color::from(color_of(scene, best.map(|(index, _)| index)))
+                    best.and_then(|(index, _)| colors.get(index).copied())
+                        .unwrap_or(background)
                 })
             });
-            target.fill_contiguous(&Rectangle::new(Point::zero(), camera.size()), colors)
+            target.fill_contiguous(&Rectangle::new(Point::zero(), camera.size()), pixels)
         }
     };
 }
@@ -124,27 +147,30 @@ where
     let e = v(camera.eye());
     let [tl, tr, _, bl] = camera.view_plane().map(v);
     let (cols, rows) = (i64::from(camera.width()), i64::from(camera.height()));
+    // One cell across and down, and the ray to the first cell's centre.
+    let dx = [0, 1, 2].map(|k| (tr[k] - tl[k]) / cols);
+    let dy = [0, 1, 2].map(|k| (bl[k] - tl[k]) / rows);
+    let origin = [0, 1, 2].map(|k| tl[k] - e[k] + dx[k] / 2 + dy[k] / 2);
+    // Per sphere: f = e − q and C = f·f − r², once.
     let mut spheres: heapless::Vec<([i64; 3], i64), N> = heapless::Vec::new();
     for s in scene.spheres() {
+        let c = v(s.center());
+        let r = q(s.radius());
+        let f = [e[0] - c[0], e[1] - c[1], e[2] - c[2]];
+        let cc = q_mul(f[0], f[0]) + q_mul(f[1], f[1]) + q_mul(f[2], f[2]) - q_mul(r, r);
         // Same capacity as the scene: the push cannot fail.
-        let _ = spheres.push((v(s.center()), q(s.radius())));
+        let _ = spheres.push((f, cc));
     }
-    let spheres = &spheres;
-    let colors = (0..rows).flat_map(move |i| {
+    let (colors, background) = display_colors::<N, D::Color>(scene);
+    let (spheres, colors) = (&spheres, &colors);
+    let pixels = (0..rows).flat_map(move |i| {
+        let row = [0, 1, 2].map(|k| origin[k] + i * dy[k]);
         (0..cols).map(move |j| {
-            // (j + 0.5)/cols in Q16.16 is (2j + 1)·2^15/cols.
-            let a = ((2 * j + 1) << 15) / cols;
-            let b = ((2 * i + 1) << 15) / rows;
-            let mut d = [0i64; 3];
-            for k in 0..3 {
-                d[k] = tl[k] + q_mul(a, tr[k] - tl[k]) + q_mul(b, bl[k] - tl[k]) - e[k];
-            }
+            let d = [0, 1, 2].map(|k| row[k] + j * dx[k]);
             let aa = q_mul(d[0], d[0]) + q_mul(d[1], d[1]) + q_mul(d[2], d[2]);
             let mut best: Option<(usize, i64)> = None;
-            for (index, &(c, r)) in spheres.iter().enumerate() {
-                let f = [e[0] - c[0], e[1] - c[1], e[2] - c[2]];
+            for (index, &(f, cc)) in spheres.iter().enumerate() {
                 let bb = q_mul(d[0], f[0]) + q_mul(d[1], f[1]) + q_mul(d[2], f[2]);
-                let cc = q_mul(f[0], f[0]) + q_mul(f[1], f[1]) + q_mul(f[2], f[2]) - q_mul(r, r);
                 let disc = q_mul(bb, bb) - q_mul(aa, cc);
                 if disc < 0 || aa == 0 {
                     continue;
@@ -161,17 +187,11 @@ where
                     best = Some((index, t));
                 }
             }
-            D::Color::from(color_of(scene, best.map(|(index, _)| index)))
+            best.and_then(|(index, _)| colors.get(index).copied())
+                .unwrap_or(background)
         })
     });
-    target.fill_contiguous(&Rectangle::new(Point::zero(), camera.size()), colors)
-}
-
-fn color_of<const N: usize>(scene: &Scene<f64, N>, visible: Option<usize>) -> Rgb888 {
-    match visible.and_then(|i| scene.spheres().get(i)) {
-        Some(s) => crate::color::shade(scene.ambient(), s.ambient()),
-        None => quantize_rgb(scene.background()),
-    }
+    target.fill_contiguous(&Rectangle::new(Point::zero(), camera.size()), pixels)
 }
 
 #[cfg(test)]

@@ -203,14 +203,10 @@ impl<S: Real, const N: usize> Renderer<S, N> {
     /// The colours of `area` (clipped to the image), row-major, computed
     /// lazily: iterating holds one pixel's state, whatever the resolution.
     pub fn colors(&self, area: &Rectangle) -> impl Iterator<Item = Rgb888> + '_ {
-        let cursor = Cursor::new(&self.clip(area));
+        let clipped = self.clip(area);
+        let cursor = Cursor::new(&clipped);
         match &self.path {
-            Path::Spans(spans) => Colors::Spans(SpanColors {
-                renderer: self,
-                spans,
-                cursor,
-                walk: None,
-            }),
+            Path::Spans(spans) => Colors::Spans(SpanPixels::new(self, spans, &clipped)),
             Path::PerPixel(per_pixel) => Colors::PerPixel(PerPixelColors {
                 renderer: self,
                 per_pixel,
@@ -265,13 +261,8 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         D: DrawTarget,
         D::Color: From<Rgb888>,
     {
-        let colors = SpanColors {
-            renderer: self,
-            spans,
-            cursor: Cursor::new(area),
-            walk: None,
-        };
-        target.fill_contiguous(area, colors.map(D::Color::from))
+        let colors = SpanPixels::<D::Color, N>::new(self, spans, area);
+        target.fill_contiguous(area, colors)
     }
 
     #[inline(never)]
@@ -449,28 +440,84 @@ impl Cursor {
     }
 }
 
-/// The colours of an area on the span path: one row's spans at a time.
-struct SpanColors<'a, S, const N: usize> {
-    renderer: &'a Renderer<S, N>,
+/// The colours of an area on the span path, in the target's colour type:
+/// one row's spans at a time, and a run of one colour answered once.
+///
+/// The palette is converted to `C` once per draw, so a pixel inside a run
+/// costs a decrement and a copy, however the target converts colours.
+struct SpanPixels<'a, C, const N: usize> {
     spans: &'a Spans<N>,
-    cursor: Cursor,
+    /// Each sphere's colour in `C`, then the background's.
+    palette: Vec<C, N>,
+    background: C,
+    left: u32,
+    right: u32,
+    bottom: u32,
+    /// The next pixel to answer, after the `repeat` pending copies.
+    row: u32,
+    col: u32,
     walk: Option<RowWalk<N>>,
+    /// Copies of `color` still owed before (`row`, `col`).
+    repeat: u32,
+    color: C,
 }
 
-impl<S: Real, const N: usize> Iterator for SpanColors<'_, S, N> {
-    type Item = Rgb888;
+impl<'a, C: Copy, const N: usize> SpanPixels<'a, C, N> {
+    fn new<S>(renderer: &Renderer<S, N>, spans: &'a Spans<N>, area: &Rectangle) -> Self
+    where
+        C: From<Rgb888>,
+    {
+        let mut palette = Vec::new();
+        for &color in &renderer.colors {
+            // Same capacity as the renderer's colours: the push cannot fail.
+            let _ = palette.push(C::from(color));
+        }
+        let background = C::from(renderer.background);
+        let cursor = Cursor::new(area);
+        Self {
+            spans,
+            palette,
+            background,
+            left: cursor.left,
+            right: cursor.right,
+            bottom: cursor.bottom,
+            row: cursor.row,
+            col: cursor.col,
+            walk: None,
+            repeat: 0,
+            color: background,
+        }
+    }
+}
 
-    fn next(&mut self) -> Option<Rgb888> {
-        let (row, col, first) = self.cursor.next()?;
-        if first {
+impl<C: Copy, const N: usize> Iterator for SpanPixels<'_, C, N> {
+    type Item = C;
+
+    fn next(&mut self) -> Option<C> {
+        if self.repeat > 0 {
+            self.repeat -= 1;
+            return Some(self.color);
+        }
+        if self.col >= self.right {
+            self.row += 1;
+            self.col = self.left;
             self.walk = None;
         }
-        let (spans, cursor) = (self.spans, self.cursor);
-        let visible = self
+        if self.row >= self.bottom || self.left >= self.right {
+            return None;
+        }
+        let (spans, row, left, right) = (self.spans, self.row, self.left, self.right);
+        let walk = self
             .walk
-            .get_or_insert_with(|| RowWalk::new(spans, row, cursor.left, cursor.right))
-            .visible(spans, col);
-        Some(self.renderer.color_of(visible))
+            .get_or_insert_with(|| RowWalk::new(spans, row, left, right));
+        // 1 ≤ length ≤ right − col: the run ends inside the area.
+        let (visible, length) = walk.visible_run(spans, self.col);
+        self.color = visible
+            .and_then(|index| self.palette.get(index).copied())
+            .unwrap_or(self.background);
+        self.col += length;
+        self.repeat = length - 1;
+        Some(self.color)
     }
 }
 
@@ -496,7 +543,7 @@ impl<S: Real, const N: usize> Iterator for PerPixelColors<'_, S, N> {
 // microcontrollers, use each path's iterator directly instead.
 #[allow(clippy::large_enum_variant)]
 enum Colors<'a, S, const N: usize> {
-    Spans(SpanColors<'a, S, N>),
+    Spans(SpanPixels<'a, Rgb888, N>),
     PerPixel(PerPixelColors<'a, S, N>),
 }
 

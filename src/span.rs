@@ -640,6 +640,19 @@ impl<const N: usize> RowWalk<N> {
         }
     }
 
+    /// The sphere visible at column `col` (columns in increasing order),
+    /// and for how many columns from `col` on that answer holds (at least
+    /// one): a run that shows one sphere or the background is answered
+    /// once, so a caller pays per run, not per pixel.
+    pub(crate) fn visible_run(&mut self, spans: &Spans<N>, col: u32) -> (Option<usize>, u32) {
+        let shown = self.visible(spans, col);
+        match self.run {
+            // `visible` started or continued the run that holds `col`.
+            Run::Shows(_) => (shown, self.run_end.saturating_sub(col).max(1)),
+            Run::Resolve { .. } => (shown, 1),
+        }
+    }
+
     /// The sphere visible at column `col` (columns in increasing order).
     pub(crate) fn visible(&mut self, spans: &Spans<N>, col: u32) -> Option<usize> {
         if col >= self.run_end {

@@ -13,18 +13,25 @@
 #![no_std]
 #![no_main]
 
-use cortex_m_rt::{entry, exception};
+use cortex_m_rt::entry;
+#[cfg(not(feature = "frame-only"))]
+use cortex_m_rt::exception;
+#[cfg(not(feature = "frame-only"))]
 use cortex_m_semihosting::debug;
 use embedded_graphics_core::geometry::Size;
 use fixray::{Analysis, Real, Renderer, Scene, SceneError};
 use fixray_firmware::hash::{HashTarget, OutOfOrder};
+#[cfg(not(feature = "frame-only"))]
 use fixray_firmware::icount::{self, Counter};
 use fixray_firmware::report::Line;
-use fixray_firmware::{BENCH, CAPACITY, CORE_CLOCK_HZ, FORMAT_NAME, MACHINE, Num, stack};
+use fixray_firmware::{BENCH, CAPACITY, FORMAT_NAME, Num};
+#[cfg(not(feature = "frame-only"))]
+use fixray_firmware::{CORE_CLOCK_HZ, MACHINE, stack};
 
 /// Iterations of the calibration loops (2·N instructions each): two
 /// lengths, so that a constant offset and a wrong scale both show; long
 /// against one tick (at most 62.5 instructions).
+#[cfg(not(feature = "frame-only"))]
 const CALIBRATION_ITERATIONS: [u32; 2] = [12_345, 1_000_000];
 
 /// Why a run failed.
@@ -39,6 +46,7 @@ enum Failure {
 }
 
 /// What a render produced.
+#[cfg(not(feature = "frame-only"))]
 struct Frame {
     checksum: u32,
     pixels: u32,
@@ -46,11 +54,13 @@ struct Frame {
     bound_micropixels: u64,
 }
 
+#[cfg(not(feature = "frame-only"))]
 #[exception]
 fn SysTick() {
     icount::on_wrap();
 }
 
+#[cfg(not(feature = "frame-only"))]
 /// What a run measured.
 struct Measured {
     frame: Frame,
@@ -67,6 +77,58 @@ struct Measured {
     painted: usize,
 }
 
+/// The measured build (feature `frame-only`): setup, one frame and the
+/// checksum line, nothing else, so that any instruction counter run over
+/// the whole program (QEMU's TCG plugin in `ci.sh`) measures what a user's
+/// frame costs: no calibration loops, no stack painting, no SysTick.
+#[cfg(feature = "frame-only")]
+#[entry]
+fn main() -> ! {
+    let drawn = frame();
+    let mut line = Line::new();
+    let success = match drawn {
+        Ok((checksum, pixels)) => {
+            line.str("checksum=")
+                .hex32(checksum)
+                .str(" pixels=")
+                .dec(pixels.into())
+                .print();
+            true
+        }
+        Err(failure) => {
+            report_failure(&failure);
+            false
+        }
+    };
+    fixray_firmware::exit(success)
+}
+
+/// Setup and one frame: the renderer's, or the baseline's from the f64
+/// scene (a baseline's setup is that conversion).
+#[cfg(feature = "frame-only")]
+#[inline(never)]
+fn frame() -> Result<(u32, u32), Failure> {
+    #[cfg(not(any(
+        feature = "textbook_f32",
+        feature = "textbook_f64",
+        feature = "textbook_q16"
+    )))]
+    {
+        let (renderer, _) = prepare()?;
+        draw(&renderer)
+    }
+    #[cfg(any(
+        feature = "textbook_f32",
+        feature = "textbook_f64",
+        feature = "textbook_q16"
+    ))]
+    {
+        let scene = BENCH.to_scene::<f64, CAPACITY>().map_err(Failure::Scene)?;
+        draw_baseline(&scene)
+    }
+}
+
+#[cfg(not(feature = "frame-only"))]
 #[entry]
 fn main() -> ! {
     let painted = stack::paint();
@@ -95,6 +157,7 @@ fn main() -> ! {
     }
 }
 
+#[cfg(not(feature = "frame-only"))]
 /// Setup, then the draw, each measured for instructions and peak stack.
 /// Not inlined, so that the report's buffers are not on the stack while
 /// the frame renders.
@@ -211,6 +274,7 @@ fn draw_baseline(scene: &Scene<f64, CAPACITY>) -> Result<(u32, u32), Failure> {
     Ok((target.checksum(), target.pixels()))
 }
 
+#[cfg(not(feature = "frame-only"))]
 /// Prints the report lines.
 #[inline(never)]
 fn report(m: &Measured, calibration: [u64; 2]) {
@@ -308,10 +372,7 @@ fn error_kind(error: &SceneError) -> &'static str {
 fn panic(_: &core::panic::PanicInfo) -> ! {
     let mut line = Line::new();
     line.str("panic").print();
-    debug::exit(debug::EXIT_FAILURE);
-    loop {
-        cortex_m::asm::wfi();
-    }
+    fixray_firmware::exit(false)
 }
 
 /// The link-time proof: this symbol is defined nowhere, so the firmware
