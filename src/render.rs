@@ -39,7 +39,7 @@ use heapless::Vec;
 use crate::color::{dither_on, quantize_rgb, shade};
 use crate::real::Real;
 use crate::scene::Scene;
-use crate::span::{RowWalk, Spans};
+use crate::span::{RowRanges, RowWalk, Spans};
 use crate::vector::Vec3;
 
 /// A sphere ready for the hit test, relative to the eye and rescaled.
@@ -447,6 +447,8 @@ impl Cursor {
 /// costs a decrement and a copy, however the target converts colours.
 struct SpanPixels<'a, C, const N: usize> {
     spans: &'a Spans<N>,
+    /// The rows each sphere can cover, computed once per draw.
+    ranges: RowRanges<N>,
     /// Each sphere's colour in `C`, then the background's.
     palette: Vec<C, N>,
     background: C,
@@ -476,6 +478,7 @@ impl<'a, C: Copy, const N: usize> SpanPixels<'a, C, N> {
         let cursor = Cursor::new(area);
         Self {
             spans,
+            ranges: spans.row_ranges(),
             palette,
             background,
             left: cursor.left,
@@ -490,26 +493,39 @@ impl<'a, C: Copy, const N: usize> SpanPixels<'a, C, N> {
     }
 }
 
-impl<C: Copy, const N: usize> Iterator for SpanPixels<'_, C, N> {
-    type Item = C;
-
-    fn next(&mut self) -> Option<C> {
-        if self.repeat > 0 {
-            self.repeat -= 1;
-            return Some(self.color);
-        }
+impl<C: Copy, const N: usize> SpanPixels<'_, C, N> {
+    /// The first pixel of the next run, and the run's length set up.
+    // Once per run: out of line, so that the per-pixel path (a decrement
+    // and a copy) stays small where it is inlined.
+    #[inline(never)]
+    fn next_run(&mut self) -> Option<C> {
+        let mut previous = None;
         if self.col >= self.right {
             self.row += 1;
             self.col = self.left;
-            self.walk = None;
+            // The finished row's spans, as hints for the next (a copy of
+            // a few bytes a sphere, so that one walk is held at a time).
+            previous = self
+                .walk
+                .take()
+                .map(|walk| Vec::<_, N>::from_slice(walk.spans()));
         }
         if self.row >= self.bottom || self.left >= self.right {
             return None;
         }
         let (spans, row, left, right) = (self.spans, self.row, self.left, self.right);
-        let walk = self
-            .walk
-            .get_or_insert_with(|| RowWalk::new(spans, row, left, right));
+        let ranges = &self.ranges;
+        let hints = previous.as_ref().and_then(|p| p.as_ref().ok());
+        let walk = self.walk.get_or_insert_with(|| {
+            RowWalk::new(
+                spans,
+                ranges,
+                hints.map_or(&[], |h| h.as_slice()),
+                row,
+                left,
+                right,
+            )
+        });
         // 1 ≤ length ≤ right − col: the run ends inside the area.
         let (visible, length) = walk.visible_run(spans, self.col);
         self.color = visible
@@ -518,6 +534,19 @@ impl<C: Copy, const N: usize> Iterator for SpanPixels<'_, C, N> {
         self.col += length;
         self.repeat = length - 1;
         Some(self.color)
+    }
+}
+
+impl<C: Copy, const N: usize> Iterator for SpanPixels<'_, C, N> {
+    type Item = C;
+
+    #[inline]
+    fn next(&mut self) -> Option<C> {
+        if self.repeat > 0 {
+            self.repeat -= 1;
+            return Some(self.color);
+        }
+        self.next_run()
     }
 }
 

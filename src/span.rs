@@ -333,25 +333,130 @@ impl<const N: usize> Spans<N> {
         self.spheres.len()
     }
 
-    /// The columns `lo..=hi` that sphere `index` covers in `row`, exactly.
-    // Once per row or run: kept out of line, for flash.
-    #[inline(never)]
-    pub(crate) fn span(&self, index: usize, row: u32) -> Option<(u32, u32)> {
-        let s = self.spheres.get(index)?;
-        let cols = self.size.width;
+    /// Sphere `s`'s hit test along `row` as a quadratic in the column.
+    fn row_quad(&self, s: &SpanSphere, row: u32) -> RowQuad {
         let start = self.direction(row, 0);
         let (a0, a1) = (
             i128::from(dot64(start, wide(s.offset))),
             i128::from(dot64(self.across, wide(s.offset))),
         );
         let c = i128::from(s.power);
-        let quad = RowQuad {
+        RowQuad {
             a0,
             a1,
             alpha: a1 * a1 - c * i128::from(dot64(self.across, self.across)),
             beta: a0 * a1 - c * i128::from(dot64(start, self.across)),
             gamma: a0 * a0 - c * i128::from(dot64(start, start)),
+        }
+    }
+
+    /// `R(row) = β² − α·γ` of sphere `s`'s row quadratic, exactly: the
+    /// row's quadratic has a real root iff `R ≥ 0` (for `α < 0`).
+    /// `|β|, |α·γ| < 2^124` (see [`RowQuad`]), so `R` stays below `2^249`.
+    fn row_power(&self, s: &SpanSphere, row: u32) -> Wide {
+        let q = self.row_quad(s, row);
+        Wide::product(q.beta, q.beta).minus(Wide::product(q.alpha, q.gamma))
+    }
+
+    /// The rows `first..=last` in which sphere `index` can cover a column:
+    /// outside them its row quadratic has no real root, so no column of
+    /// the row is hit. Exact (no rounding): where the rows' quadratic
+    /// `α` is negative and `R(row)` (see [`Spans::row_power`], a quadratic
+    /// in the row) is strictly concave, the rows with `R ≥ 0` are one
+    /// interval, found by binary search; otherwise every row. An empty
+    /// interval has `first > last`.
+    // Once per sphere and draw: kept out of line, for flash.
+    #[inline(never)]
+    pub(crate) fn row_range(&self, index: usize) -> (u32, u32) {
+        let rows = self.size.height;
+        let every = (0, rows.saturating_sub(1));
+        let Some(s) = self.spheres.get(index) else {
+            return (1, 0);
         };
+        // Three rows at least, to take the second difference inside the grid.
+        if rows < 3 || self.row_quad(s, 0).alpha >= 0 {
+            return every;
+        }
+        let r = |row: u32| self.row_power(s, row);
+        let (r0, r1, r2) = (r(0), r(1), r(2));
+        // 2·(R's leading coefficient); |R| < 2^249, so no step overflows.
+        if r2.minus(r1).minus(r1.minus(r0)).is_non_negative() {
+            return every;
+        }
+        // Strictly concave: R rises to its peak row, then falls.
+        let (mut lo, mut hi) = (0, rows - 1);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if r(mid + 1) > r(mid) {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        let peak = lo;
+        if !r(peak).is_non_negative() {
+            return (1, 0);
+        }
+        // The first row with R ≥ 0 in 0..=peak, where R rises.
+        let (mut lo, mut hi) = (0, peak);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if r(mid).is_non_negative() {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        let first = lo;
+        // The last row with R ≥ 0 in peak..rows, where R falls.
+        let (mut lo, mut hi) = (peak, rows - 1);
+        while lo < hi {
+            let mid = lo + (hi - lo).div_ceil(2);
+            if r(mid).is_non_negative() {
+                lo = mid;
+            } else {
+                hi = mid - 1;
+            }
+        }
+        (first, lo)
+    }
+
+    /// Every sphere's [`Spans::row_range`].
+    pub(crate) fn row_ranges(&self) -> RowRanges<N> {
+        let mut ranges = Vec::new();
+        for index in 0..self.len() {
+            // Rows < 16384 fit u16; one entry per sphere: the push cannot fail.
+            let (first, last) = self.row_range(index);
+            let _ = ranges.push((first.min(u32::from(u16::MAX)) as u16, last as u16));
+        }
+        RowRanges(ranges)
+    }
+
+    /// The columns `lo..=hi` that sphere `index` covers in `row`, exactly.
+    #[cfg(test)]
+    pub(crate) fn span(&self, index: usize, row: u32) -> Option<(u32, u32)> {
+        self.span_near(index, row, None)
+    }
+
+    /// [`Spans::span`], starting from `hint`, the sphere's span in a
+    /// neighbouring row: where the middle of `hint` is still covered and
+    /// each end has moved by at most [`HINT_STEPS`] columns, the exact
+    /// tests alone settle the span; otherwise the estimate decides where
+    /// they start. Either way the result is exact.
+    // Once per row: kept out of line, for flash.
+    #[inline(never)]
+    pub(crate) fn span_near(
+        &self,
+        index: usize,
+        row: u32,
+        hint: Option<(u32, u32)>,
+    ) -> Option<(u32, u32)> {
+        let s = self.spheres.get(index)?;
+        let cols = self.size.width;
+        let quad = self.row_quad(s, row);
+        if let Some(found) = hint.and_then(|hint| quad.span_from_hint(hint, cols)) {
+            return Some(found);
+        }
         let (alpha, beta, gamma) = (quad.alpha, quad.beta, quad.gamma);
         let hit = |j: u32| quad.hits(j);
         let (fa, fb, fg) = (alpha as f64, beta as f64, gamma as f64);
@@ -560,6 +665,79 @@ struct SteppedPair {
 /// spheres, and keeps the row's state small on a microcontroller.
 const STEPPED_PAIRS: usize = 3;
 
+/// A 256-bit signed integer, `hi·2^128 + lo`: the row powers of
+/// [`Spans::row_range`], products of two `i128`s. The derived order
+/// (`hi` first, then `lo`) is the numeric order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Wide {
+    hi: i128,
+    lo: u128,
+}
+
+impl Wide {
+    /// `a·b`, exactly (`|a·b| < 2^254`).
+    fn product(a: i128, b: i128) -> Self {
+        let (x, y) = (a.unsigned_abs(), b.unsigned_abs());
+        let half = |v: u128| (v >> 64, v & u128::from(u64::MAX));
+        let ((x1, x0), (y1, y0)) = (half(x), half(y));
+        // Four 64×64-bit partial products, each below 2^128.
+        let (low, mid1, mid2, high) = (x0 * y0, x0 * y1, x1 * y0, x1 * y1);
+        let (lo, carry1) = low.overflowing_add(mid1 << 64);
+        let (lo, carry2) = lo.overflowing_add(mid2 << 64);
+        // |a|, |b| ≤ 2^127, so the high half stays below 2^126: no wrap.
+        let hi = high
+            .wrapping_add(mid1 >> 64)
+            .wrapping_add(mid2 >> 64)
+            .wrapping_add(u128::from(carry1) + u128::from(carry2));
+        let magnitude = Self { hi: hi as i128, lo };
+        if (a < 0) != (b < 0) {
+            magnitude.negated()
+        } else {
+            magnitude
+        }
+    }
+
+    fn negated(self) -> Self {
+        let lo = (!self.lo).wrapping_add(1);
+        Self {
+            hi: (!self.hi).wrapping_add(i128::from(lo == 0)),
+            lo,
+        }
+    }
+
+    /// `self − other`; callers keep both below `2^252` in magnitude, so
+    /// the difference cannot wrap.
+    fn minus(self, other: Self) -> Self {
+        let (lo, borrow) = self.lo.overflowing_sub(other.lo);
+        Self {
+            hi: self
+                .hi
+                .wrapping_sub(other.hi)
+                .wrapping_sub(i128::from(borrow)),
+            lo,
+        }
+    }
+
+    const fn is_non_negative(self) -> bool {
+        self.hi >= 0
+    }
+}
+
+/// Each sphere's [`Spans::row_range`], as `(first, last)` rows: a draw
+/// computes them once, and a row then skips every sphere outside its range
+/// without an exact test.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct RowRanges<const N: usize>(Vec<(u16, u16), N>);
+
+impl<const N: usize> RowRanges<N> {
+    /// Whether sphere `index` can cover a column of `row`.
+    fn admits(&self, index: usize, row: u32) -> bool {
+        self.0
+            .get(index)
+            .is_none_or(|&(first, last)| u32::from(first) <= row && row <= u32::from(last))
+    }
+}
+
 /// One sphere's hit test along one row, exactly: `a(j) = a0 + j·a1` and
 /// `disc(j) = a(j)² − A(j)·C = α·j² + 2β·j + γ`. α, β and γ are sums of
 /// products below `4·LIMIT` (`|a1·j| ≤ 2·a_max` and `|U·j| ≤ 2·d_max`
@@ -573,7 +751,49 @@ struct RowQuad {
     gamma: i128,
 }
 
+/// How far [`Spans::span_near`] walks each end of a hint, in columns,
+/// before it asks the estimate instead: ends move by a column or two
+/// between rows except near a sphere's top and bottom.
+const HINT_STEPS: u32 = 4;
+
 impl RowQuad {
+    /// The row's covered columns `lo..=hi`, found by walking from `hint`'s
+    /// ends, or `None` if `hint`'s middle is not covered or an end is more
+    /// than [`HINT_STEPS`] columns away. The covered columns are one
+    /// interval (see the module docs), so with the middle `mid` covered,
+    /// `lo` is the first covered column of `0..=mid` and `hi` the last of
+    /// `mid..cols`, and on each side the test changes value once.
+    fn span_from_hint(&self, (lo, hi): (u32, u32), cols: u32) -> Option<(u32, u32)> {
+        let hi = hi.min(cols - 1);
+        let lo = lo.min(hi);
+        let mid = lo + (hi - lo) / 2;
+        if !self.hits(mid) {
+            return None;
+        }
+        let settle = |mut j: u32, toward_mid: fn(u32) -> u32, away: fn(u32) -> Option<u32>| {
+            if self.hits(j) {
+                for _ in 0..HINT_STEPS {
+                    match away(j).filter(|&k| k < cols && self.hits(k)) {
+                        Some(k) => j = k,
+                        None => return Some(j),
+                    }
+                }
+                None
+            } else {
+                for _ in 0..HINT_STEPS {
+                    j = toward_mid(j);
+                    if self.hits(j) {
+                        return Some(j);
+                    }
+                }
+                None
+            }
+        };
+        let lo = settle(lo, |j| j + 1, |j| j.checked_sub(1))?;
+        let hi = settle(hi, |j| j - 1, |j| Some(j + 1))?;
+        Some((lo, hi))
+    }
+
     /// Whether column `j` of the row is hit.
     #[inline(never)]
     fn hits(&self, j: u32) -> bool {
@@ -618,10 +838,24 @@ impl<const N: usize> RowWalk<N> {
     /// Row `row`, for the columns `left..right` of the grid.
     // Once per row or run: kept out of line, for flash.
     #[inline(never)]
-    pub(crate) fn new(spans: &Spans<N>, row: u32, left: u32, right: u32) -> Self {
+    pub(crate) fn new(
+        spans: &Spans<N>,
+        ranges: &RowRanges<N>,
+        previous: &[(u16, u16, usize)],
+        row: u32,
+        left: u32,
+        right: u32,
+    ) -> Self {
         let mut covered = Vec::new();
         for index in 0..spans.len() {
-            if let Some((lo, hi)) = spans.span(index, row) {
+            if !ranges.admits(index, row) {
+                continue;
+            }
+            let hint = previous
+                .iter()
+                .find(|&&(_, _, i)| i == index)
+                .map(|&(lo, hi, _)| (u32::from(lo), u32::from(hi)));
+            if let Some((lo, hi)) = spans.span_near(index, row, hint) {
                 // Columns < 16384 fit u16; one entry per sphere, so the push
                 // cannot fail.
                 if hi >= left && lo < right {
@@ -638,6 +872,12 @@ impl<const N: usize> RowWalk<N> {
             right,
             pairs: Vec::new(),
         }
+    }
+
+    /// Each covering sphere's columns in this row, `(lo, hi, index)`: the
+    /// hints for the next row's [`RowWalk::new`].
+    pub(crate) fn spans(&self) -> &[(u16, u16, usize)] {
+        &self.spans
     }
 
     /// The sphere visible at column `col` (columns in increasing order),
@@ -812,9 +1052,92 @@ mod tests {
                             assert_eq!(expected, (lo..=hi).collect::<std::vec::Vec<_>>())
                         }
                     }
+                    // Any hint gives the same span: the neighbours' spans,
+                    // shifted ones, the whole row, one column, nonsense.
+                    let mut hints = std::vec![(0, w - 1), (w / 2, w / 2), (w + 5, 3 * w), (9, 2)];
+                    for r in [row.wrapping_sub(1), row + 1]
+                        .into_iter()
+                        .filter(|&r| r < h)
+                    {
+                        if let Some((lo, hi)) = s.span(index, r) {
+                            hints.extend([(lo, hi), (lo + 2, hi + 3), (lo.saturating_sub(5), hi)]);
+                        }
+                    }
+                    for hint in hints {
+                        assert_eq!(s.span_near(index, row, Some(hint)), got, "hint {hint:?}");
+                    }
                 }
             }
         }
+    }
+
+    #[test]
+    fn row_ranges_hold_every_covered_row_and_prune_the_rest() {
+        let spheres = [
+            ([0.0, 0.0, 3.0], 1.0),
+            ([-1.25, 0.5, 4.0], 0.75),
+            ([3.0, 0.0, 0.5], 1.0),    // partly beside the eye: every row
+            ([0.0, 0.0, -4.0], 1.0),   // behind the eye
+            ([0.0, 40.0, 0.0], 39.0),  // nearly tangent to the plane of rows
+            ([0.0, 0.875, 3.0], 0.25), // a few rows at the top
+        ];
+        for (w, h) in [(1, 1), (7, 5), (64, 48), (33, 128), (3, 3)] {
+            let s = Spans::<8>::new(&input(w, h), spheres).unwrap();
+            for index in 0..s.len() {
+                let (first, last) = s.row_range(index);
+                for row in 0..h {
+                    if s.span(index, row).is_some() {
+                        assert!(first <= row && row <= last, "{w}x{h} s{index} r{row}");
+                    }
+                }
+            }
+        }
+        // The pruning bites: the small sphere near the top edge keeps a
+        // handful of the 128 rows, with a row of margin at most each side.
+        let s = Spans::<8>::new(&input(33, 128), spheres).unwrap();
+        let (first, last) = s.row_range(5);
+        let covered: std::vec::Vec<u32> = (0..128).filter(|&r| s.span(5, r).is_some()).collect();
+        assert!(covered.len() > 4, "{covered:?}");
+        assert!(first + 1 >= covered[0] && last <= covered[covered.len() - 1] + 1);
+        // Behind the eye the rows of the cone's other nappe are kept (the
+        // range is only a superset); `span` then finds no column in them.
+        assert!((0..128).all(|r| s.span(3, r).is_none()));
+    }
+
+    #[test]
+    fn wide_products_are_exact() {
+        let small = [
+            0i128,
+            1,
+            -1,
+            3,
+            -7,
+            i128::from(i64::MAX),
+            i128::from(i64::MIN) + 1,
+        ];
+        for a in small {
+            for b in small {
+                let p = a * b;
+                // A product that fits i128 sign-extends into 256 bits.
+                let expected = Wide {
+                    hi: if p < 0 { -1 } else { 0 },
+                    lo: p as u128,
+                };
+                assert_eq!(Wide::product(a, b), expected, "{a}·{b}");
+                assert_eq!(Wide::product(a, b).minus(expected), Wide { hi: 0, lo: 0 });
+            }
+        }
+        // (2^127 − 1)² = 2^254 − 2^128 + 1.
+        let m = i128::MAX;
+        let square = Wide {
+            hi: (1 << 126) - 1,
+            lo: 1,
+        };
+        assert_eq!(Wide::product(m, m), square);
+        assert_eq!(Wide::product(-m, m), square.negated());
+        assert_eq!(Wide::product(-m, -m), square);
+        assert!(Wide::product(-m, m) < Wide::product(-1, 1));
+        assert_eq!(square.minus(square.negated()).hi, i128::MAX - 1);
     }
 
     #[test]
@@ -871,9 +1194,10 @@ mod tests {
         ];
         for (w, h) in [(64, 64), (5, 3), (97, 40)] {
             let s = Spans::<8>::new(&input(w, h), spheres).unwrap();
+            let ranges = s.row_ranges();
             for (left, right) in [(0, w), (1, w - 1), (w / 2, w / 2 + 1)] {
                 for row in 0..h {
-                    let mut walk = RowWalk::new(&s, row, left, right);
+                    let mut walk = RowWalk::new(&s, &ranges, &[], row, left, right);
                     for col in left..right {
                         assert_eq!(
                             walk.visible(&s, col),
@@ -909,8 +1233,9 @@ mod tests {
             .unwrap();
         assert!(Spans::<4>::new(&at(finest + 1), spheres).is_none());
         let s = Spans::<4>::new(&at(finest), spheres).unwrap();
+        let ranges = s.row_ranges();
         for row in (0..4096).step_by(97).chain([0, 2047, 4095]) {
-            let mut walk = RowWalk::new(&s, row, 0, 4096);
+            let mut walk = RowWalk::new(&s, &ranges, &[], row, 0, 4096);
             for col in 0..4096 {
                 let shown = walk.visible(&s, col);
                 if col % 61 == 0 || col == 4095 {
