@@ -76,6 +76,10 @@ pub(crate) struct Spans<const N: usize> {
     /// `D(i + 1, j) − D(i, j)`.
     down: [i64; 3],
     spheres: Vec<SpanSphere, N>,
+    /// Bit `k` of entry `i`: spheres `i` and `k` are disjoint balls (for
+    /// `k < 64`; [`Spans::disjoint`] decides the rest directly). Decided
+    /// once here, because every run through two spheres asks.
+    apart: Vec<u64, N>,
 }
 
 /// The plain values a [`Spans`] is built from: the scene's values in
@@ -138,6 +142,30 @@ fn gcd(mut a: u32, mut b: u32) -> u32 {
         (a, b) = (b, a % b);
     }
     a
+}
+
+/// Whether two spheres are disjoint balls.
+fn balls_disjoint(x: &SpanSphere, y: &SpanSphere) -> bool {
+    let gap = sub3(wide(x.offset), wide(y.offset));
+    let reach = i128::from(x.radius) + i128::from(y.radius);
+    // Offsets within ±2^32: squares below 2^67.
+    dot(gap, gap) > reach * reach
+}
+
+/// [`Spans::apart`]: each sphere's disjoint partners among the first 64.
+fn apart_masks<const N: usize>(spheres: &[SpanSphere]) -> Vec<u64, N> {
+    let mut masks = Vec::new();
+    for x in spheres {
+        let mask = spheres
+            .iter()
+            .take(64)
+            .enumerate()
+            .filter(|(_, y)| balls_disjoint(x, y))
+            .fold(0u64, |m, (k, _)| m | (1 << k));
+        // One mask per sphere, within the same capacity: the push cannot fail.
+        let _ = masks.push(mask);
+    }
+    masks
 }
 
 /// The sign of `x`: −1, 0 or 1.
@@ -251,6 +279,7 @@ impl<const N: usize> Spans<N> {
             origin,
             across,
             down,
+            apart: apart_masks(&out),
             spheres: out,
         })
     }
@@ -333,28 +362,46 @@ impl<const N: usize> Spans<N> {
         self.spheres.len()
     }
 
-    /// Sphere `s`'s hit test along `row` as a quadratic in the column.
-    fn row_quad(&self, s: &SpanSphere, row: u32) -> RowQuad {
+    /// What every sphere's row quadratic shares in `row`.
+    fn row_start(&self, row: u32) -> RowStart {
         let start = self.direction(row, 0);
-        let (a0, a1) = (
-            i128::from(dot64(start, wide(s.offset))),
-            i128::from(dot64(self.across, wide(s.offset))),
-        );
+        RowStart {
+            start,
+            // |D| ≤ d_max and |U| ≤ 2·d_max: both within the i64 bound of `new`.
+            along: dot64(start, self.across),
+            square: dot64(start, start),
+        }
+    }
+
+    /// Sphere `s`'s row-independent terms: `a1 = U·f` and
+    /// `α = a1² − C·(U·U)`.
+    fn sphere_terms(&self, s: &SpanSphere) -> (i64, i128) {
+        let a1 = dot64(self.across, wide(s.offset));
         let c = i128::from(s.power);
+        let alpha =
+            i128::from(a1) * i128::from(a1) - c * i128::from(dot64(self.across, self.across));
+        (a1, alpha)
+    }
+
+    /// Sphere `s`'s hit test along a row as a quadratic in the column,
+    /// from the row's shared terms and the sphere's own (`a1`, `α`).
+    fn row_quad(s: &SpanSphere, (a1, alpha): (i64, i128), row: &RowStart) -> RowQuad {
+        let a0 = i128::from(dot64(row.start, wide(s.offset)));
+        let (a1, c) = (i128::from(a1), i128::from(s.power));
         RowQuad {
             a0,
             a1,
-            alpha: a1 * a1 - c * i128::from(dot64(self.across, self.across)),
-            beta: a0 * a1 - c * i128::from(dot64(start, self.across)),
-            gamma: a0 * a0 - c * i128::from(dot64(start, start)),
+            alpha,
+            beta: a0 * a1 - c * i128::from(row.along),
+            gamma: a0 * a0 - c * i128::from(row.square),
         }
     }
 
     /// `R(row) = β² − α·γ` of sphere `s`'s row quadratic, exactly: the
     /// row's quadratic has a real root iff `R ≥ 0` (for `α < 0`).
     /// `|β|, |α·γ| < 2^124` (see [`RowQuad`]), so `R` stays below `2^249`.
-    fn row_power(&self, s: &SpanSphere, row: u32) -> Wide {
-        let q = self.row_quad(s, row);
+    fn row_power(&self, s: &SpanSphere, terms: (i64, i128), row: u32) -> Wide {
+        let q = Self::row_quad(s, terms, &self.row_start(row));
         Wide::product(q.beta, q.beta).minus(Wide::product(q.alpha, q.gamma))
     }
 
@@ -373,11 +420,12 @@ impl<const N: usize> Spans<N> {
         let Some(s) = self.spheres.get(index) else {
             return (1, 0);
         };
+        let terms = self.sphere_terms(s);
         // Three rows at least, to take the second difference inside the grid.
-        if rows < 3 || self.row_quad(s, 0).alpha >= 0 {
+        if rows < 3 || terms.1 >= 0 {
             return every;
         }
-        let r = |row: u32| self.row_power(s, row);
+        let r = |row: u32| self.row_power(s, terms, row);
         let (r0, r1, r2) = (r(0), r(1), r(2));
         // 2·(R's leading coefficient); |R| < 2^249, so no step overflows.
         if r2.minus(r1).minus(r1.minus(r0)).is_non_negative() {
@@ -424,10 +472,16 @@ impl<const N: usize> Spans<N> {
     /// Every sphere's [`Spans::row_range`].
     pub(crate) fn row_ranges(&self) -> RowRanges<N> {
         let mut ranges = Vec::new();
-        for index in 0..self.len() {
-            // Rows < 16384 fit u16; one entry per sphere: the push cannot fail.
+        for (index, s) in self.spheres.iter().enumerate() {
             let (first, last) = self.row_range(index);
-            let _ = ranges.push((first.min(u32::from(u16::MAX)) as u16, last as u16));
+            let (a1, alpha) = self.sphere_terms(s);
+            // Rows < 16384 fit u16; one entry per sphere: the push cannot fail.
+            let _ = ranges.push(SphereRows {
+                first: first.min(u32::from(u16::MAX)) as u16,
+                last: last as u16,
+                a1,
+                alpha,
+            });
         }
         RowRanges(ranges)
     }
@@ -438,22 +492,36 @@ impl<const N: usize> Spans<N> {
         self.span_near(index, row, None)
     }
 
-    /// [`Spans::span`], starting from `hint`, the sphere's span in a
-    /// neighbouring row: where the middle of `hint` is still covered and
-    /// each end has moved by at most [`HINT_STEPS`] columns, the exact
-    /// tests alone settle the span; otherwise the estimate decides where
-    /// they start. Either way the result is exact.
-    // Once per row: kept out of line, for flash.
-    #[inline(never)]
+    /// [`Spans::span_near`] from scratch, for tests.
+    #[cfg(test)]
     pub(crate) fn span_near(
         &self,
         index: usize,
         row: u32,
         hint: Option<(u32, u32)>,
     ) -> Option<(u32, u32)> {
+        let terms = self.sphere_terms(self.spheres.get(index)?);
+        self.span_in(index, terms, &self.row_start(row), hint)
+    }
+
+    /// [`Spans::span`] in the row of `row`, for a sphere with `terms`
+    /// ([`Spans::sphere_terms`]), starting from `hint`, the sphere's span in a
+    /// neighbouring row: where the middle of `hint` is still covered and
+    /// each end has moved by at most [`HINT_STEPS`] columns, the exact
+    /// tests alone settle the span; otherwise the estimate decides where
+    /// they start. Either way the result is exact.
+    // Once per row: kept out of line, for flash.
+    #[inline(never)]
+    fn span_in(
+        &self,
+        index: usize,
+        terms: (i64, i128),
+        row: &RowStart,
+        hint: Option<(u32, u32)>,
+    ) -> Option<(u32, u32)> {
         let s = self.spheres.get(index)?;
         let cols = self.size.width;
-        let quad = self.row_quad(s, row);
+        let quad = Self::row_quad(s, terms, row);
         if let Some(found) = hint.and_then(|hint| quad.span_from_hint(hint, cols)) {
             return Some(found);
         }
@@ -536,13 +604,13 @@ impl<const N: usize> Spans<N> {
     /// Whether spheres `a` and `b` (by index) are disjoint balls: then the
     /// one with the smaller `C` is in front wherever both show.
     pub(crate) fn disjoint(&self, a: usize, b: usize) -> bool {
-        match (self.spheres.get(a), self.spheres.get(b)) {
-            (Some(x), Some(y)) => {
-                let gap = sub3(wide(x.offset), wide(y.offset));
-                let reach = i128::from(x.radius) + i128::from(y.radius);
-                // Offsets within ±2^32: squares below 2^67.
-                dot(gap, gap) > reach * reach
+        if b < 64 {
+            if let Some(mask) = self.apart.get(a) {
+                return (mask >> b) & 1 == 1;
             }
+        }
+        match (self.spheres.get(a), self.spheres.get(b)) {
+            (Some(x), Some(y)) => balls_disjoint(x, y),
             _ => false,
         }
     }
@@ -727,15 +795,39 @@ impl Wide {
 /// computes them once, and a row then skips every sphere outside its range
 /// without an exact test.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub(crate) struct RowRanges<const N: usize>(Vec<(u16, u16), N>);
+pub(crate) struct RowRanges<const N: usize>(Vec<SphereRows, N>);
+
+/// What a draw keeps of one sphere for its rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct SphereRows {
+    /// The sphere's [`Spans::row_range`].
+    first: u16,
+    last: u16,
+    /// Its [`Spans::sphere_terms`].
+    a1: i64,
+    alpha: i128,
+}
 
 impl<const N: usize> RowRanges<N> {
-    /// Whether sphere `index` can cover a column of `row`.
-    fn admits(&self, index: usize, row: u32) -> bool {
+    /// Sphere `index`'s terms ([`Spans::sphere_terms`]) if it can cover a
+    /// column of `row`.
+    fn admits(&self, index: usize, row: u32) -> Option<(i64, i128)> {
         self.0
             .get(index)
-            .is_none_or(|&(first, last)| u32::from(first) <= row && row <= u32::from(last))
+            .filter(|r| u32::from(r.first) <= row && row <= u32::from(r.last))
+            .map(|r| (r.a1, r.alpha))
     }
+}
+
+/// The terms every sphere's row quadratic shares in one row.
+#[derive(Debug, Clone, Copy)]
+struct RowStart {
+    /// `D(row, 0)`.
+    start: [i64; 3],
+    /// `D(row, 0)·U`.
+    along: i64,
+    /// `D(row, 0)·D(row, 0)`.
+    square: i64,
 }
 
 /// One sphere's hit test along one row, exactly: `a(j) = a0 + j·a1` and
@@ -847,15 +939,16 @@ impl<const N: usize> RowWalk<N> {
         right: u32,
     ) -> Self {
         let mut covered = Vec::new();
+        let start = spans.row_start(row);
         for index in 0..spans.len() {
-            if !ranges.admits(index, row) {
+            let Some(terms) = ranges.admits(index, row) else {
                 continue;
-            }
+            };
             let hint = previous
                 .iter()
                 .find(|&&(_, _, i)| i == index)
                 .map(|&(lo, hi, _)| (u32::from(lo), u32::from(hi)));
-            if let Some((lo, hi)) = spans.span_near(index, row, hint) {
+            if let Some((lo, hi)) = spans.span_in(index, terms, &start, hint) {
                 // Columns < 16384 fit u16; one entry per sphere, so the push
                 // cannot fail.
                 if hi >= left && lo < right {
@@ -1102,6 +1195,25 @@ mod tests {
         // Behind the eye the rows of the cone's other nappe are kept (the
         // range is only a superset); `span` then finds no column in them.
         assert!((0..128).all(|r| s.span(3, r).is_none()));
+    }
+
+    #[test]
+    fn disjoint_pairs_are_decided_once_as_directly() {
+        let spheres = [
+            ([0.0, 0.0, 3.0], 1.0),
+            ([0.5, 0.25, 3.5], 1.0), // intersects the first
+            ([0.0, 0.0, 3.0], 0.5),  // nested in the first
+            ([2.0, 0.0, 3.0], 1.0),  // touches the first: not disjoint
+            ([0.0, 3.0, 9.0], 1.0),  // apart from all
+        ];
+        let s = Spans::<8>::new(&input(8, 8), spheres).unwrap();
+        for a in 0..s.len() {
+            for b in 0..s.len() {
+                let direct = balls_disjoint(&s.spheres[a], &s.spheres[b]);
+                assert_eq!(s.disjoint(a, b), direct, "{a} {b}");
+            }
+        }
+        assert!(!s.disjoint(0, 3) && s.disjoint(0, 4) && !s.disjoint(0, 2));
     }
 
     #[test]
