@@ -458,7 +458,9 @@ struct SpanPixels<'a, C, const N: usize> {
     /// The next pixel to answer, after the `repeat` pending copies.
     row: u32,
     col: u32,
-    walk: Option<RowWalk<N>>,
+    /// The current row's walk, once `row_started`.
+    walk: RowWalk<N>,
+    row_started: bool,
     /// Copies of `color` still owed before (`row`, `col`).
     repeat: u32,
     color: C,
@@ -476,9 +478,13 @@ impl<'a, C: Copy, const N: usize> SpanPixels<'a, C, N> {
         }
         let background = C::from(renderer.background);
         let cursor = Cursor::new(area);
+        let ranges = spans.row_ranges();
         Self {
             spans,
-            ranges: spans.row_ranges(),
+            // A placeholder until the first row starts (`next_run`).
+            walk: RowWalk::new(spans, &RowRanges::none(), cursor.row, 0, 0),
+            row_started: false,
+            ranges,
             palette,
             background,
             left: cursor.left,
@@ -486,7 +492,6 @@ impl<'a, C: Copy, const N: usize> SpanPixels<'a, C, N> {
             bottom: cursor.bottom,
             row: cursor.row,
             col: cursor.col,
-            walk: None,
             repeat: 0,
             color: background,
         }
@@ -499,33 +504,20 @@ impl<C: Copy, const N: usize> SpanPixels<'_, C, N> {
     // and a copy) stays small where it is inlined.
     #[inline(never)]
     fn next_run(&mut self) -> Option<C> {
-        let mut previous = None;
         if self.col >= self.right {
             self.row += 1;
             self.col = self.left;
-            // The finished row's spans, as hints for the next (a copy of
-            // a few bytes a sphere, so that one walk is held at a time).
-            previous = self
-                .walk
-                .take()
-                .map(|walk| Vec::<_, N>::from_slice(walk.spans()));
+            self.row_started = false;
         }
         if self.row >= self.bottom || self.left >= self.right {
             return None;
         }
         let (spans, row, left, right) = (self.spans, self.row, self.left, self.right);
-        let ranges = &self.ranges;
-        let hints = previous.as_ref().and_then(|p| p.as_ref().ok());
-        let walk = self.walk.get_or_insert_with(|| {
-            RowWalk::new(
-                spans,
-                ranges,
-                hints.map_or(&[], |h| h.as_slice()),
-                row,
-                left,
-                right,
-            )
-        });
+        let walk = &mut self.walk;
+        if !self.row_started {
+            walk.next_row(spans, &self.ranges, row, left, right);
+            self.row_started = true;
+        }
         // 1 ≤ length ≤ right − col: the run ends inside the area.
         let (visible, length) = walk.visible_run(spans, self.col);
         self.color = visible

@@ -809,6 +809,11 @@ struct SphereRows {
 }
 
 impl<const N: usize> RowRanges<N> {
+    /// No sphere admitted in any row.
+    pub(crate) const fn none() -> Self {
+        Self(Vec::new())
+    }
+
     /// Sphere `index`'s terms ([`Spans::sphere_terms`]) if it can cover a
     /// column of `row`.
     fn admits(&self, index: usize, row: u32) -> Option<(i64, i128)> {
@@ -928,24 +933,50 @@ pub(crate) struct RowWalk<const N: usize> {
 
 impl<const N: usize> RowWalk<N> {
     /// Row `row`, for the columns `left..right` of the grid.
-    // Once per row or run: kept out of line, for flash.
-    #[inline(never)]
     pub(crate) fn new(
         spans: &Spans<N>,
         ranges: &RowRanges<N>,
-        previous: &[(u16, u16, usize)],
         row: u32,
         left: u32,
         right: u32,
     ) -> Self {
+        let mut walk = Self {
+            row,
+            spans: Vec::new(),
+            cover: Vec::new(),
+            run_end: left,
+            run: Run::Shows(None),
+            right,
+            pairs: Vec::new(),
+        };
+        walk.next_row(spans, ranges, row, left, right);
+        walk
+    }
+
+    /// Moves the walk to `row`, in place (a walk is the larger part of a
+    /// draw's stack, so it is never copied). The spans of the row it held,
+    /// if that was `row − 1`, are the hints ([`Spans::span_in`]).
+    // Once per row: kept out of line, for flash.
+    #[inline(never)]
+    pub(crate) fn next_row(
+        &mut self,
+        spans: &Spans<N>,
+        ranges: &RowRanges<N>,
+        row: u32,
+        left: u32,
+        right: u32,
+    ) {
+        let hinted = self.row.checked_add(1) == Some(row);
         let mut covered = Vec::new();
         let start = spans.row_start(row);
         for index in 0..spans.len() {
             let Some(terms) = ranges.admits(index, row) else {
                 continue;
             };
-            let hint = previous
+            let hint = self
+                .spans
                 .iter()
+                .filter(|_| hinted)
                 .find(|&&(_, _, i)| i == index)
                 .map(|&(lo, hi, _)| (u32::from(lo), u32::from(hi)));
             if let Some((lo, hi)) = spans.span_in(index, terms, &start, hint) {
@@ -956,21 +987,13 @@ impl<const N: usize> RowWalk<N> {
                 }
             }
         }
-        Self {
-            row,
-            spans: covered,
-            cover: Vec::new(),
-            run_end: left,
-            run: Run::Shows(None),
-            right,
-            pairs: Vec::new(),
-        }
-    }
-
-    /// Each covering sphere's columns in this row, `(lo, hi, index)`: the
-    /// hints for the next row's [`RowWalk::new`].
-    pub(crate) fn spans(&self) -> &[(u16, u16, usize)] {
-        &self.spans
+        self.row = row;
+        self.spans = covered;
+        self.cover.clear();
+        self.run_end = left;
+        self.run = Run::Shows(None);
+        self.right = right;
+        self.pairs.clear();
     }
 
     /// The sphere visible at column `col` (columns in increasing order),
@@ -1308,8 +1331,11 @@ mod tests {
             let s = Spans::<8>::new(&input(w, h), spheres).unwrap();
             let ranges = s.row_ranges();
             for (left, right) in [(0, w), (1, w - 1), (w / 2, w / 2 + 1)] {
+                // One walk moved down the rows, as a draw moves it: each
+                // row starts from the previous row's spans.
+                let mut walk = RowWalk::new(&s, &ranges, 0, left, right);
                 for row in 0..h {
-                    let mut walk = RowWalk::new(&s, &ranges, &[], row, left, right);
+                    walk.next_row(&s, &ranges, row, left, right);
                     for col in left..right {
                         assert_eq!(
                             walk.visible(&s, col),
@@ -1347,7 +1373,7 @@ mod tests {
         let s = Spans::<4>::new(&at(finest), spheres).unwrap();
         let ranges = s.row_ranges();
         for row in (0..4096).step_by(97).chain([0, 2047, 4095]) {
-            let mut walk = RowWalk::new(&s, &ranges, &[], row, 0, 4096);
+            let mut walk = RowWalk::new(&s, &ranges, row, 0, 4096);
             for col in 0..4096 {
                 let shown = walk.visible(&s, col);
                 if col % 61 == 0 || col == 4095 {
