@@ -63,6 +63,41 @@ cd "$FW"
 cargo fmt --check
 cargo clippy --quiet --release --target thumbv6m-none-eabi --features i16f16 --all-targets -- -D warnings
 
+echo "== instruction-counting plugin"
+# An exact per-instruction counter (QEMU's TCG plugin API v1, declarations
+# written out in the source): the whole run of a frame-only build, setup
+# included, as anyone's counter would measure it.
+command -v gcc >/dev/null || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gcc libc6-dev >/dev/null; }
+PLUGIN="$OUT/icount.so"
+gcc -O2 -Wall -Wextra -Werror -shared -fPIC -o "$PLUGIN" "$FW/qemu-plugin/icount.c"
+
+# count_run MACHINE ELF LOG: runs ELF under the counter, fails unless it
+# exits 0; LOG gets the firmware's lines and `insns=N`.
+count_run() {
+    local status=0
+    timeout 300 qemu-system-arm -machine "$1" -nographic -monitor none \
+        -semihosting-config enable=on,target=native -kernel "$2" \
+        -plugin "$PLUGIN" -d plugin >"$3" 2>&1 </dev/null || status=$?
+    ((status == 0)) || { cat "$3" >&2; fail "$2 on $1 exited $status"; }
+    grep -q '^insns=[0-9]*$' "$3" || fail "$3: the counter printed no count"
+}
+
+echo "== whole-run instruction counts (frame-only builds)"
+# The straightforward loops every ratio is against, then fixray's formats.
+BASELINES=(textbook_f32 textbook_q16)
+for target in "${TARGETS[@]}"; do
+    machine="$(machine_of "$target")"
+    for build in "${BASELINES[@]}" "${FORMATS[@]}"; do
+        cargo build --quiet --release --target "$target" --features "$build,frame-only"
+        elf="$OUT/frame-$target-$build.elf"
+        cp "target/$target/release/bench" "$elf"
+        log="$OUT/count-$target-$build.log"
+        count_run "$machine" "$elf" "$log"
+        grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$log" || fail "$log: no checksum line"
+        echo "$target $build: $(grep -o 'insns=[0-9]*' "$log") $(grep '^checksum' "$log")"
+    done
+done
+
 echo "== build and run under QEMU"
 for target in "${TARGETS[@]}"; do
     machine="$(machine_of "$target")"
@@ -83,6 +118,15 @@ for target in "${TARGETS[@]}"; do
     done
 done
 
+echo "== instruction counts against the baselines (firmware/counts.md)"
+[[ -f "$OUT/thumbv6m-none-eabi-auto.log" ]] && field format "$OUT/thumbv6m-none-eabi-auto.log" >"$OUT/auto-format.txt"
+python3 "$FW/counts.py" | tee "$OUT/counts.md"
+# The committed table (quoted in the README) must be this run's, within a
+# compiler update's drift; a subset of formats cannot check it.
+if [[ -z "${FORMATS_SUBSET:-}" && "${FORMATS[*]}" == "f32 i8f8 i16f16 i12f20 i32f32 auto" ]]; then
+    python3 "$FW/counts.py" --check "$FW/counts.md"
+fi
+
 echo "== host checksums"
 cd "$ROOT"
 # `cargo run --release --example render -- ...`, built once and then run
@@ -99,6 +143,9 @@ for format in "${FORMATS[@]}"; do
     for target in "${TARGETS[@]}"; do
         log="$OUT/$target-$format.log"
         mcu_sum="$(field checksum "$log")"
+        # The frame-only build draws the same frame.
+        [[ "$(field checksum "$OUT/count-$target-$format.log")" == "$mcu_sum" ]] ||
+            fail "$target $format: the frame-only build draws another frame"
         if [[ "$mcu_sum" == "$host_sum" ]]; then
             echo "match $target $format $mcu_sum"
         elif is_fixed "$format"; then

@@ -53,6 +53,11 @@ use crate::scene::Scene;
 /// quadratic in Horner form), and `2^127` is the type's limit.
 const LIMIT: i128 = 1 << 122;
 
+/// The depth test's `P` (see [`PairTerms`]) stays below `2^WIDE_LIMIT_EXP`
+/// (checked at construction): its forward differences along a row are
+/// then below `2^252`, inside [`Wide`]'s `2^255`.
+const WIDE_LIMIT_EXP: i32 = 250;
+
 /// A sphere of the integer scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct SpanSphere {
@@ -257,12 +262,10 @@ impl<const N: usize> Spans<N> {
         // The hit test a² − A·C and the pair tests of `in_front`:
         // P = A·ΔC² − 4·a·ΔC·Δa + 4·C·Δa² (|Δa| ≤ 2·a_max),
         // M = ΔC·A − 2·Δa·a and Q = a² − A·C − Δa².
-        let bounds = [
-            a2 + ac,
-            (4.0 * ac * c + 32.0 * a2 * c) * up,
-            2.0 * ac + 4.0 * a2,
-            5.0 * a2 + ac,
-        ];
+        let bounds = [a2 + ac, 2.0 * ac + 4.0 * a2, 5.0 * a2 + ac];
+        // P is of degree 6 and kept in 256 bits ([`Wide`]): its bound is
+        // WIDE_LIMIT, with room for its forward differences.
+        let p_bound = (4.0 * ac * c + 32.0 * a2 * c) * up;
         // a, A and C are kept in i64 on the hot path, and so are a row's
         // sums: across·f ≤ 2·a_max, across·across ≤ 4·big_a_max.
         let i64_limit = crate::real::pow2_f64(63);
@@ -271,7 +274,8 @@ impl<const N: usize> Spans<N> {
             .all(|&x| x < i64_limit);
         let limit = LIMIT as f64;
         // NaN (an infinite bound) is not below the limit either.
-        if !fits_i64 || !bounds.iter().all(|&b| b < limit) {
+        let fits_wide = p_bound < crate::real::pow2_f64(WIDE_LIMIT_EXP);
+        if !fits_i64 || !fits_wide || !bounds.iter().all(|&b| b < limit) {
             return None;
         }
         Some(Self {
@@ -648,8 +652,9 @@ impl<const N: usize> Spans<N> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct PairTerms {
     /// `P = A·ΔC² − 4·a_x·ΔC·Δa + 4·C_x·Δa²`: `x`'s power at `t_H`, times
-    /// `4Δa²`.
-    p: i128,
+    /// `4Δa²`. Of degree 6 in the inputs, so in 256 bits: with 16 or 20
+    /// fraction bits it passes `2^122`.
+    p: Wide,
     /// `M = ΔC·A − 2·Δa·a_x`: `t_H` against `x`'s midpoint.
     m: i128,
     /// `Q = a_x² − A·C_x − Δa²`: `x`'s near root against `y`'s midpoint.
@@ -671,20 +676,36 @@ impl PairTerms {
         let cx = i128::from(x.power);
         let da = ax - ay;
         let dc = cx - i128::from(y.power);
+        // |A| < 2^61 and |a_x|, |ΔC|, |Δa|, C_x < 2^63 (the i64 bounds of
+        // `Spans::new`): each pair product below is under 2^126, and P
+        // under 2^WIDE_LIMIT_EXP.
+        let cross = Wide::product(ax * dc, da).minus(Wide::product(cx * da, da));
+        let four_cross = cross.plus(cross).plus(cross.plus(cross));
         Self {
-            p: big_a * dc * dc - 4 * ax * dc * da + 4 * cx * da * da,
+            p: Wide::product(big_a * dc, dc).minus(four_cross),
             m: dc * big_a - 2 * da * ax,
             q: ax * ax - big_a * cx - da * da,
             da,
         }
     }
 
-    fn map2(self, other: Self, f: impl Fn(i128, i128) -> i128) -> Self {
+    /// Term by term: a forward-difference step (the bounds of `Spans::new`
+    /// keep every sum in range).
+    fn plus(self, other: Self) -> Self {
         Self {
-            p: f(self.p, other.p),
-            m: f(self.m, other.m),
-            q: f(self.q, other.q),
-            da: f(self.da, other.da),
+            p: self.p.plus(other.p),
+            m: self.m + other.m,
+            q: self.q + other.q,
+            da: self.da + other.da,
+        }
+    }
+
+    fn minus(self, other: Self) -> Self {
+        Self {
+            p: self.p.minus(other.p),
+            m: self.m - other.m,
+            q: self.q - other.q,
+            da: self.da - other.da,
         }
     }
 
@@ -696,7 +717,7 @@ impl PairTerms {
             -sign(dc)
         } else {
             let past_mid = sign(m) * sign(da);
-            let t1_minus_th = match sign(p) {
+            let t1_minus_th = match p.signum() {
                 -1 => -1,
                 1 if past_mid < 0 => 1,
                 1 => -1,
@@ -734,7 +755,8 @@ struct SteppedPair {
 const STEPPED_PAIRS: usize = 3;
 
 /// A 256-bit signed integer, `hi·2^128 + lo`: the row powers of
-/// [`Spans::row_range`], products of two `i128`s. The derived order
+/// [`Spans::row_range`] and the depth test's `P`, sums of products of two
+/// `i128`s. The derived order
 /// (`hi` first, then `lo`) is the numeric order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 struct Wide {
@@ -786,8 +808,29 @@ impl Wide {
         }
     }
 
+    /// `self + other`; callers keep the sum below `2^255` in magnitude.
+    fn plus(self, other: Self) -> Self {
+        let (lo, carry) = self.lo.overflowing_add(other.lo);
+        Self {
+            hi: self
+                .hi
+                .wrapping_add(other.hi)
+                .wrapping_add(i128::from(carry)),
+            lo,
+        }
+    }
+
     const fn is_non_negative(self) -> bool {
         self.hi >= 0
+    }
+
+    /// −1, 0 or 1.
+    fn signum(self) -> i32 {
+        if self.hi < 0 {
+            -1
+        } else {
+            i32::from(self.hi != 0 || self.lo != 0)
+        }
     }
 }
 
@@ -1016,8 +1059,8 @@ impl<const N: usize> RowWalk<N> {
         } else if let Run::Resolve { stepped: true } = self.run {
             for pair in &mut self.pairs {
                 // Within the run, so every value stays below LIMIT.
-                pair.now = pair.now.map2(pair.step, |v, d| v + d);
-                pair.step = pair.step.map2(pair.curve, |v, d| v + d);
+                pair.now = pair.now.plus(pair.step);
+                pair.step = pair.step.plus(pair.curve);
             }
         }
         match self.run {
@@ -1071,14 +1114,14 @@ impl<const N: usize> RowWalk<N> {
                     // and second differences, exactly.
                     let at = |j: u32| PairTerms::at(spans.direction(self.row, j), sx, sy);
                     let (t0, t1, t2) = (at(col), at(col + 1), at(col + 2));
-                    let step = t1.map2(t0, |a, b| a - b);
+                    let step = t1.minus(t0);
                     let pair = SteppedPair {
                         x,
                         y,
                         dc: i128::from(sx.power) - i128::from(sy.power),
                         now: t0,
                         step,
-                        curve: t2.map2(t1, |a, b| a - b).map2(step, |a, b| a - b),
+                        curve: t2.minus(t1).minus(step),
                     };
                     stepped = self.pairs.push(pair).is_ok();
                 }
@@ -1273,6 +1316,21 @@ mod tests {
         assert_eq!(Wide::product(-m, -m), square);
         assert!(Wide::product(-m, m) < Wide::product(-1, 1));
         assert_eq!(square.minus(square.negated()).hi, i128::MAX - 1);
+        assert_eq!(square.negated().plus(square), Wide { hi: 0, lo: 0 });
+        assert_eq!(square.plus(square), square.minus(square.negated()));
+        let signs = [
+            square.signum(),
+            square.negated().signum(),
+            Wide::product(0, m).signum(),
+        ];
+        assert_eq!(signs, [1, -1, 0]);
+        // A carry out of the low half.
+        let carry = Wide {
+            hi: 0,
+            lo: u128::MAX,
+        }
+        .plus(Wide { hi: 0, lo: 1 });
+        assert_eq!(carry, Wide { hi: 1, lo: 0 });
     }
 
     #[test]

@@ -1,10 +1,12 @@
 //! Cortex-M numbers from the QEMU firmware in `firmware/`.
 //!
 //! The firmware renders `scenes/bench.toml` once in the format named by a
-//! cargo feature and prints `checksum=0x… pixels=N`, `instructions=N
-//! per_pixel=X` and `stack=N` through semihosting. Under `-icount shift=0`
-//! QEMU executes one instruction per nanosecond of virtual time, so the
-//! counts are exact and repeatable: one run per build suffices.
+//! cargo feature and prints `checksum=0x… pixels=N` and `stack=N` through
+//! semihosting. Instructions per pixel are those of the whole run of the
+//! `frame-only` build (setup, the frame and the checksum line, nothing
+//! else), counted exactly by QEMU's TCG plugin
+//! (`firmware/qemu-plugin/icount.c`), as `firmware/ci.sh` counts them:
+//! the counts are exact and repeatable, so one run per build suffices.
 //!
 //! Builds go to a target directory of this tool's own, so that they never
 //! overwrite an ELF someone else is testing in `firmware/target`.
@@ -51,9 +53,9 @@ pub struct FirmwareRun {
     pub checksum: u32,
     /// Pixels rendered.
     pub pixels: u64,
-    /// Instructions spent rendering.
+    /// Instructions of the whole frame-only run: setup and the frame.
     pub instructions: u64,
-    /// The firmware's own `per_pixel` value.
+    /// `instructions` over `pixels`.
     pub per_pixel: f64,
     /// Peak stack in bytes (`stack=`: setup or render, whichever is
     /// deeper), if the firmware reports it.
@@ -96,8 +98,11 @@ pub struct Firmware {
     dir: PathBuf,
     target_dir: PathBuf,
     features: Vec<String>,
-    /// Why nothing can run at all (no firmware crate, no QEMU), if so.
+    /// Why nothing can run at all (no firmware crate, no QEMU, no C
+    /// compiler for the counting plugin), if so.
     unavailable: Option<String>,
+    /// The counting plugin, built in `target_dir`.
+    plugin: PathBuf,
 }
 
 /// The longest a QEMU run may take: the slowest build (f64 soft-float on
@@ -113,6 +118,7 @@ impl Firmware {
             target_dir: target_dir.to_path_buf(),
             features: Vec::new(),
             unavailable: disabled,
+            plugin: target_dir.join("icount.so"),
         };
         if firmware.unavailable.is_some() {
             return firmware;
@@ -144,7 +150,28 @@ impl Firmware {
                     Some("qemu-system-arm not found (apt-get install qemu-system-arm)".into());
             }
         }
+        if firmware.unavailable.is_none() {
+            firmware.unavailable = firmware.build_plugin().err();
+        }
         firmware
+    }
+
+    /// Compiles the counting plugin (`gcc -shared`).
+    fn build_plugin(&self) -> Result<(), String> {
+        std::fs::create_dir_all(&self.target_dir)
+            .map_err(|e| format!("{}: {e}", self.target_dir.display()))?;
+        let status = Command::new("gcc")
+            .args(["-O2", "-shared", "-fPIC", "-o"])
+            .arg(&self.plugin)
+            .arg(self.dir.join("qemu-plugin/icount.c"))
+            .stdin(Stdio::null())
+            .status()
+            .map_err(|e| format!("gcc, for the counting plugin: {e}"))?;
+        if status.success() {
+            Ok(())
+        } else {
+            Err(format!("gcc could not build the counting plugin: {status}"))
+        }
     }
 
     /// Why no firmware number can be had at all, if so.
@@ -165,10 +192,24 @@ impl Firmware {
         if !self.has_feature(feature) {
             return Mcu::NotAvailable(format!("firmware has no `{feature}` feature"));
         }
-        match self
+        let measured = self
             .build(machine, feature)
-            .and_then(|elf| run_qemu(machine, &elf))
-        {
+            .and_then(|elf| run_qemu(machine, &elf, None))
+            .and_then(|mut run| {
+                // The whole run of the frame-only build, counted exactly.
+                let elf = self.build(machine, &format!("{feature},frame-only"))?;
+                let counted = run_qemu(machine, &elf, Some(&self.plugin))?;
+                if counted.checksum != run.checksum {
+                    return Err(format!(
+                        "the frame-only build of {feature} draws another frame on {}",
+                        machine.qemu
+                    ));
+                }
+                run.instructions = counted.instructions;
+                run.per_pixel = counted.instructions as f64 / counted.pixels.max(1) as f64;
+                Ok(run)
+            });
+        match measured {
             Ok(run) => Mcu::Ran(run),
             Err(reason) => Mcu::NotAvailable(reason),
         }
@@ -215,9 +256,11 @@ impl Firmware {
     }
 }
 
-/// Runs `elf` on `machine` under QEMU with exact instruction counting.
-fn run_qemu(machine: &Machine, elf: &Path) -> Result<FirmwareRun, String> {
-    let mut child = Command::new("qemu-system-arm")
+/// Runs `elf` on `machine` under QEMU, with the counting `plugin` if
+/// given (its `insns=N` becomes the run's instructions).
+fn run_qemu(machine: &Machine, elf: &Path, plugin: Option<&Path>) -> Result<FirmwareRun, String> {
+    let mut command = Command::new("qemu-system-arm");
+    command
         .args([
             "-machine",
             machine.qemu,
@@ -226,7 +269,11 @@ fn run_qemu(machine: &Machine, elf: &Path) -> Result<FirmwareRun, String> {
             "enable=on,target=native",
         ])
         .args(["-icount", "shift=0", "-kernel"])
-        .arg(elf)
+        .arg(elf);
+    if let Some(plugin) = plugin {
+        command.arg("-plugin").arg(plugin).args(["-d", "plugin"]);
+    }
+    let mut child = command
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -254,6 +301,10 @@ fn run_qemu(machine: &Machine, elf: &Path) -> Result<FirmwareRun, String> {
     if let Some(mut out) = child.stdout.take() {
         let _ = out.read_to_string(&mut stdout);
     }
+    // The plugin's `insns=` line goes to QEMU's log, on stderr.
+    if let Some(mut err) = child.stderr.take() {
+        let _ = err.read_to_string(&mut stdout);
+    }
     if !status.success() {
         return Err(format!("firmware exited with {status} on {}", machine.qemu));
     }
@@ -274,11 +325,17 @@ fn parse(output: &str) -> Option<FirmwareRun> {
         })
     };
     let checksum = u32::from_str_radix(value("checksum")?.trim_start_matches("0x"), 16).ok()?;
+    let pixels: u64 = value("pixels")?.parse().ok()?;
+    // The counter's whole-run count, else the firmware's own frame count.
+    let instructions: u64 = value("insns")
+        .or_else(|| value("instructions"))?
+        .parse()
+        .ok()?;
     Some(FirmwareRun {
         checksum,
-        pixels: value("pixels")?.parse().ok()?,
-        instructions: value("instructions")?.parse().ok()?,
-        per_pixel: value("per_pixel")?.parse().ok()?,
+        pixels,
+        instructions,
+        per_pixel: instructions as f64 / pixels.max(1) as f64,
         stack: value("stack").and_then(|s| s.parse().ok()),
         render_stack: value("render_stack").and_then(|s| s.parse().ok()),
     })
@@ -297,6 +354,13 @@ mod tests {
         assert_eq!(
             (run.pixels, run.instructions, run.stack),
             (16384, 4_915_200, Some(612))
+        );
+        assert_eq!(run.per_pixel, 300.0);
+        // A counted frame-only run: the plugin's count wins.
+        let counted = parse("checksum=0x1234abcd pixels=16384\ninsns=1638400\n").unwrap();
+        assert_eq!(
+            (counted.instructions, counted.per_pixel),
+            (1_638_400, 100.0)
         );
         assert!(parse("checksum=0x12 pixels=1").is_none());
     }

@@ -266,6 +266,7 @@ fn run() -> Result<(), String> {
         reports
             .iter()
             .find(|r| r.path == "scenes/bench.toml" && r.firmware_scene),
+        &reports,
         &process,
     );
     println!("{targets_md}");

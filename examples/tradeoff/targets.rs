@@ -1,19 +1,22 @@
-//! The performance targets of issue 6, as ratios against the baselines
-//! measured in the same run:
+//! The performance targets of issue 10, as ratios against the
+//! straightforward loops measured in the same run:
 //!
-//! - Cortex-M0: `auto` in at most 1/20 of textbook_f32's instructions per
-//!   pixel (soft float);
-//! - Cortex-M4F: `auto` in at most 1/2 of textbook_f32's (hard float);
-//! - host: `render --format auto` of the bench scene at 2048×2048, as a
-//!   whole process writing a PPM, at least 2× faster than the `textbook`
-//!   example (the straightforward f64 loop) doing the same.
+//! - Cortex-M0 and Cortex-M4F, whole-run instructions per pixel of the
+//!   bench scene: `auto` at most 1/33 (M0) and 1/1.5 (M4F) of the f32
+//!   loop's; `f32` at most 1.5× the f32 loop's; 16- and 32-bit fixed point
+//!   at most the Q16.16 loop's; 64-bit fixed point at most twice it;
+//! - host, per pixel on every report scene: `f32` and 16/32-bit fixed point
+//!   at most 1.5× the f64 loop's time, 64-bit fixed point at most 2×;
+//! - host, whole process: `render --format auto` of the bench scene at
+//!   2048×2048 writing a PPM, at least 4× faster than the `textbook`
+//!   example (the straightforward f64 loop) doing the same, with the I/O
+//!   floor (the same process writing an empty scene's frame) beside it.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-use crate::measure::Baseline;
-use crate::{Kind, SceneReport};
+use crate::SceneReport;
 
 /// The host target's frame size.
 pub const PROCESS_SIZE: u32 = 2048;
@@ -25,6 +28,9 @@ pub struct ProcessTiming {
     pub auto_ms: f64,
     /// `textbook SCENE --out F.ppm`, ms.
     pub textbook_ms: f64,
+    /// `render EMPTY --format auto --out F.ppm` with the spheres removed:
+    /// parsing, setup and writing the file, the floor of any renderer, ms.
+    pub floor_ms: f64,
     /// Timed runs of each.
     pub runs: usize,
 }
@@ -58,13 +64,21 @@ pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTi
         })
         .collect();
     let scene = work.join("bench-2048.toml");
-    std::fs::write(&scene, resized).map_err(|e| format!("{}: {e}", scene.display()))?;
+    std::fs::write(&scene, &resized).map_err(|e| format!("{}: {e}", scene.display()))?;
+    // The same scene without its spheres: what writing the frame costs.
+    let empty_text = resized
+        .split("[[sphere]]")
+        .next()
+        .unwrap_or_default()
+        .to_string();
+    let empty = work.join("bench-2048-empty.toml");
+    std::fs::write(&empty, empty_text).map_err(|e| format!("{}: {e}", empty.display()))?;
     let examples = root.join("target/release/examples");
     let out = work.join("frame.ppm");
-    let time = |program: &str, extra: &[&str]| -> Result<f64, String> {
+    let time_scene = |scene: &Path, program: &str, extra: &[&str]| -> Result<f64, String> {
         let start = Instant::now();
         let output = Command::new(examples.join(program))
-            .arg(&scene)
+            .arg(scene)
             .args(extra)
             .arg("--out")
             .arg(&out)
@@ -79,18 +93,21 @@ pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTi
         }
         Ok(ms)
     };
-    let (mut auto, mut textbook) = (Vec::new(), Vec::new());
+    let time = |program: &str, extra: &[&str]| time_scene(&scene, program, extra);
+    let (mut auto, mut textbook, mut floor) = (Vec::new(), Vec::new(), Vec::new());
     // One untimed run of each warms the page cache.
     time("render", &["--format", "auto"])?;
     time("textbook", &[])?;
     for _ in 0..runs.max(1) {
         auto.push(time("render", &["--format", "auto"])?);
         textbook.push(time("textbook", &[])?);
+        floor.push(time_scene(&empty, "render", &["--format", "auto"])?);
     }
     let _ = std::fs::remove_file(&out);
     Ok(ProcessTiming {
         auto_ms: median(&mut auto),
         textbook_ms: median(&mut textbook),
+        floor_ms: median(&mut floor),
         runs: runs.max(1),
     })
 }
@@ -100,54 +117,129 @@ fn median(values: &mut [f64]) -> f64 {
     values.get(values.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
-/// The instructions per pixel of `auto` and of textbook_f32 on machine
-/// `m` (index into `MACHINES`), from the bench scene's rows.
-fn mcu_pair(bench: &SceneReport, m: usize) -> Option<(String, f64, f64)> {
-    let per_pixel = |row: &crate::Row| row.mcu.get(m)?.run().map(|r| r.per_pixel);
-    let auto = bench.rows.iter().find(|r| r.name.starts_with("auto"))?;
-    let textbook = bench
+/// A per-pixel target: rows whose name starts with `build`, against the
+/// baseline row `baseline`, within `limit` (build ÷ baseline).
+struct Target {
+    build: &'static str,
+    baseline: &'static str,
+    limit: f64,
+}
+
+const fn target(build: &'static str, baseline: &'static str, limit: f64) -> Target {
+    Target {
+        build,
+        baseline,
+        limit,
+    }
+}
+
+/// Per machine of [`crate::firmware::MACHINES`]: the bench scene's targets.
+const MCU_TARGETS: [[Target; 6]; 2] = [
+    [
+        target("auto", "textbook_f32", 1.0 / 33.0),
+        target("f32", "textbook_f32", 1.5),
+        target("i8f8", "textbook_q16", 1.0),
+        target("i16f16", "textbook_q16", 1.0),
+        target("i12f20", "textbook_q16", 1.0),
+        target("i32f32", "textbook_q16", 2.0),
+    ],
+    [
+        target("auto", "textbook_f32", 1.0 / 1.5),
+        target("f32", "textbook_f32", 1.5),
+        target("i8f8", "textbook_q16", 1.0),
+        target("i16f16", "textbook_q16", 1.0),
+        target("i12f20", "textbook_q16", 1.0),
+        target("i32f32", "textbook_q16", 2.0),
+    ],
+];
+
+/// The host's per-pixel targets, on every scene, against textbook_f64.
+const HOST_TARGETS: [Target; 5] = [
+    target("f32", "textbook_f64", 1.5),
+    target("i8f8", "textbook_f64", 1.5),
+    target("i16f16", "textbook_f64", 1.5),
+    target("i12f20", "textbook_f64", 1.5),
+    target("i32f32", "textbook_f64", 2.0),
+];
+
+fn row<'a>(report: &'a SceneReport, name: &str) -> Option<&'a crate::Row> {
+    report
         .rows
         .iter()
-        .find(|r| r.kind == Kind::Baseline(Baseline::TextbookF32))?;
-    Some((auto.name.clone(), per_pixel(auto)?, per_pixel(textbook)?))
+        .find(|r| r.name == name || r.name.starts_with(&format!("{name} (")))
+}
+
+fn verdict(ok: bool) -> &'static str {
+    if ok { "met" } else { "**not met**" }
 }
 
 /// The targets section of the report.
-pub fn markdown(bench: Option<&SceneReport>, process: &Result<ProcessTiming, String>) -> String {
+pub fn markdown(
+    bench: Option<&SceneReport>,
+    reports: &[SceneReport],
+    process: &Result<ProcessTiming, String>,
+) -> String {
     let mut md = String::from(
-        "## Performance targets (issue 6)\n\nEach ratio is fixray's `auto` against a baseline measured in this run.\n\n| target | fixray | baseline | ratio | needed | met |\n|---|---|---|---|---|---|\n",
+        "## Performance targets (issue 10)\n\nEach figure is a ratio against a straightforward loop measured in this run: on the MCUs, whole-run instructions per pixel of the frame-only firmware (setup included, counted by QEMU's TCG plugin); on the host, median time per pixel.\n\n| where | fixray | baseline | ratio | needed | verdict |\n|---|---|---|---|---|---|\n",
     );
-    let verdict = |ok: bool| if ok { "yes" } else { "**no**" };
-    for (m, label, needed) in [
-        (0, "Cortex-M0 instr/px", 20.0),
-        (1, "Cortex-M4F instr/px", 2.0),
-    ] {
-        match bench.and_then(|b| mcu_pair(b, m)) {
-            Some((name, auto, textbook)) => {
-                let ratio = textbook / auto;
+    for (m, machine) in crate::firmware::MACHINES.iter().enumerate() {
+        for t in &MCU_TARGETS[m] {
+            let per_pixel = |name: &str| {
+                let r = row(bench?, name)?;
+                Some((r.name.clone(), r.mcu.get(m)?.run()?.per_pixel))
+            };
+            match (per_pixel(t.build), per_pixel(t.baseline)) {
+                (Some((name, x)), Some((_, base))) => md.push_str(&format!(
+                    "| {} instr/px | {name}: {x:.1} | {}: {base:.1} | {:.3}× | ≤ {:.3}× | {} |\n",
+                    machine.label,
+                    t.baseline,
+                    x / base,
+                    t.limit,
+                    verdict(x / base <= t.limit)
+                )),
+                _ => md.push_str(&format!(
+                    "| {} instr/px | {}: not measured (no firmware run) | | | ≤ {:.3}× | |\n",
+                    machine.label, t.build, t.limit
+                )),
+            }
+        }
+    }
+    for report in reports {
+        for t in &HOST_TARGETS {
+            let ns =
+                |name: &str| row(report, name).and_then(|r| Some((r.name.clone(), r.host_ns?)));
+            if let (Some((name, x)), Some((_, base))) = (ns(t.build), ns(t.baseline)) {
                 md.push_str(&format!(
-                    "| {label} | {name}: {auto:.1} | textbook_f32: {textbook:.1} | {ratio:.1}× fewer | ≥ {needed}× | {} |\n",
-                    verdict(ratio >= needed)
+                    "| host ns/px, {} | {name}: {x:.1} | {}: {base:.1} | {:.2}× | ≤ {}× | {} |\n",
+                    report.name,
+                    t.baseline,
+                    x / base,
+                    t.limit,
+                    verdict(x / base <= t.limit)
                 ));
             }
-            None => md.push_str(&format!(
-                "| {label} | not measured (no firmware run) | | | ≥ {needed}× | |\n"
-            )),
         }
     }
     match process {
         Ok(t) => {
             let ratio = t.textbook_ms / t.auto_ms;
             md.push_str(&format!(
-                "| host, whole process, bench at {PROCESS_SIZE}² to PPM (median of {}) | `render --format auto`: {:.1} ms | `textbook`: {:.1} ms | {ratio:.2}× faster | ≥ 2× | {} |\n",
+                "| host, whole process, bench at {PROCESS_SIZE}² to PPM (median of {}) | `render --format auto`: {:.1} ms | `textbook`: {:.1} ms | {ratio:.2}× faster | ≥ 4× | {} |\n",
                 t.runs,
                 t.auto_ms,
                 t.textbook_ms,
-                verdict(ratio >= 2.0)
+                verdict(ratio >= 4.0)
+            ));
+            md.push_str(&format!(
+                "\nThe I/O floor, the same `render` process on the scene without its spheres (parse, set up, write the {PROCESS_SIZE}² PPM), took {:.1} ms: `auto` spends {:.1} ms above it, the f64 loop {:.1} ms. No renderer can beat the f64 loop by more than {:.1}× as a whole process here.\n",
+                t.floor_ms,
+                t.auto_ms - t.floor_ms,
+                t.textbook_ms - t.floor_ms,
+                t.textbook_ms / t.floor_ms
             ));
         }
         Err(e) => md.push_str(&format!(
-            "| host, whole process | not measured: {e} | | | ≥ 2× | |\n"
+            "| host, whole process | not measured: {e} | | | ≥ 4× | |\n"
         )),
     }
     md.push('\n');

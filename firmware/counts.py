@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""The instruction-count table of issue 10, from what ci.sh left in target/ci.
+
+    python3 firmware/counts.py                  # Markdown, to stdout
+    python3 firmware/counts.py --check FILE     # fail if FILE's figures drifted
+
+Every figure is the whole run of a frame-only build (setup, one frame, the
+checksum line), counted instruction by instruction by QEMU's TCG plugin
+(`firmware/qemu-plugin/icount.c`), divided by the frame's 16384 pixels.
+Baselines and fixray are measured by the same ci.sh run, so every ratio is
+a same-run ratio. The counts are exact; they change only with the code or
+the compiler, so --check allows TOLERANCE for a compiler update.
+"""
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+OUT = Path(__file__).resolve().parent / "target" / "ci"
+TARGETS = [("thumbv6m-none-eabi", "Cortex-M0"), ("thumbv7em-none-eabihf", "Cortex-M4F")]
+BASELINES = [
+    ("textbook_f32", "straightforward f32 loop"),
+    ("textbook_q16", "straightforward Q16.16 loop"),
+]
+FORMATS = ["auto", "f32", "i8f8", "i16f16", "i12f20", "i32f32"]
+# Issue 10's targets: (build, baseline, largest allowed ratio build/baseline).
+TARGETS_OF_ISSUE = [
+    ("auto", "textbook_f32", {"Cortex-M0": 1 / 33, "Cortex-M4F": 1 / 1.5}),
+    ("f32", "textbook_f32", {"Cortex-M0": 1.5, "Cortex-M4F": 1.5}),
+    ("i8f8", "textbook_q16", {"Cortex-M0": 1.0, "Cortex-M4F": 1.0}),
+    ("i16f16", "textbook_q16", {"Cortex-M0": 1.0, "Cortex-M4F": 1.0}),
+    ("i12f20", "textbook_q16", {"Cortex-M0": 1.0, "Cortex-M4F": 1.0}),
+    ("i32f32", "textbook_q16", {"Cortex-M0": 2.0, "Cortex-M4F": 2.0}),
+]
+TOLERANCE = 0.05
+
+
+def run(target, build):
+    log = OUT / f"count-{target}-{build}.log"
+    if not log.is_file():
+        return None
+    text = log.read_text()
+    insns = re.search(r"^insns=(\d+)$", text, re.M)
+    pixels = re.search(r"^checksum=(0x[0-9a-f]{8}) pixels=(\d+)$", text, re.M)
+    if not insns or not pixels:
+        return None
+    fmt = re.search(r"format=(\S+)", text)
+    elf = OUT / f"frame-{target}-{build}.elf"
+    flash = None
+    if elf.is_file():
+        size = subprocess.run(["arm-none-eabi-size", "-A", str(elf)], capture_output=True, text=True).stdout
+        flash = sum(int(l.split()[1]) for l in size.splitlines() if l.split()[:1] in ([".text"], [".rodata"]))
+    return {
+        "per_pixel": int(insns.group(1)) / int(pixels.group(2)),
+        "checksum": pixels.group(1),
+        "flash": flash,
+    }
+
+
+def table():
+    runs = {(t, b): run(t, b) for t, _ in TARGETS for b, _ in BASELINES}
+    runs.update({(t, b): run(t, b) for t, _ in TARGETS for b in FORMATS})
+    auto = (OUT / "auto-format.txt").read_text().strip() if (OUT / "auto-format.txt").is_file() else "?"
+    lines = [
+        "| build | " + " | ".join(f"{label} instr/px | flash B" for _, label in TARGETS) + " | checksum |",
+        "|---|" + "---:|---:|" * len(TARGETS) + "---|",
+    ]
+    for build, label in BASELINES + [(f, f"fixray `{f}`" + (f" (= {auto})" if f == "auto" else "")) for f in FORMATS]:
+        cells = []
+        sums = set()
+        for target, _ in TARGETS:
+            r = runs[(target, build)]
+            if r is None:
+                cells += ["n/a", "n/a"]
+            else:
+                cells += [f"{r['per_pixel']:.1f}", str(r["flash"])]
+                sums.add(r["checksum"])
+        name = f"`{build}`: {label}" if build.startswith("textbook") else label
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {', '.join(sorted(sums))} |")
+    lines += ["", "| target (issue 10) | " + " | ".join(label for _, label in TARGETS) + " |", "|---|" + "---|" * len(TARGETS)]
+    for build, base, limits in TARGETS_OF_ISSUE:
+        cells = []
+        for target, label in TARGETS:
+            r, b = runs[(target, build)], runs[(target, base)]
+            if r is None or b is None:
+                cells.append("n/a")
+                continue
+            ratio = r["per_pixel"] / b["per_pixel"]
+            limit = limits[label]
+            met = "met" if ratio <= limit else "**not met**"
+            cells.append(f"{ratio:.3g}× `{base}` (≤ {limit:.3g}×): {met}")
+        lines.append(f"| `{build}` | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def numbers(text):
+    return [float(x) for x in re.findall(r"\|\s*(\d+\.\d)\s*(?=\|)", text)]
+
+
+def main():
+    generated = table()
+    if sys.argv[1:2] == ["--check"]:
+        committed = Path(sys.argv[2]).read_text()
+        old, new = numbers(committed), numbers(generated)
+        drift = len(old) != len(new) or any(abs(a - b) > TOLERANCE * max(a, b) for a, b in zip(old, new))
+        if drift:
+            sys.stderr.write(
+                f"{sys.argv[2]} has drifted from this run's counts (more than {TOLERANCE:.0%}):\n"
+                f"--- committed\n{committed}\n--- this run\n{generated}\n"
+                "regenerate it: bash firmware/ci.sh && python3 firmware/counts.py > firmware/counts.md\n"
+            )
+            sys.exit(1)
+        print(f"{sys.argv[2]}: within {TOLERANCE:.0%} of this run's counts")
+        return
+    sys.stdout.write(generated)
+
+
+if __name__ == "__main__":
+    main()
