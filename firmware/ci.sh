@@ -22,17 +22,21 @@ is_fixed() { [[ "$1" == i*f* ]]; }
 # Budgets (bytes), i16f16 on thumbv6m with room for 8 spheres, set from
 # measured values plus a small margin (see README.md for the numbers):
 # - RENDER_RAM: static RAM + the prepared renderer + the draw call's stack:
-#   what a board needs while it streams a frame;
-# - PEAK_RAM: static RAM + the firmware's peak stack, which is reached in
-#   setup (validation and analysis in soft-float f64, and the analysis
-#   building the integer scene of the span path to decide the path);
-# - FLASH: .text + .rodata of the whole bench firmware (both render paths:
-#   the exact span path adds about 21 KB of i128 and f64 code).
-# Each can be overridden from the environment, e.g. BUDGET_RENDER_RAM=800 to
-# see the check fail.
-BUDGET_RENDER_RAM=${BUDGET_RENDER_RAM:-960}
-BUDGET_PEAK_RAM=${BUDGET_PEAK_RAM:-3800}
-BUDGET_FLASH=${BUDGET_FLASH:-70000}
+#   what a board needs while it streams a frame. i16f16 renders on the span
+#   path, whose row walk (a row's spans and up to three stepped 256-bit
+#   depth tests) takes about 4.5 KiB of stack;
+# - PEAK_RAM: static RAM + the firmware's peak stack (the draw's, now);
+# - FLASH: .text + .rodata of the whole bench firmware (both render paths,
+#   the span path's i128/i256 code and the soft-float f64 analysis).
+# Issue 10 asks for 32 KB of flash and 2 KiB of stack; the last step prints
+# how far the `auto` build is from that. Each budget can be overridden from
+# the environment, e.g. BUDGET_RENDER_RAM=800 to see the check fail.
+BUDGET_RENDER_RAM=${BUDGET_RENDER_RAM:-5100}
+BUDGET_PEAK_RAM=${BUDGET_PEAK_RAM:-5800}
+BUDGET_FLASH=${BUDGET_FLASH:-81000}
+# Issue 10's targets for the `auto` bench firmware, reported, not enforced.
+TARGET_FLASH=32768
+TARGET_STACK=2048
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
 machine_of() { case "$1" in thumbv6m*) echo microbit ;; *) echo mps2-an386 ;; esac; }
@@ -88,7 +92,7 @@ BASELINES=(textbook_f32 textbook_q16)
 for target in "${TARGETS[@]}"; do
     machine="$(machine_of "$target")"
     for build in "${BASELINES[@]}" "${FORMATS[@]}"; do
-        cargo build --quiet --release --target "$target" --features "$build,frame-only"
+        cargo build --quiet --release --target "$target" --features "$build,frame-only" --bin bench
         elf="$OUT/frame-$target-$build.elf"
         cp "target/$target/release/bench" "$elf"
         log="$OUT/count-$target-$build.log"
@@ -124,7 +128,7 @@ python3 "$FW/counts.py" | tee "$OUT/counts.md"
 # The committed table (quoted in the README) must be this run's, within a
 # compiler update's drift; a subset of formats cannot check it.
 if [[ -z "${FORMATS_SUBSET:-}" && "${FORMATS[*]}" == "f32 i8f8 i16f16 i12f20 i32f32 auto" ]]; then
-    python3 "$FW/counts.py" --check "$FW/counts.md"
+    python3 "$FW/counts.py" --check "$FW/counts.md" "$ROOT/README.md"
 fi
 
 echo "== host checksums"
@@ -198,6 +202,17 @@ if [[ -f "$log" ]]; then
     ((peak_ram <= BUDGET_PEAK_RAM)) || fail "peak RAM $peak_ram B exceeds the budget of $BUDGET_PEAK_RAM B"
     ((flash <= BUDGET_FLASH)) || fail "flash $flash B exceeds the budget of $BUDGET_FLASH B"
 fi
+
+echo "== issue 10's footprint targets (auto, reported)"
+for target in "${TARGETS[@]}"; do
+    log="$OUT/$target-auto.log"
+    elf="$OUT/frame-$target-auto.elf"
+    [[ -f "$log" && -f "$elf" ]] || continue
+    read -r flash _ < <("$FW/footprint.sh" --sizes "$elf")
+    stack="$(field stack "$log")"
+    verdict() { if (($1 <= $2)); then echo met; else echo "not met"; fi; }
+    echo "$target auto: flash $flash B (target $TARGET_FLASH: $(verdict "$flash" "$TARGET_FLASH")), peak stack $stack B (target $TARGET_STACK: $(verdict "$stack" "$TARGET_STACK"))"
+done
 
 echo "== footprint"
 "$FW/footprint.sh"

@@ -2,7 +2,11 @@
 """The instruction-count table of issue 10, from what ci.sh left in target/ci.
 
     python3 firmware/counts.py                  # Markdown, to stdout
-    python3 firmware/counts.py --check FILE     # fail if FILE's figures drifted
+    python3 firmware/counts.py --check FILE...  # fail if a FILE's figures drifted
+    python3 firmware/counts.py --update FILE... # write this run's table into each FILE
+
+A FILE holding the markers `<!-- counts:begin -->` and `<!-- counts:end -->`
+(the README) has the table between them; any other FILE is the table.
 
 Every figure is the whole run of a frame-only build (setup, one frame, the
 checksum line), counted instruction by instruction by QEMU's TCG plugin
@@ -97,21 +101,45 @@ def numbers(text):
     return [float(x) for x in re.findall(r"\|\s*(\d+\.\d)\s*(?=\|)", text)]
 
 
+BEGIN, END = "<!-- counts:begin -->\n", "<!-- counts:end -->"
+
+
+def block(text):
+    """The table in a file's text, and the text around it."""
+    if BEGIN in text and END in text:
+        head, rest = text.split(BEGIN, 1)
+        body, tail = rest.split(END, 1)
+        return head + BEGIN, body, END + tail
+    return "", text, ""
+
+
 def main():
     generated = table()
-    if sys.argv[1:2] == ["--check"]:
-        committed = Path(sys.argv[2]).read_text()
-        old, new = numbers(committed), numbers(generated)
-        drift = len(old) != len(new) or any(abs(a - b) > TOLERANCE * max(a, b) for a, b in zip(old, new))
-        if drift:
-            sys.stderr.write(
-                f"{sys.argv[2]} has drifted from this run's counts (more than {TOLERANCE:.0%}):\n"
-                f"--- committed\n{committed}\n--- this run\n{generated}\n"
-                "regenerate it: bash firmware/ci.sh && python3 firmware/counts.py > firmware/counts.md\n"
-            )
-            sys.exit(1)
-        print(f"{sys.argv[2]}: within {TOLERANCE:.0%} of this run's counts")
+    mode, files = (sys.argv[1], sys.argv[2:]) if len(sys.argv) > 1 else (None, [])
+    if mode == "--update":
+        for name in files:
+            head, _, tail = block(Path(name).read_text())
+            Path(name).write_text(head + generated + tail)
+            print(f"{name}: updated")
         return
+    if mode == "--check":
+        drifted = False
+        for name in files:
+            committed = block(Path(name).read_text())[1]
+            old, new = numbers(committed), numbers(generated)
+            if len(old) != len(new) or any(abs(a - b) > TOLERANCE * max(a, b) for a, b in zip(old, new)):
+                drifted = True
+                sys.stderr.write(
+                    f"{name} has drifted from this run's counts (more than {TOLERANCE:.0%}):\n"
+                    f"--- committed\n{committed}\n--- this run\n{generated}\n"
+                )
+            else:
+                print(f"{name}: within {TOLERANCE:.0%} of this run's counts")
+        if drifted:
+            sys.exit("regenerate: bash firmware/ci.sh; python3 firmware/counts.py --update firmware/counts.md README.md")
+        return
+    if mode is not None:
+        sys.exit(__doc__)
     sys.stdout.write(generated)
 
 

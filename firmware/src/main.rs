@@ -10,8 +10,24 @@
 //! ```
 //!
 //! It exits 0 through semihosting; an error or a panic exits non-zero.
+//! With the feature `frame-only` it does only the setup, the frame and the
+//! checksum line, so that a counter run over the whole program (QEMU's TCG
+//! plugin in `ci.sh`) measures what a user's frame costs.
 #![no_std]
 #![no_main]
+// A frame-only baseline build draws without fixray's setup, which it then
+// leaves unused.
+#![cfg_attr(
+    all(
+        feature = "frame-only",
+        any(
+            feature = "textbook_f32",
+            feature = "textbook_f64",
+            feature = "textbook_q16"
+        )
+    ),
+    allow(dead_code)
+)]
 
 use cortex_m_rt::entry;
 #[cfg(not(feature = "frame-only"))]
