@@ -33,6 +33,8 @@ fn main() -> Result<(), String> {
     // clock (SysTick's processor clock source, in Hz).
     let (memory, machine, clock_hz) = if target.starts_with("thumbv6m") {
         ("memory-microbit.x", "microbit", 16_000_000u32)
+    } else if target.starts_with("thumbv7m-") {
+        lm3s6965_machine()
     } else {
         ("memory-mps2-an386.x", "mps2-an386", 25_000_000u32)
     };
@@ -107,7 +109,7 @@ fn main() -> Result<(), String> {
     }
     code.push_str("    ],\n};\n");
     fs::write(out.join("bench_scene.rs"), code).map_err(|e| e.to_string())?;
-    Ok(())
+    write_oled_scene(&manifest, &out)
 }
 
 /// The baseline feature enabled, if any.
@@ -146,4 +148,52 @@ fn rust_type(format: Format) -> Result<String, String> {
         ),
         Format::Fixed { .. } => Err(format!("no fixed-point type for {format}")),
     }
+}
+
+/// The oled firmware's machine (issue 14): QEMU's LM3S6965EVB, its memory
+/// map, and its core clock. QEMU's Stellaris system control derives the
+/// clock from RCC's reset value: SYSDIV = 15, so 200 MHz / 16 = 12.5 MHz
+/// (80 ns per tick; `ci.sh`-style calibration loops confirm it).
+fn lm3s6965_machine() -> (&'static str, &'static str, u32) {
+    ("memory-lm3s6965.x", "lm3s6965evb", 12_500_000)
+}
+
+/// Writes `oled_scene.rs`: `scenes/oled.toml` as [`SceneData`] constants
+/// (`OLED`), and `OledNum`, the format `fixray::auto_format` picks for it,
+/// whatever format feature the bench build enables.
+fn write_oled_scene(manifest: &std::path::Path, out: &std::path::Path) -> Result<(), String> {
+    let path = manifest.join("..").join("scenes").join("oled.toml");
+    println!("cargo:rerun-if-changed={}", path.display());
+    let scene = fixray::load_scene(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    if scene.spheres().len() > CAPACITY {
+        return Err(format!("{}: more than {CAPACITY} spheres", path.display()));
+    }
+    let format = auto_format(&scene);
+    let camera = scene.camera();
+    let v = |p: fixray::Vec3<f64>| format!("[{:?}, {:?}, {:?}]", p.x, p.y, p.z);
+    let c = |p: [f64; 3]| format!("[{:?}, {:?}, {:?}]", p[0], p[1], p[2]);
+    let mut code = format!(
+        "/// The format `auto_format` picks for scenes/oled.toml.\npub type OledNum = {};\n\
+         /// The name of [`OledNum`]'s format.\npub const OLED_FORMAT_NAME: &str = \"{format}\";\n\
+         /// The oled scene, from scenes/oled.toml (f64 values printed exactly).\n\
+         pub const OLED: SceneData = SceneData {{\n    width: {},\n    height: {},\n    eye: {},\n    view_plane: [{}],\n    ambient: {},\n    background: {},\n    spheres: &[\n",
+        rust_type(format)?,
+        camera.width(),
+        camera.height(),
+        v(camera.eye()),
+        camera.view_plane().map(v).join(", "),
+        c(scene.ambient()),
+        c(scene.background()),
+    );
+    for s in scene.spheres() {
+        let _ = writeln!(
+            code,
+            "        SphereData {{ center: {}, radius: {:?}, ambient: {} }},",
+            v(s.center()),
+            s.radius(),
+            c(s.ambient())
+        );
+    }
+    code.push_str("    ],\n};\n");
+    fs::write(out.join("oled_scene.rs"), code).map_err(|e| e.to_string())
 }

@@ -1,15 +1,18 @@
 //! Support code for running fixray on Cortex-M: the bench scene compiled in
 //! from `scenes/bench.toml`, a `DrawTarget` that hashes the frame instead of
 //! storing it, a SysTick instruction counter for QEMU's `-icount`, stack
-//! painting for the peak-stack measurement, and a minimal embedded-hal shim
-//! for the display-driver examples.
+//! painting for the peak-stack measurement, a minimal embedded-hal shim
+//! for the display-driver examples, and for the `oled` firmware the
+//! LM3S6965's SSI0/GPIO registers and an SSD0323 panel driver.
 #![no_std]
 #![warn(missing_docs)]
 
 pub mod hal_shim;
 pub mod hash;
 pub mod icount;
+pub mod lm3s6965;
 pub mod report;
+pub mod ssd0323;
 pub mod stack;
 
 use fixray::{Real, Scene, SceneError, Vec3};
@@ -63,6 +66,8 @@ pub struct SceneData {
 // `Num`, `FORMAT_NAME`, `MACHINE`, `CORE_CLOCK_HZ`, `CAPACITY` and `BENCH`,
 // written by build.rs from scenes/bench.toml and the format feature.
 include!(concat!(env!("OUT_DIR"), "/bench_scene.rs"));
+// `OledNum`, `OLED_FORMAT_NAME` and `OLED`, from scenes/oled.toml.
+include!(concat!(env!("OUT_DIR"), "/oled_scene.rs"));
 
 impl SceneData {
     /// The scene in format `S` with capacity `N`: the library's

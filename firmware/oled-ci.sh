@@ -1,0 +1,206 @@
+#!/usr/bin/env bash
+# Display in the loop (issue 14): builds the `oled` firmware, boots it on
+# QEMU's LM3S6965EVB, waits for `oled: frame drawn`, takes the monitor's
+# `screendump` of the SSD0323 panel, reduces it to 128x64 grey levels and
+# compares it pixel for pixel with the host's Gray4 render of
+# scenes/oled.toml (`cargo run --example gray4`). Before it trusts the
+# comparison, it checks that the comparison fails on a blank panel, on the
+# host image shifted by one column and by one row, and on the panel with
+# one pixel changed. Any failure exits non-zero.
+#
+#   bash firmware/oled-ci.sh                  # from anywhere
+#   OLED_DOCS=1 bash firmware/oled-ci.sh      # also writes docs/oled-*.png
+#   OLED_BASELINE=1 bash firmware/oled-ci.sh  # also the textbook f32 frame time
+set -euo pipefail
+
+FW="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+ROOT="$(cd "$FW/.." && pwd)"
+OUT="$FW/target/oled-ci"
+TARGET=thumbv7m-none-eabi
+# Seconds to wait for the firmware's line: the frame takes about 2 million
+# instructions, well under a second of QEMU time; the rest is slack for a
+# loaded machine.
+WAIT_SECONDS=${WAIT_SECONDS:-120}
+
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+echo "== setup"
+rustup target add "$TARGET" >/dev/null
+need_apt=()
+command -v qemu-system-arm >/dev/null || need_apt+=(qemu-system-arm)
+command -v python3 >/dev/null || need_apt+=(python3)
+if ((${#need_apt[@]})); then
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}" >/dev/null
+fi
+qemu-system-arm --version | head -1
+mkdir -p "$OUT"
+rm -f "$OUT"/*.ppm "$OUT"/*.pgm "$OUT"/*.log "$OUT"/*.sock
+
+echo "== build"
+(cd "$FW" && cargo build --quiet --release --target "$TARGET" --bin oled)
+(cd "$ROOT" && cargo run --quiet --release --example gray4 -- scenes/oled.toml "$OUT/host.pgm")
+
+# boot ELF LOG PPM: runs the firmware, waits for its line, screendumps the
+# panel to PPM and quits QEMU.
+boot() {
+    local elf="$1" log="$2" ppm="$3" sock="$OUT/monitor.sock"
+    rm -f "$sock"
+    qemu-system-arm -machine lm3s6965evb -display none -serial null \
+        -semihosting-config enable=on,target=native -icount shift=0 \
+        -monitor "unix:$sock,server,nowait" -kernel "$elf" >"$log" 2>&1 </dev/null &
+    local qemu=$!
+    local waited=0
+    until grep -q '^oled: frame drawn' "$log"; do
+        if ! kill -0 "$qemu" 2>/dev/null; then
+            cat "$log" >&2
+            fail "QEMU exited before the frame was drawn"
+        fi
+        ((waited++ < WAIT_SECONDS * 5)) || { kill "$qemu"; cat "$log" >&2; fail "no 'oled: frame drawn' in ${WAIT_SECONDS}s"; }
+        sleep 0.2
+    done
+    python3 "$OUT/monitor.py" "$sock" "$ppm" || { kill "$qemu" 2>/dev/null; fail "screendump failed"; }
+    wait "$qemu" || true
+    cat "$log"
+}
+
+# The monitor client: HMP over the unix socket, no nc/socat needed.
+cat >"$OUT/monitor.py" <<'EOF'
+import os, socket, sys, time
+
+sock_path, ppm = sys.argv[1], sys.argv[2]
+s = socket.socket(socket.AF_UNIX)
+s.connect(sock_path)
+s.settimeout(10)
+
+def until_prompt():
+    data = b""
+    while not data.endswith(b"(qemu) "):
+        chunk = s.recv(4096)
+        if not chunk:
+            break
+        data += chunk
+    return data
+
+until_prompt()
+s.sendall(b"screendump " + ppm.encode() + b"\n")
+until_prompt()
+# The PPM is 512x256x3 bytes plus the header: wait until it is all there.
+for _ in range(100):
+    if os.path.exists(ppm) and os.path.getsize(ppm) >= 512 * 256 * 3:
+        break
+    time.sleep(0.1)
+s.sendall(b"quit\n")
+EOF
+
+# The comparison, with its self-test.
+cat >"$OUT/compare.py" <<'EOF'
+import sys, zlib, struct
+
+MAGNIFY = 4          # QEMU's ssd0323.c draws each panel pixel as 4x4
+W, H = 128, 64       # the panel
+
+def read_pnm(path):
+    """(magic, width, height, maxval, bytes) of a binary PGM/PPM."""
+    data = open(path, "rb").read()
+    fields, pos = [], 0
+    while len(fields) < 4:
+        while data[pos:pos + 1].isspace():
+            pos += 1
+        if data[pos:pos + 1] == b"#":
+            pos = data.index(b"\n", pos)
+            continue
+        end = pos
+        while not data[end:end + 1].isspace():
+            end += 1
+        fields.append(data[pos:end])
+        pos = end
+    pos += 1  # the single whitespace after maxval
+    return fields[0], int(fields[1]), int(fields[2]), int(fields[3]), data[pos:]
+
+def panel_levels(path):
+    """The screendump reduced to 128x64 levels 0..15, checking that every
+    4x4 block is one grey of QEMU's palette, (i << 4) | i."""
+    magic, w, h, maxval, px = read_pnm(path)
+    if (magic, w, h, maxval) != (b"P6", W * MAGNIFY, H * MAGNIFY, 255):
+        sys.exit(f"{path}: {magic} {w}x{h} max {maxval}, expected P6 {W*MAGNIFY}x{H*MAGNIFY} 255")
+    levels = []
+    for y in range(H):
+        for x in range(W):
+            block = {px[3 * ((y * MAGNIFY + dy) * w + x * MAGNIFY + dx) + c]
+                     for dy in range(MAGNIFY) for dx in range(MAGNIFY) for c in range(3)}
+            if len(block) != 1 or next(iter(block)) % 17:
+                sys.exit(f"{path}: pixel ({x}, {y}) is not one grey level: {sorted(block)}")
+            levels.append(next(iter(block)) // 17)
+    return levels
+
+def host_levels(path):
+    magic, w, h, maxval, px = read_pnm(path)
+    if (magic, w, h, maxval) != (b"P5", W, H, 15) or len(px) < W * H:
+        sys.exit(f"{path}: {magic} {w}x{h} max {maxval}, expected P5 {W}x{H} 15")
+    return list(px[:W * H])
+
+def mismatches(a, b):
+    return [(i % W, i // W, x, y) for i, (x, y) in enumerate(zip(a, b)) if x != y]
+
+def write_png(path, levels, scale):
+    """An 8-bit grey PNG of the levels, each pixel scale x scale."""
+    rows = b""
+    for y in range(H * scale):
+        row = bytes(17 * levels[(y // scale) * W + x // scale] for x in range(W * scale))
+        rows += b"\x00" + row
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", W * scale, H * scale, 8, 0, 0, 0, 0))
+    png += chunk(b"IDAT", zlib.compress(rows, 9)) + chunk(b"IEND", b"")
+    open(path, "wb").write(png)
+
+panel, host = panel_levels(sys.argv[1]), host_levels(sys.argv[2])
+
+# Self-test: each of these must differ from the host image, or the check
+# could not catch that fault.
+shifted_x = [host[(i // W) * W + (i % W - 1) % W] for i in range(W * H)]
+shifted_y = [host[((i // W - 1) % H) * W + i % W] for i in range(W * H)]
+flipped = list(panel)
+flipped[W * (H // 2) + W // 2] ^= 0x8
+for name, image in [("blank panel", [0] * (W * H)), ("host shifted one column", shifted_x),
+                    ("host shifted one row", shifted_y), ("panel with one pixel changed", flipped)]:
+    n = len(mismatches(image, host))
+    if n == 0:
+        sys.exit(f"self-test: the comparison passes a {name}: it cannot fail")
+    print(f"self-test: {name}: {n} pixels differ, rejected")
+
+if len(set(host)) < 4:
+    sys.exit(f"host render has only {len(set(host))} grey levels: not a test of the panel")
+bad = mismatches(panel, host)
+for x, y, p, h in bad[:10]:
+    print(f"  ({x}, {y}): panel {p}, host {h}")
+if bad:
+    sys.exit(f"panel != host render: {len(bad)} of {W * H} pixels differ")
+print(f"panel == host render: all {W * H} pixels, {len(set(host))} grey levels {sorted(set(host))}")
+
+if len(sys.argv) > 3:
+    write_png(f"{sys.argv[3]}/oled-panel.png", panel, MAGNIFY)
+    write_png(f"{sys.argv[3]}/oled-host.png", host, MAGNIFY)
+    print(f"wrote {sys.argv[3]}/oled-panel.png and oled-host.png")
+EOF
+
+echo "== boot, screendump and compare"
+boot "$FW/target/$TARGET/release/oled" "$OUT/oled.log" "$OUT/panel.ppm"
+line="$(grep '^calibration_expected=' "$OUT/oled.log")"
+expected="${line#calibration_expected=}"; expected="${expected%% *}"
+measured="${line##*calibration_measured=}"
+# Within two ticks (160 instructions at 12.5 MHz): the count is trustworthy.
+((measured - expected <= 160 && expected - measured <= 160)) ||
+    fail "calibration loop of $expected instructions measured $measured (core clock wrong?)"
+docs=()
+[ -z "${OLED_DOCS:-}" ] || docs=("$ROOT/docs")
+python3 "$OUT/compare.py" "$OUT/panel.ppm" "$OUT/host.pgm" "${docs[@]}"
+
+if [ -n "${OLED_BASELINE:-}" ]; then
+    echo "== the straightforward f32 loop through the same driver"
+    (cd "$FW" && cargo build --quiet --release --target "$TARGET" --bin oled --features textbook_f32)
+    boot "$FW/target/$TARGET/release/oled" "$OUT/oled-textbook_f32.log" "$OUT/panel-textbook_f32.ppm"
+    # The default build again, so the ELF left behind is the checked one.
+    (cd "$FW" && cargo build --quiet --release --target "$TARGET" --bin oled)
+fi
+echo "oled: OK"

@@ -1,0 +1,132 @@
+//! The oled firmware (issue 14): renders scenes/oled.toml on the
+//! LM3S6965EVB's 128×64 SSD0323 OLED, through SSI0 and the streaming
+//! driver, in the format `fixray::auto_format` picks for the scene (chosen
+//! at build time). Then it reports over semihosting and idles, so that the
+//! panel can be captured (`firmware/oled-ci.sh` takes QEMU's `screendump`
+//! and compares it with the host's Gray4 render):
+//!
+//! ```text
+//! format=F machine=lm3s6965evb instructions=N per_pixel=X.Y bytes=N
+//! calibration_expected=N calibration_measured=N
+//! oled: frame drawn
+//! ```
+//!
+//! `instructions` counts the draw call: tracing, the Gray4 conversion, the
+//! packing and every SPI byte with its FIFO polling. With the
+//! `textbook_f32` feature the straightforward f32 loop draws instead,
+//! through the same driver. A failure prints `oled: error ...` and exits
+//! through semihosting with status 1.
+#![no_std]
+#![no_main]
+
+use cortex_m_rt::{entry, exception};
+use cortex_m_semihosting::debug;
+use fixray::{Renderer, SceneError};
+use fixray_firmware::icount::{self, Counter};
+use fixray_firmware::lm3s6965::OledPins;
+use fixray_firmware::report::Line;
+use fixray_firmware::ssd0323::{self, Ssd0323};
+use fixray_firmware::{CAPACITY, CORE_CLOCK_HZ, MACHINE, OLED, OLED_FORMAT_NAME, OledNum};
+
+/// A calibration loop of 2·N instructions: long against one tick.
+const CALIBRATION_ITERATIONS: u32 = 1_000_000;
+/// Bytes a full frame sends: the 6-byte window, then 64 × 64 data bytes.
+const FRAME_BYTES: u64 = 6 + (ssd0323::WIDTH as u64 / 2) * ssd0323::HEIGHT as u64;
+
+#[exception]
+fn SysTick() {
+    icount::on_wrap();
+}
+
+#[entry]
+fn main() -> ! {
+    // SAFETY: the only uses of the core peripherals and of SSI0, PC7 and
+    // PD0 in this program.
+    let (core, pins) = unsafe { (cortex_m::Peripherals::steal(), OledPins::take()) };
+    let counter = Counter::start(core.SYST, CORE_CLOCK_HZ);
+    let calibration = counter
+        .measure(|| icount::known_loop(CALIBRATION_ITERATIONS))
+        .1;
+
+    let mut display = Ssd0323::new(pins.spi, pins.dc);
+    // The driver's SPI and pin errors are `Infallible` on this board.
+    let Ok(()) = display.init();
+    match draw(&counter, &mut display) {
+        Ok(instructions) => report(instructions, calibration),
+        Err(e) => {
+            let mut line = Line::new();
+            line.str("oled: error: ").str(e).print();
+            debug::exit(debug::EXIT_FAILURE);
+        }
+    }
+    // Idle with the frame on the panel, for the screenshot.
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// The display type on this board.
+type Display = Ssd0323<fixray_firmware::lm3s6965::Ssi0, fixray_firmware::lm3s6965::GpioPin>;
+
+/// Validates and prepares the scene, then draws the frame: returns the
+/// draw's instructions.
+#[cfg(not(feature = "textbook_f32"))]
+#[inline(never)]
+fn draw(counter: &Counter, display: &mut Display) -> Result<u64, &'static str> {
+    let scene = OLED.to_scene::<OledNum, CAPACITY>().map_err(scene_error)?;
+    let renderer = Renderer::new(&scene);
+    let (drawn, instructions) = counter.measure(|| renderer.draw(display));
+    let Ok(()) = drawn;
+    Ok(instructions)
+}
+
+/// The straightforward f32 loop through the same driver: the anchor of the
+/// frame-time comparison.
+#[cfg(feature = "textbook_f32")]
+#[inline(never)]
+fn draw(counter: &Counter, display: &mut Display) -> Result<u64, &'static str> {
+    let scene = OLED.to_scene::<f64, CAPACITY>().map_err(scene_error)?;
+    let (drawn, instructions) = counter.measure(|| fixray::baseline::textbook_f32(&scene, display));
+    let Ok(()) = drawn;
+    Ok(instructions)
+}
+
+/// The kind of scene error, without `core::fmt`'s float code.
+fn scene_error(e: SceneError) -> &'static str {
+    match e {
+        SceneError::DoesNotFit { .. } => "a scene value does not fit the format",
+        _ => "scenes/oled.toml does not validate in the format",
+    }
+}
+
+/// The report lines, the last one the screenshot's cue.
+fn report(instructions: u64, calibration: u64) {
+    let name = if cfg!(feature = "textbook_f32") {
+        "textbook_f32"
+    } else {
+        OLED_FORMAT_NAME
+    };
+    let pixels = u64::from(OLED.width) * u64::from(OLED.height);
+    let mut line = Line::new();
+    line.str("format=").str(name).str(" machine=").str(MACHINE);
+    line.str(" instructions=").dec(instructions);
+    line.str(" per_pixel=")
+        .fixed_point(instructions.saturating_mul(10) / pixels.max(1), 1);
+    line.str(" bytes=").dec(FRAME_BYTES).print();
+    line.str("calibration_expected=")
+        .dec(2 * u64::from(CALIBRATION_ITERATIONS))
+        .str(" calibration_measured=")
+        .dec(calibration)
+        .print();
+    line.str("oled: frame drawn").print();
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    let mut line = Line::new();
+    line.str("oled: panic").print();
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
