@@ -93,10 +93,11 @@ impl DrawTarget for Levels {
     ) -> Result<(), Infallible> {
         for Pixel(p, color) in pixels {
             // Pixels outside the frame are dropped, as a display would.
-            if let (Ok(x), Ok(y)) = (u32::try_from(p.x), u32::try_from(p.y)) {
-                if x < self.size.width && y < self.size.height {
-                    self.levels[(y * self.size.width + x) as usize] = color.luma();
-                }
+            if let (Ok(x), Ok(y)) = (u32::try_from(p.x), u32::try_from(p.y))
+                && x < self.size.width
+                && y < self.size.height
+            {
+                self.levels[(y * self.size.width + x) as usize] = color.luma();
             }
         }
         Ok(())

@@ -142,17 +142,19 @@ def host_levels(path):
 def mismatches(a, b):
     return [(i % W, i // W, x, y) for i, (x, y) in enumerate(zip(a, b)) if x != y]
 
-def write_png(path, levels, scale):
-    """An 8-bit grey PNG of the levels, each pixel scale x scale."""
-    rows = b""
-    for y in range(H * scale):
-        row = bytes(17 * levels[(y // scale) * W + x // scale] for x in range(W * scale))
-        rows += b"\x00" + row
+def write_png(path, w, h, rgb):
+    """An 8-bit RGB PNG of w x h pixels (3 bytes each, row-major)."""
+    rows = b"".join(b"\x00" + rgb[3 * w * y:3 * w * (y + 1)] for y in range(h))
     def chunk(kind, body):
         return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
-    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", W * scale, H * scale, 8, 0, 0, 0, 0))
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
     png += chunk(b"IDAT", zlib.compress(rows, 9)) + chunk(b"IEND", b"")
     open(path, "wb").write(png)
+
+def magnified(levels):
+    """The levels as QEMU draws them: each pixel 4x4, grey (i << 4) | i."""
+    return bytes(17 * levels[(y // MAGNIFY) * W + x // MAGNIFY]
+                 for y in range(H * MAGNIFY) for x in range(W * MAGNIFY) for _ in range(3))
 
 panel, host = panel_levels(sys.argv[1]), host_levels(sys.argv[2])
 
@@ -179,9 +181,12 @@ if bad:
 print(f"panel == host render: all {W * H} pixels, {len(set(host))} grey levels {sorted(set(host))}")
 
 if len(sys.argv) > 3:
-    write_png(f"{sys.argv[3]}/oled-panel.png", panel, MAGNIFY)
-    write_png(f"{sys.argv[3]}/oled-host.png", host, MAGNIFY)
-    print(f"wrote {sys.argv[3]}/oled-panel.png and oled-host.png")
+    # The screendump as QEMU wrote it (only re-encoded), and the host
+    # render drawn the way QEMU draws a panel.
+    _, w, h, _, rgb = read_pnm(sys.argv[1])
+    write_png(f"{sys.argv[3]}/oled-screendump.png", w, h, rgb[:3 * w * h])
+    write_png(f"{sys.argv[3]}/oled-host.png", W * MAGNIFY, H * MAGNIFY, magnified(host))
+    print(f"wrote {sys.argv[3]}/oled-screendump.png and oled-host.png")
 EOF
 
 echo "== boot, screendump and compare"
