@@ -205,6 +205,12 @@ if [ -n "${OLED_BASELINE:-}" ]; then
     echo "== the straightforward f32 loop through the same driver"
     (cd "$FW" && cargo build --quiet --release --target "$TARGET" --bin oled --features textbook_f32)
     boot "$FW/target/$TARGET/release/oled" "$OUT/oled-textbook_f32.log" "$OUT/panel-textbook_f32.ppm"
+    # Its picture is checked too; the frame time is the point here.
+    python3 "$OUT/compare.py" "$OUT/panel-textbook_f32.ppm" "$OUT/host.pgm" | tail -1
+    field() { grep -o "\b$1=[^ ]*" "$2" | head -1 | cut -d= -f2; }
+    fast="$(field instructions "$OUT/oled.log")"
+    slow="$(field instructions "$OUT/oled-textbook_f32.log")"
+    echo "frame instructions: $(field format "$OUT/oled.log") $fast, textbook_f32 $slow ($((slow * 10 / fast / 10)).$((slow * 10 / fast % 10))x)"
     # The default build again, so the ELF left behind is the checked one.
     (cd "$FW" && cargo build --quiet --release --target "$TARGET" --bin oled)
 fi

@@ -6,13 +6,15 @@
 //! and compares it with the host's Gray4 render):
 //!
 //! ```text
-//! format=F machine=lm3s6965evb instructions=N per_pixel=X.Y bytes=N
+//! format=F machine=lm3s6965evb instructions=N per_pixel=X.Y bytes=N clear_instructions=N
 //! calibration_expected=N calibration_measured=N
 //! oled: frame drawn
 //! ```
 //!
 //! `instructions` counts the draw call: tracing, the Gray4 conversion, the
-//! packing and every SPI byte with its FIFO polling. With the
+//! packing and every SPI byte with its FIFO polling; `clear_instructions`
+//! counts `clear(Gray4::BLACK)` before it, the same bytes without the
+//! tracing: the driver's share of a frame. With the
 //! `textbook_f32` feature the straightforward f32 loop draws instead,
 //! through the same driver. A failure prints `oled: error ...` and exits
 //! through semihosting with status 1.
@@ -21,12 +23,18 @@
 
 use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::debug;
-use fixray::{Renderer, SceneError};
+use embedded_graphics_core::draw_target::DrawTarget;
+use embedded_graphics_core::pixelcolor::{Gray4, GrayColor};
+#[cfg(not(feature = "textbook_f32"))]
+use fixray::Renderer;
+use fixray::SceneError;
+#[cfg(not(feature = "textbook_f32"))]
+use fixray_firmware::OledNum;
 use fixray_firmware::icount::{self, Counter};
 use fixray_firmware::lm3s6965::OledPins;
 use fixray_firmware::report::Line;
 use fixray_firmware::ssd0323::{self, Ssd0323};
-use fixray_firmware::{CAPACITY, CORE_CLOCK_HZ, MACHINE, OLED, OLED_FORMAT_NAME, OledNum};
+use fixray_firmware::{CAPACITY, CORE_CLOCK_HZ, MACHINE, OLED, OLED_FORMAT_NAME};
 
 /// A calibration loop of 2·N instructions: long against one tick.
 const CALIBRATION_ITERATIONS: u32 = 1_000_000;
@@ -51,8 +59,12 @@ fn main() -> ! {
     let mut display = Ssd0323::new(pins.spi, pins.dc);
     // The driver's SPI and pin errors are `Infallible` on this board.
     let Ok(()) = display.init();
+    // A blank panel first: a frame that is not drawn then shows as blank,
+    // and the clear's count is the driver and SPI cost of a frame alone.
+    let (cleared, clear) = counter.measure(|| display.clear(Gray4::BLACK));
+    let Ok(()) = cleared;
     match draw(&counter, &mut display) {
-        Ok(instructions) => report(instructions, calibration),
+        Ok(instructions) => report(instructions, clear, calibration),
         Err(e) => {
             let mut line = Line::new();
             line.str("oled: error: ").str(e).print();
@@ -100,7 +112,7 @@ fn scene_error(e: SceneError) -> &'static str {
 }
 
 /// The report lines, the last one the screenshot's cue.
-fn report(instructions: u64, calibration: u64) {
+fn report(instructions: u64, clear: u64, calibration: u64) {
     let name = if cfg!(feature = "textbook_f32") {
         "textbook_f32"
     } else {
@@ -112,7 +124,8 @@ fn report(instructions: u64, calibration: u64) {
     line.str(" instructions=").dec(instructions);
     line.str(" per_pixel=")
         .fixed_point(instructions.saturating_mul(10) / pixels.max(1), 1);
-    line.str(" bytes=").dec(FRAME_BYTES).print();
+    line.str(" bytes=").dec(FRAME_BYTES);
+    line.str(" clear_instructions=").dec(clear).print();
     line.str("calibration_expected=")
         .dec(2 * u64::from(CALIBRATION_ITERATIONS))
         .str(" calibration_measured=")
