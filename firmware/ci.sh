@@ -67,7 +67,7 @@ echo "== build and run under QEMU"
 for target in "${TARGETS[@]}"; do
     machine="$(machine_of "$target")"
     for format in "${FORMATS[@]}"; do
-        cargo build --quiet --release --target "$target" --features "$format"
+        cargo build --quiet --release --target "$target" --features "$format" --bin bench
         elf="$OUT/bench-$target-$format.elf"
         cp "target/$target/release/bench" "$elf"
         log="$OUT/$target-$format.log"
@@ -114,7 +114,7 @@ cd "$FW"
 for format in "${FORMATS[@]}"; do
     # Links only if no panic path survives in validation, analysis, render
     # and reporting: the panic handler calls an undefined symbol.
-    if ! cargo build --quiet --release --target thumbv6m-none-eabi --features "$format,panic-proof" 2>"$OUT/proof-$format.err"; then
+    if ! cargo build --quiet --release --target thumbv6m-none-eabi --features "$format,panic-proof" --bin bench 2>"$OUT/proof-$format.err"; then
         cat "$OUT/proof-$format.err" >&2
         grep -q 'undefined symbol: fixray_panic_path_is_reachable' "$OUT/proof-$format.err" &&
             fail "panic-proof build for $format: a panic path is reachable"
