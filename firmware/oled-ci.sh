@@ -5,7 +5,7 @@
 # compares it pixel for pixel with the host's Gray4 render of
 # scenes/oled.toml (`cargo run --example gray4`). Before it trusts the
 # comparison, it checks that the comparison fails on a blank panel, on the
-# host image shifted by one column and by one row, and on the panel with
+# host image shifted by one column and by one row, and on the host image with
 # one pixel changed. Any failure exits non-zero.
 #
 #   bash firmware/oled-ci.sh                  # from anywhere
@@ -162,10 +162,10 @@ panel, host = panel_levels(sys.argv[1]), host_levels(sys.argv[2])
 # could not catch that fault.
 shifted_x = [host[(i // W) * W + (i % W - 1) % W] for i in range(W * H)]
 shifted_y = [host[((i // W - 1) % H) * W + i % W] for i in range(W * H)]
-flipped = list(panel)
+flipped = list(host)
 flipped[W * (H // 2) + W // 2] ^= 0x8
 for name, image in [("blank panel", [0] * (W * H)), ("host shifted one column", shifted_x),
-                    ("host shifted one row", shifted_y), ("panel with one pixel changed", flipped)]:
+                    ("host shifted one row", shifted_y), ("host with one pixel changed", flipped)]:
     n = len(mismatches(image, host))
     if n == 0:
         sys.exit(f"self-test: the comparison passes a {name}: it cannot fail")
