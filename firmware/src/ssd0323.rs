@@ -274,3 +274,227 @@ impl Chunk {
         self.len = 0;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! Run on the host from the root crate (`tests/ssd0323_driver.rs`
+    //! includes this file): the firmware crate itself builds for thumb only.
+    use super::*;
+    use core::cell::RefCell;
+    use core::convert::Infallible;
+    use embedded_hal::digital::ErrorType as PinErrorType;
+    use embedded_hal::spi::{ErrorType, Operation};
+    use std::rc::Rc;
+
+    /// What the controller does with the bytes, as QEMU's `ssd0323.c`
+    /// models it: commands with their argument counts, a column/row window
+    /// and horizontal address increment, 64 × 80 bytes of RAM.
+    struct Model {
+        dc_high: bool,
+        pending: Vec<u8>,
+        ram: Vec<u8>,
+        col: usize,
+        row: usize,
+        cols: (usize, usize),
+        rows: (usize, usize),
+    }
+
+    impl Model {
+        fn new() -> Self {
+            Self {
+                dc_high: false,
+                pending: Vec::new(),
+                ram: vec![0xAA; 64 * 80],
+                col: 0,
+                row: 0,
+                cols: (0, 63),
+                rows: (0, 79),
+            }
+        }
+
+        fn byte(&mut self, b: u8) {
+            if self.dc_high {
+                self.ram[self.col + 64 * self.row] = b;
+                self.col += 1;
+                if self.col > self.cols.1 {
+                    self.col = self.cols.0;
+                    self.row += 1;
+                }
+                if self.row > self.rows.1 {
+                    self.row = self.rows.0;
+                }
+                return;
+            }
+            self.pending.push(b);
+            let args = match self.pending[0] {
+                0x15 | 0x75 => 2,
+                0x81 | 0xA0 | 0xA1 | 0xA2 | 0xA8 | 0xAD | 0xB1 | 0xB2 | 0xB3 | 0xBC | 0xBE
+                | 0xBF => 1,
+                0xB8 => 8,
+                0x84..=0x86 | 0xA4..=0xA7 | 0xAE | 0xAF | 0xE3 => 0,
+                other => panic!("unknown command 0x{other:02x}"),
+            };
+            if self.pending.len() == args + 1 {
+                let p = core::mem::take(&mut self.pending);
+                match p[0] {
+                    0x15 => {
+                        self.cols = (usize::from(p[1]) % 64, usize::from(p[2]) % 64);
+                        self.col = self.cols.0;
+                    }
+                    0x75 => {
+                        self.rows = (usize::from(p[1]) % 80, usize::from(p[2]) % 80);
+                        self.row = self.rows.0;
+                    }
+                    _ => {}
+                }
+            }
+        }
+
+        /// The level of panel pixel (x, y).
+        fn level(&self, x: usize, y: usize) -> u8 {
+            let b = self.ram[x / 2 + 64 * y];
+            if x.is_multiple_of(2) {
+                b >> 4
+            } else {
+                b & 0x0F
+            }
+        }
+    }
+
+    #[derive(Clone)]
+    struct Bus(Rc<RefCell<Model>>);
+    struct Dc(Rc<RefCell<Model>>);
+
+    impl ErrorType for Bus {
+        type Error = Infallible;
+    }
+    impl SpiDevice<u8> for Bus {
+        fn transaction(&mut self, ops: &mut [Operation<'_, u8>]) -> Result<(), Infallible> {
+            for op in ops {
+                if let Operation::Write(bytes) = op {
+                    bytes.iter().for_each(|b| self.0.borrow_mut().byte(*b));
+                }
+            }
+            Ok(())
+        }
+    }
+    impl PinErrorType for Dc {
+        type Error = Infallible;
+    }
+    impl OutputPin for Dc {
+        fn set_low(&mut self) -> Result<(), Infallible> {
+            self.0.borrow_mut().dc_high = false;
+            Ok(())
+        }
+        fn set_high(&mut self) -> Result<(), Infallible> {
+            self.0.borrow_mut().dc_high = true;
+            Ok(())
+        }
+    }
+
+    fn panel() -> (Ssd0323<Bus, Dc>, Rc<RefCell<Model>>) {
+        let model = Rc::new(RefCell::new(Model::new()));
+        let mut display = Ssd0323::new(Bus(model.clone()), Dc(model.clone()));
+        display.init().unwrap();
+        (display, model)
+    }
+
+    /// A level that differs per pixel: (x + 3y) mod 16.
+    fn pattern(p: Point) -> Gray4 {
+        Gray4::new(((p.x + 3 * p.y).rem_euclid(16)) as u8)
+    }
+
+    #[test]
+    fn init_is_accepted_and_a_full_frame_is_exact() {
+        let (mut display, model) = panel();
+        let area = display.bounding_box();
+        display
+            .fill_contiguous(&area, area.points().map(pattern))
+            .unwrap();
+        let m = model.borrow();
+        assert!(m.pending.is_empty(), "a command is left incomplete");
+        for p in area.points() {
+            assert_eq!(
+                m.level(p.x as usize, p.y as usize),
+                pattern(p).luma(),
+                "at {p}"
+            );
+        }
+    }
+
+    #[test]
+    fn an_even_area_touches_nothing_else() {
+        let (mut display, model) = panel();
+        let area = Rectangle::new(Point::new(10, 5), Size::new(6, 3));
+        display
+            .fill_contiguous(&area, area.points().map(pattern))
+            .unwrap();
+        let m = model.borrow();
+        for p in display.bounding_box().points() {
+            let want = if area.contains(p) {
+                pattern(p).luma()
+            } else {
+                0xA
+            };
+            assert_eq!(m.level(p.x as usize, p.y as usize), want, "at {p}");
+        }
+    }
+
+    #[test]
+    fn odd_edges_pad_only_the_byte_neighbour() {
+        let (mut display, model) = panel();
+        // Columns 3..=8: column 2 and column 9 share bytes with the edges.
+        let area = Rectangle::new(Point::new(3, 1), Size::new(6, 2));
+        display
+            .fill_contiguous(&area, area.points().map(pattern))
+            .unwrap();
+        let m = model.borrow();
+        for p in display.bounding_box().points() {
+            let want = if area.contains(p) {
+                pattern(p).luma()
+            } else if (p.x == 2 || p.x == 9) && (1..=2).contains(&p.y) {
+                PAD
+            } else {
+                0xA
+            };
+            assert_eq!(m.level(p.x as usize, p.y as usize), want, "at {p}");
+        }
+    }
+
+    #[test]
+    fn clipped_areas_skip_the_pixels_off_the_panel() {
+        let (mut display, model) = panel();
+        // Starts left of and above the panel, ends past its right edge.
+        let area = Rectangle::new(Point::new(-3, -2), Size::new(140, 4));
+        display
+            .fill_contiguous(&area, area.points().map(pattern))
+            .unwrap();
+        // Wholly off the panel: nothing changes.
+        let off = Rectangle::new(Point::new(200, 0), Size::new(4, 4));
+        display
+            .fill_contiguous(&off, off.points().map(pattern))
+            .unwrap();
+        let m = model.borrow();
+        for p in display.bounding_box().points() {
+            let want = if p.y < 2 { pattern(p).luma() } else { 0xA };
+            assert_eq!(m.level(p.x as usize, p.y as usize), want, "at {p}");
+        }
+    }
+
+    #[test]
+    fn single_pixels_land_and_clear_their_byte_neighbour() {
+        let (mut display, model) = panel();
+        display
+            .draw_iter([
+                Pixel(Point::new(5, 7), Gray4::new(9)),
+                Pixel(Point::new(64, 0), Gray4::new(3)),
+            ])
+            .unwrap();
+        let m = model.borrow();
+        assert_eq!((m.level(4, 7), m.level(5, 7), m.level(6, 7)), (PAD, 9, 0xA));
+        assert_eq!(
+            (m.level(63, 0), m.level(64, 0), m.level(65, 0)),
+            (0xA, 3, PAD)
+        );
+    }
+}
