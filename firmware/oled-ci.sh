@@ -49,6 +49,8 @@ boot() {
         -semihosting-config enable=on,target=native -icount shift=0 \
         -monitor "unix:$sock,server,nowait" -kernel "$elf" >"$log" 2>&1 </dev/null &
     local qemu=$!
+    # QEMU 7.2 prints "Timer with period zero, disabling" at this board's
+    # reset, before the CPU runs (it shows with -S too): not the firmware's.
     local waited=0
     until grep -q '^oled: frame drawn' "$log"; do
         if ! kill -0 "$qemu" 2>/dev/null; then
