@@ -153,7 +153,7 @@ fn rust_type(format: Format) -> Result<String, String> {
 /// The oled firmware's machine (issue 14): QEMU's LM3S6965EVB, its memory
 /// map, and its core clock. QEMU's Stellaris system control derives the
 /// clock from RCC's reset value: SYSDIV = 15, so 200 MHz / 16 = 12.5 MHz
-/// (80 ns per tick; `ci.sh`-style calibration loops confirm it).
+/// (80 ns per tick; `oled-ci.sh` checks it against a calibration loop).
 fn lm3s6965_machine() -> (&'static str, &'static str, u32) {
     ("memory-lm3s6965.x", "lm3s6965evb", 12_500_000)
 }
