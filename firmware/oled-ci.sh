@@ -34,7 +34,7 @@ if ((${#need_apt[@]})); then
 fi
 qemu-system-arm --version | head -1
 mkdir -p "$OUT"
-rm -f "$OUT"/*.ppm "$OUT"/*.pgm "$OUT"/*.log "$OUT"/*.sock
+rm -f "$OUT"/*.ppm "$OUT"/*.pgm "$OUT"/*.log
 
 echo "== build"
 (cd "$FW" && cargo build --quiet --release --target "$TARGET" --bin oled)
@@ -43,8 +43,10 @@ echo "== build"
 # boot ELF LOG PPM: runs the firmware, waits for its line, screendumps the
 # panel to PPM and quits QEMU.
 boot() {
-    local elf="$1" log="$2" ppm="$3" sock="$OUT/monitor.sock"
-    rm -f "$sock"
+    local elf="$1" log="$2" ppm="$3" sock
+    # A short path: a unix socket's name is limited to 107 bytes, and the
+    # checkout may be deep.
+    sock="$(mktemp -u /tmp/oled-monitor-XXXXXX.sock)"
     qemu-system-arm -machine lm3s6965evb -display none -serial null \
         -semihosting-config enable=on,target=native -icount shift=0 \
         -monitor "unix:$sock,server,nowait" -kernel "$elf" >"$log" 2>&1 </dev/null &
@@ -60,8 +62,12 @@ boot() {
         ((waited++ < WAIT_SECONDS * 5)) || { kill "$qemu"; cat "$log" >&2; fail "no 'oled: frame drawn' in ${WAIT_SECONDS}s"; }
         sleep 0.2
     done
-    python3 "$OUT/monitor.py" "$sock" "$ppm" || { kill "$qemu" 2>/dev/null; fail "screendump failed"; }
-    wait "$qemu" || true
+    python3 "$OUT/monitor.py" "$sock" "$ppm" || { kill "$qemu" 2>/dev/null; rm -f "$sock"; fail "screendump failed"; }
+    # `quit` ends QEMU; if it does not within 10 s, end it.
+    for _ in $(seq 50); do kill -0 "$qemu" 2>/dev/null || break; sleep 0.2; done
+    kill "$qemu" 2>/dev/null || true
+    wait "$qemu" 2>/dev/null || true
+    rm -f "$sock"
     cat "$log"
 }
 
