@@ -214,7 +214,7 @@ fn explain(scene: &FileScene, format: Format, auto: bool) -> Vec<String> {
     let analysis = Analysis::new(scene, format);
     if !auto {
         let mut lines = vec![format!(
-            "format {format} (explicit, {} path): silhouette error bound {} px",
+            "format {format} (explicit, {}): silhouette error bound {} px",
             path_name(analysis.path),
             bound(analysis.silhouette_bound)
         )];
@@ -227,7 +227,7 @@ fn explain(scene: &FileScene, format: Format, auto: bool) -> Vec<String> {
         return lines;
     }
     let mut lines = vec![format!(
-        "format auto -> {format}: the cheapest format whose silhouette error bound is under 1 px ({} px), on the {} path",
+        "format auto -> {format}: the cheapest format whose silhouette error bound is under 1 px ({} px), on the {}",
         bound(analysis.silhouette_bound),
         path_name(analysis.path)
     )];
@@ -286,11 +286,12 @@ fn metrics(c: &Comparison, analysis: &Analysis) -> Vec<String> {
     ]
 }
 
-/// How `--explain` names a render path.
-fn path_name(path: RenderPath) -> &'static str {
+/// How `--explain` names a render path, with why the span path does not
+/// apply.
+fn path_name(path: RenderPath) -> String {
     match path {
-        RenderPath::Spans => "exact span",
-        RenderPath::PerPixel => "per-pixel",
+        RenderPath::Spans => "exact span path".into(),
+        RenderPath::PerPixel { reason } => format!("per-pixel path, as {reason}"),
     }
 }
 

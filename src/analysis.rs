@@ -251,12 +251,12 @@ impl Analysis {
         let camera = scene.camera();
         let view = View::new(camera);
         let path = match Spans::for_scene(scene, format) {
-            Some(_) => RenderPath::Spans,
-            None => RenderPath::PerPixel,
+            Ok(_) => RenderPath::Spans,
+            Err(reason) => RenderPath::PerPixel { reason },
         };
         let rd = match path {
             RenderPath::Spans => Rounding::EXACT,
-            RenderPath::PerPixel => Rounding::new(format),
+            RenderPath::PerPixel { .. } => Rounding::new(format),
         };
         let w = rd.w;
         // The rounding of an input into the format, exactly: a scene whose

@@ -39,7 +39,7 @@ use heapless::Vec;
 use crate::color::{dither_on, quantize_rgb, shade};
 use crate::real::Real;
 use crate::scene::Scene;
-use crate::span::{RowRanges, RowWalk, Spans};
+use crate::span::{RowRanges, RowWalk, SpanRefusal, Spans};
 use crate::vector::Vec3;
 
 /// A sphere ready for the hit test, relative to the eye and rescaled.
@@ -99,14 +99,18 @@ pub enum RenderPath {
     /// depends only on the spheres covering it.
     Spans,
     /// A ray per pixel in the format's own arithmetic, rescaled per sphere
-    /// (every other scene and format).
-    PerPixel,
+    /// (every other scene and format), and why the span path does not
+    /// apply.
+    PerPixel {
+        /// Why the span path refuses the scene in this format.
+        reason: SpanRefusal,
+    },
 }
 
 #[derive(Debug, Clone)]
 enum Path<S, const N: usize> {
     Spans(Spans<N>),
-    PerPixel(PerPixel<S, N>),
+    PerPixel(PerPixel<S, N>, SpanRefusal),
 }
 
 /// The per-pixel path's prepared geometry.
@@ -142,8 +146,8 @@ impl<S: Real, const N: usize> Renderer<S, N> {
             let _ = colors.push(shade(scene.ambient(), sphere.ambient()));
         }
         let path = match Spans::for_scene(scene, S::FORMAT) {
-            Some(spans) => Path::Spans(spans),
-            None => Path::PerPixel(PerPixel::new(scene)),
+            Ok(spans) => Path::Spans(spans),
+            Err(reason) => Path::PerPixel(PerPixel::new(scene), reason),
         };
         Self {
             size: scene.camera().size(),
@@ -157,7 +161,7 @@ impl<S: Real, const N: usize> Renderer<S, N> {
     pub const fn path(&self) -> RenderPath {
         match self.path {
             Path::Spans(_) => RenderPath::Spans,
-            Path::PerPixel(_) => RenderPath::PerPixel,
+            Path::PerPixel(_, reason) => RenderPath::PerPixel { reason },
         }
     }
 
@@ -175,7 +179,7 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         }
         match &self.path {
             Path::Spans(spans) => spans.trace(row, col),
-            Path::PerPixel(per_pixel) => per_pixel.trace(self.size, row, col),
+            Path::PerPixel(per_pixel, _) => per_pixel.trace(self.size, row, col),
         }
     }
 
@@ -207,7 +211,7 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         let cursor = Cursor::new(&clipped);
         match &self.path {
             Path::Spans(spans) => Colors::Spans(SpanPixels::new(self, spans, &clipped)),
-            Path::PerPixel(per_pixel) => Colors::PerPixel(PerPixelColors {
+            Path::PerPixel(per_pixel, _) => Colors::PerPixel(PerPixelColors {
                 renderer: self,
                 per_pixel,
                 cursor,
@@ -246,7 +250,7 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         // are the larger).
         match &self.path {
             Path::Spans(spans) => self.fill_spans(target, &clipped, spans),
-            Path::PerPixel(per_pixel) => self.fill_per_pixel(target, &clipped, per_pixel),
+            Path::PerPixel(per_pixel, _) => self.fill_per_pixel(target, &clipped, per_pixel),
         }
     }
 

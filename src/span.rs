@@ -58,6 +58,55 @@ const LIMIT: i128 = 1 << 122;
 /// then below `2^252`, inside [`Wide`]'s `2^255`.
 const WIDE_LIMIT_EXP: i32 = 250;
 
+/// Why a scene renders per pixel instead of on the exact span path: the
+/// reason [`crate::RenderPath::PerPixel`] carries, and `render --explain`
+/// prints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpanRefusal {
+    /// The format is floating point, or fixed point wider than 32 bits:
+    /// its values are not integers of at most 32 bits.
+    NotNarrowFixedPoint,
+    /// A value is not an integer multiple of the format's step within 32
+    /// bits (a value the format itself cannot hold).
+    OffGrid,
+    /// The eye is on or inside this sphere (by index): its rays start
+    /// inside and take the far root, which the span path does not model.
+    EyeInSphere {
+        /// The sphere's index in the scene.
+        sphere: usize,
+    },
+    /// A product of the exact tests could leave `i128` (`2^122`, or
+    /// `2^250` for the depth test's 256-bit term), or a direction or
+    /// offset could leave `i64`: the scene's magnitudes, times the grid's
+    /// scale, are too large for this many fraction bits.
+    ProductsTooLarge,
+    /// The grid has no rows or no columns.
+    EmptyGrid,
+    /// More spheres than the capacity.
+    CapacityExceeded,
+}
+
+impl core::fmt::Display for SpanRefusal {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::NotNarrowFixedPoint => {
+                f.write_str("the format is not fixed point of at most 32 bits")
+            }
+            Self::OffGrid => {
+                f.write_str("a value is not a multiple of the format's step within 32 bits")
+            }
+            Self::EyeInSphere { sphere } => write!(f, "the eye is on or inside sphere {sphere}"),
+            Self::ProductsTooLarge => f.write_str(
+                "a product of the exact tests could pass 2^122 (the magnitudes are too large for the fraction bits)",
+            ),
+            Self::EmptyGrid => f.write_str("the grid is empty"),
+            Self::CapacityExceeded => f.write_str("more spheres than the capacity"),
+        }
+    }
+}
+
+impl core::error::Error for SpanRefusal {}
+
 /// A sphere of the integer scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct SpanSphere {
@@ -114,8 +163,9 @@ fn raw(x: f64, frac: u32) -> Option<i64> {
     fits.then_some(scaled as i64)
 }
 
-fn raw3(v: [f64; 3], frac: u32) -> Option<[i64; 3]> {
-    Some([raw(v[0], frac)?, raw(v[1], frac)?, raw(v[2], frac)?])
+fn raw3(v: [f64; 3], frac: u32) -> Result<[i64; 3], SpanRefusal> {
+    let raw = |x| raw(x, frac).ok_or(SpanRefusal::OffGrid);
+    Ok([raw(v[0])?, raw(v[1])?, raw(v[2])?])
 }
 
 fn sub3(a: [i64; 3], b: [i64; 3]) -> [i64; 3] {
@@ -179,12 +229,13 @@ fn sign(x: i128) -> i32 {
 }
 
 impl<const N: usize> Spans<N> {
-    /// The integer scene, or `None` if a value is not an integer multiple
-    /// of `2^−F` within 32 bits, if the eye is on or inside a sphere, or if
-    /// a product of the exact tests could leave [`LIMIT`].
-    // Once per row or run: kept out of line, for flash.
+    /// The integer scene, or why there is none ([`SpanRefusal`]): a value
+    /// that is not an integer multiple of `2^−F` within 32 bits, the eye on
+    /// or inside a sphere, or a product of the exact tests that could leave
+    /// [`LIMIT`].
+    // Once per scene: kept out of line, for flash.
     #[inline(never)]
-    pub(crate) fn new<I>(input: &SpanInput, spheres: I) -> Option<Self>
+    pub(crate) fn new<I>(input: &SpanInput, spheres: I) -> Result<Self, SpanRefusal>
     where
         I: IntoIterator<Item = ([f64; 3], f64)>,
     {
@@ -195,7 +246,7 @@ impl<const N: usize> Spans<N> {
         let bl = raw3(input.bl, frac)?;
         let (rows, cols) = (input.size.height, input.size.width);
         if rows == 0 || cols == 0 {
-            return None;
+            return Err(SpanRefusal::EmptyGrid);
         }
         let g = gcd(rows, cols);
         let (kr, kc) = (i64::from(rows / g), i64::from(cols / g));
@@ -228,26 +279,25 @@ impl<const N: usize> Spans<N> {
 
         let mut out = Vec::new();
         let (mut f_max, mut c_max) = (0i64, 0i64);
-        for (center, radius) in spheres {
+        for (index, (center, radius)) in spheres.into_iter().enumerate() {
             let offset = sub3(raw3(center, frac)?, eye);
-            let radius = raw(radius, frac)?;
+            let radius = raw(radius, frac).ok_or(SpanRefusal::OffGrid)?;
             // |f_k| ≤ 2^32: the squares sum below 2^67.
             let power = dot(offset, offset) - i128::from(radius) * i128::from(radius);
             if power <= 0 {
-                return None; // the eye on or inside: the far root, per pixel
+                // The eye on or inside: the far root, per pixel.
+                return Err(SpanRefusal::EyeInSphere { sphere: index });
             }
+            let narrow = |v: i64| i32::try_from(v).map_err(|_| SpanRefusal::ProductsTooLarge);
             let sphere = SpanSphere {
-                offset: [
-                    i32::try_from(offset[0]).ok()?,
-                    i32::try_from(offset[1]).ok()?,
-                    i32::try_from(offset[2]).ok()?,
-                ],
-                radius: i32::try_from(radius).ok()?,
-                power: i64::try_from(power).ok()?,
+                offset: [narrow(offset[0])?, narrow(offset[1])?, narrow(offset[2])?],
+                radius: narrow(radius)?,
+                power: i64::try_from(power).map_err(|_| SpanRefusal::ProductsTooLarge)?,
             };
             f_max = offset.iter().fold(f_max, |m, &c| m.max(c.abs()));
             c_max = c_max.max(sphere.power);
-            out.push(sphere).ok()?;
+            out.push(sphere)
+                .map_err(|_| SpanRefusal::CapacityExceeded)?;
         }
 
         // The bounds in f64: every value below is a product of at most
@@ -276,9 +326,9 @@ impl<const N: usize> Spans<N> {
         // NaN (an infinite bound) is not below the limit either.
         let fits_wide = p_bound < crate::real::pow2_f64(WIDE_LIMIT_EXP);
         if !fits_i64 || !fits_wide || !bounds.iter().all(|&b| b < limit) {
-            return None;
+            return Err(SpanRefusal::ProductsTooLarge);
         }
-        Some(Self {
+        Ok(Self {
             size: input.size,
             origin,
             across,
@@ -289,15 +339,18 @@ impl<const N: usize> Spans<N> {
     }
 
     /// The integer scene of `scene` rendered in `format`: its values
-    /// rounded to the format, as [`Scene::to_format`] rounds them. `None`
-    /// for formats other than fixed point of at most 32 bits, and where
-    /// [`Spans::new`] refuses.
-    pub(crate) fn for_scene<T: Real>(scene: &Scene<T, N>, format: Format) -> Option<Self> {
+    /// rounded to the format, as [`Scene::to_format`] rounds them; or why
+    /// the span path refuses it. This one function decides the path, for
+    /// the renderer and the analysis alike.
+    pub(crate) fn for_scene<T: Real>(
+        scene: &Scene<T, N>,
+        format: Format,
+    ) -> Result<Self, SpanRefusal> {
         let Format::Fixed { bits, frac } = format else {
-            return None;
+            return Err(SpanRefusal::NotNarrowFixedPoint);
         };
         if bits > 32 {
-            return None;
+            return Err(SpanRefusal::NotNarrowFixedPoint);
         }
         let round = |v: crate::Vec3<T>| v.to_f64().to_array().map(|x| format.round(x));
         let camera = scene.camera();
@@ -1425,9 +1478,9 @@ mod tests {
         };
         let finest = (0..=24)
             .rev()
-            .find(|&f| Spans::<4>::new(&at(f), spheres).is_some())
+            .find(|&f| Spans::<4>::new(&at(f), spheres).is_ok())
             .unwrap();
-        assert!(Spans::<4>::new(&at(finest + 1), spheres).is_none());
+        assert!(Spans::<4>::new(&at(finest + 1), spheres).is_err());
         let s = Spans::<4>::new(&at(finest), spheres).unwrap();
         let ranges = s.row_ranges();
         for row in (0..4096).step_by(97).chain([0, 2047, 4095]) {
@@ -1452,19 +1505,29 @@ mod tests {
     #[test]
     fn refuses_what_it_cannot_do_exactly() {
         let inp = input(8, 8);
-        // The eye inside or on a sphere.
-        assert!(Spans::<1>::new(&inp, [([0.0, 0.0, -1.0], 0.5)]).is_none());
-        assert!(Spans::<1>::new(&inp, [([0.0, 0.0, 0.0], 1.0)]).is_none());
+        let refusal = |inp: &SpanInput, spheres: &[([f64; 3], f64)]| {
+            Spans::<1>::new(inp, spheres.iter().copied()).err()
+        };
+        // The eye inside or on a sphere, named by its index.
+        let inside = Some(SpanRefusal::EyeInSphere { sphere: 0 });
+        assert_eq!(refusal(&inp, &[([0.0, 0.0, -1.0], 0.5)]), inside);
+        assert_eq!(refusal(&inp, &[([0.0, 0.0, 0.0], 1.0)]), inside);
         // A value between the format's steps.
-        assert!(Spans::<1>::new(&inp, [([0.001, 0.0, 3.0], 1.0)]).is_none());
+        let off_grid = Some(SpanRefusal::OffGrid);
+        assert_eq!(refusal(&inp, &[([0.001, 0.0, 3.0], 1.0)]), off_grid);
         // Products past LIMIT: far spheres at a fine resolution.
         let fine = SpanInput {
             frac: 24,
             size: Size::new(4096, 4096),
             ..inp
         };
-        assert!(Spans::<1>::new(&fine, [([0.0, 0.0, 100.0], 1.0)]).is_none());
+        let large = Some(SpanRefusal::ProductsTooLarge);
+        assert_eq!(refusal(&fine, &[([0.0, 0.0, 100.0], 1.0)]), large);
         // Too many spheres for the capacity.
-        assert!(Spans::<1>::new(&inp, [([0.0, 0.0, 3.0], 1.0); 2]).is_none());
+        let full = Some(SpanRefusal::CapacityExceeded);
+        assert_eq!(refusal(&inp, &[([0.0, 0.0, 3.0], 1.0); 2]), full);
+        // Every reason reads as a sentence for `--explain`.
+        let sphere = SpanRefusal::EyeInSphere { sphere: 2 }.to_string();
+        assert_eq!(sphere, "the eye is on or inside sphere 2");
     }
 }

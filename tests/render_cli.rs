@@ -709,4 +709,23 @@ fn compare_and_explain_report() {
         stdout.starts_with("format i8f8 (explicit, exact span path): silhouette error bound "),
         "{stdout}"
     );
+    // A per-pixel render says why the span path does not apply.
+    let float = run(
+        &dir.0,
+        &[
+            &scene_path("demo.toml"),
+            "--out",
+            "c.png",
+            "--format",
+            "f32",
+            "--explain",
+        ],
+    );
+    let stdout = String::from_utf8(float.stdout).unwrap();
+    assert!(
+        stdout.starts_with(
+            "format f32 (explicit, per-pixel path, as the format is not fixed point of at most 32 bits): "
+        ),
+        "{stdout}"
+    );
 }
