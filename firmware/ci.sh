@@ -214,6 +214,13 @@ for target in "${TARGETS[@]}"; do
     echo "$target auto: flash $flash B (target $TARGET_FLASH: $(verdict "$flash" "$TARGET_FLASH")), peak stack $stack B (target $TARGET_STACK: $(verdict "$stack" "$TARGET_STACK"))"
 done
 
-echo "== footprint"
-"$FW/footprint.sh"
+echo "== footprint (the README's copy must be this run's)"
+"$FW/footprint.sh" | tee "$OUT/footprint.md"
+if [[ "${FORMATS[*]}" == "f32 i8f8 i16f16 i12f20 i32f32 auto" ]]; then
+    committed="$(sed -n '/<!-- footprint:begin -->/,/<!-- footprint:end -->/p' "$ROOT/README.md" | sed '1d;$d')"
+    if [[ "$committed" != "$(cat "$OUT/footprint.md")" ]]; then
+        diff <(echo "$committed") "$OUT/footprint.md" >&2 || true
+        fail "README.md's footprint table differs from this run's; copy $OUT/footprint.md between its footprint markers"
+    fi
+fi
 echo "firmware ci: all passed"
