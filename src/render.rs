@@ -36,7 +36,7 @@ use embedded_graphics_core::pixelcolor::{BinaryColor, Rgb888};
 use embedded_graphics_core::primitives::Rectangle;
 use heapless::Vec;
 
-use crate::color::{dither_on, quantize_rgb, shade};
+use crate::color::{quantize_rgb, shade};
 use crate::real::Real;
 use crate::scene::Scene;
 use crate::span::{RowWalk, Spans};
@@ -295,17 +295,14 @@ impl<S: Real, const N: usize> Renderer<S, N> {
 
     /// Renders the frame to a 1-bit panel (SSD1306-class OLED) with 4×4
     /// ordered dithering of each pixel's luma, so that ambient shades stay
-    /// visible. See [`crate::dither_on`].
+    /// visible: the part inside the target, through the [`crate::Dithered`]
+    /// adapter (which works for any area and any drawable).
     pub fn draw_dithered<D>(&self, target: &mut D) -> Result<(), D::Error>
     where
         D: DrawTarget<Color = BinaryColor>,
     {
-        let area = Rectangle::new(Point::zero(), self.size).intersection(&target.bounding_box());
-        let colors = self
-            .colors(&area)
-            .zip(points(area))
-            .map(|(color, (y, x))| BinaryColor::from(dither_on(color, x, y)));
-        target.fill_contiguous(&area, colors)
+        let area = target.bounding_box();
+        self.draw_area(&mut crate::dither::Dithered::new(target), &area)
     }
 }
 
@@ -509,15 +506,6 @@ impl<S: Real, const N: usize> Iterator for Colors<'_, S, N> {
             Self::PerPixel(colors) => colors.next(),
         }
     }
-}
-
-/// The (row, column) of every pixel of `area`, row-major; `area` must lie
-/// in the first quadrant (a clipped area does).
-fn points(area: Rectangle) -> impl Iterator<Item = (u32, u32)> {
-    let left = area.top_left.x.max(0) as u32;
-    let top = area.top_left.y.max(0) as u32;
-    let Size { width, height } = area.size;
-    (top..top + height).flat_map(move |row| (left..left + width).map(move |col| (row, col)))
 }
 
 #[cfg(test)]
