@@ -1,81 +1,120 @@
-//! `render SCENE.toml [--format FORMAT] [--out FILE] [--compare] [--explain] [--checksum]`
+//! `render SCENE.toml [--format FORMAT] [--out FILE] [--size WxH] [--compare] [--explain] [--checksum]`
 //!
 //! Renders a scene file in a number format, writes the image (`.png` or
 //! binary `.ppm`) atomically, and prints one summary line: the format, the
 //! size and the render time (with `--compare`, also the distance from the
-//! f64 reference).
+//! f64 reference). `render --help` lists the options.
 //!
-//! - `--format f64|f32|iNfM|auto` (default `auto`: the cheapest format whose
-//!   silhouette error bound is under one pixel).
-//! - `--out FILE` (default `render.png`).
-//! - `--compare` traces the f64 reference too, adds its distance to the
-//!   summary line and prints the full metrics. Without it the run does only
-//!   the render and the file: the reference costs more than the render.
-//! - `--explain` prints why the format was chosen, or its expected error.
-//! - `--checksum` prints `checksum=0xXXXXXXXX pixels=N`: 32-bit FNV-1a over
-//!   the frame in Rgb565, each raw value as two little-endian bytes, row-major
-//!   (the firmware prints the same line for the same scene and format).
+//! The frame is never held: each row is rendered ([`Renderer::colors`] over
+//! one row) and handed to the encoder, so that memory is one row whatever
+//! the resolution. The reported time is the sum of the rows' render times,
+//! without the encoding and the I/O.
 //!
-//! Any bad input exits with status 2 and one line on stderr, `render: ...`,
-//! and leaves no output file (an existing one is untouched).
+//! Exit status (see `shared/cli.rs`): 2 for a usage error, which includes a
+//! scene file that cannot be read or is invalid and a format that cannot
+//! hold the scene; 1 for a run-time failure (the image or stdout cannot be
+//! written). Either way stderr gets one line, `render: ...`, and no output
+//! file is left behind: the image goes to a temporary file that is renamed
+//! over `--out` only once complete, so an existing file is untouched.
 
-use std::ffi::OsString;
-use std::io::{self, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-use embedded_graphics::pixelcolor::{Rgb565, Rgb888};
+use clap::Parser;
+use embedded_graphics::pixelcolor::{Rgb565, Rgb888, RgbColor};
+use embedded_graphics::prelude::*;
+use embedded_graphics::primitives::Rectangle;
 use fixray::{
     Analysis, CANDIDATE_FORMATS, Comparison, FileScene, Format, FormatVisitor, FrameChecksum, Real,
     Reference, RenderPath, Renderer, SCENE_FILE_CAPACITY, auto_format, smallest_accepting_format,
     with_format,
 };
 
+#[path = "shared/cli.rs"]
+mod cli;
+// The frame buffer in there is the textbook baseline's; render streams.
+#[allow(dead_code)]
 #[path = "shared/image_file.rs"]
 mod image_file;
 
-use image_file::{RgbBuffer, image_kind, write_image};
+use cli::{Failure, Resolution};
+use image_file::{image_kind, write_rows};
 
-const USAGE: &str = "usage: render SCENE.toml [--format f64|f32|iNfM|auto] [--out FILE.png|FILE.ppm] [--compare] [--explain] [--checksum]";
+/// Renders a fixray scene file to a PNG or PPM image and prints the format,
+/// the size and the render time.
+#[derive(Debug, Parser)]
+#[command(name = "render", version)]
+struct Options {
+    /// The scene file (TOML, see the README's "Scene files").
+    #[arg(value_name = "SCENE.toml")]
+    scene: PathBuf,
+    /// The number format: f64, f32, iNfM for a signed fixed type of 16, 32
+    /// or 64 bits (i8f8, i16f16, i12f20, i32f32, …), or auto, the cheapest
+    /// whose silhouette error bound is under one pixel.
+    #[arg(long, value_name = "FORMAT", default_value = "auto", value_parser = parse_format)]
+    format: FormatChoice,
+    /// The output image; its name must end in .png or .ppm (binary P6).
+    #[arg(long, value_name = "FILE", default_value = "render.png")]
+    out: PathBuf,
+    /// Render WIDTHxHEIGHT pixels instead of the scene's resolution, with
+    /// the same camera (each in 1..=16384).
+    #[arg(long, value_name = "WxH")]
+    size: Option<Resolution>,
+    /// Also trace the f64 reference; print its distance and full metrics.
+    #[arg(long)]
+    compare: bool,
+    /// Print why the format was chosen, or the error to expect from it.
+    #[arg(long)]
+    explain: bool,
+    /// Print checksum=0xXXXXXXXX pixels=N: FNV-1a over the frame in Rgb565,
+    /// the value the firmware prints for the same scene and format.
+    #[arg(long)]
+    checksum: bool,
+}
+
+/// `--format`: a format, or `None` for `auto`.
+#[derive(Debug, Clone, Copy)]
+struct FormatChoice(Option<Format>);
 
 fn main() -> ExitCode {
-    match run(std::env::args_os().skip(1).collect()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            // One line, whatever the message holds (a file name may contain a newline).
-            eprintln!("render: {}", message.replace(['\n', '\r'], " "));
-            ExitCode::from(2)
-        }
+    match cli::parse::<Options>("render") {
+        Ok(options) => cli::finish("render", run(&options)),
+        Err(code) => code,
     }
 }
 
-/// The whole job, top to bottom: options, scene, format, render, file, report.
-fn run(args: Vec<OsString>) -> Result<(), String> {
-    let Some(options) = Options::parse(args)? else {
-        return print(&[USAGE.to_owned()]);
-    };
-    let scene = fixray::load_scene(&options.scene).map_err(|e| e.to_string())?;
-    let format = match options.format {
-        Some(format) => check_accepts(&scene, format)?,
+/// The whole job, top to bottom: scene, format, render and file, report.
+fn run(options: &Options) -> Result<(), Failure> {
+    check_output(&options.out)?;
+    let mut scene = fixray::load_scene(&options.scene).map_err(Failure::usage)?;
+    if let Some(Resolution { width, height }) = options.size {
+        scene = scene
+            .with_size(width, height)
+            .map_err(|e| Failure::usage(format_args!("--size {width}x{height}: {e}")))?;
+    }
+    let format = match options.format.0 {
+        Some(format) => check_accepts(&scene, format).map_err(Failure::Usage)?,
         None => auto_format(&scene),
     };
     let mut report = Vec::new();
     if options.explain {
-        report.extend(explain(&scene, format, options.format.is_none()));
+        report.extend(explain(&scene, format, options.format.0.is_none()));
     }
     let frame = with_format(
         format,
         RenderIn {
             scene: &scene,
+            out: &options.out,
             compare: options.compare,
+            checksum: options.checksum,
         },
     )?;
-    write_image(&options.out, &frame.image)?;
+    let size = scene.camera().size();
     let summary = format!(
         "{format} {}x{} rendered in {:.1} ms to {}",
-        frame.image.size.width,
-        frame.image.size.height,
+        size.width,
+        size.height,
         frame.elapsed.as_secs_f64() * 1e3,
         options.out.display(),
     );
@@ -86,113 +125,32 @@ fn run(args: Vec<OsString>) -> Result<(), String> {
         }
         None => report.push(summary),
     }
-    if options.checksum {
-        report.push(format!(
-            "checksum=0x{:08x} pixels={}",
-            frame.checksum(),
-            frame.pixels()
-        ));
+    if let Some(checksum) = frame.checksum {
+        let pixels = u64::from(size.width) * u64::from(size.height);
+        report.push(format!("checksum=0x{checksum:08x} pixels={pixels}"));
     }
     print(&report)
 }
 
-/// The command line.
-#[derive(Debug)]
-struct Options {
-    scene: PathBuf,
-    /// `None` is `auto`.
-    format: Option<Format>,
-    out: PathBuf,
-    compare: bool,
-    explain: bool,
-    checksum: bool,
-}
-
-impl Options {
-    /// Parses the arguments; `Ok(None)` asks for the usage text (`--help`).
-    fn parse(args: Vec<OsString>) -> Result<Option<Self>, String> {
-        let mut scene = None;
-        let mut format = None;
-        let mut out = None;
-        let (mut compare, mut explain, mut checksum) = (false, false, false);
-        let mut args = args.into_iter();
-        while let Some(arg) = args.next() {
-            let text = arg.to_str().unwrap_or("");
-            // `--format=X` is accepted as well as `--format X`.
-            let (flag, inline) = match text.split_once('=') {
-                Some((flag, value)) if flag.starts_with("--") => {
-                    (flag, Some(OsString::from(value)))
-                }
-                _ => (text, None),
-            };
-            let mut value = |name: &str| {
-                inline
-                    .clone()
-                    .or_else(|| args.next())
-                    .ok_or_else(|| format!("{name} needs a value; {USAGE}"))
-            };
-            match flag {
-                "-h" | "--help" => return Ok(None),
-                "--format" => {
-                    set_once(&mut format, "--format", parse_format(&value("--format")?)?)?
-                }
-                "--out" => set_once(&mut out, "--out", output_path(value("--out")?)?)?,
-                "--compare" | "--explain" | "--checksum" if inline.is_some() => {
-                    return Err(format!("{flag} takes no value"));
-                }
-                "--compare" => compare = true,
-                "--explain" => explain = true,
-                "--checksum" => checksum = true,
-                _ if text.starts_with('-') && text != "-" => {
-                    return Err(format!("unknown option {text:?}; {USAGE}"));
-                }
-                _ => set_once(&mut scene, "SCENE.toml", PathBuf::from(arg))?,
-            }
-        }
-        let scene = scene.ok_or_else(|| format!("missing SCENE.toml; {USAGE}"))?;
-        let out = match out {
-            Some(out) => out,
-            None => output_path("render.png".into())?,
-        };
-        Ok(Some(Self {
-            scene,
-            format: format.flatten(),
-            out,
-            compare,
-            explain,
-            checksum,
-        }))
-    }
-}
-
-/// Stores an option's value, refusing a second one.
-fn set_once<T>(slot: &mut Option<T>, name: &str, value: T) -> Result<(), String> {
-    match slot.replace(value) {
-        None => Ok(()),
-        Some(_) => Err(format!("{name} given twice; {USAGE}")),
-    }
-}
-
-/// `Some(format)`, or `None` for `auto`.
-fn parse_format(value: &OsString) -> Result<Option<Format>, String> {
-    let text = value.to_string_lossy();
+/// `--format`'s value.
+fn parse_format(text: &str) -> Result<FormatChoice, String> {
     if text == "auto" {
-        return Ok(None);
+        return Ok(FormatChoice(None));
     }
     text.parse()
-        .map(Some)
-        .map_err(|e| format!("--format {text:?}: unknown format: {e}, or auto"))
+        .map(|format| FormatChoice(Some(format)))
+        .map_err(|e| format!("unknown format: {e}, or auto"))
 }
 
-/// The output file: it must end in `.png` or `.ppm`.
-fn output_path(value: OsString) -> Result<PathBuf, String> {
-    let path = PathBuf::from(value);
-    match image_kind(&path) {
-        Some(_) => Ok(path),
-        None => Err(format!(
+/// Refuses an `--out` whose name does not end in `.png` or `.ppm` (a path
+/// need not be UTF-8, so clap leaves this check to us).
+fn check_output(path: &Path) -> Result<(), Failure> {
+    match image_kind(path) {
+        Some(_) => Ok(()),
+        None => Err(Failure::usage(format_args!(
             "--out {}: the file name must end in .png or .ppm",
             path.display()
-        )),
+        ))),
     }
 }
 
@@ -294,72 +252,77 @@ fn path_name(path: RenderPath) -> &'static str {
     }
 }
 
-/// Prints report lines to stdout; a closed pipe is an error, not a panic.
-fn print(lines: &[String]) -> Result<(), String> {
-    let mut out = io::stdout().lock();
+/// Prints report lines to stdout; a closed pipe is a run-time failure, not
+/// a panic (the image is complete by then).
+fn print(lines: &[String]) -> Result<(), Failure> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
     lines
         .iter()
         .try_for_each(|line| writeln!(out, "{line}"))
         .and_then(|()| out.flush())
-        .map_err(|e| format!("stdout: {e}"))
+        .map_err(|e| Failure::runtime(format_args!("stdout: {e}")))
 }
 
-/// A rendered frame and how it compares with the reference.
+/// What rendering a frame to its file measured.
 struct Frame {
-    image: RgbBuffer,
+    /// The rows' render time, without encoding and I/O.
     elapsed: Duration,
     /// Against the f64 reference (`--compare`).
     comparison: Option<Comparison>,
+    /// The frame checksum the firmware prints too (`--checksum`).
+    checksum: Option<u32>,
 }
 
-impl Frame {
-    fn pixels(&self) -> u64 {
-        u64::from(self.image.size.width) * u64::from(self.image.size.height)
-    }
-
-    /// The frame checksum the firmware prints too ([`FrameChecksum`]).
-    fn checksum(&self) -> u32 {
-        let mut sum = FrameChecksum::new();
-        for p in self.image.rgb.chunks_exact(3) {
-            sum.push(Rgb565::from(Rgb888::new(p[0], p[1], p[2])));
-        }
-        sum.value()
-    }
-}
-
-/// Renders the scene in the visited format, timed, and (`compare`)
-/// compares it with the f64 reference.
+/// Renders the scene in the visited format row by row into the output
+/// file, timed, and (`compare`) compares it with the f64 reference.
 struct RenderIn<'a> {
     scene: &'a FileScene,
+    out: &'a Path,
     compare: bool,
+    checksum: bool,
 }
 
 impl FormatVisitor for RenderIn<'_> {
-    type Output = Result<Frame, String>;
+    type Output = Result<Frame, Failure>;
 
     fn visit<S: Real>(self) -> Self::Output {
         let scene = self.scene;
         // Rounding into the format can still refuse a value (a tiny radius
         // that rounds to 0): name it, and a format that holds it.
         let converted = scene.to_format::<S, SCENE_FILE_CAPACITY>().map_err(|e| {
-            format!(
+            Failure::usage(format_args!(
                 "{e} (in {}); the smallest format that accepts this scene is {}",
                 S::FORMAT,
                 smallest_accepting_format(scene)
-            )
+            ))
         })?;
         let renderer = Renderer::new(&converted);
-        let mut target = RgbBuffer::new(renderer.size())?;
-        let start = Instant::now();
-        let Ok(()) = renderer.draw(&mut target);
-        let elapsed = start.elapsed();
+        let size = renderer.size();
+        let mut elapsed = Duration::ZERO;
+        let mut checksum = self.checksum.then(FrameChecksum::new);
+        write_rows(self.out, size, |y, line| {
+            let start = Instant::now();
+            let row = Rectangle::new(Point::zero() + Size::new(0, y), Size::new(size.width, 1));
+            for (slot, color) in line.chunks_exact_mut(3).zip(renderer.colors(&row)) {
+                slot.copy_from_slice(&[color.r(), color.g(), color.b()]);
+            }
+            elapsed += start.elapsed();
+            if let Some(sum) = &mut checksum {
+                // Row-major, as the firmware streams it.
+                for pixel in line.chunks_exact(3) {
+                    sum.push(Rgb565::from(Rgb888::new(pixel[0], pixel[1], pixel[2])));
+                }
+            }
+        })
+        .map_err(Failure::Runtime)?;
         let comparison = self
             .compare
             .then(|| Comparison::new(&Reference::new(scene), &renderer));
         Ok(Frame {
-            image: target,
             elapsed,
             comparison,
+            checksum: checksum.map(|sum| sum.value()),
         })
     }
 }

@@ -181,6 +181,27 @@ impl<S: Real, const N: usize> Scene<S, N> {
         }
         Ok(scene)
     }
+
+    /// The same scene at another resolution: the camera's eye and view
+    /// plane are kept, and the grid becomes `width` columns × `height` rows.
+    /// Fails with [`SceneError::ResolutionOutOfRange`] outside
+    /// `1..=MAX_RESOLUTION`, as [`Camera::new`] does.
+    ///
+    /// ```
+    /// use fixray::{Camera, Scene, SceneError};
+    /// use embedded_graphics_core::geometry::Size;
+    /// let scene = Scene::<f32, 1>::new(Camera::lecture(160, 120)?, [1.0; 3], [0.0; 3])?;
+    /// assert_eq!(scene.with_size(64, 48)?.camera().size(), Size::new(64, 48));
+    /// assert!(matches!(scene.with_size(0, 48), Err(SceneError::ResolutionOutOfRange { .. })));
+    /// # Ok::<(), SceneError>(())
+    /// ```
+    pub fn with_size(&self, width: u32, height: u32) -> Result<Self, SceneError> {
+        let camera = Camera::new(self.camera.eye(), self.camera.view_plane(), width, height)?;
+        Ok(Self {
+            camera,
+            ..self.clone()
+        })
+    }
 }
 
 fn convert<T: Real>(value: f64, field: Field) -> Result<T, SceneError> {

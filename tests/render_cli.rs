@@ -1,7 +1,9 @@
-//! The `render` tool's contract (issue 2): every bad input exits non-zero
-//! with one line on stderr that names the problem and leaves no output file
-//! (an existing one byte-identical); good input writes a PPM or PNG and
-//! prints the summary and checksum lines.
+//! The `render` tool's contract (issues 2 and 12): every bad input exits
+//! with status 2 and every run-time failure with status 1, each with one
+//! line on stderr that names the problem, leaving no output file (an
+//! existing one byte-identical); good input writes a PPM or PNG and prints
+//! the summary and checksum lines; `--help` lists every option and
+//! `--version` prints the version.
 //!
 //! The example binary is built by this test with the test's own profile
 //! (`cargo build --example render`, plus `--release` under
@@ -146,6 +148,11 @@ fn run(dir: &Path, args: &[&str]) -> Output {
 /// with `render: ` and contains every one of `expected`, and leave the
 /// directory as it was.
 fn refuses(case: &str, scene: Option<&str>, extra: &[&str], expected: &[&str]) {
+    fails(2, case, scene, extra, expected);
+}
+
+/// As [`refuses`], with exit status `code`.
+fn fails(code: i32, case: &str, scene: Option<&str>, extra: &[&str], expected: &[&str]) {
     for existing in [false, true] {
         let dir = Scratch::new(case);
         if let Some(text) = scene {
@@ -175,7 +182,7 @@ fn refuses(case: &str, scene: Option<&str>, extra: &[&str], expected: &[&str]) {
             !output.status.success(),
             "{case}: exit 0; stderr {stderr:?}"
         );
-        assert_eq!(output.status.code(), Some(2), "{case}: {stderr:?}");
+        assert_eq!(output.status.code(), Some(code), "{case}: {stderr:?}");
         assert_eq!(lines.len(), 1, "{case}: not one stderr line: {stderr:?}");
         let line = lines[0];
         assert!(line.starts_with("render: "), "{case}: {line:?}");
@@ -382,7 +389,7 @@ fn unknown_format() {
         "format",
         Some(BASE),
         &["--format", "i9f9"],
-        &["\"i9f9\"", "unknown format"],
+        &["'i9f9'", "unknown format"],
     );
     refuses(
         "format-case",
@@ -451,15 +458,20 @@ fn command_line_misuse() {
         "option",
         Some(BASE),
         &["--colour"],
-        &["unknown option \"--colour\"", "usage"],
+        &["unexpected argument '--colour'", "--help"],
     );
     refuses(
         "no-value",
         Some(BASE),
         &["--format"],
-        &["--format needs a value"],
+        &["a value is required for '--format"],
     );
-    refuses("no-out", Some(BASE), &["--out"], &["--out needs a value"]);
+    refuses(
+        "no-out",
+        Some(BASE),
+        &["--out"],
+        &["a value is required for '--out"],
+    );
     refuses(
         "bad-out",
         Some(BASE),
@@ -470,9 +482,15 @@ fn command_line_misuse() {
         "twice",
         Some(BASE),
         &["--format", "f32", "--format", "f64"],
-        &["--format given twice"],
+        &["'--format <FORMAT>' cannot be used multiple times"],
     );
-    refuses("extra", Some(BASE), &["other.toml"], &["given twice"]);
+    refuses("flag-value", Some(BASE), &["--compare=yes"], &["--compare"]);
+    refuses(
+        "extra",
+        Some(BASE),
+        &["other.toml"],
+        &["unexpected argument 'other.toml'"],
+    );
     // No arguments at all.
     let dir = Scratch::new("no-args");
     let output = run(&dir.0, &[]);
@@ -480,10 +498,175 @@ fn command_line_misuse() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(stderr.lines().count(), 1, "{stderr:?}");
     assert!(
-        stderr.starts_with("render: missing SCENE.toml"),
+        stderr.starts_with(
+            "render: the following required arguments were not provided: <SCENE.toml>"
+        ),
         "{stderr:?}"
     );
     assert!(dir.listing().is_empty());
+}
+
+#[test]
+fn size_overrides_the_resolution() {
+    let dir = Scratch::new("size");
+    dir.write("scene.toml", BASE);
+    let output = run(&dir.0, &["scene.toml", "--size", "5x3", "--out", "a.ppm"]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{:?}", output);
+    assert!(stdout.contains(" 5x3 rendered"), "{stdout:?}");
+    let (w, h, _) = read_ppm(&std::fs::read(dir.0.join("a.ppm")).unwrap());
+    assert_eq!((w, h), (5, 3));
+    // The same image as a scene file of that size.
+    dir.write(
+        "five.toml",
+        &edit("width = 8\nheight = 6", "width = 5\nheight = 3"),
+    );
+    let output = run(&dir.0, &["five.toml", "--out", "b.ppm"]);
+    assert!(output.status.success(), "{:?}", output);
+    assert_eq!(
+        std::fs::read(dir.0.join("a.ppm")).unwrap(),
+        std::fs::read(dir.0.join("b.ppm")).unwrap()
+    );
+    refuses(
+        "size-zero",
+        Some(BASE),
+        &["--size", "0x3"],
+        &["--size 0x3", "1..=16384"],
+    );
+    refuses(
+        "size-over",
+        Some(BASE),
+        &["--size", "16385x1"],
+        &["--size 16385x1", "1..=16384"],
+    );
+    refuses(
+        "size-form",
+        Some(BASE),
+        &["--size", "5"],
+        &["'5'", "WIDTHxHEIGHT"],
+    );
+    refuses("size-number", Some(BASE), &["--size", "5xq"], &["\"q\""]);
+}
+
+#[test]
+fn help_lists_every_option() {
+    let dir = Scratch::new("help");
+    for flag in ["--help", "-h"] {
+        let output = run(&dir.0, &[flag]);
+        assert_eq!(output.status.code(), Some(0), "{output:?}");
+        assert!(output.stderr.is_empty(), "{output:?}");
+        let help = String::from_utf8_lossy(&output.stdout);
+        for option in [
+            "<SCENE.toml>",
+            "--format <FORMAT>",
+            "--out <FILE>",
+            "--size <WxH>",
+            "--compare",
+            "--explain",
+            "--checksum",
+            "--help",
+            "--version",
+        ] {
+            // A line of its own, with a description after the name.
+            let line = help
+                .lines()
+                .find(|line| {
+                    line.trim_start().starts_with(option) || line.contains(&format!(", {option}"))
+                })
+                .unwrap_or_else(|| panic!("{flag}: no line for {option} in {help}"));
+            assert!(
+                line.trim().len() > option.len() + 8,
+                "{flag}: {option} has no description: {line:?}"
+            );
+        }
+    }
+    assert!(dir.listing().is_empty());
+}
+
+#[test]
+fn version_prints_the_version() {
+    let dir = Scratch::new("version");
+    for flag in ["--version", "-V"] {
+        let output = run(&dir.0, &[flag]);
+        assert_eq!(output.status.code(), Some(0), "{output:?}");
+        assert_eq!(
+            String::from_utf8_lossy(&output.stdout),
+            format!("render {}\n", env!("CARGO_PKG_VERSION"))
+        );
+    }
+}
+
+#[test]
+fn run_time_failures_exit_1() {
+    // The inputs are fine, but the image cannot be written: a missing
+    // directory. Existing outputs stay as they were.
+    fails(
+        1,
+        "no-dir",
+        Some(BASE),
+        &["--out", "missing/out.png"],
+        &["missing/out.png", "cannot write the image"],
+    );
+    // The output name is taken by a directory: the complete image cannot
+    // be renamed over it, and the temporary file is removed again.
+    let dir = Scratch::new("taken");
+    dir.write("scene.toml", BASE);
+    std::fs::create_dir(dir.0.join("taken.png")).unwrap();
+    dir.write("taken.png/keep", "kept");
+    let before = dir.listing();
+    let output = run(&dir.0, &["scene.toml", "--out", "taken.png"]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr:?}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr:?}");
+    assert!(
+        stderr.starts_with("render: taken.png: cannot write the image"),
+        "{stderr:?}"
+    );
+    assert_eq!(dir.listing(), before);
+    assert_eq!(
+        std::fs::read_to_string(dir.0.join("taken.png/keep")).unwrap(),
+        "kept"
+    );
+}
+
+/// Arguments that are not UTF-8 are refused or used as paths, never a panic.
+#[cfg(unix)]
+#[test]
+fn non_utf8_arguments() {
+    use std::ffi::OsStr;
+    use std::os::unix::ffi::OsStrExt;
+    let dir = Scratch::new("non-utf8");
+    dir.write("scene.toml", BASE);
+    for args in [
+        vec![OsStr::from_bytes(b"\xff.toml")],
+        vec![
+            OsStr::new("scene.toml"),
+            OsStr::new("--format"),
+            OsStr::from_bytes(b"\xff"),
+        ],
+        vec![OsStr::new("scene.toml"), OsStr::from_bytes(b"--\xff")],
+    ] {
+        let output = Command::new(render_binary())
+            .args(&args)
+            .current_dir(&dir.0)
+            .env("RUST_BACKTRACE", "1")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr:?}");
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr:?}");
+        assert!(stderr.starts_with("render: "), "{stderr:?}");
+        assert!(!stderr.contains("panicked"), "{stderr:?}");
+    }
+    // A non-UTF-8 output name is a valid path.
+    let out = OsStr::from_bytes(b"\xff.ppm");
+    let output = Command::new(render_binary())
+        .args([OsStr::new("scene.toml"), OsStr::new("--out"), out])
+        .current_dir(&dir.0)
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{output:?}");
+    assert!(dir.0.join(out).exists());
 }
 
 /// The pixels of a binary P6 file with maxval 255.

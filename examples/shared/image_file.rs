@@ -1,6 +1,7 @@
-//! Image files for the host tools: an RGB frame buffer and atomic PNG/PPM
-//! writing, shared by `render` and the `textbook` baseline so that both do
-//! the same I/O.
+//! Image files for the host tools: atomic PNG/PPM writing, row by row
+//! ([`write_rows`], so that `render` holds one row, never the frame), and an
+//! RGB frame buffer for the `textbook` baseline, which draws whole frames.
+//! Both tools share it so that both do the same I/O.
 
 use std::convert::Infallible;
 use std::ffi::OsString;
@@ -15,7 +16,19 @@ use embedded_graphics::primitives::Rectangle;
 /// Writes `frame` to `path` in the encoding its name asks for, atomically
 /// (see [`write_atomically`]).
 pub fn write_image(path: &Path, frame: &RgbBuffer) -> Result<(), String> {
-    write_atomically(path, |file| encode(file, path, frame))
+    let stride = 3 * frame.size.width as usize;
+    write_rows(path, frame.size, |y, line| {
+        let start = y as usize * stride;
+        line.copy_from_slice(&frame.rgb[start..start + stride]);
+    })
+}
+
+/// Writes an image of `size` to `path` in the encoding its name asks for,
+/// atomically, one row at a time: `row(y, line)` fills row `y`'s RGB bytes
+/// (3 per pixel), top to bottom. Memory is one row and the encoder's
+/// state, whatever the height.
+pub fn write_rows(path: &Path, size: Size, row: impl FnMut(u32, &mut [u8])) -> Result<(), String> {
+    write_atomically(path, |file| encode(file, path, size, row))
 }
 
 /// The image encodings `render` writes.
@@ -116,27 +129,37 @@ impl DrawTarget for RgbBuffer {
     }
 }
 
-/// Encodes the frame as the output file's kind asks.
-fn encode(file: &mut BufWriter<File>, path: &Path, frame: &RgbBuffer) -> Result<(), String> {
+/// Encodes the rows as the output file's kind asks.
+fn encode(
+    file: &mut BufWriter<File>,
+    path: &Path,
+    size: Size,
+    mut row: impl FnMut(u32, &mut [u8]),
+) -> Result<(), String> {
+    let mut line = vec![0; 3 * size.width as usize];
     match image_kind(path) {
         Some(ImageKind::Ppm) => {
             // Binary P6, maxval 255: a header, then RGB bytes row-major.
-            write!(
-                file,
-                "P6\n{} {}\n255\n",
-                frame.size.width, frame.size.height
-            )
-            .and_then(|()| file.write_all(&frame.rgb))
-            .map_err(|e| e.to_string())
+            write!(file, "P6\n{} {}\n255\n", size.width, size.height).map_err(|e| e.to_string())?;
+            for y in 0..size.height {
+                row(y, &mut line);
+                file.write_all(&line).map_err(|e| e.to_string())?;
+            }
+            Ok(())
         }
         Some(ImageKind::Png) => {
-            let mut encoder = png::Encoder::new(file, frame.size.width, frame.size.height);
+            let mut encoder = png::Encoder::new(file, size.width, size.height);
             encoder.set_color(png::ColorType::Rgb);
             encoder.set_depth(png::BitDepth::Eight);
             let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-            writer
-                .write_image_data(&frame.rgb)
-                .map_err(|e| e.to_string())?;
+            // The stream writer filters and compresses each row as it
+            // arrives: it holds the previous row, not the image.
+            let mut stream = writer.stream_writer().map_err(|e| e.to_string())?;
+            for y in 0..size.height {
+                row(y, &mut line);
+                stream.write_all(&line).map_err(|e| e.to_string())?;
+            }
+            stream.finish().map_err(|e| e.to_string())?;
             writer.finish().map_err(|e| e.to_string())
         }
         None => Err(format!(
