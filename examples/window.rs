@@ -3,13 +3,23 @@
 //!
 //! ```text
 //! cargo run --example window --features simulator -- [SCENE.toml] [--format FORMAT] [--overlay]
+//!     [--size WxH] [--panel ideal|rgb565|oled]
 //! ```
 //!
 //! - Left / Right cycle the format: f64, f32, i32f32, i16f16, i12f20, i8f8,
 //!   auto (the default); 1–7 pick one directly.
 //! - O toggles the overlay: magenta marks every pixel whose visible sphere
 //!   differs from the f64 [`Reference`].
+//! - R reloads the scene file (kept as it was if the new one is invalid).
 //! - Q or Escape quits.
+//!
+//! `--panel` shows what a panel of the firmware shows: `rgb565` quantizes
+//! every colour to an SPI TFT's 16 bits, and `oled` dithers to 1 bit
+//! ([`Dithered`]) in the simulator's blue OLED theme with gaps between the
+//! pixels, as on an SSD1306.
+//!
+//! Whether a window can open is SDL's decision: where it cannot, SDL's own
+//! error is reported (exit status 1).
 //!
 //! The status line under the image names the format and counts the
 //! differing pixels (and how many of them are interior, i.e. not on a
@@ -20,20 +30,27 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use clap::{Parser, ValueEnum};
 use embedded_graphics::mono_font::MonoTextStyle;
 use embedded_graphics::mono_font::ascii::FONT_6X10;
-use embedded_graphics::pixelcolor::Rgb888;
+use embedded_graphics::pixelcolor::{BinaryColor, Rgb565, Rgb888};
 use embedded_graphics::prelude::*;
 use embedded_graphics::primitives::{PrimitiveStyle, Rectangle};
 use embedded_graphics::text::{Baseline, Text};
 use embedded_graphics_simulator::sdl2::Keycode;
 use embedded_graphics_simulator::{
-    OutputSettingsBuilder, SimulatorDisplay, SimulatorEvent, Window,
+    BinaryColorTheme, OutputSettings, OutputSettingsBuilder, SimulatorDisplay, SimulatorEvent,
+    Window,
 };
 use fixray::{
-    FileScene, Format, FormatVisitor, Real, Reference, Renderer, SCENE_FILE_CAPACITY, SceneError,
-    auto_format, load_scene, with_format,
+    Dithered, FileScene, Format, FormatVisitor, Real, Reference, Renderer, SCENE_FILE_CAPACITY,
+    SceneError, auto_format, load_scene, with_format,
 };
+
+#[path = "shared/cli.rs"]
+mod cli;
+
+use cli::{Failure, Resolution};
 
 /// The scene shown when no file is named.
 const DEFAULT_SCENE: &str = "scenes/demo.toml";
@@ -80,12 +97,9 @@ const MAX_SIDE: u32 = 2048;
 const TARGET_WINDOW_WIDTH: u32 = 800;
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("window: {message}");
-            ExitCode::from(2)
-        }
+    match cli::parse::<Args>("window") {
+        Ok(args) => cli::finish("window", run(&args)),
+        Err(code) => code,
     }
 }
 
@@ -97,13 +111,6 @@ enum Choice {
 }
 
 impl Choice {
-    fn parse(name: &str) -> Option<Self> {
-        match name {
-            "auto" => Some(Choice::Auto),
-            _ => name.parse().ok().map(Choice::Fixed),
-        }
-    }
-
     fn resolve(self, scene: &FileScene) -> Format {
         match self {
             Choice::Fixed(format) => format,
@@ -112,58 +119,92 @@ impl Choice {
     }
 }
 
-/// The command line.
-#[derive(Debug)]
-struct Args {
-    scene: PathBuf,
-    choice: Choice,
-    overlay: bool,
-}
-
-impl Args {
-    fn parse(mut args: impl Iterator<Item = String>) -> Result<Self, String> {
-        let mut scene = None;
-        let mut choice = Choice::Auto;
-        let mut overlay = false;
-        while let Some(arg) = args.next() {
-            match arg.as_str() {
-                "--format" => {
-                    let name = args
-                        .next()
-                        .ok_or("--format needs a value (f64, f32, iNfM or auto)")?;
-                    choice =
-                        Choice::parse(&name).ok_or_else(|| format!("unknown format {name:?}"))?;
-                }
-                "--overlay" => overlay = true,
-                _ if arg.starts_with('-') => return Err(format!("unknown option {arg:?}")),
-                _ if scene.is_none() => scene = Some(PathBuf::from(arg)),
-                _ => {
-                    return Err(format!(
-                        "unexpected argument {arg:?}: only one scene file is shown"
-                    ));
-                }
-            }
-        }
-        Ok(Self {
-            scene: scene.unwrap_or_else(|| PathBuf::from(DEFAULT_SCENE)),
-            choice,
-            overlay,
-        })
+/// `--format`'s value.
+fn parse_choice(name: &str) -> Result<Choice, String> {
+    match name {
+        "auto" => Ok(Choice::Auto),
+        _ => name
+            .parse()
+            .map(Choice::Fixed)
+            .map_err(|e| format!("unknown format: {e}, or auto")),
     }
 }
 
-fn run() -> Result<(), String> {
-    let args = Args::parse(std::env::args().skip(1))?;
-    let scene = load_scene(&args.scene).map_err(|e| e.to_string())?;
+/// Which panel the window imitates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Panel {
+    /// The renderer's own 24-bit colours.
+    Ideal,
+    /// An SPI TFT's 16-bit colours (ST7789, ILI9341).
+    Rgb565,
+    /// A 1-bit SSD1306 OLED: dithered, blue, with gaps between the pixels.
+    Oled,
+}
+
+/// A simulator window on a fixray scene file: switch the number format
+/// with Left/Right or 1-7, O toggles the overlay of pixels that differ
+/// from the f64 reference, R reloads the scene, Q quits.
+#[derive(Debug, Parser)]
+#[command(name = "window", version)]
+struct Args {
+    /// The scene file (TOML, see the README's "Scene files").
+    #[arg(value_name = "SCENE.toml", default_value = DEFAULT_SCENE)]
+    scene: PathBuf,
+    /// The first number format: f64, f32, iNfM (i16f16, i8f8, …) or auto.
+    #[arg(long, value_name = "FORMAT", default_value = "auto", value_parser = parse_choice)]
+    format: Choice,
+    /// Start with the overlay of pixels that differ from the reference.
+    #[arg(long)]
+    overlay: bool,
+    /// Show WIDTHxHEIGHT pixels instead of the scene's resolution, with the
+    /// same camera (each at most 2048 here; the render tool takes more).
+    #[arg(long, value_name = "WxH")]
+    size: Option<Resolution>,
+    /// The panel to imitate.
+    #[arg(long, value_enum, default_value_t = Panel::Ideal)]
+    panel: Panel,
+}
+
+/// The scene file, resized as `--size` asks; a usage error names the file.
+fn read_scene(args: &Args) -> Result<FileScene, Failure> {
+    let mut scene = load_scene(&args.scene).map_err(Failure::usage)?;
+    if let Some(Resolution { width, height }) = args.size {
+        scene = scene
+            .with_size(width, height)
+            .map_err(|e| Failure::usage(format_args!("--size {width}x{height}: {e}")))?;
+    }
     let size = scene.camera().size();
     if size.width > MAX_SIDE || size.height > MAX_SIDE {
-        return Err(format!(
+        return Err(Failure::usage(format_args!(
             "{}: {}×{} is too large for a window (at most {MAX_SIDE} a side); use the render tool",
             args.scene.display(),
             size.width,
             size.height
-        ));
+        )));
     }
+    Ok(scene)
+}
+
+/// Asks SDL whether a window can open here, so that its own error is
+/// reported on one line instead of the simulator's panic.
+fn check_sdl() -> Result<(), Failure> {
+    let context = sdl2::init().map_err(|e| Failure::runtime(format_args!("SDL: {e}")))?;
+    context
+        .video()
+        .map_err(|e| Failure::runtime(format_args!("SDL cannot open a window: {e}")))?;
+    // Dropped here: the simulator initializes SDL again itself.
+    Ok(())
+}
+
+/// What the event loop asks of `run`.
+enum Next {
+    Quit,
+    Reload,
+}
+
+fn run(args: &Args) -> Result<(), Failure> {
+    let mut scene = read_scene(args)?;
+    let size = scene.camera().size();
     let dumps: Vec<PathBuf> = ["EG_SIMULATOR_DUMP", "EG_SIMULATOR_DUMP_RAW"]
         .iter()
         .filter_map(|v| std::env::var_os(v).map(PathBuf::from))
@@ -172,43 +213,72 @@ fn run() -> Result<(), String> {
         // The simulator panics if it cannot write the PNG: check the folder.
         let folder = dump.parent().filter(|p| !p.as_os_str().is_empty());
         if folder.is_some_and(|f| !f.is_dir()) {
-            return Err(format!(
+            return Err(Failure::usage(format_args!(
                 "{}: no such folder to write the frame to",
                 dump.display()
-            ));
+            )));
         }
     }
-    let headless = !dumps.is_empty();
-    let has_screen = ["DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER"]
-        .iter()
-        .any(|v| std::env::var_os(v).is_some());
-    if !headless && !has_screen {
-        // SDL would panic opening the window; say what to do instead.
-        return Err("no display to open a window on (set DISPLAY, or EG_SIMULATOR_DUMP=FILE.png to write one frame)".into());
+    // A dump writes the first frame and exits without opening a window.
+    if dumps.is_empty() {
+        check_sdl()?;
     }
 
-    let reference = Reference::new(&scene);
     let display_size = Size::new(size.width.max(MIN_WIDTH), size.height + STATUS_HEIGHT);
     let mut display = SimulatorDisplay::<Rgb888>::new(display_size);
-    let scale = (TARGET_WINDOW_WIDTH / display_size.width).clamp(1, 4);
-    let settings = OutputSettingsBuilder::new().scale(scale).build();
-    let mut window = Window::new(&format!("fixray: {}", args.scene.display()), &settings);
-
-    let mut index = CHOICES.iter().position(|&c| c == args.choice);
-    let mut choice = args.choice;
+    let mut view = View::new(args.panel, display_size);
+    let mut window = Window::new(
+        &format!("fixray: {}", args.scene.display()),
+        &view.settings(display_size),
+    );
+    let mut choice = args.format;
     let mut overlay = args.overlay;
-    let mut frame = Frame::render(&scene, &reference, choice, &mut display);
-    frame.show(&mut display, overlay);
+    loop {
+        let reference = Reference::new(&scene);
+        let next = show(
+            &scene,
+            &reference,
+            (&mut choice, &mut overlay),
+            (&mut display, &mut view, &mut window),
+        );
+        match next {
+            Next::Quit => return Ok(()),
+            Next::Reload => match read_scene(args) {
+                Ok(new) if new.camera().size() == size => scene = new,
+                Ok(_) => eprintln!(
+                    "window: {}: reload: the size changed; restart to see it",
+                    args.scene.display()
+                ),
+                Err(Failure::Usage(e) | Failure::Runtime(e)) => {
+                    eprintln!("window: reload: {}", e.replace(['\n', '\r'], " "));
+                }
+            },
+        }
+    }
+}
+
+/// Shows `scene` until the user quits or asks for a reload.
+fn show(
+    scene: &FileScene,
+    reference: &Reference<'_, SCENE_FILE_CAPACITY>,
+    (choice, overlay): (&mut Choice, &mut bool),
+    (display, view, window): (&mut SimulatorDisplay<Rgb888>, &mut View, &mut Window),
+) -> Next {
+    let mut index = CHOICES.iter().position(|c| c == choice);
+    let mut frame = Frame::render(scene, reference, *choice, display);
+    frame.show(display, *overlay);
+    view.refresh(display);
 
     loop {
-        window.update(&display);
+        view.update(window, display);
         let mut next = None;
         let mut toggle = false;
         for event in window.events() {
             match event {
-                SimulatorEvent::Quit => return Ok(()),
+                SimulatorEvent::Quit => return Next::Quit,
                 SimulatorEvent::KeyDown { keycode, .. } => match keycode {
-                    Keycode::ESCAPE | Keycode::Q => return Ok(()),
+                    Keycode::ESCAPE | Keycode::Q => return Next::Quit,
+                    Keycode::R => return Next::Reload,
                     Keycode::O => toggle = !toggle,
                     // Several presses in one batch of events add up.
                     Keycode::RIGHT => next = Some(cycle(next.or(index), true)),
@@ -224,15 +294,70 @@ fn run() -> Result<(), String> {
         }
         // Both can arrive in one batch of events: apply both.
         if toggle {
-            overlay = !overlay;
+            *overlay = !*overlay;
         }
         if let Some(i) = next.filter(|&i| Some(i) != index) {
             index = Some(i);
-            choice = CHOICES.get(i).copied().unwrap_or(Choice::Auto);
-            frame = Frame::render(&scene, &reference, choice, &mut display);
+            *choice = CHOICES.get(i).copied().unwrap_or(Choice::Auto);
+            frame = Frame::render(scene, reference, *choice, display);
         }
         if toggle || next.is_some() {
-            frame.show(&mut display, overlay);
+            frame.show(display, *overlay);
+            view.refresh(display);
+        }
+    }
+}
+
+/// What the window shows of the Rgb888 display: the display itself, or a
+/// copy as the panel would show it.
+enum View {
+    Ideal,
+    Rgb565(SimulatorDisplay<Rgb565>),
+    Oled(SimulatorDisplay<BinaryColor>),
+}
+
+impl View {
+    fn new(panel: Panel, size: Size) -> Self {
+        match panel {
+            Panel::Ideal => Self::Ideal,
+            Panel::Rgb565 => Self::Rgb565(SimulatorDisplay::new(size)),
+            Panel::Oled => Self::Oled(SimulatorDisplay::new(size)),
+        }
+    }
+
+    /// The window's look: an OLED's blue theme and pixel gaps.
+    fn settings(&self, size: Size) -> OutputSettings {
+        let scale = (TARGET_WINDOW_WIDTH / size.width).clamp(1, 4);
+        match self {
+            Self::Oled(_) => OutputSettingsBuilder::new()
+                .scale(scale.max(2))
+                .pixel_spacing(1)
+                .theme(BinaryColorTheme::OledBlue)
+                .build(),
+            _ => OutputSettingsBuilder::new().scale(scale).build(),
+        }
+    }
+
+    /// Copies `source` as the panel shows it.
+    fn refresh(&mut self, source: &SimulatorDisplay<Rgb888>) {
+        let area = source.bounding_box();
+        let colors = area.points().map(|p| source.get_pixel(p));
+        match self {
+            Self::Ideal => {}
+            Self::Rgb565(panel) => {
+                let Ok(()) = panel.fill_contiguous(&area, colors.map(Rgb565::from));
+            }
+            Self::Oled(panel) => {
+                let Ok(()) = Dithered::new(panel).fill_contiguous(&area, colors);
+            }
+        }
+    }
+
+    fn update(&self, window: &mut Window, source: &SimulatorDisplay<Rgb888>) {
+        match self {
+            Self::Ideal => window.update(source),
+            Self::Rgb565(panel) => window.update(panel),
+            Self::Oled(panel) => window.update(panel),
         }
     }
 }
