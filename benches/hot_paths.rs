@@ -89,20 +89,6 @@ fn format<S: Real>(c: &mut Criterion, name: &str, bench: &FileScene) {
     });
 }
 
-/// The bench scene at `size × size`.
-fn resized(bench: &FileScene, size: u32) -> Result<FileScene, fixray::SceneError> {
-    let camera = bench.camera();
-    let mut scene = Scene::new(
-        Camera::new(camera.eye(), camera.view_plane(), size, size)?,
-        bench.ambient(),
-        bench.background(),
-    )?;
-    for sphere in bench.spheres() {
-        scene.push(*sphere)?;
-    }
-    Ok(scene)
-}
-
 /// The span path's costs, split (see the module docs).
 fn spans(c: &mut Criterion, bench: &FileScene) {
     let Ok(scene) = bench.to_format::<I5F11, SCENE_FILE_CAPACITY>() else {
@@ -128,8 +114,9 @@ fn spans(c: &mut Criterion, bench: &FileScene) {
     });
     for side in [128, 512, 2048] {
         // i20f12 is auto's choice at 2048² (i5f11's bound passes 1 px).
-        let Ok(frame) =
-            resized(bench, side).and_then(|s| s.to_format::<I20F12, SCENE_FILE_CAPACITY>())
+        let Ok(frame) = bench
+            .with_size(side, side)
+            .and_then(|s| s.to_format::<I20F12, SCENE_FILE_CAPACITY>())
         else {
             return;
         };

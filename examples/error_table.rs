@@ -24,6 +24,9 @@ use fixray::{
     SCENE_FILE_CAPACITY, Scene, Sphere, Vec3, auto_format, load_scene, with_format,
 };
 
+#[path = "shared/cli.rs"]
+mod cli;
+
 #[cfg(feature = "scene-file")]
 mod table {
     use super::*;
@@ -160,9 +163,20 @@ mod table {
     }
 }
 
+/// Prints the README's error-bound table: per format and scene, the
+/// silhouette error bound next to the error measured against the f64
+/// reference.
+#[derive(Debug, clap::Parser)]
+#[command(name = "error_table", version)]
+struct Options {}
+
 #[cfg(feature = "scene-file")]
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    table::main()
+fn main() -> std::process::ExitCode {
+    match cli::parse::<Options>("error_table") {
+        // The scenes are the repository's own: a failure is a run-time one.
+        Ok(Options {}) => cli::finish("error_table", table::main().map_err(cli::Failure::runtime)),
+        Err(code) => code,
+    }
 }
 
 #[cfg(not(feature = "scene-file"))]

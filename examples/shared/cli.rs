@@ -9,7 +9,10 @@
 //! - 2: a usage error: a bad option or value, or an input the user must
 //!   fix (a scene file that cannot be read or is invalid, a format that
 //!   cannot hold the scene, a size out of range).
-#![allow(dead_code, reason = "every tool includes this file and uses a part of it")]
+#![allow(
+    dead_code,
+    reason = "every tool includes this file and uses a part of it"
+)]
 
 use std::fmt::Display;
 use std::process::ExitCode;

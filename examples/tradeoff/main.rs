@@ -15,6 +15,9 @@
 //! straightforward f64 loop a user would write, timed in the same run on
 //! the same scene. The accuracy reference is `fixray::Reference`.
 
+#[path = "../shared/cli.rs"]
+mod cli;
+
 mod accuracy;
 mod firmware;
 mod measure;
@@ -29,8 +32,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use fixray::{
-    Analysis, Camera, FileScene, Format, FormatVisitor, Real, Reference, SCENE_FILE_CAPACITY,
-    Scene, SceneError,
+    Analysis, FileScene, Format, FormatVisitor, Real, Reference, SCENE_FILE_CAPACITY, SceneError,
 };
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -52,54 +54,51 @@ const FORMATS: [&str; 6] = ["f64", "f32", "i8f8", "i16f16", "i12f20", "i32f32"];
 /// The largest width or height of a scene in `--quick` mode.
 const QUICK_SIZE: u32 = 48;
 
-/// Command-line options.
-#[derive(Debug)]
+/// The speed/accuracy trade-off report: every number format against the
+/// f64 reference and the straightforward baselines, on host and firmware.
+#[derive(Debug, clap::Parser)]
+#[command(name = "tradeoff", version)]
 struct Options {
+    /// CI mode: scenes shrunk to at most 48×48, one run each, no firmware,
+    /// output to target/tradeoff-quick/.
+    #[arg(long)]
+    quick: bool,
+    /// Timings per median (default 7, or 1 with --quick).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    runs: Option<u64>,
+    /// The output directory (default docs/tradeoff/).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Skip the firmware builds and QEMU runs.
+    #[arg(long)]
+    no_firmware: bool,
+}
+
+/// The options with `--quick`'s defaults applied.
+#[derive(Debug)]
+struct Settings {
     quick: bool,
     runs: usize,
     out: PathBuf,
     firmware: bool,
 }
 
-fn parse_options(root: &Path) -> Result<Options, String> {
-    let mut options = Options {
-        quick: false,
-        runs: 7,
-        out: root.join("docs/tradeoff"),
-        firmware: true,
-    };
-    let mut out = None;
-    let mut runs = None;
-    let mut args = std::env::args().skip(1);
-    while let Some(arg) = args.next() {
-        match arg.as_str() {
-            "--quick" => options.quick = true,
-            "--no-firmware" => options.firmware = false,
-            "--runs" => {
-                let n = args.next().ok_or("--runs needs a number")?;
-                runs = Some(
-                    n.parse::<usize>()
-                        .ok()
-                        .filter(|&n| n > 0)
-                        .ok_or(format!("--runs {n}: expected a positive integer"))?,
-                );
-            }
-            "--out" => out = Some(PathBuf::from(args.next().ok_or("--out needs a directory")?)),
-            other => {
-                return Err(format!(
-                    "unknown argument {other:?}; usage: tradeoff [--quick] [--runs N] [--out DIR] [--no-firmware]"
-                ));
-            }
+impl Settings {
+    fn new(options: Options, root: &Path) -> Self {
+        let (runs, out) = if options.quick {
+            (1, root.join("target/tradeoff-quick"))
+        } else {
+            (7, root.join("docs/tradeoff"))
+        };
+        Self {
+            quick: options.quick,
+            runs: options
+                .runs
+                .map_or(runs, |n| usize::try_from(n).unwrap_or(usize::MAX)),
+            out: options.out.unwrap_or(out),
+            firmware: !options.quick && !options.no_firmware,
         }
     }
-    if options.quick {
-        options.runs = 1;
-        options.firmware = false;
-        options.out = root.join("target/tradeoff-quick");
-    }
-    options.runs = runs.unwrap_or(options.runs);
-    options.out = out.unwrap_or(options.out);
-    Ok(options)
 }
 
 /// What was measured for one format or baseline on one scene.
@@ -154,19 +153,18 @@ pub struct SceneReport {
 }
 
 fn main() -> ExitCode {
-    match run() {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("tradeoff: {e}");
-            ExitCode::FAILURE
-        }
+    match cli::parse::<Options>("tradeoff") {
+        // Every failure past the command line is a run-time one: the
+        // scenes are the repository's own.
+        Ok(options) => cli::finish("tradeoff", run(options).map_err(cli::Failure::Runtime)),
+        Err(code) => code,
     }
 }
 
-fn run() -> Result<(), String> {
+fn run(options: Options) -> Result<(), String> {
     let started = Instant::now();
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let options = parse_options(&root)?;
+    let options = Settings::new(options, &root);
     std::fs::create_dir_all(&options.out).map_err(|e| format!("{}: {e}", options.out.display()))?;
 
     let mut scenes = Vec::new();
@@ -320,12 +318,7 @@ fn shrink(scene: &FileScene, max: u32) -> Result<FileScene, SceneError> {
         return Ok(scene.clone());
     }
     let size = |n: u32| ((f64::from(n) * scale).round() as u32).max(1);
-    let camera = Camera::new(camera.eye(), camera.view_plane(), size(w), size(h))?;
-    let mut small = Scene::new(camera, scene.ambient(), scene.background())?;
-    for sphere in scene.spheres() {
-        small.push(*sphere)?;
-    }
-    Ok(small)
+    scene.with_size(size(w), size(h))
 }
 
 /// The firmware feature that builds what `row` measures, if any.

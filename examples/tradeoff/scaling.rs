@@ -147,7 +147,9 @@ pub fn measure(
         let mut points = Vec::new();
         for &size in &plan.resolutions {
             progress.set_message(format!("scaling: {} at {size}²", series.name()));
-            let scene = resized(bench, size).map_err(|e| format!("scaling scene: {e}"))?;
+            let scene = bench
+                .with_size(size, size)
+                .map_err(|e| format!("scaling scene: {e}"))?;
             points.push(point(
                 series,
                 &scene,
@@ -235,20 +237,6 @@ pub fn spheres_scene(n: usize, size: u32) -> Result<FileScene, SceneError> {
         scene.push(sphere)?;
     }
     Ok(scene)
-}
-
-/// `scene` rendered at `size × size`.
-fn resized(scene: &FileScene, size: u32) -> Result<FileScene, SceneError> {
-    let camera = scene.camera();
-    let mut out = Scene::new(
-        Camera::new(camera.eye(), camera.view_plane(), size, size)?,
-        scene.ambient(),
-        scene.background(),
-    )?;
-    for sphere in scene.spheres() {
-        out.push(*sphere)?;
-    }
-    Ok(out)
 }
 
 /// Fits the growth and flags the steps that are not linear.

@@ -29,8 +29,8 @@ pub struct ProcessTiming {
     pub runs: usize,
 }
 
-/// Builds `render` and `textbook`, writes the bench scene at
-/// [`PROCESS_SIZE`]² and times both processes `runs` times, alternating so
+/// Builds `render` and `textbook`, has both render the bench scene at
+/// [`PROCESS_SIZE`]² (`--size`) and times both processes `runs` times, alternating so
 /// that a noisy neighbour hits both alike.
 pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTiming, String> {
     let status = Command::new(env!("CARGO"))
@@ -43,28 +43,17 @@ pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTi
         return Err(format!("cargo build of render and textbook: {status}"));
     }
     std::fs::create_dir_all(work).map_err(|e| format!("{}: {e}", work.display()))?;
-    let bench = std::fs::read_to_string(root.join("scenes/bench.toml"))
-        .map_err(|e| format!("scenes/bench.toml: {e}"))?;
-    let resized: String = bench
-        .lines()
-        .map(|line| match line.split_once(" = ") {
-            Some(("width" | "height", _)) => {
-                format!(
-                    "{} = {PROCESS_SIZE}\n",
-                    line.split(' ').next().unwrap_or("")
-                )
-            }
-            _ => format!("{line}\n"),
-        })
-        .collect();
-    let scene = work.join("bench-2048.toml");
-    std::fs::write(&scene, resized).map_err(|e| format!("{}: {e}", scene.display()))?;
+    // Both tools resize the bench scene themselves (`--size`), so that the
+    // file they read is the repository's.
+    let scene = root.join("scenes/bench.toml");
+    let size = format!("{PROCESS_SIZE}x{PROCESS_SIZE}");
     let examples = root.join("target/release/examples");
     let out = work.join("frame.ppm");
     let time = |program: &str, extra: &[&str]| -> Result<f64, String> {
         let start = Instant::now();
         let output = Command::new(examples.join(program))
             .arg(&scene)
+            .args(["--size", &size])
             .args(extra)
             .arg("--out")
             .arg(&out)
