@@ -14,7 +14,8 @@
 //! silhouette pixel, 33 for "farther than the search radius"), followed by
 //! the number of wrong pixels. The guarantee is `measured ≤ max(⌈bound⌉, 1)`.
 
-// Scene files need the default feature `scene-file`; without it there is
+// Scene files need the feature `scene-file` (the dev-dependency of the
+// crate on itself turns it on for every example); without it there is
 // nothing to tabulate (see `main` at the end).
 #![cfg_attr(not(feature = "scene-file"), allow(unused))]
 
@@ -181,5 +182,5 @@ fn main() -> std::process::ExitCode {
 
 #[cfg(not(feature = "scene-file"))]
 fn main() {
-    eprintln!("error_table needs the feature scene-file (on by default)");
+    eprintln!("error_table needs the feature scene-file");
 }

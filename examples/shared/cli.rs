@@ -58,7 +58,7 @@ pub fn parse<T: Parser>(tool: &str) -> Result<T, ExitCode> {
     })
 }
 
-/// Runs `job` and turns its outcome into the exit status, printing a
+/// Turns a tool's outcome into the exit status, printing a
 /// failure as `tool: message` on one line.
 pub fn finish(tool: &str, outcome: Result<(), Failure>) -> ExitCode {
     match outcome {
