@@ -5,8 +5,8 @@
 //! size and the render time (with `--compare`, also the distance from the
 //! f64 reference). `render --help` lists the options.
 //!
-//! The frame is never held: each row is rendered ([`Renderer::colors`] over
-//! one row) and handed to the encoder, so that memory is one row whatever
+//! The frame is never held: each row is rendered ([`Renderer::draw_area`] into
+//! a one-row target) and handed to the encoder, so that memory is one row whatever
 //! the resolution. The reported time is the sum of the rows' render times,
 //! without the encoding and the I/O.
 //!
@@ -264,6 +264,62 @@ fn print(lines: &[String]) -> Result<(), Failure> {
         .map_err(|e| Failure::runtime(format_args!("stdout: {e}")))
 }
 
+/// Row `y` of the frame as a draw target over one row of RGB bytes: what
+/// `draw_area` draws of that row lands in it, and anything else is dropped.
+struct Row<'a> {
+    line: &'a mut [u8],
+    area: Rectangle,
+}
+
+impl<'a> Row<'a> {
+    fn new(line: &'a mut [u8], y: u32) -> Self {
+        // 3 bytes a pixel; the frame is at most 16384 wide.
+        let width = u32::try_from(line.len() / 3).unwrap_or(u32::MAX);
+        let area = Rectangle::new(Point::zero() + Size::new(0, y), Size::new(width, 1));
+        Self { line, area }
+    }
+}
+
+impl Dimensions for Row<'_> {
+    fn bounding_box(&self) -> Rectangle {
+        self.area
+    }
+}
+
+impl DrawTarget for Row<'_> {
+    type Color = Rgb888;
+    type Error = std::convert::Infallible;
+
+    fn draw_iter<I: IntoIterator<Item = Pixel<Rgb888>>>(
+        &mut self,
+        pixels: I,
+    ) -> Result<(), Self::Error> {
+        for Pixel(point, color) in pixels {
+            if point.y == self.area.top_left.y {
+                let at = usize::try_from(point.x).map_or(usize::MAX, |x| 3 * x);
+                if let Some(slot) = self.line.get_mut(at..at.saturating_add(3)) {
+                    slot.copy_from_slice(&[color.r(), color.g(), color.b()]);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The whole row, as `draw_area` sends it, is copied straight in.
+    fn fill_contiguous<I>(&mut self, area: &Rectangle, colors: I) -> Result<(), Self::Error>
+    where
+        I: IntoIterator<Item = Rgb888>,
+    {
+        if *area != self.area {
+            return self.draw_iter(area.points().zip(colors).map(|(p, c)| Pixel(p, c)));
+        }
+        for (slot, color) in self.line.chunks_exact_mut(3).zip(colors) {
+            slot.copy_from_slice(&[color.r(), color.g(), color.b()]);
+        }
+        Ok(())
+    }
+}
+
 /// What rendering a frame to its file measured.
 struct Frame {
     /// The rows' render time, without encoding and I/O.
@@ -303,10 +359,10 @@ impl FormatVisitor for RenderIn<'_> {
         let mut checksum = self.checksum.then(FrameChecksum::new);
         write_rows(self.out, size, |y, line| {
             let start = Instant::now();
-            let row = Rectangle::new(Point::zero() + Size::new(0, y), Size::new(size.width, 1));
-            for (slot, color) in line.chunks_exact_mut(3).zip(renderer.colors(&row)) {
-                slot.copy_from_slice(&[color.r(), color.g(), color.b()]);
-            }
+            let mut row = Row::new(line, y);
+            let area = row.bounding_box();
+            // `draw_area` streams the path's own iterator into the row.
+            let Ok(()) = renderer.draw_area(&mut row, &area);
             elapsed += start.elapsed();
             if let Some(sum) = &mut checksum {
                 // Row-major, as the firmware streams it.
