@@ -14,7 +14,8 @@
 //! silhouette pixel, 33 for "farther than the search radius"), followed by
 //! the number of wrong pixels. The guarantee is `measured ≤ max(⌈bound⌉, 1)`.
 
-// Scene files need the default feature `scene-file`; without it there is
+// Scene files need the feature `scene-file` (the dev-dependency of the
+// crate on itself turns it on for every example); without it there is
 // nothing to tabulate (see `main` at the end).
 #![cfg_attr(not(feature = "scene-file"), allow(unused))]
 
@@ -23,6 +24,9 @@ use fixray::{
     Analysis, Camera, Comparison, FileScene, Format, FormatVisitor, Real, Reference, Renderer,
     SCENE_FILE_CAPACITY, Scene, Sphere, Vec3, auto_format, load_scene, with_format,
 };
+
+#[path = "shared/cli.rs"]
+mod cli;
 
 #[cfg(feature = "scene-file")]
 mod table {
@@ -160,12 +164,23 @@ mod table {
     }
 }
 
+/// Prints the README's error-bound table: per format and scene, the
+/// silhouette error bound next to the error measured against the f64
+/// reference.
+#[derive(Debug, clap::Parser)]
+#[command(name = "error_table", version)]
+struct Options {}
+
 #[cfg(feature = "scene-file")]
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    table::main()
+fn main() -> std::process::ExitCode {
+    match cli::parse::<Options>("error_table") {
+        // The scenes are the repository's own: a failure is a run-time one.
+        Ok(Options {}) => cli::finish("error_table", table::main().map_err(cli::Failure::runtime)),
+        Err(code) => code,
+    }
 }
 
 #[cfg(not(feature = "scene-file"))]
 fn main() {
-    eprintln!("error_table needs the feature scene-file (on by default)");
+    eprintln!("error_table needs the feature scene-file");
 }

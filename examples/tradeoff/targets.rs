@@ -35,8 +35,8 @@ pub struct ProcessTiming {
     pub runs: usize,
 }
 
-/// Builds `render` and `textbook`, writes the bench scene at
-/// [`PROCESS_SIZE`]² and times both processes `runs` times, alternating so
+/// Builds `render` and `textbook`, has both render the bench scene at
+/// [`PROCESS_SIZE`]² (`--size`) and times both processes `runs` times, alternating so
 /// that a noisy neighbour hits both alike.
 pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTiming, String> {
     let status = Command::new(env!("CARGO"))
@@ -49,29 +49,15 @@ pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTi
         return Err(format!("cargo build of render and textbook: {status}"));
     }
     std::fs::create_dir_all(work).map_err(|e| format!("{}: {e}", work.display()))?;
-    let bench = std::fs::read_to_string(root.join("scenes/bench.toml"))
-        .map_err(|e| format!("scenes/bench.toml: {e}"))?;
-    let resized: String = bench
-        .lines()
-        .map(|line| match line.split_once(" = ") {
-            Some(("width" | "height", _)) => {
-                format!(
-                    "{} = {PROCESS_SIZE}\n",
-                    line.split(' ').next().unwrap_or("")
-                )
-            }
-            _ => format!("{line}\n"),
-        })
-        .collect();
-    let scene = work.join("bench-2048.toml");
-    std::fs::write(&scene, &resized).map_err(|e| format!("{}: {e}", scene.display()))?;
-    // The same scene without its spheres: what writing the frame costs.
-    let empty_text = resized
-        .split("[[sphere]]")
-        .next()
-        .unwrap_or_default()
-        .to_string();
-    let empty = work.join("bench-2048-empty.toml");
+    // Both tools resize the scenes themselves (`--size`), so that the
+    // bench file they read is the repository's.
+    let scene = root.join("scenes/bench.toml");
+    let size = format!("{PROCESS_SIZE}x{PROCESS_SIZE}");
+    // The same scene without its spheres: what parsing, setup and writing
+    // the frame cost, the floor of any renderer.
+    let bench = std::fs::read_to_string(&scene).map_err(|e| format!("scenes/bench.toml: {e}"))?;
+    let empty = work.join("bench-empty.toml");
+    let empty_text = bench.split("[[sphere]]").next().unwrap_or_default();
     std::fs::write(&empty, empty_text).map_err(|e| format!("{}: {e}", empty.display()))?;
     let examples = root.join("target/release/examples");
     let out = work.join("frame.ppm");
@@ -79,6 +65,7 @@ pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTi
         let start = Instant::now();
         let output = Command::new(examples.join(program))
             .arg(scene)
+            .args(["--size", &size])
             .args(extra)
             .arg("--out")
             .arg(&out)
