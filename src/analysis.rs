@@ -7,8 +7,10 @@
 //! two into the format's working magnitude `W` (see [`crate::Renderer`]),
 //! and forms every difference of points in a double-width intermediate. So
 //! no derived quantity (|e − q| + r, |s − e|, A, B, C) can leave the range:
-//! a format accepts a scene exactly when every input value fits it (and no
-//! radius rounds to zero).
+//! a format accepts a scene exactly when [`Scene::check_format`] does, the
+//! check of the one conversion [`Scene::to_format`]: every geometric input
+//! value fits it, no radius rounds to zero, and the rounded camera is not
+//! exactly degenerate. Colours are not values of the format.
 //!
 //! # Silhouette error
 //!
@@ -71,7 +73,7 @@
 //! fall between the reference's samples and so have no silhouette pixel;
 //! the bound still limits how far from the feature a wrong pixel can be.
 
-use crate::error::{Field, SceneError};
+use crate::error::SceneError;
 use crate::format::Format;
 use crate::real::{Real, pow2_f64};
 use crate::render::{RenderPath, fit_shift};
@@ -84,8 +86,10 @@ use crate::vector::Vec3;
 pub struct Analysis {
     /// The format analysed.
     pub format: Format,
-    /// The first input value that does not fit the format, if any; the
-    /// format then refuses the scene.
+    /// Why the format refuses the scene, if it does: the error
+    /// [`Scene::check_format`] gives, which is the error
+    /// [`Scene::to_format`] returns, so "accepted here" and "converts and
+    /// renders" are the same fact.
     pub refusal: Option<SceneError>,
     /// The silhouette error bound in pixels: every pixel farther than
     /// `max(bound, 1)` from a reference silhouette shows the reference's
@@ -247,7 +251,7 @@ impl Analysis {
     /// scene as given.
     pub fn new<T: Real, const N: usize>(scene: &Scene<T, N>, format: Format) -> Self {
         let input_rounding = T::FORMAT != format;
-        let refusal = first_misfit(scene, format, input_rounding);
+        let refusal = scene.check_format(format).err();
         let camera = scene.camera();
         let view = View::new(camera);
         let path = match Spans::for_scene(scene, format) {
@@ -430,53 +434,6 @@ fn band_arc(ra: f64, rb: f64, d: f64, error: f64) -> f64 {
     }
 }
 
-/// The first scene value that `format` cannot represent (with
-/// `input_rounding`, also a radius that rounds to zero).
-fn first_misfit<T: Real, const N: usize>(
-    scene: &Scene<T, N>,
-    format: Format,
-    input_rounding: bool,
-) -> Option<SceneError> {
-    let check = |values: &[T], field: Field| {
-        values
-            .iter()
-            .map(|v| v.to_f64())
-            .find(|&v| !format.fits(v))
-            .map(|value| SceneError::DoesNotFit {
-                field,
-                value,
-                format,
-            })
-    };
-    let vanishes = |r: f64| {
-        input_rounding && format.round(r).partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater)
-    };
-    let camera = scene.camera();
-    check(&camera.eye().to_array(), Field::Eye)
-        .or_else(|| {
-            (0u8..)
-                .zip(camera.view_plane())
-                .find_map(|(i, c)| check(&c.to_array(), Field::ViewPlane(i)))
-        })
-        // Colours are values of the format too: 1.0 does not fit I1F15.
-        .or_else(|| check(&scene.ambient(), Field::AmbientLight))
-        .or_else(|| check(&scene.background(), Field::Background))
-        .or_else(|| {
-            scene.spheres().iter().enumerate().find_map(|(i, s)| {
-                check(&s.center().to_array(), Field::SphereCenter(i))
-                    .or_else(|| check(&[s.radius()], Field::SphereRadius(i)))
-                    .or_else(|| check(&s.ambient(), Field::SphereAmbient(i)))
-                    .or_else(|| {
-                        let r = s.radius().to_f64();
-                        vanishes(r).then_some(SceneError::NonPositiveRadius {
-                            field: Field::SphereRadius(i),
-                            value: format.round(r),
-                        })
-                    })
-            })
-        })
-}
-
 /// Every format `auto` may pick, cheapest first: narrowest storage first,
 /// then the cheapest arithmetic (fixed before float at the same width).
 /// Within a width, more fraction bits mean a finer resolution after
@@ -548,14 +505,14 @@ pub fn smallest_accepting_format<T: Real, const N: usize>(scene: &Scene<T, N>) -
     CANDIDATE_FORMATS
         .iter()
         .copied()
-        .find(|&f| first_misfit(scene, f, T::FORMAT != f).is_none())
+        .find(|&f| scene.check_format(f).is_ok())
         .unwrap_or(Format::F64)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Camera, Sphere};
+    use crate::{Camera, Field, Sphere};
 
     #[test]
     fn candidates_are_complete_and_ordered() {
@@ -578,7 +535,7 @@ mod tests {
         assert_eq!(
             a.refusal,
             Some(SceneError::DoesNotFit {
-                field: Field::SphereCenter(0),
+                field: Field::SphereCenter(Some(0)),
                 value: 40000.0,
                 format: i16f16
             })

@@ -4,9 +4,37 @@
 use embedded_graphics_core::geometry::Size;
 
 use crate::error::{Field, SceneError};
+use crate::format::Format;
 use crate::real::Real;
-use crate::sphere::check_finite;
+use crate::validate::{
+    check_camera, check_degenerate_fixed, check_degenerate_float, check_finite,
+    check_parallelogram, check_resolution,
+};
 use crate::vector::Vec3;
+
+/// The lecture camera's eye and view-plane corners (TL, TR, BR, BL).
+pub(crate) fn lecture_values() -> (Vec3<f64>, [Vec3<f64>; 4]) {
+    let corner = |x: f64, y: f64| Vec3::new(x, y, 0.0);
+    (
+        Vec3::new(0.0, 0.0, -1.0),
+        [
+            corner(-1.0, 1.0),
+            corner(1.0, 1.0),
+            corner(1.0, -1.0),
+            corner(-1.0, -1.0),
+        ],
+    )
+}
+
+/// `x` in `T`, for a value already checked to fit (see
+/// [`crate::validate::round`], which rounds as this does).
+pub(crate) fn convert_checked<T: Real>(x: f64, field: Field) -> Result<T, SceneError> {
+    T::checked_from_f64(x).ok_or(SceneError::DoesNotFit {
+        field,
+        value: x,
+        format: T::FORMAT,
+    })
+}
 
 /// The largest width or height of the sampling grid.
 ///
@@ -38,98 +66,126 @@ pub struct Camera<S> {
 
 impl<S: Real> Camera<S> {
     /// Creates a camera, refusing non-finite values, a view plane that is
-    /// not a parallelogram (TL + BR = TR + BL) or is degenerate, an eye in
-    /// the plane of the view plane, and a width or height outside
-    /// `1..=MAX_RESOLUTION`.
+    /// not a parallelogram (TL + BR = TR + BL, up to the rounding of its
+    /// corners: 4 units in the last place of `S` and a relative 1e-9 for
+    /// corners written as decimals; the grid uses TL, TR and BL only), a
+    /// degenerate view plane, an eye in the plane of the view plane, and a
+    /// width or height outside `1..=MAX_RESOLUTION`.
     ///
-    /// The parallelogram test allows a few units in the last place of the
-    /// format, so that corners rounded from decimal (a view plane turned
-    /// away from the axes) are accepted; the grid uses TL, TR and BL only.
+    /// Degenerate means degenerate for these values, exactly: in fixed
+    /// point the cross and triple products are computed exactly in
+    /// integers, so an eye one unit of the format in front of the plane is
+    /// valid. In floating point they are computed in `f64`, and refused
+    /// only when within the bound of that computation's own rounding.
+    ///
+    /// ```
+    /// use fixed::types::I16F0;
+    /// use fixray::{Camera, SceneError, Vec3};
+    /// let n = |x: i16| I16F0::from_num(x);
+    /// let plane = [(-1, 1), (1, 1), (1, -1), (-1, -1)].map(|(x, y)| Vec3::new(n(x), n(y), n(0)));
+    /// // One unit in front of the plane: valid, even with no fraction bits.
+    /// assert!(Camera::new(Vec3::new(n(0), n(0), n(-1)), plane, 4, 4).is_ok());
+    /// assert_eq!(Camera::new(Vec3::new(n(7), n(3), n(0)), plane, 4, 4), Err(SceneError::EyeInViewPlane));
+    /// ```
     pub fn new(
         eye: Vec3<S>,
         view_plane: [Vec3<S>; 4],
         width: u32,
         height: u32,
     ) -> Result<Self, SceneError> {
-        if !(1..=MAX_RESOLUTION).contains(&width) || !(1..=MAX_RESOLUTION).contains(&height) {
-            return Err(SceneError::ResolutionOutOfRange { width, height });
-        }
-        check_finite(eye.to_array(), Field::Eye)?;
+        check_resolution(width, height)?;
+        check_finite(&eye.to_f64().to_array(), Field::Eye)?;
         for (i, corner) in (0u8..).zip(view_plane) {
-            check_finite(corner.to_array(), Field::ViewPlane(i))?;
+            check_finite(&corner.to_f64().to_array(), Field::ViewPlane(i))?;
         }
-        let points = [
-            view_plane[0],
-            view_plane[1],
-            view_plane[2],
-            view_plane[3],
-            eye,
-        ]
-        .map(Vec3::to_f64);
-        let magnitude = points.iter().fold(0.0f64, |m, v| m.max(v.max_abs()));
-        // Rounding slack: a few units in the last place of the inputs, plus
-        // a relative 1e-9 for corners written as rounded decimals.
-        let slack = 4.0 * S::FORMAT.ulp_at(magnitude);
-        // Test in coordinates scaled by a power of two (exact) to about 1:
-        // the products below would overflow f64 for coordinates near 1e77
-        // and underflow near 1e-77, and every such value is a valid f64.
-        let unit = crate::real::pow2_f64(-libm::frexp(magnitude).1);
-        let [tl, tr, br, bl, e] = points.map(|p| p.scale(unit));
-        let slack = slack * unit;
-        let across = tr.minus(tl);
-        let down = bl.minus(tl);
-        let extent = across.length().max(down.length());
-        let slack = slack + 1e-9 * extent;
-        let residual = tl.plus(br).minus(tr).minus(bl).max_abs();
-        if residual.is_nan() || residual > slack {
-            return Err(SceneError::NotParallelogram {
-                residual: residual / unit,
-            });
+        check_parallelogram(view_plane.map(Vec3::to_f64), S::FORMAT)?;
+        let [tl, tr, br, bl] = view_plane;
+        let points = [tl, tr, br, bl, eye];
+        // The raw integers of fixed point, exact even where `to_f64` rounds.
+        let raw = |v: Vec3<S>| -> Option<[i64; 3]> {
+            Some([v.x.raw_bits()?, v.y.raw_bits()?, v.z.raw_bits()?])
+        };
+        match (raw(tl), raw(tr), raw(br), raw(bl), raw(eye)) {
+            (Some(tl), Some(tr), Some(br), Some(bl), Some(e)) => {
+                check_degenerate_fixed([tl, tr, br, bl, e])?;
+            }
+            _ => check_degenerate_float(points.map(|p| p.to_f64().to_array()))?,
         }
-        let normal = across.cross(down);
-        let area = normal.length();
-        // NaN-safe: a NaN area or extent is degenerate too.
-        if area.is_nan() || area <= 1e-12 * extent * extent || extent.is_nan() || extent <= 0.0 {
-            return Err(SceneError::DegenerateViewPlane);
-        }
-        let eye_distance = libm::fabs(normal.dot(e.minus(tl))) / area;
-        if eye_distance.is_nan() || eye_distance <= slack {
-            return Err(SceneError::EyeInViewPlane);
-        }
-        Ok(Self {
+        Ok(Self::from_checked(eye, view_plane, width, height))
+    }
+
+    /// The camera of values given in `f64`, rounded to nearest in `S`: the
+    /// camera part of [`crate::Scene::from_f64_values`], with its checks
+    /// ([`crate::Scene::check_format`] makes the same).
+    ///
+    /// ```
+    /// use fixed::types::{I8F8, I16F0};
+    /// use fixray::{Camera, Field, SceneError, Vec3};
+    /// let plane = [(-1.0, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)].map(|(x, y)| Vec3::new(x, y, 0.0));
+    /// // 0.4 rounds to 0 in I16F0: the rounded eye is in the plane.
+    /// let eye = Vec3::new(0.0, 0.0, -0.4);
+    /// assert!(Camera::<I8F8>::from_f64_values(eye, plane, 4, 4).is_ok());
+    /// assert_eq!(Camera::<I16F0>::from_f64_values(eye, plane, 4, 4), Err(SceneError::EyeInViewPlane));
+    /// let far = Vec3::new(0.0, 0.0, -300.0);
+    /// assert!(matches!(
+    ///     Camera::<I8F8>::from_f64_values(far, plane, 4, 4),
+    ///     Err(SceneError::DoesNotFit { field: Field::Eye, .. })
+    /// ));
+    /// ```
+    pub fn from_f64_values(
+        eye: Vec3<f64>,
+        view_plane: [Vec3<f64>; 4],
+        width: u32,
+        height: u32,
+    ) -> Result<Self, SceneError> {
+        Self::convert(Format::F64, eye, view_plane, width, height)
+    }
+
+    /// [`Camera::from_f64_values`] of values given in the format `given`
+    /// (exact in `f64`), whose rounding the parallelogram test allows for.
+    pub(crate) fn convert(
+        given: Format,
+        eye: Vec3<f64>,
+        view_plane: [Vec3<f64>; 4],
+        width: u32,
+        height: u32,
+    ) -> Result<Self, SceneError> {
+        check_camera(S::FORMAT, given, eye, view_plane, width, height)?;
+        // Every value fits (checked above), so no conversion fails; the
+        // error is only the panic-free way to say so.
+        let v = |p: Vec3<f64>, field: Field| p.try_map(|x| convert_checked(x, field));
+        Ok(Self::from_checked(
+            v(eye, Field::Eye)?,
+            [
+                v(view_plane[0], Field::ViewPlane(0))?,
+                v(view_plane[1], Field::ViewPlane(1))?,
+                v(view_plane[2], Field::ViewPlane(2))?,
+                v(view_plane[3], Field::ViewPlane(3))?,
+            ],
+            width,
+            height,
+        ))
+    }
+
+    /// A camera whose values the caller has checked.
+    const fn from_checked(eye: Vec3<S>, view_plane: [Vec3<S>; 4], width: u32, height: u32) -> Self {
+        Self {
             eye,
             view_plane,
             width,
             height,
-        })
+        }
     }
 
     /// The lecture's camera: `e = (0, 0, −1)` and the view plane
-    /// `(−1, 1, 0), (1, 1, 0), (1, −1, 0), (−1, −1, 0)`.
+    /// `(−1, 1, 0), (1, 1, 0), (1, −1, 0), (−1, −1, 0)`, converted by
+    /// [`Camera::from_f64_values`].
     ///
     /// Fails only for formats that cannot hold ±1 (such as I0F16 or I1F15),
     /// or for a bad resolution.
     pub fn lecture(width: u32, height: u32) -> Result<Self, SceneError> {
-        let v = |x: f64, y: f64, z: f64, field: Field| -> Result<Vec3<S>, SceneError> {
-            Vec3::new(x, y, z).try_map(|c| {
-                S::checked_from_f64(c).ok_or(SceneError::DoesNotFit {
-                    field,
-                    value: c,
-                    format: S::FORMAT,
-                })
-            })
-        };
-        Self::new(
-            v(0.0, 0.0, -1.0, Field::Eye)?,
-            [
-                v(-1.0, 1.0, 0.0, Field::ViewPlane(0))?,
-                v(1.0, 1.0, 0.0, Field::ViewPlane(1))?,
-                v(1.0, -1.0, 0.0, Field::ViewPlane(2))?,
-                v(-1.0, -1.0, 0.0, Field::ViewPlane(3))?,
-            ],
-            width,
-            height,
-        )
+        let (eye, view_plane) = lecture_values();
+        Self::from_f64_values(eye, view_plane, width, height)
     }
 
     /// The eye `e`.

@@ -3,8 +3,6 @@
 
 use embedded_graphics_core::pixelcolor::{Gray8, GrayColor, Rgb888};
 
-use crate::real::Real;
-
 /// Quantizes a colour component in `[0, 1]` to 8 bits as
 /// `floor(255·c + 0.5)`.
 ///
@@ -21,23 +19,27 @@ pub fn quantize(c: f64) -> u8 {
 
 /// `Ia·ρa` per channel, quantized.
 ///
-/// The product is formed in `f64` from the format's values: colour is a
+/// The product is formed in `f64` from the values as given: colours are
+/// not values of the geometry's number format (see [`crate::Scene`]), so
+/// every format gets the reference's colour exactly. Colour is a
 /// per-sphere constant, computed once per frame, so its cost does not
-/// scale with pixels. A format's rounding of the inputs (0.9 is not exact
-/// in binary) can still move a channel by 1 when `255·Ia·ρa` sits on a
-/// half; the comparison's largest channel error reports exactly that.
-pub fn shade<S: Real>(light: [S; 3], coefficients: [S; 3]) -> Rgb888 {
-    let channel = |i: usize| quantize(light[i].to_f64() * coefficients[i].to_f64());
-    Rgb888::new(channel(0), channel(1), channel(2))
+/// scale with pixels.
+///
+/// ```
+/// use embedded_graphics_core::pixelcolor::Rgb888;
+/// // 255 · 0.9 = 229.5 (just above, in f64): rounds up, as the reference does.
+/// assert_eq!(fixray::shade([1.0; 3], [0.9, 0.5, 0.0]), Rgb888::new(230, 128, 0));
+/// ```
+pub fn shade(light: [f64; 3], coefficients: [f64; 3]) -> Rgb888 {
+    let [l0, l1, l2] = light;
+    let [c0, c1, c2] = coefficients;
+    Rgb888::new(quantize(l0 * c0), quantize(l1 * c1), quantize(l2 * c2))
 }
 
 /// A quantized colour with no light applied (the background).
-pub fn quantize_rgb<S: Real>(color: [S; 3]) -> Rgb888 {
-    Rgb888::new(
-        quantize(color[0].to_f64()),
-        quantize(color[1].to_f64()),
-        quantize(color[2].to_f64()),
-    )
+pub fn quantize_rgb(color: [f64; 3]) -> Rgb888 {
+    let [r, g, b] = color;
+    Rgb888::new(quantize(r), quantize(g), quantize(b))
 }
 
 /// The 4×4 Bayer matrix: each entry is the rank at which that cell turns on.

@@ -16,12 +16,14 @@ pub enum Field {
     AmbientLight,
     /// The background colour.
     Background,
-    /// The centre of the sphere with this index.
-    SphereCenter(usize),
-    /// The radius of the sphere with this index.
-    SphereRadius(usize),
-    /// The ambient coefficients `ρa` of the sphere with this index.
-    SphereAmbient(usize),
+    /// The centre of the sphere with this index in its scene (`None` for a
+    /// sphere built on its own, [`crate::Sphere::new`]).
+    SphereCenter(Option<usize>),
+    /// The radius of the sphere with this index (`None`: on its own).
+    SphereRadius(Option<usize>),
+    /// The ambient coefficients `ρa` of the sphere with this index (`None`:
+    /// on its own).
+    SphereAmbient(Option<usize>),
 }
 
 impl fmt::Display for Field {
@@ -35,17 +37,30 @@ impl fmt::Display for Field {
             }
             Field::AmbientLight => f.write_str("ambient"),
             Field::Background => f.write_str("background"),
-            Field::SphereCenter(i) => write!(f, "sphere[{i}].center"),
-            Field::SphereRadius(i) => write!(f, "sphere[{i}].radius"),
-            Field::SphereAmbient(i) => write!(f, "sphere[{i}].ambient"),
+            Field::SphereCenter(i) => write!(f, "{}.center", SphereName(i)),
+            Field::SphereRadius(i) => write!(f, "{}.radius", SphereName(i)),
+            Field::SphereAmbient(i) => write!(f, "{}.ambient", SphereName(i)),
+        }
+    }
+}
+
+/// `sphere[i]`, or `sphere` for one outside a scene.
+struct SphereName(Option<usize>);
+
+impl fmt::Display for SphereName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
+            Some(i) => write!(f, "sphere[{i}]"),
+            None => f.write_str("sphere"),
         }
     }
 }
 
 /// Why a scene, camera or sphere was refused.
 ///
-/// Sphere errors from [`crate::Sphere::new`] carry index 0; [`crate::Scene`]
-/// re-labels them with the sphere's position in the list.
+/// Each error names its field when it is made: an error about a sphere of
+/// a scene carries that sphere's index, one from [`crate::Sphere::new`]
+/// (a sphere on its own) carries none.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SceneError {
     /// The sphere list is full.
@@ -53,14 +68,15 @@ pub enum SceneError {
         /// The scene's capacity `N`.
         capacity: usize,
     },
-    /// A radius that is zero or negative.
+    /// A radius that is zero or negative, as given.
     NonPositiveRadius {
         /// Which sphere.
         field: Field,
         /// The radius given.
         value: f64,
     },
-    /// A positive radius that rounds to 0 in the number format.
+    /// A positive radius that rounds to 0 in the number format (the one
+    /// error for it, from the conversion and the analysis alike).
     RadiusRoundsToZero {
         /// Which sphere.
         field: Field,
@@ -95,9 +111,11 @@ pub enum SceneError {
         /// The largest component of `TL + BR − TR − BL`.
         residual: f64,
     },
-    /// The view plane's edges are parallel or of zero length.
+    /// The view plane's edges are parallel or of zero length, exactly, for
+    /// the values in the format (see [`crate::Camera::new`]).
     DegenerateViewPlane,
-    /// The eye lies in the plane of the view plane, so no ray leaves it.
+    /// The eye lies in the plane of the view plane, exactly, for the
+    /// values in the format, so no ray leaves it.
     EyeInViewPlane,
     /// A width or height of 0 or above [`crate::MAX_RESOLUTION`].
     ResolutionOutOfRange {
@@ -106,57 +124,6 @@ pub enum SceneError {
         /// Rows asked for.
         height: u32,
     },
-}
-
-impl SceneError {
-    /// The same error, about sphere `index`: [`crate::Sphere::new`] says
-    /// sphere 0, a scene builder knows the position in its list.
-    ///
-    /// ```
-    /// use fixray::{Field, SceneError};
-    /// let e = SceneError::NotFinite { field: Field::SphereRadius(0) };
-    /// assert_eq!(e.for_sphere(3), SceneError::NotFinite { field: Field::SphereRadius(3) });
-    /// ```
-    pub fn for_sphere(self, index: usize) -> Self {
-        let relabel = |field: Field| match field {
-            Field::SphereCenter(_) => Field::SphereCenter(index),
-            Field::SphereRadius(_) => Field::SphereRadius(index),
-            Field::SphereAmbient(_) => Field::SphereAmbient(index),
-            other => other,
-        };
-        match self {
-            SceneError::NonPositiveRadius { field, value } => SceneError::NonPositiveRadius {
-                field: relabel(field),
-                value,
-            },
-            SceneError::RadiusRoundsToZero {
-                field,
-                value,
-                format,
-            } => SceneError::RadiusRoundsToZero {
-                field: relabel(field),
-                value,
-                format,
-            },
-            SceneError::NotFinite { field } => SceneError::NotFinite {
-                field: relabel(field),
-            },
-            SceneError::ColorOutOfRange { field, value } => SceneError::ColorOutOfRange {
-                field: relabel(field),
-                value,
-            },
-            SceneError::DoesNotFit {
-                field,
-                value,
-                format,
-            } => SceneError::DoesNotFit {
-                field: relabel(field),
-                value,
-                format,
-            },
-            other => other,
-        }
-    }
 }
 
 impl fmt::Display for SceneError {

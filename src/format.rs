@@ -132,6 +132,14 @@ impl Format {
         }
     }
 
+    /// Fraction bits (`i8f8` → 8); `None` for floats.
+    pub const fn frac_bits(self) -> Option<u8> {
+        match self {
+            Format::Fixed { frac, .. } => Some(frac),
+            _ => None,
+        }
+    }
+
     /// Integer bits, sign included (`i8f8` → 8); `None` for floats.
     pub const fn int_bits(self) -> Option<u8> {
         match self {

@@ -69,6 +69,7 @@ mod scene;
 mod scene_file;
 mod span;
 mod sphere;
+mod validate;
 mod vector;
 
 pub use analysis::{Analysis, CANDIDATE_FORMATS, auto_format, smallest_accepting_format};

@@ -112,6 +112,11 @@ pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
 
     /// Whether the value is finite (always true for fixed point).
     fn is_finite(self) -> bool;
+
+    /// The raw integer of a fixed-point value (`value·2^F`), exact even
+    /// where [`Real::to_f64`] rounds (64-bit values beyond 2^53 units);
+    /// `None` for floating point.
+    fn raw_bits(self) -> Option<i64>;
 }
 
 /// `2^exp` as an `f64`, for exponents of normal numbers.
@@ -231,6 +236,10 @@ macro_rules! impl_float {
 
             fn is_finite(self) -> bool {
                 <$float>::is_finite(self)
+            }
+
+            fn raw_bits(self) -> Option<i64> {
+                None
             }
         }
     };
@@ -369,6 +378,10 @@ macro_rules! impl_fixed {
 
             fn is_finite(self) -> bool {
                 true
+            }
+
+            fn raw_bits(self) -> Option<i64> {
+                Some(i64::from(self.to_bits()))
             }
         }
     };

@@ -66,8 +66,9 @@ struct PreparedSphere<S> {
 /// use fixray::{Camera, Renderer, Scene, Sphere, Vec3};
 ///
 /// let n = |x: f64| I16F16::from_num(x);
-/// let mut scene = Scene::<I16F16, 4>::new(Camera::lecture(6, 6)?, [n(1.0); 3], [n(0.0); 3])?;
-/// scene.push(Sphere::new(Vec3::new(n(0.0), n(0.0), n(3.0)), n(2.5), [n(1.0), n(0.0), n(0.0)])?)?;
+/// // Geometry in the format; colours stay as given.
+/// let mut scene = Scene::<I16F16, 4>::new(Camera::lecture(6, 6)?, [1.0; 3], [0.0; 3])?;
+/// scene.push(Sphere::new(Vec3::new(n(0.0), n(0.0), n(3.0)), n(2.5), [1.0, 0.0, 0.0])?)?;
 ///
 /// let mut display = MockDisplay::<Rgb888>::new();
 /// Renderer::new(&scene).draw(&mut display)?;

@@ -2,16 +2,27 @@
 
 use heapless::Vec;
 
-use crate::camera::Camera;
+use crate::camera::{Camera, convert_checked};
 use crate::error::{Field, SceneError};
+use crate::format::Format;
 use crate::real::Real;
-use crate::sphere::{Sphere, check_unit_color};
+use crate::sphere::Sphere;
+use crate::validate::{check_camera, check_sphere, check_unit_color};
 use crate::vector::Vec3;
 
 /// Everything a frame depends on, with room for `N` spheres.
 ///
+/// The geometry (camera, centres, radii) is in the number format `S`. The
+/// colours (`Ia`, the background, each sphere's `ρa`) are in `f64` as
+/// given, whatever `S`: they are quantized once, when a renderer is
+/// prepared, so no format's precision changes them.
+///
 /// The sphere list is a fixed-capacity [`heapless::Vec`]: adding a sphere
 /// past `N` is an error, never an allocation or a panic.
+///
+/// A scene in `f64` is the plain description (as read from a file or built
+/// in code); [`Scene::to_format`] is the one conversion to a format, and
+/// [`Scene::check_format`] the check it makes.
 ///
 /// ```
 /// use fixray::{Camera, Scene, SceneError, Sphere, Vec3};
@@ -24,15 +35,19 @@ use crate::vector::Vec3;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene<S, const N: usize> {
     camera: Camera<S>,
-    ambient: [S; 3],
-    background: [S; 3],
+    ambient: [f64; 3],
+    background: [f64; 3],
     spheres: Vec<Sphere<S>, N>,
 }
 
 impl<S: Real, const N: usize> Scene<S, N> {
     /// Creates an empty scene with ambient light `Ia` and a background
     /// colour, each component in `[0, 1]`.
-    pub fn new(camera: Camera<S>, ambient: [S; 3], background: [S; 3]) -> Result<Self, SceneError> {
+    pub fn new(
+        camera: Camera<S>,
+        ambient: [f64; 3],
+        background: [f64; 3],
+    ) -> Result<Self, SceneError> {
         check_unit_color(ambient, Field::AmbientLight)?;
         check_unit_color(background, Field::Background)?;
         Ok(Self {
@@ -56,13 +71,13 @@ impl<S: Real, const N: usize> Scene<S, N> {
         &self.camera
     }
 
-    /// The ambient light `Ia`.
-    pub const fn ambient(&self) -> [S; 3] {
+    /// The ambient light `Ia`, as given.
+    pub const fn ambient(&self) -> [f64; 3] {
         self.ambient
     }
 
-    /// The background colour.
-    pub const fn background(&self) -> [S; 3] {
+    /// The background colour, as given.
+    pub const fn background(&self) -> [f64; 3] {
         self.background
     }
 
@@ -71,12 +86,61 @@ impl<S: Real, const N: usize> Scene<S, N> {
         &self.spheres
     }
 
-    /// The same scene in another number format (and capacity), rounding
-    /// each value to nearest.
+    /// Whether [`Scene::to_format`] into `format` succeeds, and if not, the
+    /// error it returns: the one check of a scene's values in a format,
+    /// which [`crate::Analysis`] and [`crate::auto_format`] ask, so that a
+    /// format they accept always converts and renders.
     ///
-    /// Fails with [`SceneError::DoesNotFit`] naming the first value the
-    /// target format cannot represent, or with the validation error of the
-    /// converted scene (rounding can, for example, turn a tiny radius into 0).
+    /// A scene's own format always accepts it (its constructors made the
+    /// same checks). In another format a scene is refused only for a value
+    /// that does not fit, a positive radius that rounds to 0, or a camera
+    /// whose rounded values are degenerate, judged exactly (see
+    /// [`Camera::new`]); never for precision, and never for a colour.
+    ///
+    /// ```
+    /// use fixray::{Camera, Field, Format, Scene, SceneError, Sphere, Vec3};
+    /// let mut scene = Scene::<f64, 1>::new(Camera::lecture(4, 4)?, [1.0; 3], [0.0; 3])?;
+    /// scene.push(Sphere::new(Vec3::new(0.0, 0.0, 3.0), 0.001, [0.9; 3])?)?;
+    /// let i8f8: Format = "i8f8".parse().unwrap();
+    /// assert!(matches!(
+    ///     scene.check_format(i8f8),
+    ///     Err(SceneError::RadiusRoundsToZero { field: Field::SphereRadius(Some(0)), .. })
+    /// ));
+    /// assert_eq!(scene.check_format("i16f16".parse().unwrap()), Ok(()));
+    /// # Ok::<(), SceneError>(())
+    /// ```
+    pub fn check_format(&self, format: Format) -> Result<(), SceneError> {
+        if format == S::FORMAT {
+            return Ok(());
+        }
+        let cam = &self.camera;
+        check_camera(
+            format,
+            S::FORMAT,
+            cam.eye().to_f64(),
+            cam.view_plane().map(Vec3::to_f64),
+            cam.width(),
+            cam.height(),
+        )?;
+        for (i, s) in self.spheres.iter().enumerate() {
+            check_sphere(
+                format,
+                Some(i),
+                s.center().to_f64(),
+                s.radius().to_f64(),
+                s.ambient(),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// The same scene in another number format (and capacity), rounding
+    /// each geometric value to nearest; the colours are kept as given.
+    ///
+    /// Fails with the error [`Scene::check_format`] gives: a value that
+    /// does not fit ([`SceneError::DoesNotFit`]), a radius that rounds to 0,
+    /// a camera degenerate in the format; or with
+    /// [`SceneError::CapacityExceeded`].
     ///
     /// ```
     /// use fixed::types::I8F8;
@@ -84,25 +148,22 @@ impl<S: Real, const N: usize> Scene<S, N> {
     /// let mut scene = Scene::<f64, 4>::new(Camera::lecture(4, 4)?, [1.0; 3], [0.0; 3])?;
     /// scene.push(Sphere::new(Vec3::new(0.0, 0.0, 300.0), 1.0, [0.5; 3])?)?;
     /// let err = scene.to_format::<I8F8, 4>().unwrap_err();
-    /// assert!(matches!(err, SceneError::DoesNotFit { field: Field::SphereCenter(0), value: 300.0, .. }));
+    /// assert!(matches!(err, SceneError::DoesNotFit { field: Field::SphereCenter(Some(0)), value: 300.0, .. }));
     /// # Ok::<(), SceneError>(())
     /// ```
     pub fn to_format<T: Real, const M: usize>(&self) -> Result<Scene<T, M>, SceneError> {
         let cam = &self.camera;
-        Scene::from_f64_values(
+        Scene::convert(
+            S::FORMAT,
             cam.eye().to_f64(),
             cam.view_plane().map(Vec3::to_f64),
             cam.width(),
             cam.height(),
-            self.ambient.map(Real::to_f64),
-            self.background.map(Real::to_f64),
-            self.spheres.iter().map(|s| {
-                (
-                    s.center().to_f64(),
-                    s.radius().to_f64(),
-                    s.ambient().map(Real::to_f64),
-                )
-            }),
+            self.ambient,
+            self.background,
+            self.spheres
+                .iter()
+                .map(|s| (s.center().to_f64(), s.radius().to_f64(), s.ambient())),
         )
     }
 
@@ -110,12 +171,12 @@ impl<S: Real, const N: usize> Scene<S, N> {
     /// corners (TL, TR, BR, BL), grid size, ambient light, background and
     /// the spheres as (centre, radius, `ρa`), in priority order.
     ///
-    /// Each value is rounded to nearest, and the result is validated as the
-    /// constructors do. [`Scene::to_format`] is this function; firmware can
-    /// call it on constants without an `f64` copy of the scene on the stack.
-    /// Fails with [`SceneError::DoesNotFit`] naming the first value the
-    /// format cannot represent, [`SceneError::RadiusRoundsToZero`] for a
-    /// positive radius that vanishes in it, or a validation error.
+    /// This is the one conversion: [`Scene::to_format`], the scene-file
+    /// loader and the firmware's compiled-in scene all use it, and its
+    /// checks are [`Scene::check_format`]'s. Each geometric value is
+    /// rounded to nearest; colours are kept as given. Firmware can call it
+    /// on constants without an `f64` copy of the scene on the stack. Every
+    /// error names its field, with the sphere's index, when it is made.
     ///
     /// ```
     /// use fixed::types::I8F8;
@@ -123,7 +184,7 @@ impl<S: Real, const N: usize> Scene<S, N> {
     /// let plane = [[-1.0, 1.0], [1.0, 1.0], [1.0, -1.0], [-1.0, -1.0]].map(|[x, y]| Vec3::new(x, y, 0.0));
     /// let sphere = (Vec3::new(0.0, 0.0, 3.0), 0.001, [0.5; 3]);
     /// let err = Scene::<I8F8, 1>::from_f64_values(Vec3::new(0.0, 0.0, -1.0), plane, 4, 4, [1.0; 3], [0.0; 3], [sphere]);
-    /// assert!(matches!(err, Err(SceneError::RadiusRoundsToZero { field: Field::SphereRadius(0), .. })));
+    /// assert!(matches!(err, Err(SceneError::RadiusRoundsToZero { field: Field::SphereRadius(Some(0)), .. })));
     /// ```
     pub fn from_f64_values<I>(
         eye: Vec3<f64>,
@@ -137,58 +198,45 @@ impl<S: Real, const N: usize> Scene<S, N> {
     where
         I: IntoIterator<Item = (Vec3<f64>, f64, [f64; 3])>,
     {
-        let vector = |v: Vec3<f64>, field: Field| v.try_map(|c| convert(c, field));
-        let color = |c: [f64; 3], field: Field| -> Result<[S; 3], SceneError> {
-            Ok([
-                convert(c[0], field)?,
-                convert(c[1], field)?,
-                convert(c[2], field)?,
-            ])
-        };
-        let camera = Camera::new(
-            vector(eye, Field::Eye)?,
-            [
-                vector(view_plane[0], Field::ViewPlane(0))?,
-                vector(view_plane[1], Field::ViewPlane(1))?,
-                vector(view_plane[2], Field::ViewPlane(2))?,
-                vector(view_plane[3], Field::ViewPlane(3))?,
-            ],
+        Self::convert(
+            Format::F64,
+            eye,
+            view_plane,
             width,
             height,
-        )?;
-        let mut scene = Scene::new(
-            camera,
-            color(ambient, Field::AmbientLight)?,
-            color(background, Field::Background)?,
-        )?;
-        for (i, (center, radius_value, rho)) in spheres.into_iter().enumerate() {
-            let field = Field::SphereRadius(i);
-            let radius: S = convert(radius_value, field)?;
-            if radius <= S::ZERO && radius_value > 0.0 {
-                return Err(SceneError::RadiusRoundsToZero {
-                    field,
-                    value: radius_value,
-                    format: S::FORMAT,
-                });
-            }
-            let sphere = Sphere::new(
-                vector(center, Field::SphereCenter(i))?,
-                radius,
-                color(rho, Field::SphereAmbient(i))?,
-            )
-            .map_err(|e| e.for_sphere(i))?;
-            scene.push(sphere)?;
+            ambient,
+            background,
+            spheres,
+        )
+    }
+
+    /// [`Scene::from_f64_values`] of values given in the format `given`
+    /// (exact in `f64`), whose rounding the parallelogram test allows for.
+    #[allow(clippy::too_many_arguments)] // the scene's values, one by one
+    fn convert<I>(
+        given: Format,
+        eye: Vec3<f64>,
+        view_plane: [Vec3<f64>; 4],
+        width: u32,
+        height: u32,
+        ambient: [f64; 3],
+        background: [f64; 3],
+        spheres: I,
+    ) -> Result<Self, SceneError>
+    where
+        I: IntoIterator<Item = (Vec3<f64>, f64, [f64; 3])>,
+    {
+        let camera = Camera::convert(given, eye, view_plane, width, height)?;
+        let mut scene = Scene::new(camera, ambient, background)?;
+        for (i, (center, radius, rho)) in spheres.into_iter().enumerate() {
+            check_sphere(S::FORMAT, Some(i), center, radius, rho)?;
+            // Every value fits (checked above): no conversion fails.
+            let center = center.try_map(|x| convert_checked(x, Field::SphereCenter(Some(i))))?;
+            let radius = convert_checked(radius, Field::SphereRadius(Some(i)))?;
+            scene.push(Sphere::from_checked(center, radius, rho))?;
         }
         Ok(scene)
     }
-}
-
-fn convert<T: Real>(value: f64, field: Field) -> Result<T, SceneError> {
-    T::checked_from_f64(value).ok_or(SceneError::DoesNotFit {
-        field,
-        value,
-        format: T::FORMAT,
-    })
 }
 
 #[cfg(test)]
@@ -216,7 +264,7 @@ mod tests {
         assert_eq!(
             err,
             SceneError::RadiusRoundsToZero {
-                field: Field::SphereRadius(1),
+                field: Field::SphereRadius(Some(1)),
                 value: 0.001,
                 format: I8F8::FORMAT
             }
@@ -243,7 +291,7 @@ mod tests {
             })
         ));
         assert!(matches!(
-            Scene::<f32, 1>::new(cam, [1.0; 3], [0.0, f32::NAN, 0.0]),
+            Scene::<f32, 1>::new(cam, [1.0; 3], [0.0, f64::NAN, 0.0]),
             Err(SceneError::NotFinite {
                 field: Field::Background
             })

@@ -29,10 +29,9 @@ use serde::Deserialize;
 use serde::de::{self, Deserializer, IgnoredAny, SeqAccess, Visitor};
 use toml::de::{DeTable, DeValue};
 
-use crate::camera::Camera;
+use crate::camera::lecture_values;
 use crate::error::SceneError;
 use crate::scene::Scene;
-use crate::sphere::Sphere;
 use crate::vector::Vec3;
 
 /// How many spheres a scene file may hold.
@@ -275,26 +274,26 @@ struct SphereToml {
 }
 
 impl SceneToml {
-    /// Validates the values, in file order, so that the first bad one is
-    /// reported.
+    /// The scene, through the one conversion ([`Scene::from_f64_values`]),
+    /// which checks the values in file order, so that the first bad one is
+    /// reported, and names each sphere's index as it makes the error.
     fn into_scene(self) -> Result<FileScene, SceneError> {
-        let camera = match self.camera {
-            None => Camera::lecture(self.width, self.height)?,
-            Some(c) => Camera::new(
-                c.eye.into(),
-                c.view_plane.0.map(Vec3::from),
-                self.width,
-                self.height,
-            )?,
+        let (eye, view_plane) = match self.camera {
+            None => lecture_values(),
+            Some(c) => (c.eye.into(), c.view_plane.0.map(Vec3::from)),
         };
         let background = self.background.map_or([0.0; 3], Vector::to_array);
-        let mut scene = Scene::new(camera, self.ambient.to_array(), background)?;
-        for (i, s) in self.sphere.into_iter().enumerate() {
-            let sphere = Sphere::new(s.center.into(), s.radius.0, s.ambient.to_array())
-                .map_err(|e| e.for_sphere(i))?;
-            scene.push(sphere)?;
-        }
-        Ok(scene)
+        Scene::from_f64_values(
+            eye,
+            view_plane,
+            self.width,
+            self.height,
+            self.ambient.to_array(),
+            background,
+            self.sphere
+                .into_iter()
+                .map(|s| (s.center.into(), s.radius.0, s.ambient.to_array())),
+        )
     }
 }
 
@@ -418,6 +417,7 @@ impl Default for Vector {
 mod tests {
     use super::*;
     use crate::error::Field;
+    use crate::{Camera, Sphere};
 
     const HEADER: &str = "width = 8\nheight = 6\nambient = [1.0, 1.0, 1.0]\n";
     const SPHERE: &str =
@@ -574,7 +574,7 @@ mod tests {
         assert_eq!(
             invalid(&nan),
             SceneError::NotFinite {
-                field: Field::SphereRadius(0)
+                field: Field::SphereRadius(Some(0))
             }
         );
         assert_eq!(
@@ -588,7 +588,7 @@ mod tests {
         assert_eq!(
             invalid(&inf),
             SceneError::NotFinite {
-                field: Field::SphereCenter(1)
+                field: Field::SphereCenter(Some(1))
             }
         );
         let eye = format!(
@@ -618,7 +618,7 @@ mod tests {
         assert_eq!(
             invalid(&zero),
             SceneError::NonPositiveRadius {
-                field: Field::SphereRadius(0),
+                field: Field::SphereRadius(Some(0)),
                 value: 0.0
             }
         );

@@ -2,42 +2,60 @@
 
 use crate::error::{Field, SceneError};
 use crate::real::Real;
+use crate::validate::{check_finite, check_unit_color};
 use crate::vector::Vec3;
 
 /// A sphere: centre `q`, radius `r > 0` and ambient coefficients
 /// `ρa ∈ [0, 1]³`.
 ///
+/// The geometry is in the number format `S`; `ρa` is a colour, kept in
+/// `f64` as given whatever the format, so that no format's precision
+/// changes it (it is quantized once, with the light, when a renderer is
+/// prepared).
+///
 /// ```
-/// use fixray::{Sphere, Vec3};
+/// use fixray::{Field, SceneError, Sphere, Vec3};
 /// let s = Sphere::new(Vec3::new(0.0f32, 0.0, 3.0), 1.0, [0.8, 0.2, 0.4]).unwrap();
 /// assert_eq!(s.radius(), 1.0);
-/// assert!(Sphere::new(Vec3::new(0.0f32, 0.0, 3.0), 0.0, [0.8, 0.2, 0.4]).is_err());
+/// // On its own, a sphere has no index in a scene: the error names none.
+/// assert_eq!(
+///     Sphere::new(Vec3::new(0.0f32, 0.0, 3.0), 0.0, [0.8, 0.2, 0.4]),
+///     Err(SceneError::NonPositiveRadius { field: Field::SphereRadius(None), value: 0.0 })
+/// );
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sphere<S> {
     center: Vec3<S>,
     radius: S,
-    ambient: [S; 3],
+    ambient: [f64; 3],
 }
 
 impl<S: Real> Sphere<S> {
     /// Creates a sphere, refusing a radius ≤ 0, a non-finite value or an
-    /// ambient coefficient outside `[0, 1]`.
-    pub fn new(center: Vec3<S>, radius: S, ambient: [S; 3]) -> Result<Self, SceneError> {
-        check_finite(center.to_array(), Field::SphereCenter(0))?;
-        check_finite([radius], Field::SphereRadius(0))?;
+    /// ambient coefficient outside `[0, 1]`. The radius is judged on its
+    /// value in `S`, exactly: the smallest positive value is accepted.
+    pub fn new(center: Vec3<S>, radius: S, ambient: [f64; 3]) -> Result<Self, SceneError> {
+        check_finite(&center.to_f64().to_array(), Field::SphereCenter(None))?;
+        check_finite(&[radius.to_f64()], Field::SphereRadius(None))?;
+        // Exact in `S`; `to_f64` keeps the sign of every non-zero value.
         if radius <= S::ZERO {
             return Err(SceneError::NonPositiveRadius {
-                field: Field::SphereRadius(0),
+                field: Field::SphereRadius(None),
                 value: radius.to_f64(),
             });
         }
-        check_unit_color(ambient, Field::SphereAmbient(0))?;
-        Ok(Self {
+        check_unit_color(ambient, Field::SphereAmbient(None))?;
+        Ok(Self::from_checked(center, radius, ambient))
+    }
+
+    /// A sphere whose values the caller has checked
+    /// ([`crate::validate::check_sphere`]).
+    pub(crate) const fn from_checked(center: Vec3<S>, radius: S, ambient: [f64; 3]) -> Self {
+        Self {
             center,
             radius,
             ambient,
-        })
+        }
     }
 
     /// The centre `q`.
@@ -50,34 +68,10 @@ impl<S: Real> Sphere<S> {
         self.radius
     }
 
-    /// The ambient coefficients `ρa`, each in `[0, 1]`.
-    pub const fn ambient(&self) -> [S; 3] {
+    /// The ambient coefficients `ρa`, each in `[0, 1]`, as given.
+    pub const fn ambient(&self) -> [f64; 3] {
         self.ambient
     }
-}
-
-/// Refuses NaN and ±inf.
-pub(crate) fn check_finite<S: Real, const K: usize>(
-    values: [S; K],
-    field: Field,
-) -> Result<(), SceneError> {
-    if values.iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(SceneError::NotFinite { field })
-    }
-}
-
-/// Refuses a colour component outside `[0, 1]` (or not finite).
-pub(crate) fn check_unit_color<S: Real>(color: [S; 3], field: Field) -> Result<(), SceneError> {
-    check_finite(color, field)?;
-    for c in color {
-        let value = c.to_f64();
-        if !(0.0..=1.0).contains(&value) {
-            return Err(SceneError::ColorOutOfRange { field, value });
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -96,14 +90,14 @@ mod tests {
         assert!(matches!(
             Sphere::new(c, f64::NAN, rho),
             Err(SceneError::NotFinite {
-                field: Field::SphereRadius(0)
+                field: Field::SphereRadius(None)
             })
         ));
         let nan_center = Vec3::new(0.0, f64::INFINITY, 0.0);
         assert!(matches!(
             Sphere::new(nan_center, 1.0, rho),
             Err(SceneError::NotFinite {
-                field: Field::SphereCenter(0)
+                field: Field::SphereCenter(None)
             })
         ));
         assert!(
@@ -119,7 +113,11 @@ mod tests {
     #[test]
     fn smallest_fixed_radius_is_accepted() {
         let c = Vec3::new(I8F8::ZERO, I8F8::ZERO, I8F8::ONE);
-        assert!(Sphere::new(c, I8F8::DELTA, [I8F8::ZERO; 3]).is_ok());
-        assert!(Sphere::new(c, I8F8::ZERO, [I8F8::ZERO; 3]).is_err());
+        assert!(Sphere::new(c, I8F8::DELTA, [0.0; 3]).is_ok());
+        assert!(Sphere::new(c, I8F8::ZERO, [0.0; 3]).is_err());
+        assert!(Sphere::new(c, -I8F8::DELTA, [0.0; 3]).is_err());
+        // Colours are not values of the format: 0.9 stays 0.9 in I8F8.
+        let s = Sphere::new(c, I8F8::ONE, [0.9, 1.0, 0.1]).unwrap();
+        assert_eq!(s.ambient(), [0.9, 1.0, 0.1]);
     }
 }

@@ -1,0 +1,415 @@
+//! The one validator: whether a scene's values, rounded to a number format,
+//! make a valid scene.
+//!
+//! [`crate::Camera::new`], [`crate::Sphere::new`], [`crate::Scene::check_format`],
+//! [`crate::Scene::to_format`] (and so the scene-file loader, the firmware's
+//! compiled-in scene and [`crate::Analysis`]) all call these functions, so that
+//! no two entry points can disagree about a scene.
+//!
+//! A value is refused when it is not finite, does not fit the format, or is
+//! out of its domain (a colour outside `[0, 1]`, a radius `≤ 0`, as given
+//! or after rounding). The camera is refused only when its rounded values
+//! really are degenerate: in fixed point, whose values are integers times
+//! `2^−F`, that is decided exactly in integers; in floating point, where a
+//! value's magnitude is unbounded, by `f64` arithmetic with a rigorous bound
+//! on its own rounding (so only values within about `2^−49` relative of a
+//! degenerate camera are refused, far finer than any format's spacing).
+//! Precision alone is never a reason to refuse: a camera one unit of `i16f0`
+//! in front of its view plane is valid, and renders (coarsely).
+
+use crate::error::{Field, SceneError};
+use crate::format::Format;
+use crate::real::pow2_f64;
+use crate::vector::Vec3;
+
+/// The camera's points in the order the checks use: TL, TR, BR, BL, eye.
+pub(crate) type Points<T> = [[T; 3]; 5];
+
+/// Refuses a width or height outside `1..=MAX_RESOLUTION`.
+pub(crate) fn check_resolution(width: u32, height: u32) -> Result<(), SceneError> {
+    let range = 1..=crate::MAX_RESOLUTION;
+    if range.contains(&width) && range.contains(&height) {
+        Ok(())
+    } else {
+        Err(SceneError::ResolutionOutOfRange { width, height })
+    }
+}
+
+/// Refuses NaN and ±inf.
+pub(crate) fn check_finite(values: &[f64], field: Field) -> Result<(), SceneError> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(SceneError::NotFinite { field })
+    }
+}
+
+/// Refuses a colour component outside `[0, 1]` (or not finite). Colours are
+/// not values of the geometry's format: no format changes or refuses them.
+pub(crate) fn check_unit_color(color: [f64; 3], field: Field) -> Result<(), SceneError> {
+    check_finite(&color, field)?;
+    match color.iter().find(|c| !(0.0..=1.0).contains(*c)) {
+        Some(&value) => Err(SceneError::ColorOutOfRange { field, value }),
+        None => Ok(()),
+    }
+}
+
+/// Refuses a radius that is not finite or not greater than 0, as given.
+pub(crate) fn check_radius(radius: f64, field: Field) -> Result<(), SceneError> {
+    check_finite(&[radius], field)?;
+    // NaN-safe: a NaN was refused above.
+    if radius > 0.0 {
+        Ok(())
+    } else {
+        Err(SceneError::NonPositiveRadius {
+            field,
+            value: radius,
+        })
+    }
+}
+
+/// `x` rounded to `format`, or [`SceneError::DoesNotFit`].
+///
+/// The result is exact in `f64`: rounding an `f64` to a coarser grid keeps
+/// at most its 53 significant bits, and a finer grid keeps it unchanged.
+pub(crate) fn round(format: Format, x: f64, field: Field) -> Result<f64, SceneError> {
+    if format.fits(x) {
+        Ok(format.round(x))
+    } else {
+        Err(SceneError::DoesNotFit {
+            field,
+            value: x,
+            format,
+        })
+    }
+}
+
+/// The four corners satisfy `TL + BR = TR + BL`, up to the rounding of the
+/// given values: 4 units in the last place of the format they are given in
+/// (rounding each corner moves the residual by at most 2), plus a relative
+/// `1e-9` for corners written as rounded decimals (a plane turned away from
+/// the axes). This is a consistency check of the input, not a degeneracy:
+/// the grid uses TL, TR and BL only, so it is made on the given values and
+/// not again after rounding into another format.
+pub(crate) fn check_parallelogram(
+    corners: [Vec3<f64>; 4],
+    given: Format,
+) -> Result<(), SceneError> {
+    let magnitude = corners.iter().fold(0.0f64, |m, v| m.max(v.max_abs()));
+    let slack = 4.0 * given.ulp_at(magnitude).max(Format::F64.ulp_at(magnitude));
+    // Test in coordinates scaled by a power of two (exact) to about 1: the
+    // products below would overflow f64 near 1e154 and underflow near 1e-154.
+    let unit = pow2_f64(-libm::frexp(magnitude).1);
+    let [tl, tr, br, bl] = corners.map(|p| p.scale(unit));
+    let extent = tr.minus(tl).length().max(bl.minus(tl).length());
+    let slack = slack * unit + 1e-9 * extent;
+    let residual = tl.plus(br).minus(tr).minus(bl).max_abs();
+    if residual.is_nan() || residual > slack {
+        return Err(SceneError::NotParallelogram {
+            residual: residual / unit,
+        });
+    }
+    Ok(())
+}
+
+/// Refuses a degenerate view plane (TR − TL and BL − TL parallel, or one of
+/// zero length) and an eye in its plane, for the exact values
+/// `raw·2^−F` of a fixed-point format: the common factor `2^−F` does not
+/// change whether a cross product or a triple product is zero, so the test
+/// runs on the raw integers, exactly.
+pub(crate) fn check_degenerate_fixed(raw: Points<i64>) -> Result<(), SceneError> {
+    let [tl, tr, _, bl, eye] = raw;
+    // Differences of i64 values: |·| < 2^64, exact in i128.
+    let diff = |[x, y, z]: [i64; 3]| {
+        let [x0, y0, z0] = tl;
+        let d = |a: i64, b: i64| I256::from_i128(i128::from(a) - i128::from(b));
+        [d(x, x0), d(y, y0), d(z, z0)]
+    };
+    let (a, b, c) = (diff(tr), diff(bl), diff(eye));
+    // Each product of two differences is below 2^128 and each of three
+    // below 2^192; the sums stay below 2^195, far inside 255 bits.
+    let normal = [
+        a[1].mul(b[2]).sub(a[2].mul(b[1])),
+        a[2].mul(b[0]).sub(a[0].mul(b[2])),
+        a[0].mul(b[1]).sub(a[1].mul(b[0])),
+    ];
+    if normal.iter().all(|n| n.is_zero()) {
+        return Err(SceneError::DegenerateViewPlane);
+    }
+    let volume = c[0]
+        .mul(normal[0])
+        .add(c[1].mul(normal[1]))
+        .add(c[2].mul(normal[2]));
+    if volume.is_zero() {
+        return Err(SceneError::EyeInViewPlane);
+    }
+    Ok(())
+}
+
+/// [`check_degenerate_fixed`] for floating-point values (already exact in
+/// `f64`): the cross and triple products are evaluated in `f64`, and the
+/// camera is refused only when a product is not certainly non-zero, that
+/// is, when it is within the bound of its own evaluation's rounding.
+pub(crate) fn check_degenerate_float(points: Points<f64>) -> Result<(), SceneError> {
+    let magnitude = points
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, &x| m.max(libm::fabs(x)));
+    if magnitude == 0.0 {
+        return Err(SceneError::DegenerateViewPlane);
+    }
+    // Scaled by a power of two to at most 1, exactly (but for values 2^1000
+    // below the largest, whose underflow `tiny` covers): no product below
+    // can overflow.
+    let unit = pow2_f64(-libm::frexp(magnitude).1);
+    let [tl, tr, _, bl, eye] = points.map(|p| Vec3::new(p[0], p[1], p[2]).scale(unit));
+    let (a, b, c) = (tr.minus(tl), bl.minus(tl), eye.minus(tl));
+    // ε = 2^−53 per operation; a difference, two products and their
+    // difference make n's error at most about 4ε of the sum of the
+    // products' magnitudes; the triple product about 7ε of its permanent
+    // (Shewchuk's orient3d bound, 7ε + 56ε²). 8ε and 16ε cover both with
+    // room. `tiny` covers underflow: each of the dozen operations loses at
+    // most 2^−1075 absolute below the normal range.
+    let tiny = pow2_f64(-1000);
+    let eps = pow2_f64(-53);
+    let cross =
+        |x: f64, y: f64, z: f64, w: f64| (x * y - z * w, libm::fabs(x * y) + libm::fabs(z * w));
+    let (nx, px) = cross(a.y, b.z, a.z, b.y);
+    let (ny, py) = cross(a.z, b.x, a.x, b.z);
+    let (nz, pz) = cross(a.x, b.y, a.y, b.x);
+    let zero = |n: f64, p: f64| libm::fabs(n) <= 8.0 * eps * p + tiny;
+    if zero(nx, px) && zero(ny, py) && zero(nz, pz) {
+        return Err(SceneError::DegenerateViewPlane);
+    }
+    let volume = c.x * nx + c.y * ny + c.z * nz;
+    let permanent = libm::fabs(c.x) * px + libm::fabs(c.y) * py + libm::fabs(c.z) * pz;
+    // NaN-safe: a NaN volume is not certainly non-zero either.
+    if volume.is_nan() || libm::fabs(volume) <= 16.0 * eps * permanent + tiny {
+        return Err(SceneError::EyeInViewPlane);
+    }
+    Ok(())
+}
+
+/// The camera check of a format's rounded values: exact for fixed point.
+///
+/// `rounded` are values of `format`, exact in `f64` (see [`round`]).
+pub(crate) fn check_degenerate(format: Format, rounded: Points<f64>) -> Result<(), SceneError> {
+    match format.frac_bits() {
+        Some(frac) => {
+            // value·2^F is an integer below 2^63 in magnitude (the value
+            // fits the format), exact in f64: the cast is exact.
+            let scale = pow2_f64(i32::from(frac));
+            check_degenerate_fixed(rounded.map(|p| p.map(|x| (x * scale) as i64)))
+        }
+        None => check_degenerate_float(rounded),
+    }
+}
+
+/// The whole camera check of values given in `given` (`f64` for a scene
+/// description) for rendering in `format`: the resolution, finite values,
+/// the parallelogram (on the given values), each value rounded into
+/// `format`, and the degeneracy of the rounded values.
+pub(crate) fn check_camera(
+    format: Format,
+    given: Format,
+    eye: Vec3<f64>,
+    view_plane: [Vec3<f64>; 4],
+    width: u32,
+    height: u32,
+) -> Result<(), SceneError> {
+    check_resolution(width, height)?;
+    check_finite(&eye.to_array(), Field::Eye)?;
+    for (i, corner) in (0u8..).zip(view_plane) {
+        check_finite(&corner.to_array(), Field::ViewPlane(i))?;
+    }
+    check_parallelogram(view_plane, given)?;
+    let point = |v: Vec3<f64>, field: Field| -> Result<[f64; 3], SceneError> {
+        Ok([
+            round(format, v.x, field)?,
+            round(format, v.y, field)?,
+            round(format, v.z, field)?,
+        ])
+    };
+    // The eye first, as a scene file lists it.
+    let e = point(eye, Field::Eye)?;
+    let [tl, tr, br, bl] = view_plane;
+    let rounded = [
+        point(tl, Field::ViewPlane(0))?,
+        point(tr, Field::ViewPlane(1))?,
+        point(br, Field::ViewPlane(2))?,
+        point(bl, Field::ViewPlane(3))?,
+        e,
+    ];
+    check_degenerate(format, rounded)
+}
+
+/// The sphere check of values given in `f64` for rendering in `format`:
+/// finite values, a radius `> 0`, `ρa ∈ [0, 1]³`, each geometric value
+/// rounded into `format`, and a rounded radius still `> 0`. The errors
+/// name sphere `index` (`None` for a sphere outside a scene).
+pub(crate) fn check_sphere(
+    format: Format,
+    index: Option<usize>,
+    center: Vec3<f64>,
+    radius: f64,
+    ambient: [f64; 3],
+) -> Result<(), SceneError> {
+    let (center_field, radius_field) = (Field::SphereCenter(index), Field::SphereRadius(index));
+    check_finite(&center.to_array(), center_field)?;
+    check_radius(radius, radius_field)?;
+    check_unit_color(ambient, Field::SphereAmbient(index))?;
+    for c in center.to_array() {
+        round(format, c, center_field)?;
+    }
+    if round(format, radius, radius_field)? > 0.0 {
+        Ok(())
+    } else {
+        Err(SceneError::RadiusRoundsToZero {
+            field: radius_field,
+            value: radius,
+            format,
+        })
+    }
+}
+
+/// A signed 256-bit integer in two's complement, little-endian limbs: just
+/// enough for the exact triple product of 64-bit coordinates. Every result
+/// the camera check forms is below 2^195 in magnitude, so the arithmetic
+/// modulo 2^256 is exact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct I256([u64; 4]);
+
+impl I256 {
+    fn from_i128(x: i128) -> Self {
+        let bits = x as u128;
+        let sign = if x < 0 { u64::MAX } else { 0 };
+        Self([bits as u64, (bits >> 64) as u64, sign, sign])
+    }
+
+    fn is_zero(self) -> bool {
+        self.0 == [0; 4]
+    }
+
+    fn add(self, rhs: Self) -> Self {
+        let mut out = [0u64; 4];
+        let mut carry = 0u128;
+        for (o, (a, b)) in out.iter_mut().zip(self.0.iter().zip(rhs.0)) {
+            let t = u128::from(*a) + u128::from(b) + carry;
+            *o = t as u64;
+            carry = t >> 64;
+        }
+        Self(out)
+    }
+
+    fn neg(self) -> Self {
+        Self(self.0.map(|limb| !limb)).add(Self::from_i128(1))
+    }
+
+    fn sub(self, rhs: Self) -> Self {
+        self.add(rhs.neg())
+    }
+
+    /// The product modulo 2^256 (exact for the magnitudes above).
+    fn mul(self, rhs: Self) -> Self {
+        let mut out = [0u64; 4];
+        for (i, &a) in self.0.iter().enumerate() {
+            let mut carry = 0u128;
+            // Limb i·j lands in limb i + j; those past 3 are dropped (mod 2^256).
+            for (o, &b) in out.iter_mut().skip(i).zip(rhs.0.iter()) {
+                // a·b + o + carry < 2^128: (2^64 − 1)² + 2·(2^64 − 1) = 2^128 − 1.
+                let t = u128::from(a) * u128::from(b) + u128::from(*o) + carry;
+                *o = t as u64;
+                carry = t >> 64;
+            }
+        }
+        Self(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wide_integers_are_exact() {
+        let big = I256::from_i128(i128::from(i64::MAX) * 2 + 1); // 2^64 − 1
+        let square = big.mul(big); // 2^128 − 2^65 + 1
+        let cube = square.mul(big);
+        assert!(!cube.is_zero());
+        assert!(cube.sub(cube).is_zero());
+        assert_eq!(big.neg().mul(big.neg()), square);
+        assert_eq!(big.neg().mul(big), square.neg());
+        assert_eq!(
+            I256::from_i128(-3).mul(I256::from_i128(7)),
+            I256::from_i128(-21)
+        );
+        // (2^64 − 1)³ − (2^64 − 1)²·(2^64 − 1) = 0, through another order.
+        assert!(cube.sub(big.mul(square)).is_zero());
+        assert!(!cube.sub(square).is_zero());
+    }
+
+    fn lecture(eye: [i64; 3]) -> Points<i64> {
+        [[-1, 1, 0], [1, 1, 0], [1, -1, 0], [-1, -1, 0], eye]
+    }
+
+    #[test]
+    fn fixed_refusals_are_exactly_degenerate() {
+        // One unit in front of the plane is valid, in any fixed format.
+        assert_eq!(check_degenerate_fixed(lecture([0, 0, -1])), Ok(()));
+        assert_eq!(check_degenerate_fixed(lecture([5, -7, 1])), Ok(()));
+        // In the plane: the triple product is exactly 0.
+        assert_eq!(
+            check_degenerate_fixed(lecture([9, 4, 0])),
+            Err(SceneError::EyeInViewPlane)
+        );
+        // Collinear corners: the cross product is exactly 0.
+        let line = [[0, 0, 0], [1, 1, 1], [3, 3, 3], [2, 2, 2], [0, 0, -1]];
+        assert_eq!(
+            check_degenerate_fixed(line),
+            Err(SceneError::DegenerateViewPlane)
+        );
+        // At the edge of 64-bit raw values the products pass 2^128, and a
+        // difference of one unit still counts.
+        let (lo, hi) = (i64::MIN, i64::MAX);
+        let edge = [[lo, hi, 0], [hi, hi, 0], [hi, lo, 0], [lo, lo, 0]];
+        let at = |z: i64| [edge[0], edge[1], edge[2], edge[3], [0, 0, z]];
+        assert_eq!(check_degenerate_fixed(at(-1)), Ok(()));
+        assert_eq!(check_degenerate_fixed(at(lo)), Ok(()));
+        assert_eq!(
+            check_degenerate_fixed(at(0)),
+            Err(SceneError::EyeInViewPlane)
+        );
+        // A plane tilted by one unit over the full range: not degenerate.
+        let tilted = [
+            [lo, hi, 0],
+            [hi, hi, 1],
+            [hi, lo, 1],
+            [lo, lo, 0],
+            [0, 0, 0],
+        ];
+        assert_eq!(check_degenerate_fixed(tilted), Ok(()));
+    }
+
+    #[test]
+    fn float_refusals_are_degenerate_within_f64_rounding() {
+        let f = |p: Points<i64>| p.map(|v| v.map(|x| x as f64));
+        assert_eq!(check_degenerate_float(f(lecture([0, 0, -1]))), Ok(()));
+        assert_eq!(
+            check_degenerate_float(f(lecture([3, 2, 0]))),
+            Err(SceneError::EyeInViewPlane)
+        );
+        // 1e-300 in front of a plane of size 1 is certainly not in it.
+        let mut near = f(lecture([0, 0, 0]));
+        near[4][2] = -1e-300;
+        assert_eq!(check_degenerate_float(near), Ok(()));
+        for scale in [1e-300, 1e300] {
+            let scaled = f(lecture([0, 0, -1])).map(|p| p.map(|x| x * scale));
+            assert_eq!(check_degenerate_float(scaled), Ok(()), "{scale}");
+        }
+        let zero = [[0.0; 3]; 5];
+        assert_eq!(
+            check_degenerate_float(zero),
+            Err(SceneError::DegenerateViewPlane)
+        );
+    }
+}
