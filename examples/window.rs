@@ -30,6 +30,7 @@ use embedded_graphics_simulator::sdl2::Keycode;
 use embedded_graphics_simulator::{
     OutputSettingsBuilder, SimulatorDisplay, SimulatorEvent, Window,
 };
+use fixray::fixed::types::{I8F8, I12F20, I16F16, I32F32};
 use fixray::{
     FileScene, Format, FormatVisitor, Real, Reference, Renderer, SCENE_FILE_CAPACITY, SceneError,
     auto_format, load_scene, with_format,
@@ -43,10 +44,10 @@ const DEFAULT_SCENE: &str = "scenes/demo.toml";
 const CHOICES: [Choice; 7] = [
     Choice::Fixed(Format::F64),
     Choice::Fixed(Format::F32),
-    Choice::Fixed(Format::Fixed { bits: 64, frac: 32 }),
-    Choice::Fixed(Format::Fixed { bits: 32, frac: 16 }),
-    Choice::Fixed(Format::Fixed { bits: 32, frac: 20 }),
-    Choice::Fixed(Format::Fixed { bits: 16, frac: 8 }),
+    Choice::Fixed(Format::of::<I32F32>()),
+    Choice::Fixed(Format::of::<I16F16>()),
+    Choice::Fixed(Format::of::<I12F20>()),
+    Choice::Fixed(Format::of::<I8F8>()),
     Choice::Auto,
 ];
 

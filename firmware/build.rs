@@ -130,20 +130,20 @@ fn selected_format<const N: usize>(scene: &Scene<f64, N>) -> Result<Format, Stri
         chosen.push(auto_format(scene));
     }
     match chosen.as_slice() {
-        [] => Ok(Format::Fixed { bits: 32, frac: 16 }),
+        [] => Ok(Format::of::<fixray::fixed::types::I16F16>()),
         [one] => Ok(*one),
         _ => Err(format!("enable one format feature, not {}", chosen.len())),
     }
 }
 
-/// The Rust type that implements `format`.
+/// The Rust type that implements `format` (every `Format` names one).
 fn rust_type(format: Format) -> Result<String, String> {
-    match format {
-        Format::F32 => Ok("f32".into()),
-        Format::F64 => Ok("f64".into()),
-        Format::Fixed { bits, frac } if matches!(bits, 16 | 32 | 64) && frac <= bits => Ok(
-            format!("fixray::fixed::FixedI{bits}<fixray::fixed::types::extra::U{frac}>"),
+    Ok(match format.frac_bits() {
+        None if format == Format::F32 => "f32".into(),
+        None => "f64".into(),
+        Some(frac) => format!(
+            "fixray::fixed::FixedI{}<fixray::fixed::types::extra::U{frac}>",
+            format.bits()
         ),
-        Format::Fixed { .. } => Err(format!("no fixed-point type for {format}")),
-    }
+    })
 }

@@ -133,12 +133,13 @@ impl Rounding {
     fn new(format: Format) -> Self {
         let eps = format.relative_resolution();
         let w = pow2_f64(format.work_exp());
-        let tiny = match format {
-            Format::F32 => pow2_f64(-150),
-            _ => 0.0,
+        let tiny = if format == Format::F32 {
+            pow2_f64(-150)
+        } else {
+            0.0
         };
         Self {
-            fixed: matches!(format, Format::Fixed { .. }),
+            fixed: format.is_fixed(),
             eps,
             unit: eps * w,
             w,
@@ -449,10 +450,7 @@ const fn candidates() -> [Format; 117] {
         let bits = widths[w];
         let mut frac = bits as i32;
         while frac >= 0 {
-            out[n] = Format::Fixed {
-                bits,
-                frac: frac as u8,
-            };
+            out[n] = Format::fixed_layout(bits, frac as u8);
             n += 1;
             frac -= 1;
         }
@@ -481,7 +479,7 @@ const fn candidates() -> [Format; 117] {
 /// scene.push(Sphere::new(Vec3::new(0.0, 0.0, 40000.0), 20000.0, [0.5; 3])?)?;
 /// // 40000 does not fit any 16-bit format, nor i16f16.
 /// let choice = auto_format(&scene);
-/// assert!(matches!(choice, Format::Fixed { bits: 32, frac } if frac < 16));
+/// assert!(choice.bits() == 32 && choice.frac_bits() < Some(16));
 /// assert_eq!(Analysis::new(&scene, choice).path, RenderPath::Spans);
 /// # Ok::<(), fixray::SceneError>(())
 /// ```
@@ -516,9 +514,10 @@ mod tests {
 
     #[test]
     fn candidates_are_complete_and_ordered() {
-        assert_eq!(CANDIDATE_FORMATS[0], Format::Fixed { bits: 16, frac: 16 });
-        assert_eq!(CANDIDATE_FORMATS[16], Format::Fixed { bits: 16, frac: 0 });
-        assert_eq!(CANDIDATE_FORMATS[17], Format::Fixed { bits: 32, frac: 32 });
+        let fixed = |int, frac| Format::fixed(int, frac).unwrap();
+        assert_eq!(CANDIDATE_FORMATS[0], fixed(0, 16));
+        assert_eq!(CANDIDATE_FORMATS[16], fixed(16, 0));
+        assert_eq!(CANDIDATE_FORMATS[17], fixed(0, 32));
         assert_eq!(CANDIDATE_FORMATS[50], Format::F32);
         assert_eq!(CANDIDATE_FORMATS[116], Format::F64);
     }
@@ -530,7 +529,7 @@ mod tests {
         scene
             .push(Sphere::new(Vec3::new(0.0, 0.0, 40000.0), 1.0, [0.5; 3]).unwrap())
             .unwrap();
-        let i16f16 = Format::Fixed { bits: 32, frac: 16 };
+        let i16f16 = Format::fixed(16, 16).unwrap();
         let a = Analysis::new(&scene, i16f16);
         assert_eq!(
             a.refusal,
@@ -542,7 +541,7 @@ mod tests {
         );
         assert_eq!(
             smallest_accepting_format(&scene),
-            Format::Fixed { bits: 32, frac: 15 }
+            Format::fixed(17, 15).unwrap()
         );
     }
 }

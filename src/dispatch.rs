@@ -14,7 +14,7 @@ use fixed::types::extra::{
 };
 use fixed::{FixedI16, FixedI32, FixedI64};
 
-use crate::format::Format;
+use crate::format::{Format, Kind};
 use crate::real::Real;
 
 /// Code that is generic over the number format, run by [`with_format`] for
@@ -43,79 +43,46 @@ pub trait FormatVisitor {
 }
 
 /// Generates the match from a format to its type. Each fraction width and
-/// its type-level number are written once; the 16-bit layouts use the first
-/// group, 32-bit the first two and 64-bit all three.
+/// its type-level number are written once: the 16-bit layouts use the first
+/// group and then `U16`, 32-bit the first two and then `U32`, 64-bit all
+/// three and then `U64`.
+///
+/// The match is total without a fallback to another format: a [`Format`]
+/// holds only valid layouts, so the last arm of each width (written `_`,
+/// because the compiler cannot see that invariant) is exactly
+/// `frac = bits`.
 macro_rules! dispatch {
     (
         $format:expr, $visitor:expr;
         [$($f16:literal $u16:ident)*] [$($f32:literal $u32:ident)*] [$($f64:literal $u64:ident)*]
     ) => {
-        match $format {
-            Format::F32 => Ok($visitor.visit::<f32>()),
-            Format::F64 => Ok($visitor.visit::<f64>()),
-            Format::Fixed { bits: 16, frac } => match frac {
-                $($f16 => Ok($visitor.visit::<FixedI16<$u16>>()),)*
-                _ => Err($visitor),
+        match $format.0 {
+            Kind::F32 => $visitor.visit::<f32>(),
+            Kind::F64 => $visitor.visit::<f64>(),
+            Kind::Fixed { bits: 16, frac } => match frac {
+                $($f16 => $visitor.visit::<FixedI16<$u16>>(),)*
+                _ => $visitor.visit::<FixedI16<U16>>(),
             },
-            Format::Fixed { bits: 32, frac } => match frac {
-                $($f16 => Ok($visitor.visit::<FixedI32<$u16>>()),)*
-                $($f32 => Ok($visitor.visit::<FixedI32<$u32>>()),)*
-                _ => Err($visitor),
+            Kind::Fixed { bits: 32, frac } => match frac {
+                $($f16 => $visitor.visit::<FixedI32<$u16>>(),)*
+                $($f32 => $visitor.visit::<FixedI32<$u32>>(),)*
+                _ => $visitor.visit::<FixedI32<U32>>(),
             },
-            Format::Fixed { bits: 64, frac } => match frac {
-                $($f16 => Ok($visitor.visit::<FixedI64<$u16>>()),)*
-                $($f32 => Ok($visitor.visit::<FixedI64<$u32>>()),)*
-                $($f64 => Ok($visitor.visit::<FixedI64<$u64>>()),)*
-                _ => Err($visitor),
+            // `bits` is 64 here: 16 and 32 are matched above.
+            Kind::Fixed { frac, .. } => match frac {
+                $($f16 => $visitor.visit::<FixedI64<$u16>>(),)*
+                $($f32 => $visitor.visit::<FixedI64<$u32>>(),)*
+                $($f64 => $visitor.visit::<FixedI64<$u64>>(),)*
+                _ => $visitor.visit::<FixedI64<U64>>(),
             },
-            Format::Fixed { .. } => Err($visitor),
         }
     };
 }
 
-/// Runs `visitor` with the type of `format`, or hands the visitor back
-/// unused when `format` names no layout.
-fn dispatch<V: FormatVisitor>(format: Format, visitor: V) -> Result<V::Output, V> {
-    dispatch!(
-        format, visitor;
-        [0 U0 1 U1 2 U2 3 U3 4 U4 5 U5 6 U6 7 U7 8 U8 9 U9 10 U10 11 U11 12 U12 13 U13 14 U14 15 U15 16 U16]
-        [17 U17 18 U18 19 U19 20 U20 21 U21 22 U22 23 U23 24 U24 25 U25 26 U26 27 U27 28 U28 29 U29 30 U30 31 U31
-         32 U32]
-        [33 U33 34 U34 35 U35 36 U36 37 U37 38 U38 39 U39 40 U40 41 U41 42 U42 43 U43 44 U44 45 U45 46 U46 47 U47
-         48 U48 49 U49 50 U50 51 U51 52 U52 53 U53 54 U54 55 U55 56 U56 57 U57 58 U58 59 U59 60 U60 61 U61 62 U62
-         63 U63 64 U64]
-    )
-}
-
-/// Runs `visitor` with the type that implements `format`, or `None` when
-/// `format` names no layout (a [`Format::Fixed`] whose `bits` is not 16, 32
-/// or 64, or whose `frac` exceeds `bits`; parsing never produces one).
-///
-/// ```
-/// use fixray::{try_with_format, Format, FormatVisitor, Real};
-/// struct Name;
-/// impl FormatVisitor for Name {
-///     type Output = Format;
-///     fn visit<S: Real>(self) -> Format {
-///         S::FORMAT
-///     }
-/// }
-/// let i12f20 = Format::Fixed { bits: 32, frac: 20 };
-/// assert_eq!(try_with_format(i12f20, Name), Some(i12f20));
-/// assert_eq!(try_with_format(Format::Fixed { bits: 16, frac: 17 }, Name), None);
-/// assert_eq!(try_with_format(Format::Fixed { bits: 8, frac: 4 }, Name), None);
-/// ```
-pub fn try_with_format<V: FormatVisitor>(format: Format, visitor: V) -> Option<V::Output> {
-    dispatch(format, visitor).ok()
-}
-
 /// Runs `visitor` with the type that implements `format`: `f32`, `f64`,
 /// or `FixedI16<Frac>`, `FixedI32<Frac>`, `FixedI64<Frac>` for its
-/// fraction bits (all 115 fixed layouts).
-///
-/// A [`Format::Fixed`] that names no layout (see [`try_with_format`]) runs
-/// with `f64`, which holds every valid scene: a caller that built the value
-/// by hand gets the most accurate render instead of a panic.
+/// fraction bits (all 115 fixed layouts). Every [`Format`] names one, so
+/// there is no fallback.
 ///
 /// ```
 /// use fixray::{with_format, Camera, Format, FormatVisitor, Real, Renderer, Scene, Sphere, Vec3};
@@ -138,7 +105,15 @@ pub fn try_with_format<V: FormatVisitor>(format: Format, visitor: V) -> Option<V
 /// # Ok::<(), fixray::SceneError>(())
 /// ```
 pub fn with_format<V: FormatVisitor>(format: Format, visitor: V) -> V::Output {
-    dispatch(format, visitor).unwrap_or_else(|visitor| visitor.visit::<f64>())
+    dispatch!(
+        format, visitor;
+        [0 U0 1 U1 2 U2 3 U3 4 U4 5 U5 6 U6 7 U7 8 U8 9 U9 10 U10 11 U11 12 U12 13 U13 14 U14 15 U15]
+        [16 U16 17 U17 18 U18 19 U19 20 U20 21 U21 22 U22 23 U23 24 U24 25 U25 26 U26 27 U27 28 U28 29 U29
+         30 U30 31 U31]
+        [32 U32 33 U33 34 U34 35 U35 36 U36 37 U37 38 U38 39 U39 40 U40 41 U41 42 U42 43 U43 44 U44 45 U45
+         46 U46 47 U47 48 U48 49 U49 50 U50 51 U51 52 U52 53 U53 54 U54 55 U55 56 U56 57 U57 58 U58 59 U59
+         60 U60 61 U61 62 U62 63 U63]
+    )
 }
 
 #[cfg(test)]
@@ -159,7 +134,6 @@ mod tests {
     fn every_candidate_maps_to_its_own_type() {
         for format in CANDIDATE_FORMATS {
             assert_eq!(with_format(format, FormatOf), format);
-            assert_eq!(try_with_format(format, FormatOf), Some(format));
         }
     }
 
@@ -169,29 +143,13 @@ mod tests {
         let mut seen = 0;
         for bits in [16u8, 32, 64] {
             for frac in 0..=bits {
-                assert!(
-                    CANDIDATE_FORMATS.contains(&Format::Fixed { bits, frac }),
-                    "i{}f{frac}",
-                    bits - frac
-                );
+                let format = Format::fixed(bits - frac, frac).expect("a layout");
+                assert!(CANDIDATE_FORMATS.contains(&format), "{format}");
+                assert_eq!(with_format(format, FormatOf), format);
                 seen += 1;
             }
         }
         assert_eq!(seen, 115);
         assert_eq!(CANDIDATE_FORMATS.len(), seen + 2);
-    }
-
-    #[test]
-    fn malformed_layouts_fall_back_to_f64() {
-        for bad in [
-            Format::Fixed { bits: 16, frac: 17 },
-            Format::Fixed { bits: 32, frac: 33 },
-            Format::Fixed { bits: 64, frac: 65 },
-            Format::Fixed { bits: 8, frac: 4 },
-            Format::Fixed { bits: 0, frac: 0 },
-        ] {
-            assert_eq!(try_with_format(bad, FormatOf), None, "{bad:?}");
-            assert_eq!(with_format(bad, FormatOf), Format::F64, "{bad:?}");
-        }
     }
 }

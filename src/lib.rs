@@ -77,7 +77,7 @@ pub use camera::{Camera, MAX_RESOLUTION};
 pub use checksum::FrameChecksum;
 pub use color::{dither_on, quantize, shade};
 pub use compare::{Comparison, SEARCH_RADIUS, ring_distance};
-pub use dispatch::{FormatVisitor, try_with_format, with_format};
+pub use dispatch::{FormatVisitor, with_format};
 pub use error::{Field, SceneError};
 pub use format::{Format, ParseFormatError};
 pub use real::Real;

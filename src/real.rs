@@ -282,10 +282,8 @@ impl_float!(f64, Format::F64, 1000, libm::sqrt);
 macro_rules! impl_fixed {
     ($Fixed:ident, $LeEq:ident, $bits:expr, $Raw:ty, $Wide:ty) => {
         impl<Frac: $LeEq> Real for $Fixed<Frac> {
-            const FORMAT: Format = Format::Fixed {
-                bits: $bits,
-                frac: Self::FRAC_NBITS as u8,
-            };
+            // FRAC_NBITS ≤ $bits ≤ 64: the cast keeps it.
+            const FORMAT: Format = Format::fixed_layout($bits, Self::FRAC_NBITS as u8);
             const ZERO: Self = Self::ZERO;
             const WORK_EXP: i32 = Self::FORMAT.work_exp();
             const RELATIVE_RESOLUTION: f64 = Self::FORMAT.relative_resolution();

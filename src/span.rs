@@ -260,10 +260,8 @@ impl<const N: usize> Spans<N> {
     /// for formats other than fixed point of at most 32 bits, and where
     /// [`Spans::new`] refuses.
     pub(crate) fn for_scene<T: Real>(scene: &Scene<T, N>, format: Format) -> Option<Self> {
-        let Format::Fixed { bits, frac } = format else {
-            return None;
-        };
-        if bits > 32 {
+        let frac = format.frac_bits()?;
+        if format.bits() > 32 {
             return None;
         }
         let round = |v: crate::Vec3<T>| v.to_f64().to_array().map(|x| format.round(x));

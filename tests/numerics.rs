@@ -269,9 +269,9 @@ fn ray_exactly_tangent_to_a_sphere() {
             };
             // The scaled geometry is 2^(W−3) and its square 2^(2W−6): exact
             // when that is a multiple of the format's ulp.
-            let exact = match format {
-                Format::Fixed { frac, .. } => 2 * format.work_exp() - 6 + i32::from(frac) >= 0,
-                _ => true,
+            let exact = match format.frac_bits() {
+                Some(frac) => 2 * format.work_exp() - 6 + i32::from(frac) >= 0,
+                None => true,
             };
             if exact {
                 assert_eq!(
@@ -369,7 +369,7 @@ fn extreme_scene(format: Format) -> Scene64 {
 #[test]
 fn coordinates_at_the_formats_min_and_max() {
     for format in CANDIDATE_FORMATS.iter().copied() {
-        let Format::Fixed { frac, .. } = format else {
+        let Some(frac) = format.frac_bits() else {
             continue;
         };
         let s = extreme_scene(format);
@@ -382,12 +382,14 @@ fn coordinates_at_the_formats_min_and_max() {
         );
         // The same values in the wider layouts with as many fraction bits,
         // and in the floats (all formats would take minutes in debug).
-        for wider in [
-            Format::Fixed { bits: 32, frac },
-            Format::Fixed { bits: 64, frac },
-            Format::F32,
-            Format::F64,
-        ] {
+        let layout = |bits: u8| {
+            bits.checked_sub(frac)
+                .and_then(|int| Format::fixed(int, frac))
+        };
+        for wider in [layout(32), layout(64), Some(Format::F32), Some(Format::F64)]
+            .into_iter()
+            .flatten()
+        {
             if wider != format && frac <= 32 {
                 check(&name, &s, wider);
             }

@@ -112,11 +112,8 @@ fn every_scene_differs_from_the_reference_only_at_silhouettes() {
     );
 }
 
-const fn fixed(int: u8, frac: u8) -> Format {
-    Format::Fixed {
-        bits: int + frac,
-        frac,
-    }
+fn fixed(int: u8, frac: u8) -> Format {
+    Format::fixed(int, frac).expect("a fixed layout")
 }
 
 #[test]

@@ -61,8 +61,8 @@ impl Plan {
             Series::Baseline(Baseline::TextbookF32),
             Series::Baseline(Baseline::TextbookQ16),
             Series::Format(Format::F32),
-            Series::Format(Format::Fixed { bits: 32, frac: 16 }),
-            Series::Format(Format::Fixed { bits: 64, frac: 32 }),
+            Series::Format(Format::of::<fixray::fixed::types::I16F16>()),
+            Series::Format(Format::of::<fixray::fixed::types::I32F32>()),
             Series::Auto,
         ];
         if quick {
