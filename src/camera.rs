@@ -6,10 +6,7 @@ use embedded_graphics_core::geometry::Size;
 use crate::error::{Field, SceneError};
 use crate::format::Format;
 use crate::real::Real;
-use crate::validate::{
-    check_camera, check_degenerate_fixed, check_degenerate_float, check_finite,
-    check_parallelogram, check_resolution,
-};
+use crate::validate::{check_camera_given, check_degenerate_fixed, check_degenerate_float};
 use crate::vector::Vec3;
 
 /// The lecture camera's eye and view-plane corners (TL, TR, BR, BL).
@@ -27,13 +24,25 @@ pub(crate) fn lecture_values() -> (Vec3<f64>, [Vec3<f64>; 4]) {
 }
 
 /// `x` in `T`, for a value already checked to fit (see
-/// [`crate::validate::round`], which rounds as this does).
+/// [`crate::validate::round`], which rounds as this does): no conversion
+/// fails, the error is only the panic-free way to say so.
 pub(crate) fn convert_checked<T: Real>(x: f64, field: Field) -> Result<T, SceneError> {
     T::checked_from_f64(x).ok_or(SceneError::DoesNotFit {
         field,
         value: x,
         format: T::FORMAT,
     })
+}
+
+/// [`convert_checked`] of a point.
+// Out of line: the camera's five points and every centre share one copy.
+#[inline(never)]
+pub(crate) fn convert_point<T: Real>(p: Vec3<f64>, field: Field) -> Result<Vec3<T>, SceneError> {
+    Ok(Vec3::new(
+        convert_checked(p.x, field)?,
+        convert_checked(p.y, field)?,
+        convert_checked(p.z, field)?,
+    ))
 }
 
 /// The largest width or height of the sampling grid.
@@ -93,24 +102,16 @@ impl<S: Real> Camera<S> {
         width: u32,
         height: u32,
     ) -> Result<Self, SceneError> {
-        check_resolution(width, height)?;
-        check_finite(&eye.to_f64().to_array(), Field::Eye)?;
-        for (i, corner) in (0u8..).zip(view_plane) {
-            check_finite(&corner.to_f64().to_array(), Field::ViewPlane(i))?;
-        }
-        check_parallelogram(view_plane.map(Vec3::to_f64), S::FORMAT)?;
         let [tl, tr, br, bl] = view_plane;
-        let points = [tl, tr, br, bl, eye];
-        // The raw integers of fixed point, exact even where `to_f64` rounds.
-        let raw = |v: Vec3<S>| -> Option<[i64; 3]> {
-            Some([v.x.raw_bits()?, v.y.raw_bits()?, v.z.raw_bits()?])
-        };
-        match (raw(tl), raw(tr), raw(br), raw(bl), raw(eye)) {
-            (Some(tl), Some(tr), Some(br), Some(bl), Some(e)) => {
-                check_degenerate_fixed([tl, tr, br, bl, e])?;
-            }
-            _ => check_degenerate_float(points.map(|p| p.to_f64().to_array()))?,
-        }
+        let f = Vec3::to_f64;
+        check_camera_given(
+            S::FORMAT,
+            f(eye),
+            [f(tl), f(tr), f(br), f(bl)],
+            width,
+            height,
+        )?;
+        check_degenerate_values(eye, view_plane)?;
         Ok(Self::from_checked(eye, view_plane, width, height))
     }
 
@@ -150,21 +151,23 @@ impl<S: Real> Camera<S> {
         width: u32,
         height: u32,
     ) -> Result<Self, SceneError> {
-        check_camera(S::FORMAT, given, eye, view_plane, width, height)?;
-        // Every value fits (checked above), so no conversion fails; the
-        // error is only the panic-free way to say so.
-        let v = |p: Vec3<f64>, field: Field| p.try_map(|x| convert_checked(x, field));
-        Ok(Self::from_checked(
-            v(eye, Field::Eye)?,
-            [
-                v(view_plane[0], Field::ViewPlane(0))?,
-                v(view_plane[1], Field::ViewPlane(1))?,
-                v(view_plane[2], Field::ViewPlane(2))?,
-                v(view_plane[3], Field::ViewPlane(3))?,
-            ],
-            width,
-            height,
-        ))
+        // The checks of `validate::check_camera`, with the rounding done by
+        // the conversion itself (`Real::checked_from_f64` rounds as
+        // `Format::round` does, and refuses what `Format::fits` refuses):
+        // the same refusals, in the same order, and one copy of the code
+        // in a firmware of one format.
+        check_camera_given(given, eye, view_plane, width, height)?;
+        let v = convert_point::<S>;
+        let eye = v(eye, Field::Eye)?;
+        let [tl, tr, br, bl] = view_plane;
+        let view_plane = [
+            v(tl, Field::ViewPlane(0))?,
+            v(tr, Field::ViewPlane(1))?,
+            v(br, Field::ViewPlane(2))?,
+            v(bl, Field::ViewPlane(3))?,
+        ];
+        check_degenerate_values(eye, view_plane)?;
+        Ok(Self::from_checked(eye, view_plane, width, height))
     }
 
     /// A camera whose values the caller has checked.
@@ -211,6 +214,29 @@ impl<S: Real> Camera<S> {
     /// The image size, `width × height`.
     pub const fn size(&self) -> Size {
         Size::new(self.width, self.height)
+    }
+}
+
+/// The degeneracy test of a camera's values in `S` (see
+/// [`crate::validate`]): exact in integers for fixed point, on the raw
+/// values, which are exact even where `to_f64` rounds.
+fn check_degenerate_values<S: Real>(
+    eye: Vec3<S>,
+    view_plane: [Vec3<S>; 4],
+) -> Result<(), SceneError> {
+    let [tl, tr, br, bl] = view_plane;
+    let raw = |v: Vec3<S>| -> Option<[i64; 3]> {
+        Some([v.x.raw_bits()?, v.y.raw_bits()?, v.z.raw_bits()?])
+    };
+    match (raw(tl), raw(tr), raw(br), raw(bl), raw(eye)) {
+        (Some(tl), Some(tr), Some(br), Some(bl), Some(e)) => {
+            // Values of a format of at most 32 bits lie within i32.
+            check_degenerate_fixed([tl, tr, br, bl, e], S::FORMAT.bits() <= 32)
+        }
+        _ => {
+            let f = |v: Vec3<S>| v.to_f64().to_array();
+            check_degenerate_float([f(tl), f(tr), f(br), f(bl), f(eye)])
+        }
     }
 }
 

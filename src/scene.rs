@@ -2,12 +2,12 @@
 
 use heapless::Vec;
 
-use crate::camera::{Camera, convert_checked};
+use crate::camera::{Camera, convert_checked, convert_point};
 use crate::error::{Field, SceneError};
 use crate::format::Format;
 use crate::real::Real;
 use crate::sphere::Sphere;
-use crate::validate::{check_camera, check_sphere, check_unit_color};
+use crate::validate::{check_camera, check_sphere, check_sphere_given, check_unit_color};
 use crate::vector::Vec3;
 
 /// Everything a frame depends on, with room for `N` spheres.
@@ -229,11 +229,20 @@ impl<S: Real, const N: usize> Scene<S, N> {
         let camera = Camera::convert(given, eye, view_plane, width, height)?;
         let mut scene = Scene::new(camera, ambient, background)?;
         for (i, (center, radius, rho)) in spheres.into_iter().enumerate() {
-            check_sphere(S::FORMAT, Some(i), center, radius, rho)?;
-            // Every value fits (checked above): no conversion fails.
-            let center = center.try_map(|x| convert_checked(x, Field::SphereCenter(Some(i))))?;
-            let radius = convert_checked(radius, Field::SphereRadius(Some(i)))?;
-            scene.push(Sphere::from_checked(center, radius, rho))?;
+            // `validate::check_sphere`, with the rounding done by the
+            // conversion itself (as in `Camera::convert`).
+            check_sphere_given(Some(i), center, radius, rho)?;
+            let field = Field::SphereRadius(Some(i));
+            let center = convert_point(center, Field::SphereCenter(Some(i)))?;
+            let rounded: S = convert_checked(radius, field)?;
+            if rounded <= S::ZERO {
+                return Err(SceneError::RadiusRoundsToZero {
+                    field,
+                    value: radius,
+                    format: S::FORMAT,
+                });
+            }
+            scene.push(Sphere::from_checked(center, rounded, rho))?;
         }
         Ok(scene)
     }

@@ -100,7 +100,14 @@ pub(crate) fn check_parallelogram(
     // Test in coordinates scaled by a power of two (exact) to about 1: the
     // products below would overflow f64 near 1e154 and underflow near 1e-154.
     let unit = pow2_f64(-libm::frexp(magnitude).1);
-    let [tl, tr, br, bl] = corners.map(|p| p.scale(unit));
+    // Destructured rather than `array::map`, which costs flash per use.
+    let [tl, tr, br, bl] = corners;
+    let (tl, tr, br, bl) = (
+        tl.scale(unit),
+        tr.scale(unit),
+        br.scale(unit),
+        bl.scale(unit),
+    );
     let extent = tr.minus(tl).length().max(bl.minus(tl).length());
     let slack = slack * unit + 1e-9 * extent;
     let residual = tl.plus(br).minus(tr).minus(bl).max_abs();
@@ -117,17 +124,30 @@ pub(crate) fn check_parallelogram(
 /// `raw·2^−F` of a fixed-point format: the common factor `2^−F` does not
 /// change whether a cross product or a triple product is zero, so the test
 /// runs on the raw integers, exactly.
-pub(crate) fn check_degenerate_fixed(raw: Points<i64>) -> Result<(), SceneError> {
+///
+/// `narrow` says every raw value lies within `i32` (a format of at most 32
+/// bits): the products then fit `i128`. Otherwise they are formed in 256
+/// bits. Callers pass a constant, so a firmware of 16- or 32-bit fixed
+/// point links only the narrow test.
+#[inline(always)]
+pub(crate) fn check_degenerate_fixed(raw: Points<i64>, narrow: bool) -> Result<(), SceneError> {
+    if narrow {
+        degenerate_in::<i128>(raw)
+    } else {
+        degenerate_in::<I256>(raw)
+    }
+}
+
+/// [`check_degenerate_fixed`] in the integer type `R`.
+// Out of line: one copy per width (flash).
+#[inline(never)]
+fn degenerate_in<R: ExactInt>(raw: Points<i64>) -> Result<(), SceneError> {
     let [tl, tr, _, bl, eye] = raw;
-    // Differences of i64 values: |·| < 2^64, exact in i128.
     let diff = |[x, y, z]: [i64; 3]| {
         let [x0, y0, z0] = tl;
-        let d = |a: i64, b: i64| I256::from_i128(i128::from(a) - i128::from(b));
-        [d(x, x0), d(y, y0), d(z, z0)]
+        [R::diff(x, x0), R::diff(y, y0), R::diff(z, z0)]
     };
     let (a, b, c) = (diff(tr), diff(bl), diff(eye));
-    // Each product of two differences is below 2^128 and each of three
-    // below 2^192; the sums stay below 2^195, far inside 255 bits.
     let normal = [
         a[1].mul(b[2]).sub(a[2].mul(b[1])),
         a[2].mul(b[0]).sub(a[0].mul(b[2])),
@@ -146,10 +166,62 @@ pub(crate) fn check_degenerate_fixed(raw: Points<i64>) -> Result<(), SceneError>
     Ok(())
 }
 
+/// The integer operations of the exact camera test, exact for its
+/// magnitudes.
+///
+/// Differences of raw values are below 2^64 (2^32 for narrow ones), their
+/// two-term products below 2^129 (2^65), and the triple product below 2^195
+/// (2^99): inside `I256`, and inside `i128` for narrow values, so the
+/// wrapping operations below never wrap.
+trait ExactInt: Copy {
+    fn diff(a: i64, b: i64) -> Self;
+    fn add(self, rhs: Self) -> Self;
+    fn sub(self, rhs: Self) -> Self;
+    fn mul(self, rhs: Self) -> Self;
+    fn is_zero(self) -> bool;
+}
+
+impl ExactInt for i128 {
+    fn diff(a: i64, b: i64) -> Self {
+        i128::from(a) - i128::from(b)
+    }
+    fn add(self, rhs: Self) -> Self {
+        self.wrapping_add(rhs)
+    }
+    fn sub(self, rhs: Self) -> Self {
+        self.wrapping_sub(rhs)
+    }
+    fn mul(self, rhs: Self) -> Self {
+        self.wrapping_mul(rhs)
+    }
+    fn is_zero(self) -> bool {
+        self == 0
+    }
+}
+
+impl ExactInt for I256 {
+    fn diff(a: i64, b: i64) -> Self {
+        I256::from_i128(i128::from(a) - i128::from(b))
+    }
+    fn add(self, rhs: Self) -> Self {
+        I256::add(self, rhs)
+    }
+    fn sub(self, rhs: Self) -> Self {
+        I256::sub(self, rhs)
+    }
+    fn mul(self, rhs: Self) -> Self {
+        I256::mul(self, rhs)
+    }
+    fn is_zero(self) -> bool {
+        I256::is_zero(self)
+    }
+}
+
 /// [`check_degenerate_fixed`] for floating-point values (already exact in
 /// `f64`): the cross and triple products are evaluated in `f64`, and the
 /// camera is refused only when a product is not certainly non-zero, that
 /// is, when it is within the bound of its own evaluation's rounding.
+#[inline(never)]
 pub(crate) fn check_degenerate_float(points: Points<f64>) -> Result<(), SceneError> {
     let magnitude = points
         .iter()
@@ -162,7 +234,9 @@ pub(crate) fn check_degenerate_float(points: Points<f64>) -> Result<(), SceneErr
     // below the largest, whose underflow `tiny` covers): no product below
     // can overflow.
     let unit = pow2_f64(-libm::frexp(magnitude).1);
-    let [tl, tr, _, bl, eye] = points.map(|p| Vec3::new(p[0], p[1], p[2]).scale(unit));
+    let [tl, tr, _, bl, eye] = points;
+    let v = |[x, y, z]: [f64; 3]| Vec3::new(x, y, z).scale(unit);
+    let (tl, tr, bl, eye) = (v(tl), v(tr), v(bl), v(eye));
     let (a, b, c) = (tr.minus(tl), bl.minus(tl), eye.minus(tl));
     // ε = 2^−53 per operation; a difference, two products and their
     // difference make n's error at most about 4ε of the sum of the
@@ -193,13 +267,18 @@ pub(crate) fn check_degenerate_float(points: Points<f64>) -> Result<(), SceneErr
 /// The camera check of a format's rounded values: exact for fixed point.
 ///
 /// `rounded` are values of `format`, exact in `f64` (see [`round`]).
+// Inlined, so that a conversion to one format keeps only its own branch.
+#[inline(always)]
 pub(crate) fn check_degenerate(format: Format, rounded: Points<f64>) -> Result<(), SceneError> {
     match format.frac_bits() {
         Some(frac) => {
             // value·2^F is an integer below 2^63 in magnitude (the value
             // fits the format), exact in f64: the cast is exact.
             let scale = pow2_f64(i32::from(frac));
-            check_degenerate_fixed(rounded.map(|p| p.map(|x| (x * scale) as i64)))
+            let raw = |[x, y, z]: [f64; 3]| [x, y, z].map(|c| (c * scale) as i64);
+            let [tl, tr, br, bl, eye] = rounded;
+            let narrow = format.bits() <= 32;
+            check_degenerate_fixed([raw(tl), raw(tr), raw(br), raw(bl), raw(eye)], narrow)
         }
         None => check_degenerate_float(rounded),
     }
@@ -209,8 +288,25 @@ pub(crate) fn check_degenerate(format: Format, rounded: Points<f64>) -> Result<(
 /// description) for rendering in `format`: the resolution, finite values,
 /// the parallelogram (on the given values), each value rounded into
 /// `format`, and the degeneracy of the rounded values.
+// Inlined, so that a conversion to one format keeps only its own
+// degeneracy test (see `check_degenerate`).
+#[inline(always)]
 pub(crate) fn check_camera(
     format: Format,
+    given: Format,
+    eye: Vec3<f64>,
+    view_plane: [Vec3<f64>; 4],
+    width: u32,
+    height: u32,
+) -> Result<(), SceneError> {
+    check_camera_given(given, eye, view_plane, width, height)?;
+    let rounded = round_camera(format, eye, view_plane)?;
+    check_degenerate(format, rounded)
+}
+
+/// The part of [`check_camera`] that does not depend on the target
+/// format: the resolution, finite values and the parallelogram.
+pub(crate) fn check_camera_given(
     given: Format,
     eye: Vec3<f64>,
     view_plane: [Vec3<f64>; 4],
@@ -222,7 +318,18 @@ pub(crate) fn check_camera(
     for (i, corner) in (0u8..).zip(view_plane) {
         check_finite(&corner.to_array(), Field::ViewPlane(i))?;
     }
-    check_parallelogram(view_plane, given)?;
+    check_parallelogram(view_plane, given)
+}
+
+/// The camera's values rounded into `format` (TL, TR, BR, BL, eye), or the
+/// first that does not fit, the eye first as a scene file lists it.
+// Out of line: the conversion of every format shares one copy (flash).
+#[inline(never)]
+fn round_camera(
+    format: Format,
+    eye: Vec3<f64>,
+    view_plane: [Vec3<f64>; 4],
+) -> Result<Points<f64>, SceneError> {
     let point = |v: Vec3<f64>, field: Field| -> Result<[f64; 3], SceneError> {
         Ok([
             round(format, v.x, field)?,
@@ -230,7 +337,6 @@ pub(crate) fn check_camera(
             round(format, v.z, field)?,
         ])
     };
-    // The eye first, as a scene file lists it.
     let e = point(eye, Field::Eye)?;
     let [tl, tr, br, bl] = view_plane;
     let rounded = [
@@ -240,7 +346,7 @@ pub(crate) fn check_camera(
         point(bl, Field::ViewPlane(3))?,
         e,
     ];
-    check_degenerate(format, rounded)
+    Ok(rounded)
 }
 
 /// The sphere check of values given in `f64` for rendering in `format`:
@@ -255,9 +361,7 @@ pub(crate) fn check_sphere(
     ambient: [f64; 3],
 ) -> Result<(), SceneError> {
     let (center_field, radius_field) = (Field::SphereCenter(index), Field::SphereRadius(index));
-    check_finite(&center.to_array(), center_field)?;
-    check_radius(radius, radius_field)?;
-    check_unit_color(ambient, Field::SphereAmbient(index))?;
+    check_sphere_given(index, center, radius, ambient)?;
     for c in center.to_array() {
         round(format, c, center_field)?;
     }
@@ -270,6 +374,19 @@ pub(crate) fn check_sphere(
             format,
         })
     }
+}
+
+/// The part of [`check_sphere`] that does not depend on the target format:
+/// finite values, a radius `> 0` and `ρa ∈ [0, 1]³`, as given.
+pub(crate) fn check_sphere_given(
+    index: Option<usize>,
+    center: Vec3<f64>,
+    radius: f64,
+    ambient: [f64; 3],
+) -> Result<(), SceneError> {
+    check_finite(&center.to_array(), Field::SphereCenter(index))?;
+    check_radius(radius, Field::SphereRadius(index))?;
+    check_unit_color(ambient, Field::SphereAmbient(index))
 }
 
 /// A signed 256-bit integer in two's complement, little-endian limbs: just
@@ -290,6 +407,8 @@ impl I256 {
         self.0 == [0; 4]
     }
 
+    // Out of line, as `mul`: a dozen uses, one copy (flash).
+    #[inline(never)]
     fn add(self, rhs: Self) -> Self {
         let mut out = [0u64; 4];
         let mut carry = 0u128;
@@ -310,6 +429,7 @@ impl I256 {
     }
 
     /// The product modulo 2^256 (exact for the magnitudes above).
+    #[inline(never)]
     fn mul(self, rhs: Self) -> Self {
         let mut out = [0u64; 4];
         for (i, &a) in self.0.iter().enumerate() {
@@ -330,6 +450,42 @@ impl I256 {
 mod tests {
     use super::*;
 
+    /// `check_format` rounds with `Format::fits`/`Format::round`, the
+    /// conversion with `Real::checked_from_f64`: they must agree, at every
+    /// edge, for the two to be one check.
+    #[test]
+    fn format_rounding_is_the_conversion() {
+        struct Agree;
+        impl crate::FormatVisitor for Agree {
+            type Output = ();
+            fn visit<S: crate::Real>(self) {
+                let format = S::FORMAT;
+                let ulp = format.ulp_at(1.0);
+                let mut values = vec![0.0, 1.0, -1.0, 0.5, 1e-300, 1e300, f64::NAN, f64::INFINITY];
+                if let Some((lo, hi)) = format.range() {
+                    for edge in [lo, hi] {
+                        for k in [-1.5, -1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0, 1.5] {
+                            values.push(edge + k * format.ulp_at(edge));
+                        }
+                    }
+                }
+                for k in [0.5, 1.5, 2.5, -0.5, -2.5, 0.49, 0.51] {
+                    values.push(k * ulp);
+                }
+                for x in values {
+                    let converted = S::checked_from_f64(x);
+                    assert_eq!(format.fits(x), converted.is_some(), "{format}: {x}");
+                    if let Some(c) = converted {
+                        assert_eq!(format.round(x), c.to_f64(), "{format}: {x}");
+                    }
+                }
+            }
+        }
+        for format in crate::CANDIDATE_FORMATS {
+            crate::with_format(format, Agree);
+        }
+    }
+
     #[test]
     fn wide_integers_are_exact() {
         let big = I256::from_i128(i128::from(i64::MAX) * 2 + 1); // 2^64 − 1
@@ -348,6 +504,13 @@ mod tests {
         assert!(!cube.sub(square).is_zero());
     }
 
+    /// The narrow and the wide test, which must agree on narrow values.
+    fn check_degenerate_fixed_both(raw: Points<i64>) -> Result<(), SceneError> {
+        let wide = check_degenerate_fixed(raw, false);
+        assert_eq!(check_degenerate_fixed(raw, true), wide);
+        wide
+    }
+
     fn lecture(eye: [i64; 3]) -> Points<i64> {
         [[-1, 1, 0], [1, 1, 0], [1, -1, 0], [-1, -1, 0], eye]
     }
@@ -355,17 +518,17 @@ mod tests {
     #[test]
     fn fixed_refusals_are_exactly_degenerate() {
         // One unit in front of the plane is valid, in any fixed format.
-        assert_eq!(check_degenerate_fixed(lecture([0, 0, -1])), Ok(()));
-        assert_eq!(check_degenerate_fixed(lecture([5, -7, 1])), Ok(()));
+        assert_eq!(check_degenerate_fixed_both(lecture([0, 0, -1])), Ok(()));
+        assert_eq!(check_degenerate_fixed_both(lecture([5, -7, 1])), Ok(()));
         // In the plane: the triple product is exactly 0.
         assert_eq!(
-            check_degenerate_fixed(lecture([9, 4, 0])),
+            check_degenerate_fixed_both(lecture([9, 4, 0])),
             Err(SceneError::EyeInViewPlane)
         );
         // Collinear corners: the cross product is exactly 0.
         let line = [[0, 0, 0], [1, 1, 1], [3, 3, 3], [2, 2, 2], [0, 0, -1]];
         assert_eq!(
-            check_degenerate_fixed(line),
+            check_degenerate_fixed_both(line),
             Err(SceneError::DegenerateViewPlane)
         );
         // At the edge of 64-bit raw values the products pass 2^128, and a
@@ -373,10 +536,10 @@ mod tests {
         let (lo, hi) = (i64::MIN, i64::MAX);
         let edge = [[lo, hi, 0], [hi, hi, 0], [hi, lo, 0], [lo, lo, 0]];
         let at = |z: i64| [edge[0], edge[1], edge[2], edge[3], [0, 0, z]];
-        assert_eq!(check_degenerate_fixed(at(-1)), Ok(()));
-        assert_eq!(check_degenerate_fixed(at(lo)), Ok(()));
+        assert_eq!(check_degenerate_fixed(at(-1), false), Ok(()));
+        assert_eq!(check_degenerate_fixed(at(lo), false), Ok(()));
         assert_eq!(
-            check_degenerate_fixed(at(0)),
+            check_degenerate_fixed(at(0), false),
             Err(SceneError::EyeInViewPlane)
         );
         // A plane tilted by one unit over the full range: not degenerate.
@@ -387,7 +550,7 @@ mod tests {
             [lo, lo, 0],
             [0, 0, 0],
         ];
-        assert_eq!(check_degenerate_fixed(tilted), Ok(()));
+        assert_eq!(check_degenerate_fixed(tilted, false), Ok(()));
     }
 
     #[test]
