@@ -19,9 +19,9 @@ pub fn quantize(c: f64) -> u8 {
 
 /// `Ia·ρa` per channel, quantized.
 ///
-/// The product is formed in `f64` from the values as given: colours are
-/// not values of the geometry's number format (see [`crate::Scene`]), so
-/// every format gets the reference's colour exactly. Colour is a
+/// The product is formed in `f64` from the scene's stored values: colours
+/// are not values of the geometry's number format (see [`crate::Scene`]),
+/// so every format gets the reference's colour exactly. Colour is a
 /// per-sphere constant, computed once per frame, so its cost does not
 /// scale with pixels.
 ///

@@ -10,7 +10,10 @@
 //!   fixed-point type of 16, 32 and 64 bits ([`fixed`]).
 //! - [`Scene`] holds a [`Camera`], the light and up to `N` [`Sphere`]s in a
 //!   fixed-capacity list; every constructor validates and returns a typed
-//!   [`SceneError`].
+//!   [`SceneError`]. Geometry is in the number format; colours are not
+//!   (they are kept in `f32` whatever the format). A scene in `f64` is the plain description, and
+//!   [`Scene::to_format`] the one conversion to a format, whose check
+//!   [`Scene::check_format`] the analysis asks.
 //! - [`Renderer`] prepares a scene and draws it, whole or a sub-rectangle:
 //!   on the exact integer span path ([`RenderPath::Spans`]) where the
 //!   format and scene allow, else per pixel (eye-relative, rescaled per

@@ -66,7 +66,7 @@ struct PreparedSphere<S> {
 /// use fixray::{Camera, Renderer, Scene, Sphere, Vec3};
 ///
 /// let n = |x: f64| I16F16::from_num(x);
-/// // Geometry in the format; colours stay as given.
+/// // Geometry in the format; colours are not values of it.
 /// let mut scene = Scene::<I16F16, 4>::new(Camera::lecture(6, 6)?, [1.0; 3], [0.0; 3])?;
 /// scene.push(Sphere::new(Vec3::new(n(0.0), n(0.0), n(3.0)), n(2.5), [1.0, 0.0, 0.0])?)?;
 ///

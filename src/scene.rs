@@ -6,16 +6,17 @@ use crate::camera::{Camera, convert_checked, convert_point};
 use crate::error::{Field, SceneError};
 use crate::format::Format;
 use crate::real::Real;
-use crate::sphere::Sphere;
+use crate::sphere::{Sphere, color_to_f32};
 use crate::validate::{check_camera, check_sphere, check_sphere_given, check_unit_color};
 use crate::vector::Vec3;
 
 /// Everything a frame depends on, with room for `N` spheres.
 ///
 /// The geometry (camera, centres, radii) is in the number format `S`. The
-/// colours (`Ia`, the background, each sphere's `ρa`) are in `f64` as
-/// given, whatever `S`: they are quantized once, when a renderer is
-/// prepared, so no format's precision changes them.
+/// colours (`Ia`, the background, each sphere's `ρa`) are kept in `f32`
+/// whatever `S` (see [`Sphere`]): they are quantized once, when a renderer
+/// is prepared, from the same values the reference uses, so no format's
+/// precision changes them.
 ///
 /// The sphere list is a fixed-capacity [`heapless::Vec`]: adding a sphere
 /// past `N` is an error, never an allocation or a panic.
@@ -35,8 +36,8 @@ use crate::vector::Vec3;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene<S, const N: usize> {
     camera: Camera<S>,
-    ambient: [f64; 3],
-    background: [f64; 3],
+    ambient: [f32; 3],
+    background: [f32; 3],
     spheres: Vec<Sphere<S>, N>,
 }
 
@@ -52,8 +53,8 @@ impl<S: Real, const N: usize> Scene<S, N> {
         check_unit_color(background, Field::Background)?;
         Ok(Self {
             camera,
-            ambient,
-            background,
+            ambient: color_to_f32(ambient),
+            background: color_to_f32(background),
             spheres: Vec::new(),
         })
     }
@@ -71,14 +72,14 @@ impl<S: Real, const N: usize> Scene<S, N> {
         &self.camera
     }
 
-    /// The ambient light `Ia`, as given.
-    pub const fn ambient(&self) -> [f64; 3] {
-        self.ambient
+    /// The ambient light `Ia`, as stored (rounded to `f32`).
+    pub fn ambient(&self) -> [f64; 3] {
+        self.ambient.map(f64::from)
     }
 
-    /// The background colour, as given.
-    pub const fn background(&self) -> [f64; 3] {
-        self.background
+    /// The background colour, as stored (rounded to `f32`).
+    pub fn background(&self) -> [f64; 3] {
+        self.background.map(f64::from)
     }
 
     /// The spheres, in drawing-priority order.
@@ -135,7 +136,7 @@ impl<S: Real, const N: usize> Scene<S, N> {
     }
 
     /// The same scene in another number format (and capacity), rounding
-    /// each geometric value to nearest; the colours are kept as given.
+    /// each geometric value to nearest; the colours are kept unchanged.
     ///
     /// Fails with the error [`Scene::check_format`] gives: a value that
     /// does not fit ([`SceneError::DoesNotFit`]), a radius that rounds to 0,
@@ -159,8 +160,8 @@ impl<S: Real, const N: usize> Scene<S, N> {
             cam.view_plane().map(Vec3::to_f64),
             cam.width(),
             cam.height(),
-            self.ambient,
-            self.background,
+            self.ambient(),
+            self.background(),
             self.spheres
                 .iter()
                 .map(|s| (s.center().to_f64(), s.radius().to_f64(), s.ambient())),
@@ -174,7 +175,7 @@ impl<S: Real, const N: usize> Scene<S, N> {
     /// This is the one conversion: [`Scene::to_format`], the scene-file
     /// loader and the firmware's compiled-in scene all use it, and its
     /// checks are [`Scene::check_format`]'s. Each geometric value is
-    /// rounded to nearest; colours are kept as given. Firmware can call it
+    /// rounded to nearest; colours are kept in `f32`, whatever the format. Firmware can call it
     /// on constants without an `f64` copy of the scene on the stack. Every
     /// error names its field, with the sphere's index, when it is made.
     ///
@@ -227,7 +228,16 @@ impl<S: Real, const N: usize> Scene<S, N> {
         I: IntoIterator<Item = (Vec3<f64>, f64, [f64; 3])>,
     {
         let camera = Camera::convert(given, eye, view_plane, width, height)?;
-        let mut scene = Scene::new(camera, ambient, background)?;
+        // `Scene::new`'s checks, with the scene built in place: a
+        // `Result<Scene>` temporary would be one more copy on the stack.
+        check_unit_color(ambient, Field::AmbientLight)?;
+        check_unit_color(background, Field::Background)?;
+        let mut scene = Self {
+            camera,
+            ambient: color_to_f32(ambient),
+            background: color_to_f32(background),
+            spheres: Vec::new(),
+        };
         for (i, (center, radius, rho)) in spheres.into_iter().enumerate() {
             // `validate::check_sphere`, with the rounding done by the
             // conversion itself (as in `Camera::convert`).

@@ -9,9 +9,11 @@ use crate::vector::Vec3;
 /// `ρa ∈ [0, 1]³`.
 ///
 /// The geometry is in the number format `S`; `ρa` is a colour, kept in
-/// `f64` as given whatever the format, so that no format's precision
-/// changes it (it is quantized once, with the light, when a renderer is
-/// prepared).
+/// `f32` whatever the format, so that no format's precision changes it
+/// (it is quantized once, with the light, when a renderer is prepared, and
+/// the reference quantizes the same values). `f32` holds each coefficient
+/// to within 2^−25 relative, far below one level of 1/255, and keeps a
+/// sphere of `I16F16` as small as its geometry's format would.
 ///
 /// ```
 /// use fixray::{Field, SceneError, Sphere, Vec3};
@@ -27,7 +29,7 @@ use crate::vector::Vec3;
 pub struct Sphere<S> {
     center: Vec3<S>,
     radius: S,
-    ambient: [f64; 3],
+    ambient: [f32; 3],
 }
 
 impl<S: Real> Sphere<S> {
@@ -50,11 +52,11 @@ impl<S: Real> Sphere<S> {
 
     /// A sphere whose values the caller has checked
     /// ([`crate::validate::check_sphere`]).
-    pub(crate) const fn from_checked(center: Vec3<S>, radius: S, ambient: [f64; 3]) -> Self {
+    pub(crate) fn from_checked(center: Vec3<S>, radius: S, ambient: [f64; 3]) -> Self {
         Self {
             center,
             radius,
-            ambient,
+            ambient: color_to_f32(ambient),
         }
     }
 
@@ -68,10 +70,17 @@ impl<S: Real> Sphere<S> {
         self.radius
     }
 
-    /// The ambient coefficients `ρa`, each in `[0, 1]`, as given.
-    pub const fn ambient(&self) -> [f64; 3] {
-        self.ambient
+    /// The ambient coefficients `ρa`, each in `[0, 1]`, as stored (the
+    /// given values rounded to `f32`).
+    pub fn ambient(&self) -> [f64; 3] {
+        self.ambient.map(f64::from)
     }
+}
+
+/// A colour in `[0, 1]³` rounded to nearest in `f32`: it stays in `[0, 1]`.
+pub(crate) fn color_to_f32(c: [f64; 3]) -> [f32; 3] {
+    let [r, g, b] = c;
+    [r as f32, g as f32, b as f32]
 }
 
 #[cfg(test)]
@@ -118,6 +127,6 @@ mod tests {
         assert!(Sphere::new(c, -I8F8::DELTA, [0.0; 3]).is_err());
         // Colours are not values of the format: 0.9 stays 0.9 in I8F8.
         let s = Sphere::new(c, I8F8::ONE, [0.9, 1.0, 0.1]).unwrap();
-        assert_eq!(s.ambient(), [0.9, 1.0, 0.1]);
+        assert_eq!(s.ambient(), [0.9f32, 1.0, 0.1].map(f64::from));
     }
 }

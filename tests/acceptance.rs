@@ -146,7 +146,9 @@ fn large_integer_scene_renders_under_auto_in_its_own_colours() {
     let converted = s.to_format::<I32F0, N>().expect("i32f0");
     let r = Renderer::new(&converted);
     assert_eq!(r.sphere_color(1), Rgb888::new(184, 107, 15));
-    assert_eq!(r.sphere_color(0), Rgb888::new(230, 128, 26));
+    let reference = Reference::new(&s);
+    assert_eq!(r.sphere_color(0), reference.color_of(Some(0)));
+    assert_eq!(r.background(), reference.color_of(None));
     assert_eq!(r.background(), Rgb888::new(26, 51, 77));
 }
 
@@ -249,7 +251,7 @@ fn no_format_refuses_or_changes_a_colour() {
     assert_eq!(Analysis::new(&s, I1F15::FORMAT).refusal, None);
     let converted = s.to_format::<I1F15, N>().expect("i1f15");
     assert_eq!(converted.ambient(), [1.0; 3]);
-    assert_eq!(converted.spheres()[0].ambient(), [1.0, 0.9, 0.0]);
+    assert_eq!(converted.spheres()[0].ambient(), s.spheres()[0].ambient());
     assert_eq!(
         Renderer::new(&converted).sphere_color(0),
         Reference::new(&s).color_of(Some(0))

@@ -39,9 +39,11 @@ pub struct SphereData {
 }
 
 /// A scene as constants: the f64 values of the scene file, converted to
-/// the render's format on the device exactly as the host converts them
-/// (`Real::checked_from_f64`, round to nearest), then validated by the
-/// library's constructors.
+/// the render's format on the device by the library's one conversion,
+/// `Scene::from_f64_values`, exactly as the host converts them (geometry
+/// rounded to nearest in the format, colours kept in `f32` whatever the
+/// format), with the checks that `Scene::check_format` and the analysis
+/// make.
 #[derive(Debug, Clone, Copy)]
 pub struct SceneData {
     /// Columns of the image.
