@@ -143,6 +143,12 @@ impl<S: Real, const N: usize> Scene<S, N> {
     /// a camera degenerate in the format; or with
     /// [`SceneError::CapacityExceeded`].
     ///
+    /// The values are read through `f64`, which is exact for every format
+    /// but 64-bit fixed point holding values of more than 53 significant
+    /// bits: those are rounded to `f64` first (and one at the very top of
+    /// the range can then be refused even by its own format, which
+    /// [`Scene::check_format`] accepts).
+    ///
     /// ```
     /// use fixed::types::I8F8;
     /// use fixray::{Camera, Field, Scene, SceneError, Sphere, Vec3};
