@@ -113,7 +113,7 @@ mod tests {
     use embedded_graphics::primitives::PrimitiveStyle;
 
     /// An empty scene of one grey, `width`×`height`.
-    fn grey(width: u32, height: u32, level: f32) -> Scene<f32, 1> {
+    fn grey(width: u32, height: u32, level: f64) -> Scene<f32, 1> {
         Scene::new(
             Camera::lecture(width, height).unwrap(),
             [1.0; 3],

@@ -112,6 +112,11 @@ pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
 
     /// Whether the value is finite (always true for fixed point).
     fn is_finite(self) -> bool;
+
+    /// The raw integer of a fixed-point value (`value·2^F`), exact even
+    /// where [`Real::to_f64`] rounds (64-bit values beyond 2^53 units);
+    /// `None` for floating point.
+    fn raw_bits(self) -> Option<i64>;
 }
 
 /// `2^exp` as an `f64`, for exponents of normal numbers.
@@ -232,6 +237,10 @@ macro_rules! impl_float {
             fn is_finite(self) -> bool {
                 <$float>::is_finite(self)
             }
+
+            fn raw_bits(self) -> Option<i64> {
+                None
+            }
         }
     };
 }
@@ -273,10 +282,8 @@ impl_float!(f64, Format::F64, 1000, libm::sqrt);
 macro_rules! impl_fixed {
     ($Fixed:ident, $LeEq:ident, $bits:expr, $Raw:ty, $Wide:ty) => {
         impl<Frac: $LeEq> Real for $Fixed<Frac> {
-            const FORMAT: Format = Format::Fixed {
-                bits: $bits,
-                frac: Self::FRAC_NBITS as u8,
-            };
+            // FRAC_NBITS ≤ $bits ≤ 64: the cast keeps it.
+            const FORMAT: Format = Format::fixed_layout($bits, Self::FRAC_NBITS as u8);
             const ZERO: Self = Self::ZERO;
             const WORK_EXP: i32 = Self::FORMAT.work_exp();
             const RELATIVE_RESOLUTION: f64 = Self::FORMAT.relative_resolution();
@@ -369,6 +376,10 @@ macro_rules! impl_fixed {
 
             fn is_finite(self) -> bool {
                 true
+            }
+
+            fn raw_bits(self) -> Option<i64> {
+                Some(i64::from(self.to_bits()))
             }
         }
     };

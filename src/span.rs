@@ -346,10 +346,10 @@ impl<const N: usize> Spans<N> {
         scene: &Scene<T, N>,
         format: Format,
     ) -> Result<Self, SpanRefusal> {
-        let Format::Fixed { bits, frac } = format else {
-            return Err(SpanRefusal::NotNarrowFixedPoint);
-        };
-        if bits > 32 {
+        let frac = format
+            .frac_bits()
+            .ok_or(SpanRefusal::NotNarrowFixedPoint)?;
+        if format.bits() > 32 {
             return Err(SpanRefusal::NotNarrowFixedPoint);
         }
         let round = |v: crate::Vec3<T>| v.to_f64().to_array().map(|x| format.round(x));
