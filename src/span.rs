@@ -346,9 +346,7 @@ impl<const N: usize> Spans<N> {
         scene: &Scene<T, N>,
         format: Format,
     ) -> Result<Self, SpanRefusal> {
-        let frac = format
-            .frac_bits()
-            .ok_or(SpanRefusal::NotNarrowFixedPoint)?;
+        let frac = format.frac_bits().ok_or(SpanRefusal::NotNarrowFixedPoint)?;
         if format.bits() > 32 {
             return Err(SpanRefusal::NotNarrowFixedPoint);
         }
@@ -661,10 +659,10 @@ impl<const N: usize> Spans<N> {
     /// Whether spheres `a` and `b` (by index) are disjoint balls: then the
     /// one with the smaller `C` is in front wherever both show.
     pub(crate) fn disjoint(&self, a: usize, b: usize) -> bool {
-        if b < 64 {
-            if let Some(mask) = self.apart.get(a) {
-                return (mask >> b) & 1 == 1;
-            }
+        if b < 64
+            && let Some(mask) = self.apart.get(a)
+        {
+            return (mask >> b) & 1 == 1;
         }
         match (self.spheres.get(a), self.spheres.get(b)) {
             (Some(x), Some(y)) => balls_disjoint(x, y),
