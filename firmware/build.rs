@@ -84,30 +84,7 @@ fn main() -> Result<(), String> {
         &mut code,
         format!("/// Sphere capacity of the scene.\npub const CAPACITY: usize = {CAPACITY};\n"),
     );
-    let camera = scene.camera();
-    let v = |p: fixray::Vec3<f64>| format!("[{:?}, {:?}, {:?}]", p.x, p.y, p.z);
-    let c = |p: [f64; 3]| format!("[{:?}, {:?}, {:?}]", p[0], p[1], p[2]);
-    let _ = write!(
-        code,
-        "/// The bench scene, from scenes/bench.toml (f64 values printed exactly).\n\
-         pub const BENCH: SceneData = SceneData {{\n    width: {},\n    height: {},\n    eye: {},\n    view_plane: [{}],\n    ambient: {},\n    background: {},\n    spheres: &[\n",
-        camera.width(),
-        camera.height(),
-        v(camera.eye()),
-        camera.view_plane().map(v).join(", "),
-        c(scene.ambient()),
-        c(scene.background()),
-    );
-    for s in scene.spheres() {
-        let _ = writeln!(
-            code,
-            "        SphereData {{ center: {}, radius: {:?}, ambient: {} }},",
-            v(s.center()),
-            s.radius(),
-            c(s.ambient())
-        );
-    }
-    code.push_str("    ],\n};\n");
+    scene_constant(&mut code, "BENCH", "scenes/bench.toml", &scene);
     fs::write(out.join("bench_scene.rs"), code).map_err(|e| e.to_string())?;
     write_oled_scene(&manifest, &out)
 }
@@ -169,15 +146,30 @@ fn write_oled_scene(manifest: &std::path::Path, out: &std::path::Path) -> Result
         return Err(format!("{}: more than {CAPACITY} spheres", path.display()));
     }
     let format = auto_format(&scene);
+    let mut code = format!(
+        "/// The format `auto_format` picks for scenes/oled.toml.\npub type OledNum = {};\n\
+         /// The name of [`OledNum`]'s format.\npub const OLED_FORMAT_NAME: &str = \"{format}\";\n",
+        rust_type(format)?,
+    );
+    scene_constant(&mut code, "OLED", "scenes/oled.toml", &scene);
+    fs::write(out.join("oled_scene.rs"), code).map_err(|e| e.to_string())
+}
+
+/// Appends `pub const NAME: SceneData = …` for `scene`, read from `file`,
+/// with its f64 values printed exactly (`{:?}` round-trips).
+fn scene_constant<const N: usize>(
+    code: &mut String,
+    name: &str,
+    file: &str,
+    scene: &Scene<f64, N>,
+) {
     let camera = scene.camera();
     let v = |p: fixray::Vec3<f64>| format!("[{:?}, {:?}, {:?}]", p.x, p.y, p.z);
     let c = |p: [f64; 3]| format!("[{:?}, {:?}, {:?}]", p[0], p[1], p[2]);
-    let mut code = format!(
-        "/// The format `auto_format` picks for scenes/oled.toml.\npub type OledNum = {};\n\
-         /// The name of [`OledNum`]'s format.\npub const OLED_FORMAT_NAME: &str = \"{format}\";\n\
-         /// The oled scene, from scenes/oled.toml (f64 values printed exactly).\n\
-         pub const OLED: SceneData = SceneData {{\n    width: {},\n    height: {},\n    eye: {},\n    view_plane: [{}],\n    ambient: {},\n    background: {},\n    spheres: &[\n",
-        rust_type(format)?,
+    let _ = write!(
+        code,
+        "/// The scene of {file} (f64 values printed exactly).\n\
+         pub const {name}: SceneData = SceneData {{\n    width: {},\n    height: {},\n    eye: {},\n    view_plane: [{}],\n    ambient: {},\n    background: {},\n    spheres: &[\n",
         camera.width(),
         camera.height(),
         v(camera.eye()),
@@ -195,5 +187,4 @@ fn write_oled_scene(manifest: &std::path::Path, out: &std::path::Path) -> Result
         );
     }
     code.push_str("    ],\n};\n");
-    fs::write(out.join("oled_scene.rs"), code).map_err(|e| e.to_string())
 }

@@ -120,25 +120,20 @@ const fn target(build: &'static str, baseline: &'static str, limit: f64) -> Targ
     }
 }
 
-/// Per machine of [`crate::firmware::MACHINES`]: the bench scene's targets.
-const MCU_TARGETS: [[Target; 6]; 2] = [
+/// The bench scene's targets on machine `m` of [`crate::firmware::MACHINES`]:
+/// `auto` at most 1/33 of the f32 loop on the Cortex-M0 and 1/1.5 on the
+/// Cortex-M4F; the others alike on both.
+fn mcu_targets(m: usize) -> [Target; 6] {
+    let auto = if m == 0 { 1.0 / 33.0 } else { 1.0 / 1.5 };
     [
-        target("auto", "textbook_f32", 1.0 / 33.0),
+        target("auto", "textbook_f32", auto),
         target("f32", "textbook_f32", 1.5),
         target("i8f8", "textbook_q16", 1.0),
         target("i16f16", "textbook_q16", 1.0),
         target("i12f20", "textbook_q16", 1.0),
         target("i32f32", "textbook_q16", 2.0),
-    ],
-    [
-        target("auto", "textbook_f32", 1.0 / 1.5),
-        target("f32", "textbook_f32", 1.5),
-        target("i8f8", "textbook_q16", 1.0),
-        target("i16f16", "textbook_q16", 1.0),
-        target("i12f20", "textbook_q16", 1.0),
-        target("i32f32", "textbook_q16", 2.0),
-    ],
-];
+    ]
+}
 
 /// The host's per-pixel targets, on every scene, against textbook_f64.
 const HOST_TARGETS: [Target; 5] = [
@@ -170,7 +165,7 @@ pub fn markdown(
         "## Performance targets (issue 10)\n\nEach figure is a ratio against a straightforward loop measured in this run: on the MCUs, whole-run instructions per pixel of the frame-only firmware (setup included, counted by QEMU's TCG plugin); on the host, median time per pixel.\n\n| where | fixray | baseline | ratio | needed | verdict |\n|---|---|---|---|---|---|\n",
     );
     for (m, machine) in crate::firmware::MACHINES.iter().enumerate() {
-        for t in &MCU_TARGETS[m] {
+        for t in &mcu_targets(m) {
             let per_pixel = |name: &str| {
                 let r = row(bench?, name)?;
                 Some((r.name.clone(), r.mcu.get(m)?.run()?.per_pixel))
