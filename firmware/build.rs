@@ -85,6 +85,7 @@ fn main() -> Result<(), String> {
         format!("/// Sphere capacity of the scene.\npub const CAPACITY: usize = {CAPACITY};\n"),
     );
     scene_constant(&mut code, "BENCH", "scenes/bench.toml", &scene);
+    animation_constant(&mut code, &scene);
     fs::write(out.join("bench_scene.rs"), code).map_err(|e| e.to_string())?;
     write_oled_scene(&manifest, &out)
 }
@@ -163,13 +164,56 @@ fn scene_constant<const N: usize>(
     file: &str,
     scene: &Scene<f64, N>,
 ) {
+    let value = scene_value(scene, |_| [0.0; 3]);
+    let _ = writeln!(
+        code,
+        "/// The scene of {file} (f64 values printed exactly).\npub const {name}: SceneData = {value};"
+    );
+}
+
+/// Steps of the animated bench: one frame each.
+const ANIMATION_STEPS: usize = 8;
+/// How far each sphere of the animated bench moves from its place: a
+/// circle of this radius, so 0.15 units a step, about 2.4 pixels at the
+/// near spheres' depth (and under one at the far one's).
+const ANIMATION_RADIUS: f64 = 0.2;
+
+/// Appends `BENCH_ANIMATION`: the bench scene with every sphere moved on a
+/// circle around its place in the x-y plane, one step per frame, each
+/// sphere a step out of phase with the last.
+fn animation_constant<const N: usize>(code: &mut String, scene: &Scene<f64, N>) {
+    let steps: Vec<String> = (0..ANIMATION_STEPS)
+        .map(|step| {
+            scene_value(scene, |sphere| {
+                let angle =
+                    core::f64::consts::TAU * (step + sphere) as f64 / ANIMATION_STEPS as f64;
+                [
+                    ANIMATION_RADIUS * angle.cos(),
+                    ANIMATION_RADIUS * angle.sin(),
+                    0.0,
+                ]
+            })
+        })
+        .collect();
+    let _ = writeln!(
+        code,
+        "/// The number of frames of [`BENCH_ANIMATION`].\npub const ANIMATION_STEPS: usize = {ANIMATION_STEPS};\n\
+         /// The bench scene with its spheres moving on small circles, a frame per step.\n\
+         pub const BENCH_ANIMATION: [SceneData; {ANIMATION_STEPS}] = [{}];",
+        steps.join(", ")
+    );
+}
+
+/// `scene` as a `SceneData` expression, sphere `k` moved by `offset(k)`.
+fn scene_value<const N: usize>(
+    scene: &Scene<f64, N>,
+    offset: impl Fn(usize) -> [f64; 3],
+) -> String {
     let camera = scene.camera();
     let v = |p: fixray::Vec3<f64>| format!("[{:?}, {:?}, {:?}]", p.x, p.y, p.z);
     let c = |p: [f64; 3]| format!("[{:?}, {:?}, {:?}]", p[0], p[1], p[2]);
-    let _ = write!(
-        code,
-        "/// The scene of {file} (f64 values printed exactly).\n\
-         pub const {name}: SceneData = SceneData {{\n    width: {},\n    height: {},\n    eye: {},\n    view_plane: [{}],\n    ambient: {},\n    background: {},\n    spheres: &[\n",
+    let mut value = format!(
+        "SceneData {{\n    width: {},\n    height: {},\n    eye: {},\n    view_plane: [{}],\n    ambient: {},\n    background: {},\n    spheres: &[\n",
         camera.width(),
         camera.height(),
         v(camera.eye()),
@@ -177,14 +221,17 @@ fn scene_constant<const N: usize>(
         c(scene.ambient()),
         c(scene.background()),
     );
-    for s in scene.spheres() {
+    for (k, s) in scene.spheres().iter().enumerate() {
+        let q = s.center();
+        let d = offset(k);
         let _ = writeln!(
-            code,
+            value,
             "        SphereData {{ center: {}, radius: {:?}, ambient: {} }},",
-            v(s.center()),
+            c([q.x + d[0], q.y + d[1], q.z + d[2]]),
             s.radius(),
             c(s.ambient())
         );
     }
-    code.push_str("    ],\n};\n");
+    value.push_str("    ],\n}");
+    value
 }

@@ -122,6 +122,26 @@ for target in "${TARGETS[@]}"; do
     done
 done
 
+echo "== the animated bench (auto): setup paid every frame"
+# Issue 10's target: setup at most 15 % of a changing scene's frames
+# (reported, not enforced); both cores must draw the same last frame.
+animated_sums=()
+for target in "${TARGETS[@]}"; do
+    cargo build --quiet --release --target "$target" --features auto,animated --bin bench
+    elf="$OUT/animated-$target.elf"
+    cp "target/$target/release/bench" "$elf"
+    log="$OUT/animated-$target.log"
+    run_qemu "$(machine_of "$target")" "$elf" "$log"
+    line="$(grep '^animation ' "$log")" || fail "$log: no animation line"
+    echo "$target: $line"
+    animated_sums+=("$(field last_checksum "$log")")
+done
+[[ "${animated_sums[0]}" == "${animated_sums[1]}" ]] ||
+    fail "the animated bench's last frame differs between the cores: ${animated_sums[*]}"
+# The README quotes both shares: they must be this run's.
+shares="$(field setup_share "$OUT/animated-thumbv6m-none-eabi.log" | tr -d %) % on the Cortex-M0 and $(field setup_share "$OUT/animated-thumbv7em-none-eabihf.log" | tr -d %) % on the Cortex-M4F"
+grep -q "$shares" "$ROOT/README.md" || fail "README.md should say \"$shares\" (the animated bench)"
+
 echo "== instruction counts against the baselines (firmware/counts.md)"
 [[ -f "$OUT/thumbv6m-none-eabi-auto.log" ]] && field format "$OUT/thumbv6m-none-eabi-auto.log" >"$OUT/auto-format.txt"
 python3 "$FW/counts.py" | tee "$OUT/counts.md"

@@ -40,7 +40,7 @@ use fixray_firmware::hash::{HashTarget, OutOfOrder};
 #[cfg(not(feature = "frame-only"))]
 use fixray_firmware::icount::{self, Counter};
 use fixray_firmware::report::Line;
-use fixray_firmware::{BENCH, CAPACITY, FORMAT_NAME, Num};
+use fixray_firmware::{BENCH, CAPACITY, FORMAT_NAME, Num, SceneData};
 #[cfg(not(feature = "frame-only"))]
 use fixray_firmware::{CORE_CLOCK_HZ, MACHINE, stack};
 
@@ -130,7 +130,7 @@ fn frame() -> Result<(u32, u32), Failure> {
         feature = "textbook_q16"
     )))]
     {
-        let (renderer, _) = prepare()?;
+        let (renderer, _) = prepare(&BENCH)?;
         draw(&renderer)
     }
     #[cfg(any(
@@ -156,10 +156,20 @@ fn main() -> ! {
     let calibration = CALIBRATION_ITERATIONS.map(|n| counter.measure(|| icount::known_loop(n)).1);
 
     let outcome = run(&counter, painted);
+    #[cfg(feature = "animated")]
+    let animation = animate(&counter);
     counter.stop();
     let code = match outcome {
         Ok(measured) => {
             report(&measured, calibration);
+            #[cfg(feature = "animated")]
+            match animation {
+                Ok(animated) => report_animation(&animated),
+                Err(failure) => {
+                    report_failure(&failure);
+                    debug::exit(debug::EXIT_FAILURE);
+                }
+            }
             debug::EXIT_SUCCESS
         }
         Err(failure) => {
@@ -179,7 +189,7 @@ fn main() -> ! {
 /// the frame renders.
 #[inline(never)]
 fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> {
-    let (prepared, setup) = counter.measure(prepare);
+    let (prepared, setup) = counter.measure(|| prepare(&BENCH));
     let setup_stack = painted.peak();
     // Borrowed, not moved: a move would copy the renderer on the stack.
     let (renderer, bound_micropixels) = match &prepared {
@@ -228,16 +238,16 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
 /// pixels. Each step is a function of its own, so that their temporaries
 /// share stack rather than add up.
 #[inline(never)]
-fn prepare() -> Result<(Renderer<Num, CAPACITY>, u64), Failure> {
-    let scene = validate()?;
+fn prepare(data: &SceneData) -> Result<(Renderer<Num, CAPACITY>, u64), Failure> {
+    let scene = validate(data)?;
     let bound = analyse(&scene)?;
     Ok((prepare_renderer(&scene), bound))
 }
 
 /// The bench scene in the render's format, validated.
 #[inline(never)]
-fn validate() -> Result<Scene<Num, CAPACITY>, Failure> {
-    BENCH.to_scene::<Num, CAPACITY>().map_err(Failure::Scene)
+fn validate(data: &SceneData) -> Result<Scene<Num, CAPACITY>, Failure> {
+    data.to_scene::<Num, CAPACITY>().map_err(Failure::Scene)
 }
 
 /// The analysis: refuses a format the scene does not fit, else gives the
@@ -291,6 +301,59 @@ fn draw_baseline(scene: &Scene<f64, CAPACITY>) -> Result<(u32, u32), Failure> {
 }
 
 #[cfg(not(feature = "frame-only"))]
+/// What the animated bench measured: every step's setup and draw.
+#[cfg(feature = "animated")]
+struct Animated {
+    /// Instructions of validation, analysis and preparation, all steps.
+    setup: u64,
+    /// Instructions of the draws, all steps.
+    frames: u64,
+    /// The last frame's checksum.
+    checksum: u32,
+}
+
+/// The animated bench (feature `animated`): every step of
+/// `BENCH_ANIMATION` validated, analysed, prepared and drawn, as a scene
+/// that changes every frame pays its setup every frame.
+#[cfg(feature = "animated")]
+#[inline(never)]
+fn animate(counter: &Counter) -> Result<Animated, Failure> {
+    let mut animated = Animated {
+        setup: 0,
+        frames: 0,
+        checksum: 0,
+    };
+    for data in &fixray_firmware::BENCH_ANIMATION {
+        let (prepared, setup) = counter.measure(|| prepare(data));
+        let (renderer, _) = prepared?;
+        let (drawn, frame) = counter.measure(|| draw(&renderer));
+        animated.checksum = drawn?.0;
+        animated.setup += setup;
+        animated.frames += frame;
+    }
+    Ok(animated)
+}
+
+/// `animation steps=N setup=S frames=F setup_share=X%`: setup's share of
+/// the instructions of a changing scene's frames.
+#[cfg(feature = "animated")]
+#[inline(never)]
+fn report_animation(a: &Animated) {
+    let total = (a.setup + a.frames).max(1);
+    let mut line = Line::new();
+    line.str("animation steps=")
+        .dec(fixray_firmware::ANIMATION_STEPS as u64)
+        .str(" setup=")
+        .dec(a.setup)
+        .str(" frames=")
+        .dec(a.frames);
+    line.str(" setup_share=")
+        .fixed_point(a.setup * 1000 / total, 1)
+        .str("% last_checksum=")
+        .hex32(a.checksum)
+        .print();
+}
+
 /// Prints the report lines.
 #[inline(never)]
 fn report(m: &Measured, calibration: [u64; 2]) {
