@@ -300,9 +300,8 @@ fn draw_baseline(scene: &Scene<f64, CAPACITY>) -> Result<(u32, u32), Failure> {
     Ok((target.checksum(), target.pixels()))
 }
 
-#[cfg(not(feature = "frame-only"))]
 /// What the animated bench measured: every step's setup and draw.
-#[cfg(feature = "animated")]
+#[cfg(all(feature = "animated", not(feature = "frame-only")))]
 struct Animated {
     /// Instructions of validation, analysis and preparation, all steps.
     setup: u64,
@@ -315,7 +314,7 @@ struct Animated {
 /// The animated bench (feature `animated`): every step of
 /// `BENCH_ANIMATION` validated, analysed, prepared and drawn, as a scene
 /// that changes every frame pays its setup every frame.
-#[cfg(feature = "animated")]
+#[cfg(all(feature = "animated", not(feature = "frame-only")))]
 #[inline(never)]
 fn animate(counter: &Counter) -> Result<Animated, Failure> {
     let mut animated = Animated {
@@ -336,7 +335,7 @@ fn animate(counter: &Counter) -> Result<Animated, Failure> {
 
 /// `animation steps=N setup=S frames=F setup_share=X%`: setup's share of
 /// the instructions of a changing scene's frames.
-#[cfg(feature = "animated")]
+#[cfg(all(feature = "animated", not(feature = "frame-only")))]
 #[inline(never)]
 fn report_animation(a: &Animated) {
     let total = (a.setup + a.frames).max(1);
@@ -355,6 +354,7 @@ fn report_animation(a: &Animated) {
 }
 
 /// Prints the report lines.
+#[cfg(not(feature = "frame-only"))]
 #[inline(never)]
 fn report(m: &Measured, calibration: [u64; 2]) {
     let mut line = Line::new();
