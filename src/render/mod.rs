@@ -1,34 +1,15 @@
-//! The generic renderer: primary rays through the grid, the nearest sphere
-//! hit, streamed to any [`DrawTarget`].
+//! The renderer: primary rays through the grid, the nearest sphere hit,
+//! streamed to any [`DrawTarget`], on one of two paths.
 //!
-//! # How the arithmetic stays in range
+//! - [`spans`]: the exact span path, for fixed-point formats of at most 32
+//!   bits (see [`crate::span`] for the integer scene and its tests);
+//! - [`per_pixel`]: a ray per pixel in the format's own arithmetic, for
+//!   every other scene and format.
 //!
-//! Nothing is computed in absolute coordinates. Each sphere is moved to the
-//! eye (`f = q − e`) and scaled by its own power of two `2^−k` so that
-//! `|f| + r ≤ W`, the format's working magnitude (see [`Real`]). The ray
-//! directions are scaled by one more power of two so that the view-plane
-//! corners lie within `W` of the eye, and then each direction is normalized
-//! to length `W`. Every quantity of the hit test is then a length of at most
-//! `W` or a product of two such, and `3·W²` fits the format: no step can
-//! overflow, whatever the scene's absolute range.
-//!
-//! Because every sphere is scaled to the same magnitude, each keeps the
-//! format's full relative resolution, however near or far it is: a small
-//! sphere near the eye and a large one far away are resolved alike. Depths
-//! of different spheres are compared with their exponents, exactly
-//! ([`Real::scaled_lt`]).
-//!
-//! # The hit test
-//!
-//! With unit direction `u` (stored as `W·u`), `b = f·u` is the distance
-//! along the ray to the point nearest the centre, and `p = f − b·u` the
-//! vector from there to the centre. The ray hits iff `Δ = r² − |p|² ≥ 0`,
-//! at `τ = b ∓ √Δ`. This is the geometric discriminant of *Ray Tracing
-//! Gems* ch. 7: `|p|²` is small near a silhouette, so it is not the
-//! difference of two large numbers as `B² − AC` is. `Δ` itself is formed
-//! exactly in a double-width type ([`Real::checked_root_of_squares_diff`]):
-//! rounding `r²` to the format would cost a small, far sphere (small `r`
-//! after scaling) its precision.
+//! [`Spans::for_scene`] decides the path, once, for the renderer and the
+//! analysis alike. Each path implements [`Tracer`], the one seam between
+//! the renderer and a path: adding a path means a file, an impl and one
+//! match arm in [`Renderer::new`]'s `Path`.
 
 use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{Point, Size};
@@ -39,18 +20,48 @@ use heapless::Vec;
 use crate::color::{quantize_rgb, shade};
 use crate::real::Real;
 use crate::scene::Scene;
-use crate::span::{RowRanges, RowWalk, SpanRefusal, Spans};
-use crate::vector::Vec3;
+use crate::span::{SpanRefusal, Spans};
 
-/// A sphere ready for the hit test, relative to the eye and rescaled.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct PreparedSphere<S> {
-    /// `(q − e)·2^−exp`.
-    offset: Vec3<S>,
-    /// `r·2^−exp`.
-    radius: S,
-    /// The sphere's scale exponent `k`: `|q − e| + r ≤ W·2^k`.
-    exp: i32,
+mod per_pixel;
+mod spans;
+
+use per_pixel::PerPixel;
+pub(crate) use per_pixel::fit_shift;
+
+/// What every render path implements.
+trait Tracer<const N: usize> {
+    /// The colours of a clipped area, row-major, in the target's type.
+    type Pixels<'a, C: Copy + 'a>: Iterator<Item = C>
+    where
+        Self: 'a;
+
+    /// The colours of `area` (inside the grid of `size`), lazily.
+    fn pixels<'a, C: Copy + 'a>(
+        &'a self,
+        size: Size,
+        palette: Palette<C, N>,
+        area: &Rectangle,
+    ) -> Self::Pixels<'a, C>;
+
+    /// The sphere visible at (`row`, `col`) inside the grid of `size`.
+    fn trace(&self, size: Size, row: u32, col: u32) -> Option<usize>;
+}
+
+/// The renderer's colours in a target's colour type, converted once per
+/// draw: a pixel then costs a copy, however the target converts colours.
+#[derive(Debug, Clone)]
+struct Palette<C, const N: usize> {
+    spheres: Vec<C, N>,
+    background: C,
+}
+
+impl<C: Copy, const N: usize> Palette<C, N> {
+    /// The colour of what a path's `trace` returns.
+    fn color(&self, visible: Option<usize>) -> C {
+        visible
+            .and_then(|index| self.spheres.get(index).copied())
+            .unwrap_or(self.background)
+    }
 }
 
 /// A scene prepared for rendering: eye-relative, rescaled geometry and
@@ -114,29 +125,6 @@ enum Path<S, const N: usize> {
     PerPixel(PerPixel<S, N>, SpanRefusal),
 }
 
-/// The per-pixel path's prepared geometry.
-#[derive(Debug, Clone)]
-struct PerPixel<S, const N: usize> {
-    /// `(TL − e)·2^−view_exp`: the ray to the top-left corner.
-    origin: Vec3<S>,
-    /// `(TR − TL)·2^−view_exp`.
-    across: Vec3<S>,
-    /// `(BL − TL)·2^−view_exp`.
-    down: Vec3<S>,
-    spheres: Vec<PreparedSphere<S>, N>,
-}
-
-/// The shift `k` that brings a magnitude `m ≥ 0` to at most `2^work_exp`
-/// (and above half of it): `m·2^−k ≤ W`.
-pub(crate) fn fit_shift(magnitude: f64, work_exp: i32) -> i32 {
-    if magnitude.is_nan() || magnitude <= 0.0 || magnitude.is_infinite() {
-        return 0;
-    }
-    // m = mantissa·2^e with mantissa ∈ [0.5, 1), so m < 2^e.
-    let (_, exp) = libm::frexp(magnitude);
-    exp - work_exp
-}
-
 impl<S: Real, const N: usize> Renderer<S, N> {
     /// Prepares `scene` for rendering, on the span path where it applies
     /// ([`RenderPath`]).
@@ -179,8 +167,8 @@ impl<S: Real, const N: usize> Renderer<S, N> {
             return None;
         }
         match &self.path {
-            Path::Spans(spans) => spans.trace(row, col),
-            Path::PerPixel(per_pixel, _) => per_pixel.trace(self.size, row, col),
+            Path::Spans(spans) => Tracer::trace(spans, self.size, row, col),
+            Path::PerPixel(per_pixel, _) => Tracer::trace(per_pixel, self.size, row, col),
         }
     }
 
@@ -206,17 +194,29 @@ impl<S: Real, const N: usize> Renderer<S, N> {
     }
 
     /// The colours of `area` (clipped to the image), row-major, computed
-    /// lazily: iterating holds one pixel's state, whatever the resolution.
+    /// lazily: iterating holds one row's state at most, whatever the
+    /// resolution.
     pub fn colors(&self, area: &Rectangle) -> impl Iterator<Item = Rgb888> + '_ {
         let clipped = self.clip(area);
-        let cursor = Cursor::new(&clipped);
+        let palette = self.palette();
         match &self.path {
-            Path::Spans(spans) => Colors::Spans(SpanPixels::new(self, spans, &clipped)),
-            Path::PerPixel(per_pixel, _) => Colors::PerPixel(PerPixelColors {
-                renderer: self,
-                per_pixel,
-                cursor,
-            }),
+            Path::Spans(spans) => Colors::Spans(spans.pixels(self.size, palette, &clipped)),
+            Path::PerPixel(per_pixel, _) => {
+                Colors::PerPixel(per_pixel.pixels(self.size, palette, &clipped))
+            }
+        }
+    }
+
+    /// The colours in the target's colour type.
+    fn palette<C: From<Rgb888> + Copy>(&self) -> Palette<C, N> {
+        let mut spheres = Vec::new();
+        for &color in &self.colors {
+            // Same capacity as the renderer's colours: the push cannot fail.
+            let _ = spheres.push(C::from(color));
+        }
+        Palette {
+            spheres,
+            background: C::from(self.background),
         }
     }
 
@@ -246,47 +246,24 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         D::Color: From<Rgb888>,
     {
         let clipped = self.clip(area);
-        // One function per path, each building its own iterator, so that
-        // a frame's stack holds only its own path's state (a row's spans
-        // are the larger).
         match &self.path {
-            Path::Spans(spans) => self.fill_spans(target, &clipped, spans),
-            Path::PerPixel(per_pixel, _) => self.fill_per_pixel(target, &clipped, per_pixel),
+            Path::Spans(spans) => self.fill(target, &clipped, spans),
+            Path::PerPixel(per_pixel, _) => self.fill(target, &clipped, per_pixel),
         }
     }
 
+    /// Streams one path's pixels of the clipped `area`. One instance per
+    /// path, out of line, so that a frame's stack holds only its own
+    /// path's state (a row's spans are the larger).
     #[inline(never)]
-    fn fill_spans<D>(
-        &self,
-        target: &mut D,
-        area: &Rectangle,
-        spans: &Spans<N>,
-    ) -> Result<(), D::Error>
+    fn fill<D, P>(&self, target: &mut D, area: &Rectangle, path: &P) -> Result<(), D::Error>
     where
         D: DrawTarget,
         D::Color: From<Rgb888>,
+        P: Tracer<N>,
     {
-        let colors = SpanPixels::<D::Color, N>::new(self, spans, area);
-        target.fill_contiguous(area, colors)
-    }
-
-    #[inline(never)]
-    fn fill_per_pixel<D>(
-        &self,
-        target: &mut D,
-        area: &Rectangle,
-        per_pixel: &PerPixel<S, N>,
-    ) -> Result<(), D::Error>
-    where
-        D: DrawTarget,
-        D::Color: From<Rgb888>,
-    {
-        let colors = PerPixelColors {
-            renderer: self,
-            per_pixel,
-            cursor: Cursor::new(area),
-        };
-        target.fill_contiguous(area, colors.map(D::Color::from))
+        let pixels = path.pixels(self.size, self.palette::<D::Color>(), area);
+        target.fill_contiguous(area, pixels)
     }
 
     /// Renders the frame to a 1-bit panel (SSD1306-class OLED) with 4×4
@@ -299,108 +276,6 @@ impl<S: Real, const N: usize> Renderer<S, N> {
     {
         let area = target.bounding_box();
         self.draw_area(&mut crate::dither::Dithered::new(target), &area)
-    }
-}
-
-impl<S: Real, const N: usize> PerPixel<S, N> {
-    fn new(scene: &Scene<S, N>) -> Self {
-        let camera = scene.camera();
-        let eye = camera.eye();
-        let [tl, tr, br, bl] = camera.view_plane();
-        // Every sample lies in the parallelogram, so the farthest corner
-        // bounds |s − e| over the whole grid.
-        let e = eye.to_f64();
-        let reach = [tl, tr, br, bl]
-            .iter()
-            .fold(0.0f64, |m, c| m.max(c.to_f64().minus(e).length()));
-        let view_exp = fit_shift(reach, S::WORK_EXP);
-
-        let mut spheres = Vec::new();
-        for sphere in scene.spheres() {
-            let center = sphere.center();
-            let extent = center.to_f64().minus(e).length() + sphere.radius().to_f64();
-            let exp = fit_shift(extent, S::WORK_EXP);
-            let prepared = PreparedSphere {
-                offset: center.saturating_scaled_diff(eye, exp),
-                radius: sphere.radius().saturating_scale_down(exp),
-                exp,
-            };
-            // Same capacity as the scene: this push cannot fail.
-            let _ = spheres.push(prepared);
-        }
-        Self {
-            origin: tl.saturating_scaled_diff(eye, view_exp),
-            across: tr.saturating_scaled_diff(tl, view_exp),
-            down: bl.saturating_scaled_diff(tl, view_exp),
-            spheres,
-        }
-    }
-
-    /// The ray direction through the centre of cell (`row`, `col`),
-    /// normalized to length `W`; `None` if it rounds to zero.
-    fn direction(&self, size: Size, row: u32, col: u32) -> Option<Vec3<S>> {
-        let (cols, rows) = (size.width, size.height);
-        // (2j + 1)/(2·cols) ≤ 1, so neither term can exceed its edge vector.
-        let d = self
-            .origin
-            .saturating_add(
-                self.across
-                    .map(|c| c.saturating_mul_ratio(2 * col + 1, 2 * cols)),
-            )
-            .saturating_add(
-                self.down
-                    .map(|c| c.saturating_mul_ratio(2 * row + 1, 2 * rows)),
-            );
-        // |d| ≤ W (every sample is inside the corners' reach), so d·d ≤ W².
-        let length = d.saturating_dot(d).clamped_sqrt();
-        if length == S::ZERO {
-            return None;
-        }
-        let w = S::saturating_pow2(S::WORK_EXP);
-        // |c| ≤ |d|, so c·W/|d| ≤ W (up to the root's rounding).
-        Some(d.map(|c| c.checked_mul_div(w, length).unwrap_or(S::ZERO)))
-    }
-
-    /// The ray parameter `τ > 0` at which direction `u` (length `W`) first
-    /// hits `sphere`, in the sphere's scale.
-    fn hit(sphere: &PreparedSphere<S>, u: Vec3<S>) -> Option<S> {
-        let f = sphere.offset;
-        // |f|, |u| ≤ W: the dot product is at most W², /W gives |b| ≤ |f|.
-        let b = f.saturating_dot(u).saturating_scale_down(S::WORK_EXP);
-        // b·u_i ≤ W², /W ≤ W; p is the centre seen from the closest point.
-        let p = f.map_with(u, |fi, ui| {
-            fi.saturating_sub(
-                ui.saturating_mul_nearest(b)
-                    .saturating_scale_down(S::WORK_EXP),
-            )
-        });
-        // √Δ = √(r² − p·p), with Δ exact: a miss iff Δ < 0. √Δ ≤ r and
-        // b ≤ |f|, so b + √Δ ≤ |f| + r ≤ W.
-        let root = sphere.radius.checked_root_of_squares_diff(p.to_array())?;
-        let near = b.saturating_sub(root);
-        if near > S::ZERO {
-            return Some(near);
-        }
-        let far = b.saturating_add(root);
-        if far > S::ZERO { Some(far) } else { None }
-    }
-
-    /// The sphere visible at (`row`, `col`) of a grid of `size`.
-    fn trace(&self, size: Size, row: u32, col: u32) -> Option<usize> {
-        let u = self.direction(size, row, col)?;
-        let mut nearest: Option<(usize, S, i32)> = None;
-        for (index, sphere) in self.spheres.iter().enumerate() {
-            if let Some(tau) = Self::hit(sphere, u) {
-                let closer = match nearest {
-                    None => true,
-                    Some((_, best, best_exp)) => tau.scaled_lt(sphere.exp, best, best_exp),
-                };
-                if closer {
-                    nearest = Some((index, tau, sphere.exp));
-                }
-            }
-        }
-        nearest.map(|(index, _, _)| index)
     }
 }
 
@@ -442,132 +317,13 @@ impl Cursor {
     }
 }
 
-/// The colours of an area on the span path, in the target's colour type:
-/// one row's spans at a time, and a run of one colour answered once.
-///
-/// The palette is converted to `C` once per draw, so a pixel inside a run
-/// costs a decrement and a copy, however the target converts colours.
-struct SpanPixels<'a, C, const N: usize> {
-    spans: &'a Spans<N>,
-    /// The rows each sphere can cover, computed once per draw.
-    ranges: RowRanges<N>,
-    /// Each sphere's colour in `C`, then the background's.
-    palette: Vec<C, N>,
-    background: C,
-    left: u32,
-    right: u32,
-    bottom: u32,
-    /// The next pixel to answer, after the `repeat` pending copies.
-    row: u32,
-    col: u32,
-    /// The current row's walk, once `row_started`.
-    walk: RowWalk<N>,
-    row_started: bool,
-    /// Copies of `color` still owed before (`row`, `col`).
-    repeat: u32,
-    color: C,
-}
-
-impl<'a, C: Copy, const N: usize> SpanPixels<'a, C, N> {
-    fn new<S>(renderer: &Renderer<S, N>, spans: &'a Spans<N>, area: &Rectangle) -> Self
-    where
-        C: From<Rgb888>,
-    {
-        let mut palette = Vec::new();
-        for &color in &renderer.colors {
-            // Same capacity as the renderer's colours: the push cannot fail.
-            let _ = palette.push(C::from(color));
-        }
-        let background = C::from(renderer.background);
-        let cursor = Cursor::new(area);
-        let ranges = spans.row_ranges();
-        Self {
-            spans,
-            // A placeholder until the first row starts (`next_run`).
-            walk: RowWalk::new(spans, &RowRanges::none(), cursor.row, 0, 0),
-            row_started: false,
-            ranges,
-            palette,
-            background,
-            left: cursor.left,
-            right: cursor.right,
-            bottom: cursor.bottom,
-            row: cursor.row,
-            col: cursor.col,
-            repeat: 0,
-            color: background,
-        }
-    }
-}
-
-impl<C: Copy, const N: usize> SpanPixels<'_, C, N> {
-    /// The first pixel of the next run, and the run's length set up.
-    // Once per run: out of line, so that the per-pixel path (a decrement
-    // and a copy) stays small where it is inlined.
-    #[inline(never)]
-    fn next_run(&mut self) -> Option<C> {
-        if self.col >= self.right {
-            self.row += 1;
-            self.col = self.left;
-            self.row_started = false;
-        }
-        if self.row >= self.bottom || self.left >= self.right {
-            return None;
-        }
-        let (spans, row, left, right) = (self.spans, self.row, self.left, self.right);
-        let walk = &mut self.walk;
-        if !self.row_started {
-            walk.next_row(spans, &self.ranges, row, left, right);
-            self.row_started = true;
-        }
-        // 1 ≤ length ≤ right − col: the run ends inside the area.
-        let (visible, length) = walk.visible_run(spans, self.col);
-        self.color = visible
-            .and_then(|index| self.palette.get(index).copied())
-            .unwrap_or(self.background);
-        self.col += length;
-        self.repeat = length - 1;
-        Some(self.color)
-    }
-}
-
-impl<C: Copy, const N: usize> Iterator for SpanPixels<'_, C, N> {
-    type Item = C;
-
-    #[inline]
-    fn next(&mut self) -> Option<C> {
-        if self.repeat > 0 {
-            self.repeat -= 1;
-            return Some(self.color);
-        }
-        self.next_run()
-    }
-}
-
-/// The colours of an area on the per-pixel path: one pixel's state.
-struct PerPixelColors<'a, S, const N: usize> {
-    renderer: &'a Renderer<S, N>,
-    per_pixel: &'a PerPixel<S, N>,
-    cursor: Cursor,
-}
-
-impl<S: Real, const N: usize> Iterator for PerPixelColors<'_, S, N> {
-    type Item = Rgb888;
-
-    fn next(&mut self) -> Option<Rgb888> {
-        let (row, col, _) = self.cursor.next()?;
-        let visible = self.per_pixel.trace(self.renderer.size, row, col);
-        Some(self.renderer.color_of(visible))
-    }
-}
-
 /// The colours of an area on either path ([`Renderer::colors`]).
 // No heap to box the span state in; the draw functions, which run on
 // microcontrollers, use each path's iterator directly instead.
 #[allow(clippy::large_enum_variant)]
-enum Colors<'a, S, const N: usize> {
-    Spans(SpanPixels<'a, Rgb888, N>),
-    PerPixel(PerPixelColors<'a, S, N>),
+enum Colors<'a, S: Real + 'a, const N: usize> {
+    Spans(<Spans<N> as Tracer<N>>::Pixels<'a, Rgb888>),
+    PerPixel(<PerPixel<S, N> as Tracer<N>>::Pixels<'a, Rgb888>),
 }
 
 impl<S: Real, const N: usize> Iterator for Colors<'_, S, N> {
@@ -584,7 +340,7 @@ impl<S: Real, const N: usize> Iterator for Colors<'_, S, N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Camera, Sphere};
+    use crate::{Camera, Sphere, Vec3};
     use embedded_graphics::mock_display::MockDisplay;
     use embedded_graphics::pixelcolor::{Gray8, Rgb565, RgbColor};
     use fixed::types::{I8F8, I16F16, I32F32};

@@ -1,0 +1,106 @@
+//! The exact span path's pixels: the rows of [`Spans`] walked into runs,
+//! each run of one colour answered once.
+
+use embedded_graphics_core::geometry::Size;
+use embedded_graphics_core::primitives::Rectangle;
+
+use super::{Cursor, Palette, Tracer};
+use crate::span::{RowRanges, RowWalk, Spans};
+
+/// The colours of an area on the span path, in the target's colour type:
+/// one row's spans at a time, and a run of one colour answered once.
+///
+/// A pixel inside a run costs a decrement and a copy.
+pub(super) struct SpanPixels<'a, C, const N: usize> {
+    spans: &'a Spans<N>,
+    /// The rows each sphere can cover, computed once per draw.
+    ranges: RowRanges<N>,
+    palette: Palette<C, N>,
+    left: u32,
+    right: u32,
+    bottom: u32,
+    /// The next pixel to answer, after the `repeat` pending copies.
+    row: u32,
+    col: u32,
+    /// The current row's walk, once `row_started`.
+    walk: RowWalk<N>,
+    row_started: bool,
+    /// Copies of `color` still owed before (`row`, `col`).
+    repeat: u32,
+    color: C,
+}
+
+impl<const N: usize> Tracer<N> for Spans<N> {
+    type Pixels<'a, C: Copy + 'a> = SpanPixels<'a, C, N>;
+
+    fn pixels<'a, C: Copy + 'a>(
+        &'a self,
+        _size: Size,
+        palette: Palette<C, N>,
+        area: &Rectangle,
+    ) -> SpanPixels<'a, C, N> {
+        let cursor = Cursor::new(area);
+        let background = palette.background;
+        SpanPixels {
+            spans: self,
+            // A placeholder until the first row starts (`next_run`).
+            walk: RowWalk::new(self, &RowRanges::none(), cursor.row, 0, 0),
+            row_started: false,
+            ranges: self.row_ranges(),
+            palette,
+            left: cursor.left,
+            right: cursor.right,
+            bottom: cursor.bottom,
+            row: cursor.row,
+            col: cursor.col,
+            repeat: 0,
+            color: background,
+        }
+    }
+
+    fn trace(&self, _size: Size, row: u32, col: u32) -> Option<usize> {
+        Spans::trace(self, row, col)
+    }
+}
+
+impl<C: Copy, const N: usize> SpanPixels<'_, C, N> {
+    /// The first pixel of the next run, and the run's length set up.
+    // Once per run: out of line, so that the per-pixel path (a decrement
+    // and a copy) stays small where it is inlined.
+    #[inline(never)]
+    fn next_run(&mut self) -> Option<C> {
+        if self.col >= self.right {
+            self.row += 1;
+            self.col = self.left;
+            self.row_started = false;
+        }
+        if self.row >= self.bottom || self.left >= self.right {
+            return None;
+        }
+        let (spans, row, left, right) = (self.spans, self.row, self.left, self.right);
+        let walk = &mut self.walk;
+        if !self.row_started {
+            walk.next_row(spans, &self.ranges, row, left, right);
+            self.row_started = true;
+        }
+        // 1 ≤ length ≤ right − col: the run ends inside the area.
+        let (visible, length) = walk.visible_run(spans, self.col);
+        self.color = self.palette.color(visible);
+        self.col += length;
+        self.repeat = length - 1;
+        Some(self.color)
+    }
+}
+
+impl<C: Copy, const N: usize> Iterator for SpanPixels<'_, C, N> {
+    type Item = C;
+
+    #[inline]
+    fn next(&mut self) -> Option<C> {
+        if self.repeat > 0 {
+            self.repeat -= 1;
+            return Some(self.color);
+        }
+        self.next_run()
+    }
+}
