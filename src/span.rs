@@ -97,7 +97,7 @@ impl core::fmt::Display for SpanRefusal {
             }
             Self::EyeInSphere { sphere } => write!(f, "the eye is on or inside sphere {sphere}"),
             Self::ProductsTooLarge => f.write_str(
-                "a product of the exact tests could pass 2^122 (the magnitudes are too large for the fraction bits)",
+                "a product of the exact tests could leave its integer type (the magnitudes are too large for the fraction bits)",
             ),
             Self::EmptyGrid => f.write_str("the grid is empty"),
             Self::CapacityExceeded => f.write_str("more spheres than the capacity"),
@@ -428,25 +428,24 @@ impl<const N: usize> Spans<N> {
         }
     }
 
-    /// Sphere `s`'s row-independent terms: `a1 = U·f` and
-    /// `α = a1² − C·(U·U)`.
-    fn sphere_terms(&self, s: &SpanSphere) -> (i64, i128) {
+    /// Sphere `s`'s row-independent terms.
+    fn sphere_terms(&self, s: &SpanSphere) -> SphereTerms {
         let a1 = dot64(self.across, wide(s.offset));
         let c = i128::from(s.power);
         let alpha =
             i128::from(a1) * i128::from(a1) - c * i128::from(dot64(self.across, self.across));
-        (a1, alpha)
+        SphereTerms { a1, alpha }
     }
 
     /// Sphere `s`'s hit test along a row as a quadratic in the column,
     /// from the row's shared terms and the sphere's own (`a1`, `α`).
-    fn row_quad(s: &SpanSphere, (a1, alpha): (i64, i128), row: &RowStart) -> RowQuad {
+    fn row_quad(s: &SpanSphere, terms: SphereTerms, row: &RowStart) -> RowQuad {
         let a0 = i128::from(dot64(row.start, wide(s.offset)));
-        let (a1, c) = (i128::from(a1), i128::from(s.power));
+        let (a1, c) = (i128::from(terms.a1), i128::from(s.power));
         RowQuad {
             a0,
             a1,
-            alpha,
+            alpha: terms.alpha,
             beta: a0 * a1 - c * i128::from(row.along),
             gamma: a0 * a0 - c * i128::from(row.square),
         }
@@ -455,12 +454,12 @@ impl<const N: usize> Spans<N> {
     /// `R(row) = β² − α·γ` of sphere `s`'s row quadratic, exactly: the
     /// row's quadratic has a real root iff `R ≥ 0` (for `α < 0`).
     /// `|β|, |α·γ| < 2^124` (see [`RowQuad`]), so `R` stays below `2^249`.
-    fn row_power(&self, s: &SpanSphere, terms: (i64, i128), row: u32) -> Wide {
+    fn row_power(&self, s: &SpanSphere, terms: SphereTerms, row: u32) -> Wide {
         let q = Self::row_quad(s, terms, &self.row_start(row));
         Wide::product(q.beta, q.beta).minus(Wide::product(q.alpha, q.gamma))
     }
 
-    /// The rows `first..=last` in which sphere `index` can cover a column:
+    /// The rows `first..=last` in which sphere `s` can cover a column:
     /// outside them its row quadratic has no real root, so no column of
     /// the row is hit. Exact (no rounding): where the rows' quadratic
     /// `α` is negative and `R(row)` (see [`Spans::row_power`], a quadratic
@@ -469,15 +468,11 @@ impl<const N: usize> Spans<N> {
     /// interval has `first > last`.
     // Once per sphere and draw: kept out of line, for flash.
     #[inline(never)]
-    pub(crate) fn row_range(&self, index: usize) -> (u32, u32) {
+    fn row_range(&self, s: &SpanSphere, terms: SphereTerms) -> (u32, u32) {
         let rows = self.size.height;
         let every = (0, rows.saturating_sub(1));
-        let Some(s) = self.spheres.get(index) else {
-            return (1, 0);
-        };
-        let terms = self.sphere_terms(s);
         // Three rows at least, to take the second difference inside the grid.
-        if rows < 3 || terms.1 >= 0 {
+        if rows < 3 || terms.alpha >= 0 {
             return every;
         }
         let r = |row: u32| self.row_power(s, terms, row);
@@ -527,15 +522,14 @@ impl<const N: usize> Spans<N> {
     /// Every sphere's [`Spans::row_range`].
     pub(crate) fn row_ranges(&self) -> RowRanges<N> {
         let mut ranges = Vec::new();
-        for (index, s) in self.spheres.iter().enumerate() {
-            let (first, last) = self.row_range(index);
-            let (a1, alpha) = self.sphere_terms(s);
+        for s in &self.spheres {
+            let terms = self.sphere_terms(s);
+            let (first, last) = self.row_range(s, terms);
             // Rows < 16384 fit u16; one entry per sphere: the push cannot fail.
             let _ = ranges.push(SphereRows {
                 first: first.min(u32::from(u16::MAX)) as u16,
                 last: last as u16,
-                a1,
-                alpha,
+                terms,
             });
         }
         RowRanges(ranges)
@@ -559,9 +553,9 @@ impl<const N: usize> Spans<N> {
         self.span_in(index, terms, &self.row_start(row), hint)
     }
 
-    /// [`Spans::span`] in the row of `row`, for a sphere with `terms`
-    /// ([`Spans::sphere_terms`]), starting from `hint`, the sphere's span in a
-    /// neighbouring row: where the middle of `hint` is still covered and
+    /// The columns `lo..=hi` that sphere `index` covers in the row of
+    /// `row`, exactly, for the sphere's `terms` ([`Spans::sphere_terms`]),
+    /// starting from `hint`, the sphere's span in a neighbouring row: where the middle of `hint` is still covered and
     /// each end has moved by at most [`HINT_STEPS`] columns, the exact
     /// tests alone settle the span; otherwise the estimate decides where
     /// they start. Either way the result is exact.
@@ -570,7 +564,7 @@ impl<const N: usize> Spans<N> {
     fn span_in(
         &self,
         index: usize,
-        terms: (i64, i128),
+        terms: SphereTerms,
         row: &RowStart,
         hint: Option<(u32, u32)>,
     ) -> Option<(u32, u32)> {
@@ -897,24 +891,25 @@ struct SphereRows {
     /// The sphere's [`Spans::row_range`].
     first: u16,
     last: u16,
-    /// Its [`Spans::sphere_terms`].
+    terms: SphereTerms,
+}
+
+/// A sphere's terms of its row quadratics that no row changes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct SphereTerms {
+    /// `a1 = U·f`: the step of `a` from column to column.
     a1: i64,
+    /// `α = a1² − C·(U·U)`: the quadratic's leading coefficient.
     alpha: i128,
 }
 
 impl<const N: usize> RowRanges<N> {
-    /// No sphere admitted in any row.
-    pub(crate) const fn none() -> Self {
-        Self(Vec::new())
-    }
-
-    /// Sphere `index`'s terms ([`Spans::sphere_terms`]) if it can cover a
-    /// column of `row`.
-    fn admits(&self, index: usize, row: u32) -> Option<(i64, i128)> {
+    /// Sphere `index`'s terms if it can cover a column of `row`.
+    fn admits(&self, index: usize, row: u32) -> Option<SphereTerms> {
         self.0
             .get(index)
             .filter(|r| u32::from(r.first) <= row && row <= u32::from(r.last))
-            .map(|r| (r.a1, r.alpha))
+            .map(|r| r.terms)
     }
 }
 
@@ -942,7 +937,7 @@ struct RowQuad {
     gamma: i128,
 }
 
-/// How far [`Spans::span_near`] walks each end of a hint, in columns,
+/// How far [`Spans::span_in`] walks each end of a hint, in columns,
 /// before it asks the estimate instead: ends move by a column or two
 /// between rows except near a sphere's top and bottom.
 const HINT_STEPS: u32 = 4;
@@ -1026,7 +1021,22 @@ pub(crate) struct RowWalk<const N: usize> {
 }
 
 impl<const N: usize> RowWalk<N> {
+    /// A walk on no row yet: [`RowWalk::next_row`] starts it, with no
+    /// hints (no row precedes `u32::MAX + 1`).
+    pub(crate) const fn empty() -> Self {
+        Self {
+            row: u32::MAX,
+            spans: Vec::new(),
+            cover: Vec::new(),
+            run_end: 0,
+            run: Run::Shows(None),
+            right: 0,
+            pairs: Vec::new(),
+        }
+    }
+
     /// Row `row`, for the columns `left..right` of the grid.
+    #[cfg(test)]
     pub(crate) fn new(
         spans: &Spans<N>,
         ranges: &RowRanges<N>,
@@ -1034,15 +1044,7 @@ impl<const N: usize> RowWalk<N> {
         left: u32,
         right: u32,
     ) -> Self {
-        let mut walk = Self {
-            row,
-            spans: Vec::new(),
-            cover: Vec::new(),
-            run_end: left,
-            run: Run::Shows(None),
-            right,
-            pairs: Vec::new(),
-        };
+        let mut walk = Self::empty();
         walk.next_row(spans, ranges, row, left, right);
         walk
     }
@@ -1294,7 +1296,8 @@ mod tests {
         for (w, h) in [(1, 1), (7, 5), (64, 48), (33, 128), (3, 3)] {
             let s = Spans::<8>::new(&input(w, h), spheres).unwrap();
             for index in 0..s.len() {
-                let (first, last) = s.row_range(index);
+                let sphere = &s.spheres[index];
+                let (first, last) = s.row_range(sphere, s.sphere_terms(sphere));
                 for row in 0..h {
                     if s.span(index, row).is_some() {
                         assert!(first <= row && row <= last, "{w}x{h} s{index} r{row}");
@@ -1305,7 +1308,7 @@ mod tests {
         // The pruning bites: the small sphere near the top edge keeps a
         // handful of the 128 rows, with a row of margin at most each side.
         let s = Spans::<8>::new(&input(33, 128), spheres).unwrap();
-        let (first, last) = s.row_range(5);
+        let (first, last) = s.row_range(&s.spheres[5], s.sphere_terms(&s.spheres[5]));
         let covered: std::vec::Vec<u32> = (0..128).filter(|&r| s.span(5, r).is_some()).collect();
         assert!(covered.len() > 4, "{covered:?}");
         assert!(first + 1 >= covered[0] && last <= covered[covered.len() - 1] + 1);

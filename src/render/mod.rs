@@ -56,11 +56,25 @@ struct Palette<C, const N: usize> {
 }
 
 impl<C: Copy, const N: usize> Palette<C, N> {
-    /// The colour of what a path's `trace` returns.
+    /// The colour of what a path's `trace` returns: the background for
+    /// none (or for no such sphere).
     fn color(&self, visible: Option<usize>) -> C {
         visible
             .and_then(|index| self.spheres.get(index).copied())
             .unwrap_or(self.background)
+    }
+
+    /// The same colours in the target's colour type `T`.
+    fn converted<T: From<C> + Copy>(&self) -> Palette<T, N> {
+        let mut spheres = Vec::new();
+        for &color in &self.spheres {
+            // Same capacity: the push cannot fail.
+            let _ = spheres.push(T::from(color));
+        }
+        Palette {
+            spheres,
+            background: T::from(self.background),
+        }
     }
 }
 
@@ -96,9 +110,8 @@ impl<C: Copy, const N: usize> Palette<C, N> {
 #[derive(Debug, Clone)]
 pub struct Renderer<S, const N: usize> {
     size: Size,
-    /// `Ia·ρa` of each sphere, quantized.
-    colors: Vec<Rgb888, N>,
-    background: Rgb888,
+    /// `Ia·ρa` of each sphere and the background, quantized.
+    palette: Palette<Rgb888, N>,
     path: Path<S, N>,
 }
 
@@ -140,8 +153,10 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         };
         Self {
             size: scene.camera().size(),
-            colors,
-            background: quantize_rgb(scene.background()),
+            palette: Palette {
+                spheres: colors,
+                background: quantize_rgb(scene.background()),
+            },
             path,
         }
     }
@@ -172,25 +187,20 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         }
     }
 
-    /// The colour of what [`Renderer::trace`] returns.
-    fn color_of(&self, visible: Option<usize>) -> Rgb888 {
-        visible.map_or(self.background, |index| self.sphere_color(index))
-    }
-
     /// The colour at (`row`, `col`).
     pub fn color(&self, row: u32, col: u32) -> Rgb888 {
-        self.color_of(self.trace(row, col))
+        self.palette.color(self.trace(row, col))
     }
 
     /// The quantized colour of sphere `index` (the background if there is
     /// no such sphere).
     pub fn sphere_color(&self, index: usize) -> Rgb888 {
-        self.colors.get(index).copied().unwrap_or(self.background)
+        self.palette.color(Some(index))
     }
 
     /// The quantized background colour.
     pub const fn background(&self) -> Rgb888 {
-        self.background
+        self.palette.background
     }
 
     /// The colours of `area` (clipped to the image), row-major, computed
@@ -198,25 +208,12 @@ impl<S: Real, const N: usize> Renderer<S, N> {
     /// resolution.
     pub fn colors(&self, area: &Rectangle) -> impl Iterator<Item = Rgb888> + '_ {
         let clipped = self.clip(area);
-        let palette = self.palette();
+        let palette = self.palette.clone();
         match &self.path {
             Path::Spans(spans) => Colors::Spans(spans.pixels(self.size, palette, &clipped)),
             Path::PerPixel(per_pixel, _) => {
                 Colors::PerPixel(per_pixel.pixels(self.size, palette, &clipped))
             }
-        }
-    }
-
-    /// The colours in the target's colour type.
-    fn palette<C: From<Rgb888> + Copy>(&self) -> Palette<C, N> {
-        let mut spheres = Vec::new();
-        for &color in &self.colors {
-            // Same capacity as the renderer's colours: the push cannot fail.
-            let _ = spheres.push(C::from(color));
-        }
-        Palette {
-            spheres,
-            background: C::from(self.background),
         }
     }
 
@@ -262,7 +259,7 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         D::Color: From<Rgb888>,
         P: Tracer<N>,
     {
-        let pixels = path.pixels(self.size, self.palette::<D::Color>(), area);
+        let pixels = path.pixels(self.size, self.palette.converted::<D::Color>(), area);
         target.fill_contiguous(area, pixels)
     }
 

@@ -43,8 +43,8 @@ impl<const N: usize> Tracer<N> for Spans<N> {
         let background = palette.background;
         SpanPixels {
             spans: self,
-            // A placeholder until the first row starts (`next_run`).
-            walk: RowWalk::new(self, &RowRanges::none(), cursor.row, 0, 0),
+            // Started on the first row by `next_run`.
+            walk: RowWalk::empty(),
             row_started: false,
             ranges: self.row_ranges(),
             palette,
