@@ -24,15 +24,15 @@ is_fixed() { [[ "$1" == i*f* ]]; }
 # - RENDER_RAM: static RAM + the prepared renderer + the draw call's stack:
 #   what a board needs while it streams a frame. i16f16 renders on the span
 #   path, whose row walk (a row's spans and up to three stepped 256-bit
-#   depth tests) takes about 4.5 KiB of stack;
+#   depth tests) takes about 3.1 KiB of stack;
 # - PEAK_RAM: static RAM + the firmware's peak stack (the draw's, now);
 # - FLASH: .text + .rodata of the whole bench firmware (both render paths,
 #   the span path's i128/i256 code and the soft-float f64 analysis).
 # Issue 10 asks for 32 KB of flash and 2 KiB of stack; the last step prints
 # how far the `auto` build is from that. Each budget can be overridden from
 # the environment, e.g. BUDGET_RENDER_RAM=800 to see the check fail.
-BUDGET_RENDER_RAM=${BUDGET_RENDER_RAM:-5100}
-BUDGET_PEAK_RAM=${BUDGET_PEAK_RAM:-5800}
+BUDGET_RENDER_RAM=${BUDGET_RENDER_RAM:-3700}
+BUDGET_PEAK_RAM=${BUDGET_PEAK_RAM:-4400}
 BUDGET_FLASH=${BUDGET_FLASH:-81000}
 # Issue 10's targets for the `auto` bench firmware, reported, not enforced.
 TARGET_FLASH=32768
