@@ -250,7 +250,10 @@ impl Analysis {
     /// When `format` differs from the scene's own, the rounding of each
     /// input into `format` is part of the bound: the reference is the
     /// scene as given.
-    pub fn new<T: Real, const N: usize>(scene: &Scene<T, N>, format: Format) -> Self {
+    pub fn new<T: Real, const N: usize, const L: usize>(
+        scene: &Scene<T, N, L>,
+        format: Format,
+    ) -> Self {
         let input_rounding = T::FORMAT != format;
         let refusal = scene.check_format(format).err();
         let camera = scene.camera();
@@ -483,7 +486,7 @@ const fn candidates() -> [Format; 117] {
 /// assert_eq!(Analysis::new(&scene, choice).path, RenderPath::Spans);
 /// # Ok::<(), fixray::SceneError>(())
 /// ```
-pub fn auto_format<T: Real, const N: usize>(scene: &Scene<T, N>) -> Format {
+pub fn auto_format<T: Real, const N: usize, const L: usize>(scene: &Scene<T, N, L>) -> Format {
     let mut per_pixel = None;
     for format in CANDIDATE_FORMATS {
         let analysis = Analysis::new(scene, format);
@@ -499,7 +502,9 @@ pub fn auto_format<T: Real, const N: usize>(scene: &Scene<T, N>) -> Format {
 
 /// The narrowest format (in [`CANDIDATE_FORMATS`] order) that accepts
 /// every input of `scene`, whatever its error.
-pub fn smallest_accepting_format<T: Real, const N: usize>(scene: &Scene<T, N>) -> Format {
+pub fn smallest_accepting_format<T: Real, const N: usize, const L: usize>(
+    scene: &Scene<T, N, L>,
+) -> Format {
     CANDIDATE_FORMATS
         .iter()
         .copied()

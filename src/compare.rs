@@ -47,9 +47,9 @@ pub struct Comparison {
 
 impl Comparison {
     /// Compares every pixel of `render` with `reference`.
-    pub fn new<S: Real, const N: usize, const M: usize>(
-        reference: &Reference<'_, N>,
-        render: &Renderer<S, M>,
+    pub fn new<S: Real, const N: usize, const M: usize, const L: usize, const K: usize>(
+        reference: &Reference<'_, N, L>,
+        render: &Renderer<S, M, K>,
     ) -> Self {
         let camera = reference.scene().camera();
         let (rows, cols) = (camera.height(), camera.width());
@@ -65,7 +65,7 @@ impl Comparison {
             for col in 0..cols {
                 let expected = reference.trace(row, col);
                 let got = render.trace(row, col);
-                let want = reference.color_of(expected);
+                let want = reference.color(row, col);
                 let have = render.color(row, col);
                 for (a, b) in [
                     (want.r(), have.r()),
@@ -133,7 +133,11 @@ impl fmt::Display for Comparison {
 
 /// The Chebyshev distance from (`row`, `col`) to the nearest reference
 /// silhouette pixel, searched ring by ring up to [`SEARCH_RADIUS`].
-fn silhouette_distance<const N: usize>(reference: &Reference<'_, N>, row: u32, col: u32) -> u32 {
+fn silhouette_distance<const N: usize, const L: usize>(
+    reference: &Reference<'_, N, L>,
+    row: u32,
+    col: u32,
+) -> u32 {
     let camera = reference.scene().camera();
     ring_distance(row, col, camera.height(), camera.width(), |r, c| {
         reference.is_silhouette(r, c)

@@ -24,6 +24,13 @@ pub enum Field {
     /// The ambient coefficients `ρa` of the sphere with this index (`None`:
     /// on its own).
     SphereAmbient(Option<usize>),
+    /// The diffuse coefficients `ρd` of the sphere with this index (`None`:
+    /// on its own).
+    SphereDiffuse(Option<usize>),
+    /// The position of the light with this index (`None`: on its own).
+    LightPosition(Option<usize>),
+    /// The intensity `Ip` of the light with this index (`None`: on its own).
+    LightIntensity(Option<usize>),
 }
 
 impl fmt::Display for Field {
@@ -40,6 +47,9 @@ impl fmt::Display for Field {
             Field::SphereCenter(i) => write!(f, "{}.center", SphereName(i)),
             Field::SphereRadius(i) => write!(f, "{}.radius", SphereName(i)),
             Field::SphereAmbient(i) => write!(f, "{}.ambient", SphereName(i)),
+            Field::SphereDiffuse(i) => write!(f, "{}.diffuse", SphereName(i)),
+            Field::LightPosition(i) => write!(f, "{}.position", LightName(i)),
+            Field::LightIntensity(i) => write!(f, "{}.intensity", LightName(i)),
         }
     }
 }
@@ -56,6 +66,18 @@ impl fmt::Display for SphereName {
     }
 }
 
+/// `light[i]`, or `light` for one outside a scene.
+struct LightName(Option<usize>);
+
+impl fmt::Display for LightName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
+            Some(i) => write!(f, "light[{i}]"),
+            None => f.write_str("light"),
+        }
+    }
+}
+
 /// Why a scene, camera or sphere was refused.
 ///
 /// Each error names its field when it is made: an error about a sphere of
@@ -66,6 +88,11 @@ pub enum SceneError {
     /// The sphere list is full.
     CapacityExceeded {
         /// The scene's capacity `N`.
+        capacity: usize,
+    },
+    /// The light list is full.
+    LightCapacityExceeded {
+        /// The scene's light capacity `L`.
         capacity: usize,
     },
     /// A radius that is zero or negative, as given.
@@ -131,6 +158,9 @@ impl fmt::Display for SceneError {
         match *self {
             SceneError::CapacityExceeded { capacity } => {
                 write!(f, "too many spheres: the scene holds at most {capacity}")
+            }
+            SceneError::LightCapacityExceeded { capacity } => {
+                write!(f, "too many lights: the scene holds at most {capacity}")
             }
             SceneError::NonPositiveRadius { field, value } => {
                 write!(f, "{field} = {value}: a radius must be greater than 0")

@@ -113,6 +113,16 @@ pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
     /// Whether the value is finite (always true for fixed point).
     fn is_finite(self) -> bool;
 
+    /// Whether `self · rhs < a · b`, with the products exact (double-width
+    /// integers for fixed point, `f64` for `f32`; rounded for `f64`), so
+    /// that a comparison of two small products keeps every bit.
+    fn product_lt(self, rhs: Self, a: Self, b: Self) -> bool;
+
+    /// `self / W` as a fraction of `2^16`, rounded down and clamped to
+    /// `0..=2^16`: how a shading term in `[0, W]` (a cosine, stored as
+    /// `W·cos`) leaves the format for the integer colour sum.
+    fn unit_fraction_q16(self) -> u32;
+
     /// The raw integer of a fixed-point value (`value·2^F`), exact even
     /// where [`Real::to_f64`] rounds (64-bit values beyond 2^53 units);
     /// `None` for floating point.
@@ -236,6 +246,22 @@ macro_rules! impl_float {
 
             fn is_finite(self) -> bool {
                 <$float>::is_finite(self)
+            }
+
+            fn product_lt(self, rhs: Self, a: Self, b: Self) -> bool {
+                f64::from(self) * f64::from(rhs) < f64::from(a) * f64::from(b)
+            }
+
+            fn unit_fraction_q16(self) -> u32 {
+                // Exact: a power-of-two scaling; NaN fails both tests.
+                let q = ldexp!(self, 16 - Self::WORK_EXP, $float, $step);
+                if q >= 65536.0 {
+                    65536
+                } else if q > 0.0 {
+                    q as u32
+                } else {
+                    0
+                }
             }
 
             fn raw_bits(self) -> Option<i64> {
@@ -376,6 +402,24 @@ macro_rules! impl_fixed {
 
             fn is_finite(self) -> bool {
                 true
+            }
+
+            fn product_lt(self, rhs: Self, a: Self, b: Self) -> bool {
+                let wide = |x: Self| <$Wide>::from(x.to_bits());
+                wide(self) * wide(rhs) < wide(a) * wide(b)
+            }
+
+            fn unit_fraction_q16(self) -> u32 {
+                // value·2^(16 − WORK_EXP) = raw·2^(16 − WORK_EXP − F), floored.
+                let shift = Self::FRAC_NBITS as i32 + Self::WORK_EXP - 16;
+                let raw = <$Wide>::from(self.to_bits());
+                let q = if shift >= 0 {
+                    // An arithmetic shift floors.
+                    raw >> shift.min(<$Wide>::BITS as i32 - 1)
+                } else {
+                    raw.checked_shl_sat(shift.unsigned_abs())
+                };
+                q.clamp(0, 65536) as u32
             }
 
             fn raw_bits(self) -> Option<i64> {

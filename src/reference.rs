@@ -22,19 +22,24 @@ use crate::vector::Vec3;
 /// assert_eq!(reference.trace(0, 0), None);
 /// # Ok::<(), fixray::SceneError>(())
 /// ```
+///
+/// Lights ([`Scene`]'s model) are as plain: the hit point `p = e + t·d`, the
+/// normal `(p − q)/r`, `L` normalized, and for the shadow the same
+/// quadratic for the segment from `p` to the light, `0 < t < 1`, against
+/// every sphere but the hit one.
 #[derive(Debug, Clone, Copy)]
-pub struct Reference<'a, const N: usize> {
-    scene: &'a Scene<f64, N>,
+pub struct Reference<'a, const N: usize, const L: usize = 0> {
+    scene: &'a Scene<f64, N, L>,
 }
 
-impl<'a, const N: usize> Reference<'a, N> {
+impl<'a, const N: usize, const L: usize> Reference<'a, N, L> {
     /// A reference tracer for `scene`.
-    pub const fn new(scene: &'a Scene<f64, N>) -> Self {
+    pub const fn new(scene: &'a Scene<f64, N, L>) -> Self {
         Self { scene }
     }
 
     /// The scene being traced.
-    pub const fn scene(&self) -> &'a Scene<f64, N> {
+    pub const fn scene(&self) -> &'a Scene<f64, N, L> {
         self.scene
     }
 
@@ -51,6 +56,12 @@ impl<'a, const N: usize> Reference<'a, N> {
     /// The index of the sphere visible at (`row`, `col`), or `None` for the
     /// background (and outside the image).
     pub fn trace(&self, row: u32, col: u32) -> Option<usize> {
+        self.hit(row, col).map(|(index, _)| index)
+    }
+
+    /// The visible sphere at (`row`, `col`) and the ray parameter `t` of
+    /// its hit, for the ray `e + t·(s − e)`.
+    fn hit(&self, row: u32, col: u32) -> Option<(usize, f64)> {
         let camera = self.scene.camera();
         if row >= camera.height() || col >= camera.width() {
             return None;
@@ -59,18 +70,9 @@ impl<'a, const N: usize> Reference<'a, N> {
         let d = self.sample_point(row, col).minus(e);
         let mut best: Option<(usize, f64)> = None;
         for (index, sphere) in self.scene.spheres().iter().enumerate() {
-            let q = sphere.center();
-            let r = sphere.radius();
-            let a = d.dot(d);
-            let b = d.dot(e.minus(q));
-            let c = e.minus(q).dot(e.minus(q)) - r * r;
-            let disc = b * b - a * c;
-            if disc < 0.0 {
+            let Some((t0, t1)) = roots(e, d, sphere.center(), sphere.radius()) else {
                 continue;
-            }
-            let root = libm::sqrt(disc);
-            let t0 = (-b - root) / a;
-            let t1 = (-b + root) / a;
+            };
             let t = if t0 > 0.0 {
                 t0
             } else if t1 > 0.0 {
@@ -82,7 +84,48 @@ impl<'a, const N: usize> Reference<'a, N> {
                 best = Some((index, t));
             }
         }
-        best.map(|(index, _)| index)
+        best
+    }
+
+    /// Which lights are visible at (`row`, `col`), as a mask (bit `l` for
+    /// light `l`; lights past 32 are not reported), and the unclamped
+    /// colour `Ia·ρa + Σ Ip·ρd·max(0, N·L)` there; `None` for the
+    /// background.
+    pub fn lighting(&self, row: u32, col: u32) -> Option<(u32, [f64; 3])> {
+        let (index, t) = self.hit(row, col)?;
+        let spheres = self.scene.spheres();
+        let sphere = spheres.get(index)?;
+        let e = self.scene.camera().eye();
+        let p = e.plus(self.sample_point(row, col).minus(e).scale(t));
+        let n = p.minus(sphere.center()).scale(1.0 / sphere.radius());
+        let (ia, ra, rd) = (self.scene.ambient(), sphere.ambient(), sphere.diffuse());
+        let mut color = [ia[0] * ra[0], ia[1] * ra[1], ia[2] * ra[2]];
+        let mut seen = 0u32;
+        for (l, light) in self.scene.lights().iter().enumerate() {
+            let to_light = light.position().minus(p);
+            let shadowed = spheres.iter().enumerate().any(|(j, other)| {
+                j != index
+                    && roots(p, to_light, other.center(), other.radius())
+                        .is_some_and(|(t0, t1)| (t0 > 0.0 && t0 < 1.0) || (t1 > 0.0 && t1 < 1.0))
+            });
+            if shadowed {
+                continue;
+            }
+            if l < 32 {
+                seen |= 1 << l;
+            }
+            let length = to_light.length();
+            let cos = if length > 0.0 {
+                n.dot(to_light) / length
+            } else {
+                0.0
+            };
+            let ip = light.intensity();
+            for c in 0..3 {
+                color[c] += ip[c] * rd[c] * cos.max(0.0);
+            }
+        }
+        Some((seen, color))
     }
 
     /// The colour of sphere `index` (`Ia·ρa`), or the background for `None`.
@@ -99,9 +142,15 @@ impl<'a, const N: usize> Reference<'a, N> {
         )
     }
 
-    /// The colour at (`row`, `col`).
+    /// The colour at (`row`, `col`): [`Reference::lighting`]'s, clamped and
+    /// quantized; the ambient colour ([`Reference::color_of`]) where no
+    /// light adds to it.
     pub fn color(&self, row: u32, col: u32) -> Rgb888 {
-        self.color_of(self.trace(row, col))
+        let quantize = |c: f64| libm::floor(255.0 * c.clamp(0.0, 1.0) + 0.5) as u8;
+        match self.lighting(row, col) {
+            None => self.color_of(None),
+            Some((_, [r, g, b])) => Rgb888::new(quantize(r), quantize(g), quantize(b)),
+        }
     }
 
     /// Whether (`row`, `col`) is a silhouette pixel: one of its eight
@@ -111,6 +160,21 @@ impl<'a, const N: usize> Reference<'a, N> {
         let camera = self.scene.camera();
         neighbours(row, col, camera.height(), camera.width()).any(|(r, c)| self.trace(r, c) != here)
     }
+}
+
+/// The two roots `t0 ≤ t1` of `|o + t·d − q|² = r²`, the lecture's
+/// `A t² + 2B t + C = 0` with `A = d·d`, `B = d·(o − q)`,
+/// `C = (o − q)·(o − q) − r²`; `None` if `B² − AC < 0`.
+fn roots(o: Vec3<f64>, d: Vec3<f64>, q: Vec3<f64>, r: f64) -> Option<(f64, f64)> {
+    let a = d.dot(d);
+    let b = d.dot(o.minus(q));
+    let c = o.minus(q).dot(o.minus(q)) - r * r;
+    let disc = b * b - a * c;
+    if disc < 0.0 || a == 0.0 {
+        return None;
+    }
+    let root = libm::sqrt(disc);
+    Some(((-b - root) / a, (-b + root) / a))
 }
 
 /// The up to eight neighbours of (`row`, `col`) inside a `rows × cols` grid.

@@ -1,16 +1,22 @@
-//! A scene: a camera, an ambient light, a background and up to `N` spheres.
+//! A scene: a camera, an ambient light, a background, up to `N` spheres and
+//! up to `L` point lights.
 
 use heapless::Vec;
 
 use crate::camera::{Camera, convert_checked, convert_point};
 use crate::error::{Field, SceneError};
 use crate::format::Format;
+use crate::light::Light;
 use crate::real::Real;
 use crate::sphere::{Sphere, color_to_f32};
-use crate::validate::{check_camera, check_sphere, check_sphere_given, check_unit_color};
+use crate::validate::{
+    check_camera, check_light, check_light_given, check_sphere, check_sphere_given,
+    check_unit_color,
+};
 use crate::vector::Vec3;
 
-/// Everything a frame depends on, with room for `N` spheres.
+/// Everything a frame depends on, with room for `N` spheres and `L` point
+/// lights (none by default: the lecture's ambient-only model, at no cost).
 ///
 /// The geometry (camera, centres, radii) is in the number format `S`. The
 /// colours (`Ia`, the background, each sphere's `ρa`) are kept in `f32`
@@ -19,7 +25,30 @@ use crate::vector::Vec3;
 /// precision changes them.
 ///
 /// The sphere list is a fixed-capacity [`heapless::Vec`]: adding a sphere
-/// past `N` is an error, never an allocation or a panic.
+/// past `N` is an error, never an allocation or a panic. So is the light
+/// list, of capacity `L`.
+///
+/// # Lights
+///
+/// A pixel showing sphere `i` at the point `p`, with unit outward normal
+/// `N`, gets
+///
+/// `Ia·ρa + Σ over the lights visible from p of Ip·ρd·max(0, N·L)`,
+///
+/// `L` the unit vector from `p` to the light, each channel clamped to
+/// `[0, 1]` and then quantized as the ambient colour is
+/// ([`crate::quantize`]). A light is visible from `p` iff the segment from
+/// `p` to it meets no *other* sphere at a parameter `0 < t < 1` of the
+/// lecture's quadratic: hard shadows.
+///
+/// The hit sphere itself is left out of its own shadow test, and that is
+/// exact, not an approximation: a sphere is convex, so the segment from a
+/// point on it to a light passes through it iff `N·L < 0`, where the
+/// diffuse term is 0 already. Testing it would only let the rounding of `p`
+/// decide the `t ≈ 0` root, which is what speckles a surface with "shadow
+/// acne". A light on or inside sphere `i` lights none of its outer
+/// surface (`N·L ≤ 0` everywhere on it), and a light inside another sphere
+/// is hidden from every point outside that sphere.
 ///
 /// A scene in `f64` is the plain description (as read from a file or built
 /// in code); [`Scene::to_format`] is the one conversion to a format, and
@@ -34,14 +63,15 @@ use crate::vector::Vec3;
 /// # Ok::<(), SceneError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
-pub struct Scene<S, const N: usize> {
+pub struct Scene<S, const N: usize, const L: usize = 0> {
     camera: Camera<S>,
     ambient: [f32; 3],
     background: [f32; 3],
     spheres: Vec<Sphere<S>, N>,
+    lights: Vec<Light<S>, L>,
 }
 
-impl<S: Real, const N: usize> Scene<S, N> {
+impl<S: Real, const N: usize, const L: usize> Scene<S, N, L> {
     /// Creates an empty scene with ambient light `Ia` and a background
     /// colour, each component in `[0, 1]`.
     pub fn new(
@@ -56,6 +86,7 @@ impl<S: Real, const N: usize> Scene<S, N> {
             ambient: color_to_f32(ambient),
             background: color_to_f32(background),
             spheres: Vec::new(),
+            lights: Vec::new(),
         })
     }
 
@@ -65,6 +96,34 @@ impl<S: Real, const N: usize> Scene<S, N> {
         self.spheres
             .push(sphere)
             .map_err(|_| SceneError::CapacityExceeded { capacity: N })
+    }
+
+    /// Appends a point light.
+    ///
+    /// ```
+    /// use fixray::{Camera, Light, Scene, SceneError, Vec3};
+    /// let mut scene = Scene::<f32, 4, 1>::new(Camera::lecture(4, 4)?, [0.2; 3], [0.0; 3])?;
+    /// let lamp = Light::new(Vec3::new(5.0, 5.0, -5.0), [1.0; 3])?;
+    /// scene.push_light(lamp)?;
+    /// assert_eq!(scene.push_light(lamp), Err(SceneError::LightCapacityExceeded { capacity: 1 }));
+    /// # Ok::<(), SceneError>(())
+    /// ```
+    pub fn push_light(&mut self, light: Light<S>) -> Result<(), SceneError> {
+        self.lights
+            .push(light)
+            .map_err(|_| SceneError::LightCapacityExceeded { capacity: L })
+    }
+
+    /// The point lights.
+    pub fn lights(&self) -> &[Light<S>] {
+        &self.lights
+    }
+
+    /// Whether any pixel can be shaded: some light, and some sphere with
+    /// a diffuse coefficient above 0. A scene that is not lit renders
+    /// exactly as the ambient-only model, at its cost.
+    pub fn is_lit(&self) -> bool {
+        !self.lights.is_empty() && self.spheres.iter().any(Sphere::is_diffuse)
     }
 
     /// The camera.
@@ -132,6 +191,14 @@ impl<S: Real, const N: usize> Scene<S, N> {
                 s.ambient(),
             )?;
         }
+        for (i, light) in self.lights.iter().enumerate() {
+            check_light(
+                format,
+                Some(i),
+                light.position().to_f64(),
+                light.intensity(),
+            )?;
+        }
         Ok(())
     }
 
@@ -158,9 +225,9 @@ impl<S: Real, const N: usize> Scene<S, N> {
     /// assert!(matches!(err, SceneError::DoesNotFit { field: Field::SphereCenter(Some(0)), value: 300.0, .. }));
     /// # Ok::<(), SceneError>(())
     /// ```
-    pub fn to_format<T: Real, const M: usize>(&self) -> Result<Scene<T, M>, SceneError> {
+    pub fn to_format<T: Real, const M: usize>(&self) -> Result<Scene<T, M, L>, SceneError> {
         let cam = &self.camera;
-        Scene::convert(
+        let mut scene = Scene::convert(
             S::FORMAT,
             cam.eye().to_f64(),
             cam.view_plane().map(Vec3::to_f64),
@@ -171,7 +238,37 @@ impl<S: Real, const N: usize> Scene<S, N> {
             self.spheres
                 .iter()
                 .map(|s| (s.center().to_f64(), s.radius().to_f64(), s.ambient())),
-        )
+        )?;
+        for (converted, sphere) in scene.spheres.iter_mut().zip(&self.spheres) {
+            *converted = converted.with_checked_diffuse(sphere.diffuse());
+        }
+        for light in &self.lights {
+            scene.push_light_values(light.position().to_f64(), light.intensity())?;
+        }
+        Ok(scene)
+    }
+
+    /// Appends a light from its values in `f64`, rounding the position to
+    /// nearest in this format: the one conversion of a light, which
+    /// [`Scene::to_format`], the scene-file loader and the firmware use. Its
+    /// check is [`Scene::check_format`]'s: a finite position that fits the
+    /// format and an intensity in `[0, 1]`; any rounding of a position is
+    /// a valid light. Errors name the light's index.
+    pub fn push_light_values(
+        &mut self,
+        position: Vec3<f64>,
+        intensity: [f64; 3],
+    ) -> Result<(), SceneError> {
+        let index = Some(self.lights.len());
+        check_light_given(index, position, intensity)?;
+        let position = convert_point(position, Field::LightPosition(index))?;
+        self.push_light(Light::from_checked(position, intensity))
+    }
+
+    /// The spheres, to replace one with a sphere of the same format (for
+    /// example [`Sphere::with_diffuse`] of it): every [`Sphere`] is valid.
+    pub fn spheres_mut(&mut self) -> &mut [Sphere<S>] {
+        &mut self.spheres
     }
 
     /// A scene in this format from its values in `f64`: eye, view-plane
@@ -243,6 +340,7 @@ impl<S: Real, const N: usize> Scene<S, N> {
             ambient: color_to_f32(ambient),
             background: color_to_f32(background),
             spheres: Vec::new(),
+            lights: Vec::new(),
         };
         for (i, (center, radius, rho)) in spheres.into_iter().enumerate() {
             // `validate::check_sphere`, with the rounding done by the

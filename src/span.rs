@@ -342,8 +342,8 @@ impl<const N: usize> Spans<N> {
     /// rounded to the format, as [`Scene::to_format`] rounds them; or why
     /// the span path refuses it. This one function decides the path, for
     /// the renderer and the analysis alike.
-    pub(crate) fn for_scene<T: Real>(
-        scene: &Scene<T, N>,
+    pub(crate) fn for_scene<T: Real, const L: usize>(
+        scene: &Scene<T, N, L>,
         format: Format,
     ) -> Result<Self, SpanRefusal> {
         let frac = format.frac_bits().ok_or(SpanRefusal::NotNarrowFixedPoint)?;

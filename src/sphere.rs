@@ -1,14 +1,15 @@
-//! A sphere with an ambient material.
+//! A sphere with an ambient and a diffuse material.
 
 use crate::error::{Field, SceneError};
 use crate::real::Real;
 use crate::validate::{check_finite, check_unit_color};
 use crate::vector::Vec3;
 
-/// A sphere: centre `q`, radius `r > 0` and ambient coefficients
-/// `ρa ∈ [0, 1]³`.
+/// A sphere: centre `q`, radius `r > 0`, ambient coefficients
+/// `ρa ∈ [0, 1]³` and diffuse coefficients `ρd ∈ [0, 1]³` (0 unless set
+/// with [`Sphere::with_diffuse`]: ambient only, the lecture's model).
 ///
-/// The geometry is in the number format `S`; `ρa` is a colour, kept in
+/// The geometry is in the number format `S`; `ρa` and `ρd` are colours, kept in
 /// `f32` whatever the format, so that no format's precision changes it
 /// (it is quantized once, with the light, when a renderer is prepared, and
 /// the reference quantizes the same values). `f32` holds each coefficient
@@ -30,6 +31,7 @@ pub struct Sphere<S> {
     center: Vec3<S>,
     radius: S,
     ambient: [f32; 3],
+    diffuse: [f32; 3],
 }
 
 impl<S: Real> Sphere<S> {
@@ -57,6 +59,30 @@ impl<S: Real> Sphere<S> {
             center,
             radius,
             ambient: color_to_f32(ambient),
+            diffuse: [0.0; 3],
+        }
+    }
+
+    /// The same sphere with diffuse coefficients `ρd`, each in `[0, 1]`:
+    /// the share of each light's intensity it reflects (see
+    /// [`crate::Light`]). Refuses a component outside `[0, 1]`.
+    ///
+    /// ```
+    /// use fixray::{Sphere, Vec3};
+    /// let s = Sphere::new(Vec3::new(0.0f32, 0.0, 3.0), 1.0, [0.2; 3])?.with_diffuse([0.5, 0.25, 0.0])?;
+    /// assert_eq!(s.diffuse(), [0.5, 0.25, 0.0]);
+    /// # Ok::<(), fixray::SceneError>(())
+    /// ```
+    pub fn with_diffuse(self, diffuse: [f64; 3]) -> Result<Self, SceneError> {
+        check_unit_color(diffuse, Field::SphereDiffuse(None))?;
+        Ok(self.with_checked_diffuse(diffuse))
+    }
+
+    /// [`Sphere::with_diffuse`] of coefficients the caller has checked.
+    pub(crate) fn with_checked_diffuse(self, diffuse: [f64; 3]) -> Self {
+        Self {
+            diffuse: color_to_f32(diffuse),
+            ..self
         }
     }
 
@@ -74,6 +100,18 @@ impl<S: Real> Sphere<S> {
     /// given values rounded to `f32`).
     pub fn ambient(&self) -> [f64; 3] {
         self.ambient.map(f64::from)
+    }
+
+    /// The diffuse coefficients `ρd`, each in `[0, 1]`, as stored.
+    pub fn diffuse(&self) -> [f64; 3] {
+        self.diffuse.map(f64::from)
+    }
+
+    /// Whether the sphere reflects any light: some `ρd` component is
+    /// above 0. A sphere that does not is ambient only, whatever the
+    /// lights, and costs nothing more than in an unlit scene.
+    pub fn is_diffuse(&self) -> bool {
+        self.diffuse.iter().any(|&c| c > 0.0)
     }
 }
 

@@ -389,6 +389,32 @@ pub(crate) fn check_sphere_given(
     check_unit_color(ambient, Field::SphereAmbient(index))
 }
 
+/// The light check of values given in `f64` for rendering in `format`:
+/// a finite position whose coordinates fit `format` and an intensity in
+/// `[0, 1]³`. The errors name light `index` (`None` outside a scene).
+pub(crate) fn check_light(
+    format: Format,
+    index: Option<usize>,
+    position: Vec3<f64>,
+    intensity: [f64; 3],
+) -> Result<(), SceneError> {
+    check_light_given(index, position, intensity)?;
+    for c in position.to_array() {
+        round(format, c, Field::LightPosition(index))?;
+    }
+    Ok(())
+}
+
+/// The part of [`check_light`] that does not depend on the target format.
+pub(crate) fn check_light_given(
+    index: Option<usize>,
+    position: Vec3<f64>,
+    intensity: [f64; 3],
+) -> Result<(), SceneError> {
+    check_finite(&position.to_array(), Field::LightPosition(index))?;
+    check_unit_color(intensity, Field::LightIntensity(index))
+}
+
 /// A signed 256-bit integer in two's complement, little-endian limbs: just
 /// enough for the exact triple product of 64-bit coordinates. Every result
 /// the camera check forms is below 2^195 in magnitude, so the arithmetic

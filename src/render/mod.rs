@@ -23,28 +23,73 @@ use crate::scene::Scene;
 use crate::span::{SpanRefusal, Spans};
 
 mod per_pixel;
+mod shade;
 mod spans;
 
 use per_pixel::PerPixel;
 pub(crate) use per_pixel::fit_shift;
+use shade::Lighting;
 
 /// What every render path implements.
 trait Tracer<const N: usize> {
     /// The colours of a clipped area, row-major, in the target's type.
-    type Pixels<'a, C: Copy + 'a>: Iterator<Item = C>
+    type Pixels<'a, C: Copy + From<Rgb888> + 'a, Sh: Shader + 'a>: Iterator<Item = C>
     where
         Self: 'a;
 
-    /// The colours of `area` (inside the grid of `size`), lazily.
-    fn pixels<'a, C: Copy + 'a>(
+    /// The colours of `area` (inside the grid of `size`), lazily: the
+    /// palette's, or `shader`'s where it lights the visible sphere.
+    fn pixels<'a, C: Copy + From<Rgb888> + 'a, Sh: Shader + 'a>(
         &'a self,
         size: Size,
         palette: Palette<C, N>,
+        shader: &'a Sh,
         area: &Rectangle,
-    ) -> Self::Pixels<'a, C>;
+    ) -> Self::Pixels<'a, C, Sh>;
 
     /// The sphere visible at (`row`, `col`) inside the grid of `size`.
     fn trace(&self, size: Size, row: u32, col: u32) -> Option<usize>;
+}
+
+/// The colour of a pixel whose visible sphere a light can reach: the one
+/// seam between the paths and the lights ([`shade`]).
+trait Shader {
+    /// Whether a pixel showing sphere `index` can differ from its ambient
+    /// colour. `false` for every sphere of an unlit scene, at no cost.
+    fn lights_sphere(&self, index: usize) -> bool;
+
+    /// The colour at (`row`, `col`) of a grid of `size`, showing sphere
+    /// `index`; `None` for its ambient colour.
+    fn shade(&self, size: Size, row: u32, col: u32, index: usize) -> Option<Rgb888>;
+
+    /// The colour of (`row`, `col`) showing `visible`, in the target's type.
+    #[inline]
+    fn color<C: Copy + From<Rgb888>, const N: usize>(
+        &self,
+        palette: &Palette<C, N>,
+        size: Size,
+        row: u32,
+        col: u32,
+        visible: Option<usize>,
+    ) -> C {
+        match visible {
+            Some(index) if self.lights_sphere(index) => self
+                .shade(size, row, col, index)
+                .map_or_else(|| palette.color(visible), C::from),
+            _ => palette.color(visible),
+        }
+    }
+}
+
+impl<S: Real, const N: usize, const L: usize> Shader for Lighting<S, N, L> {
+    #[inline]
+    fn lights_sphere(&self, index: usize) -> bool {
+        Lighting::lights_sphere(self, index)
+    }
+
+    fn shade(&self, size: Size, row: u32, col: u32, index: usize) -> Option<Rgb888> {
+        Lighting::shade(self, size, row, col, index)
+    }
 }
 
 /// The renderer's colours in a target's colour type, converted once per
@@ -108,11 +153,13 @@ impl<C: Copy, const N: usize> Palette<C, N> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone)]
-pub struct Renderer<S, const N: usize> {
+pub struct Renderer<S, const N: usize, const L: usize = 0> {
     size: Size,
     /// `Ia·ρa` of each sphere and the background, quantized.
     palette: Palette<Rgb888, N>,
     path: Path<S, N>,
+    /// The lights, prepared (nothing for a scene that is not lit).
+    lighting: Lighting<S, N, L>,
 }
 
 /// How a [`Renderer`] computes its pixels.
@@ -138,10 +185,10 @@ enum Path<S, const N: usize> {
     PerPixel(PerPixel<S, N>, SpanRefusal),
 }
 
-impl<S: Real, const N: usize> Renderer<S, N> {
+impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
     /// Prepares `scene` for rendering, on the span path where it applies
-    /// ([`RenderPath`]).
-    pub fn new(scene: &Scene<S, N>) -> Self {
+    /// ([`RenderPath`]), with its lights where it is lit.
+    pub fn new(scene: &Scene<S, N, L>) -> Self {
         let mut colors = Vec::new();
         for sphere in scene.spheres() {
             // Same capacity as the scene: this push cannot fail.
@@ -158,6 +205,7 @@ impl<S: Real, const N: usize> Renderer<S, N> {
                 background: quantize_rgb(scene.background()),
             },
             path,
+            lighting: Lighting::new(scene),
         }
     }
 
@@ -187,13 +235,21 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         }
     }
 
-    /// The colour at (`row`, `col`).
+    /// The colour at (`row`, `col`): the visible sphere's ambient colour,
+    /// or its shaded colour where the scene is lit ([`Scene`]'s model).
     pub fn color(&self, row: u32, col: u32) -> Rgb888 {
-        self.palette.color(self.trace(row, col))
+        let visible = self.trace(row, col);
+        self.lighting
+            .color(&self.palette, self.size, row, col, visible)
     }
 
-    /// The quantized colour of sphere `index` (the background if there is
-    /// no such sphere).
+    /// Whether any pixel can be shaded ([`Scene::is_lit`]).
+    pub fn is_lit(&self) -> bool {
+        (0..self.palette.spheres.len()).any(|index| self.lighting.lights_sphere(index))
+    }
+
+    /// The quantized ambient colour of sphere `index` (the background if
+    /// there is no such sphere).
     pub fn sphere_color(&self, index: usize) -> Rgb888 {
         self.palette.color(Some(index))
     }
@@ -209,10 +265,13 @@ impl<S: Real, const N: usize> Renderer<S, N> {
     pub fn colors(&self, area: &Rectangle) -> impl Iterator<Item = Rgb888> + '_ {
         let clipped = self.clip(area);
         let palette = self.palette.clone();
+        let lighting = &self.lighting;
         match &self.path {
-            Path::Spans(spans) => Colors::Spans(spans.pixels(self.size, palette, &clipped)),
+            Path::Spans(spans) => {
+                Colors::Spans(spans.pixels(self.size, palette, lighting, &clipped))
+            }
             Path::PerPixel(per_pixel, _) => {
-                Colors::PerPixel(per_pixel.pixels(self.size, palette, &clipped))
+                Colors::PerPixel(per_pixel.pixels(self.size, palette, lighting, &clipped))
             }
         }
     }
@@ -259,7 +318,8 @@ impl<S: Real, const N: usize> Renderer<S, N> {
         D::Color: From<Rgb888>,
         P: Tracer<N>,
     {
-        let pixels = path.pixels(self.size, self.palette.converted::<D::Color>(), area);
+        let palette = self.palette.converted::<D::Color>();
+        let pixels = path.pixels(self.size, palette, &self.lighting, area);
         target.fill_contiguous(area, pixels)
     }
 
@@ -318,12 +378,12 @@ impl Cursor {
 // No heap to box the span state in; the draw functions, which run on
 // microcontrollers, use each path's iterator directly instead.
 #[allow(clippy::large_enum_variant)]
-enum Colors<'a, S: Real + 'a, const N: usize> {
-    Spans(<Spans<N> as Tracer<N>>::Pixels<'a, Rgb888>),
-    PerPixel(<PerPixel<S, N> as Tracer<N>>::Pixels<'a, Rgb888>),
+enum Colors<'a, S: Real + 'a, const N: usize, const L: usize> {
+    Spans(<Spans<N> as Tracer<N>>::Pixels<'a, Rgb888, Lighting<S, N, L>>),
+    PerPixel(<PerPixel<S, N> as Tracer<N>>::Pixels<'a, Rgb888, Lighting<S, N, L>>),
 }
 
-impl<S: Real, const N: usize> Iterator for Colors<'_, S, N> {
+impl<S: Real, const N: usize, const L: usize> Iterator for Colors<'_, S, N, L> {
     type Item = Rgb888;
 
     fn next(&mut self) -> Option<Rgb888> {

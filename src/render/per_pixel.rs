@@ -34,7 +34,9 @@ use embedded_graphics_core::geometry::Size;
 use embedded_graphics_core::primitives::Rectangle;
 use heapless::Vec;
 
-use super::{Cursor, Palette, Tracer};
+use embedded_graphics_core::pixelcolor::Rgb888;
+
+use super::{Cursor, Palette, Shader, Tracer};
 use crate::real::Real;
 use crate::scene::Scene;
 use crate::vector::Vec3;
@@ -48,6 +50,19 @@ struct PreparedSphere<S> {
     radius: S,
     /// The sphere's scale exponent `k`: `|q − e| + r ≤ W·2^k`.
     exp: i32,
+}
+
+/// A hit, in the sphere's scale.
+#[derive(Debug, Clone, Copy)]
+struct HitParts<S> {
+    /// The ray parameter `τ > 0`.
+    tau: S,
+    /// `p = f − b·u/W`: the centre seen from the ray's closest point.
+    closest: Vec3<S>,
+    /// `√Δ = √(r² − |p|²)`.
+    root: S,
+    /// Whether `τ = b − √Δ` (else `b + √Δ`, from inside the sphere).
+    near: bool,
 }
 
 /// The per-pixel path's prepared geometry.
@@ -74,7 +89,7 @@ pub(crate) fn fit_shift(magnitude: f64, work_exp: i32) -> i32 {
 }
 
 impl<S: Real, const N: usize> PerPixel<S, N> {
-    pub(super) fn new(scene: &Scene<S, N>) -> Self {
+    pub(super) fn new<const L: usize>(scene: &Scene<S, N, L>) -> Self {
         let camera = scene.camera();
         let eye = camera.eye();
         let [tl, tr, br, bl] = camera.view_plane();
@@ -109,7 +124,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
 
     /// The ray direction through the centre of cell (`row`, `col`),
     /// normalized to length `W`; `None` if it rounds to zero.
-    fn direction(&self, size: Size, row: u32, col: u32) -> Option<Vec3<S>> {
+    pub(super) fn direction(&self, size: Size, row: u32, col: u32) -> Option<Vec3<S>> {
         let (cols, rows) = (size.width, size.height);
         // (2j + 1)/(2·cols) ≤ 1, so neither term can exceed its edge vector.
         let d = self
@@ -134,7 +149,44 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
 
     /// The ray parameter `τ > 0` at which direction `u` (length `W`) first
     /// hits `sphere`, in the sphere's scale.
+    #[inline]
     fn hit(sphere: &PreparedSphere<S>, u: Vec3<S>) -> Option<S> {
+        Self::hit_parts(sphere, u).map(|hit| hit.tau)
+    }
+
+    /// Sphere `index`'s scale exponent.
+    pub(super) fn sphere_exp(&self, index: usize) -> Option<i32> {
+        self.spheres.get(index).map(|s| s.exp)
+    }
+
+    /// Where direction `u` (length `W`) hits sphere `index`: the hit point
+    /// relative to the centre, `m = −p ∓ √Δ·u/W` (of length `r`), and the
+    /// radius, both in the sphere's scale. `m` is formed from the small
+    /// terms `p` and `√Δ`, not as `τ·u − f`, which would lose `|f|/r` of the
+    /// precision on a far sphere.
+    pub(super) fn surface(&self, index: usize, u: Vec3<S>) -> Option<(Vec3<S>, S)> {
+        let sphere = self.spheres.get(index)?;
+        let hit = Self::hit_parts(sphere, u)?;
+        // √Δ ≤ r ≤ W and |u_i| ≤ W: each product over W is at most r.
+        let along = u.map(|ui| {
+            ui.saturating_mul_nearest(hit.root)
+                .saturating_scale_down(S::WORK_EXP)
+        });
+        let m = hit.closest.map_with(along, |pi, ai| {
+            let minus_p = S::ZERO.saturating_sub(pi);
+            if hit.near {
+                minus_p.saturating_sub(ai)
+            } else {
+                minus_p.saturating_add(ai)
+            }
+        });
+        Some((m, sphere.radius))
+    }
+
+    /// The hit test's parts: `τ`, `p` and `√Δ`, and whether `τ` is the near
+    /// root (the eye outside the sphere) or the far one.
+    #[inline]
+    fn hit_parts(sphere: &PreparedSphere<S>, u: Vec3<S>) -> Option<HitParts<S>> {
         let f = sphere.offset;
         // |f|, |u| ≤ W: the dot product is at most W², /W gives |b| ≤ |f|.
         let b = f.saturating_dot(u).saturating_scale_down(S::WORK_EXP);
@@ -149,11 +201,21 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         // b ≤ |f|, so b + √Δ ≤ |f| + r ≤ W.
         let root = sphere.radius.checked_root_of_squares_diff(p.to_array())?;
         let near = b.saturating_sub(root);
+        let parts = |tau, near| HitParts {
+            tau,
+            closest: p,
+            root,
+            near,
+        };
         if near > S::ZERO {
-            return Some(near);
+            return Some(parts(near, true));
         }
         let far = b.saturating_add(root);
-        if far > S::ZERO { Some(far) } else { None }
+        if far > S::ZERO {
+            Some(parts(far, false))
+        } else {
+            None
+        }
     }
 
     /// The sphere visible at (`row`, `col`) of a grid of `size`.
@@ -177,41 +239,47 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
 
 /// The colours of an area on the per-pixel path, in the target's colour
 /// type: one pixel's state.
-pub(super) struct PerPixelPixels<'a, S, C, const N: usize> {
+pub(super) struct PerPixelPixels<'a, S, C, Sh, const N: usize> {
     per_pixel: &'a PerPixel<S, N>,
     size: Size,
     palette: Palette<C, N>,
+    shader: &'a Sh,
     cursor: Cursor,
 }
 
-impl<S: Real, C: Copy, const N: usize> Iterator for PerPixelPixels<'_, S, C, N> {
+impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
+    for PerPixelPixels<'_, S, C, Sh, N>
+{
     type Item = C;
 
     fn next(&mut self) -> Option<C> {
         let (row, col, _) = self.cursor.next()?;
+        let visible = self.per_pixel.trace(self.size, row, col);
         Some(
-            self.palette
-                .color(self.per_pixel.trace(self.size, row, col)),
+            self.shader
+                .color(&self.palette, self.size, row, col, visible),
         )
     }
 }
 
 impl<S: Real, const N: usize> Tracer<N> for PerPixel<S, N> {
-    type Pixels<'a, C: Copy + 'a>
-        = PerPixelPixels<'a, S, C, N>
+    type Pixels<'a, C: Copy + From<Rgb888> + 'a, Sh: Shader + 'a>
+        = PerPixelPixels<'a, S, C, Sh, N>
     where
         Self: 'a;
 
-    fn pixels<'a, C: Copy + 'a>(
+    fn pixels<'a, C: Copy + From<Rgb888> + 'a, Sh: Shader + 'a>(
         &'a self,
         size: Size,
         palette: Palette<C, N>,
+        shader: &'a Sh,
         area: &Rectangle,
-    ) -> Self::Pixels<'a, C> {
+    ) -> Self::Pixels<'a, C, Sh> {
         PerPixelPixels {
             per_pixel: self,
             size,
             palette,
+            shader,
             cursor: Cursor::new(area),
         }
     }

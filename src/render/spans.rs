@@ -2,17 +2,24 @@
 //! each run of one colour answered once.
 
 use embedded_graphics_core::geometry::Size;
+use embedded_graphics_core::pixelcolor::Rgb888;
 use embedded_graphics_core::primitives::Rectangle;
 
-use super::{Cursor, Palette, Tracer};
+use super::{Cursor, Palette, Shader, Tracer};
 use crate::span::{RowRanges, RowWalk, Spans};
 
 /// The colours of an area on the span path, in the target's colour type:
 /// one row's spans at a time, and a run of one colour answered once.
 ///
-/// A pixel inside a run costs a decrement and a copy.
-pub(super) struct SpanPixels<'a, C, const N: usize> {
+/// A pixel inside a run costs a decrement and a copy; inside a run of a
+/// sphere that a light reaches, it is shaded one by one.
+pub(super) struct SpanPixels<'a, C, Sh, const N: usize> {
     spans: &'a Spans<N>,
+    shader: &'a Sh,
+    size: Size,
+    /// The sphere of the current lit run, and its pixels still owed.
+    lit: usize,
+    lit_left: u32,
     /// The rows each sphere can cover, computed once per draw.
     ranges: RowRanges<N>,
     palette: Palette<C, N>,
@@ -31,18 +38,23 @@ pub(super) struct SpanPixels<'a, C, const N: usize> {
 }
 
 impl<const N: usize> Tracer<N> for Spans<N> {
-    type Pixels<'a, C: Copy + 'a> = SpanPixels<'a, C, N>;
+    type Pixels<'a, C: Copy + From<Rgb888> + 'a, Sh: Shader + 'a> = SpanPixels<'a, C, Sh, N>;
 
-    fn pixels<'a, C: Copy + 'a>(
+    fn pixels<'a, C: Copy + From<Rgb888> + 'a, Sh: Shader + 'a>(
         &'a self,
-        _size: Size,
+        size: Size,
         palette: Palette<C, N>,
+        shader: &'a Sh,
         area: &Rectangle,
-    ) -> SpanPixels<'a, C, N> {
+    ) -> SpanPixels<'a, C, Sh, N> {
         let cursor = Cursor::new(area);
         let background = palette.background;
         SpanPixels {
             spans: self,
+            shader,
+            size,
+            lit: 0,
+            lit_left: 0,
             // Started on the first row by `next_run`.
             walk: RowWalk::empty(),
             row_started: false,
@@ -63,12 +75,15 @@ impl<const N: usize> Tracer<N> for Spans<N> {
     }
 }
 
-impl<C: Copy, const N: usize> SpanPixels<'_, C, N> {
+impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N> {
     /// The first pixel of the next run, and the run's length set up.
     // Once per run: out of line, so that the per-pixel path (a decrement
     // and a copy) stays small where it is inlined.
     #[inline(never)]
     fn next_run(&mut self) -> Option<C> {
+        if self.lit_left > 0 {
+            return Some(self.next_lit());
+        }
         if self.col >= self.right {
             self.row += 1;
             self.col = self.left;
@@ -85,6 +100,12 @@ impl<C: Copy, const N: usize> SpanPixels<'_, C, N> {
         }
         // 1 ≤ length ≤ right − col: the run ends inside the area.
         let (visible, length) = walk.visible_run(spans, self.col);
+        if let Some(index) = visible.filter(|&index| self.shader.lights_sphere(index)) {
+            // A lit run: each pixel its own colour, from the run's start.
+            self.lit = index;
+            self.lit_left = length;
+            return Some(self.next_lit());
+        }
         self.color = self.palette.color(visible);
         self.col += length;
         self.repeat = length - 1;
@@ -92,7 +113,19 @@ impl<C: Copy, const N: usize> SpanPixels<'_, C, N> {
     }
 }
 
-impl<C: Copy, const N: usize> Iterator for SpanPixels<'_, C, N> {
+impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N> {
+    /// The next pixel of a lit run (`lit_left > 0`).
+    fn next_lit(&mut self) -> C {
+        let col = self.col;
+        self.col += 1;
+        self.lit_left -= 1;
+        let visible = Some(self.lit);
+        self.shader
+            .color(&self.palette, self.size, self.row, col, visible)
+    }
+}
+
+impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator for SpanPixels<'_, C, Sh, N> {
     type Item = C;
 
     #[inline]

@@ -1,0 +1,335 @@
+//! Lights: diffuse shading and hard shadows, for the pixels that need
+//! them (the model is [`crate::Scene`]'s).
+//!
+//! A pixel pays for shading only where its visible sphere has a diffuse
+//! coefficient and some light can reach it; a shadow test only for the
+//! spheres that can block that light on that sphere. A scene type without
+//! lights (`L = 0`) holds none of this and compiles it away.
+//!
+//! # The arithmetic, in the format `S`
+//!
+//! Everything is a length of at most `W` or a product of two, as on the
+//! per-pixel path ([`super::per_pixel`]), whose ray and hit it reuses:
+//!
+//! - **Normal.** From the hit's closest-approach vector `p` (centre seen
+//!   from the ray's nearest point) and `√Δ`, the hit point relative to the
+//!   centre is `m = −p ∓ √Δ·u/W`, of length `r` in the sphere's scale, with
+//!   no difference of two large numbers (`t·u − f` would lose
+//!   `|f|/r` of the precision on a far sphere). `W·N = m·W/r`.
+//! - **Cosine.** With `ĥ` the unit vector from the centre to the light and
+//!   `w = r/|light − q| < 1` (both set up once per sphere and light),
+//!   `N·L = (s − w)/√(1 − 2sw + w²)` for `s = N·ĥ`: a dot product, a root
+//!   and a quotient a pixel. Only `s > w` can light the point, and then
+//!   `1 − 2sw + w² = (1 − w)² + 2w(1 − s) ≤ 3/2` fits.
+//! - **Shadow.** In the light's frame (everything relative to the light,
+//!   scaled so that every sphere is within `W` of it), the segment is
+//!   `t·P`, `P` the hit point; sphere `j` at `g` blocks it iff
+//!   `|P|²t² − 2(P·g)t + c = 0`, `c = |g|² − r²`, has a root in `(0, 1)`,
+//!   decided by the signs of `c` and `c₁ = |P − g|² − r²` and, when both are
+//!   positive, by the vertex `0 < P·g < |P|²` and `(P·g)² ≥ |P|²c`; every
+//!   term is taken over `2W`, so it stays below `W`.
+//! - **Colour.** Each light adds `⌊K·⌊2^16·cos⌋/2^16⌋` to the channel, with
+//!   `K = round(255·256·Ip·ρd)`, on top of `round(255·256·Ia·ρa)`: an
+//!   integer sum in 1/256 of a level, clamped to 255 levels and rounded.
+//!   The colour error bound is [`crate::Analysis::color_error`].
+
+use embedded_graphics_core::geometry::Size;
+use embedded_graphics_core::pixelcolor::Rgb888;
+use heapless::Vec;
+
+use super::per_pixel::{PerPixel, fit_shift};
+use crate::real::{Real, pow2_f64};
+use crate::scene::Scene;
+use crate::vector::Vec3;
+
+/// The colour sum's unit: 1/256 of an 8-bit level.
+const SUBLEVELS: u32 = 256;
+
+/// 255 levels in sum units: `255·256 < 2^16`, so a gain times a cosine of
+/// at most `2^16` fits `u32`.
+const FULL_SCALE: f64 = 255.0 * SUBLEVELS as f64;
+
+/// Spheres past this index have no bit in a blocker mask and are always
+/// tested (conservative, and only in scenes of more than 64 spheres).
+const MASK_BITS: usize = 64;
+
+/// A sphere seen from one light, in the light's frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Occluder<S> {
+    /// `(q − light)·2^−k`.
+    center: Vec3<S>,
+    /// `(|g|² − r²)/(2W)` of the scaled centre `g` and radius: the sign
+    /// says whether the light is outside the sphere.
+    half_power: S,
+}
+
+/// What one light adds to one sphere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LitTerm<S> {
+    /// `W·ĥ`: towards the light from the sphere's centre.
+    toward: Vec3<S>,
+    /// `W·r/|light − q|`, below `W`: the light is outside the sphere.
+    near: S,
+    /// `round(255·256·Ip·ρd)` per channel.
+    gain: [u32; 3],
+    /// `round(255·256·Ia·ρa)` per channel: the ambient base.
+    base: [u32; 3],
+    /// Bit `j`: sphere `j` can block this light somewhere on this sphere.
+    blockers: u64,
+    /// The sphere's scale exponent minus the light frame's.
+    shift: i32,
+}
+
+/// One light: every sphere in its frame, and its term for each sphere it
+/// can light.
+#[derive(Debug, Clone)]
+struct LightFrame<S, const N: usize> {
+    occluders: Vec<Occluder<S>, N>,
+    terms: Vec<Option<LitTerm<S>>, N>,
+}
+
+/// A scene's lights, prepared: empty (and zero-sized for `L = 0`) for a
+/// scene that is not lit.
+#[derive(Debug, Clone)]
+pub(super) struct Lighting<S, const N: usize, const L: usize> {
+    /// The eye's geometry (ray directions, spheres rescaled), for the
+    /// normal at a hit. At most one; capacity `L` so that a renderer of a
+    /// scene type without lights holds none.
+    eye: Vec<PerPixel<S, N>, L>,
+    frames: Vec<LightFrame<S, N>, L>,
+}
+
+impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
+    /// Prepares the lights of `scene`, in `O(N²·L)` (the blocker masks).
+    pub(super) fn new(scene: &Scene<S, N, L>) -> Self {
+        let mut lighting = Self {
+            eye: Vec::new(),
+            frames: Vec::new(),
+        };
+        if L == 0 || !scene.is_lit() {
+            return lighting;
+        }
+        let eye = PerPixel::new(scene);
+        let w = pow2_f64(S::WORK_EXP);
+        let spheres = scene.spheres();
+        let ia = scene.ambient();
+        for light in scene.lights() {
+            let at = light.position();
+            let origin = at.to_f64();
+            let reach = spheres.iter().fold(0.0f64, |m, s| {
+                m.max(s.center().to_f64().minus(origin).length() + s.radius().to_f64())
+            });
+            let exp = fit_shift(reach, S::WORK_EXP);
+            let mut frame = LightFrame {
+                occluders: Vec::new(),
+                terms: Vec::new(),
+            };
+            for sphere in spheres {
+                let center = sphere.center().saturating_scaled_diff(at, exp);
+                let g = center.to_f64();
+                let r = sphere.radius().to_f64() * pow2_f64(-exp);
+                let half_power =
+                    S::checked_from_f64((g.dot(g) - r * r) / (2.0 * w)).unwrap_or(S::ZERO);
+                // Same capacity as the scene: these pushes cannot fail.
+                let _ = frame.occluders.push(Occluder { center, half_power });
+            }
+            for (i, sphere) in spheres.iter().enumerate() {
+                let q = sphere.center().to_f64();
+                let r = sphere.radius().to_f64();
+                let h = origin.minus(q);
+                let distance = h.length();
+                // A light on or inside the sphere lights none of its outer
+                // surface (N·L ≤ 0 everywhere on it).
+                let term = if sphere.is_diffuse() && distance > r {
+                    let toward = h
+                        .scale(w / distance)
+                        .try_map(|c| S::checked_from_f64(c).ok_or(()));
+                    let near = S::checked_from_f64(w * r / distance);
+                    let scale_exp = eye.sphere_exp(i);
+                    match (toward, near, scale_exp) {
+                        (Ok(toward), Some(near), Some(sphere_exp)) => Some(LitTerm {
+                            toward,
+                            near,
+                            gain: units(light.intensity(), sphere.diffuse()),
+                            base: units(ia, sphere.ambient()),
+                            blockers: blocker_mask(spheres, i, origin),
+                            shift: sphere_exp - exp,
+                        }),
+                        _ => None,
+                    }
+                } else {
+                    None
+                };
+                let _ = frame.terms.push(term);
+            }
+            let _ = lighting.frames.push(frame);
+        }
+        let _ = lighting.eye.push(eye);
+        lighting
+    }
+
+    /// Whether a pixel showing sphere `index` can be shaded at all: some
+    /// light has a term for it. Otherwise it shows the ambient colour.
+    #[inline]
+    pub(super) fn lights_sphere(&self, index: usize) -> bool {
+        L > 0
+            && self
+                .frames
+                .iter()
+                .any(|frame| matches!(frame.terms.get(index), Some(Some(_))))
+    }
+
+    /// The colour of pixel (`row`, `col`) of a grid of `size`, which shows
+    /// sphere `index`; `None` where no light adds to its ambient colour
+    /// (every light shadowed, behind the surface, or none can reach it).
+    pub(super) fn shade(&self, size: Size, row: u32, col: u32, index: usize) -> Option<Rgb888> {
+        if !self.lights_sphere(index) {
+            return None;
+        }
+        let eye = self.eye.first()?;
+        let u = eye.direction(size, row, col)?;
+        let (m, radius) = eye.surface(index, u)?;
+        let w = S::saturating_pow2(S::WORK_EXP);
+        // |m| = r (up to rounding), so each component of W·m/r is at most
+        // W (and the quotient fits).
+        let normal = m.map(|c| c.checked_mul_div(w, radius).unwrap_or(S::ZERO));
+        let mut sum = [0u32; 3];
+        let mut base = None;
+        for frame in &self.frames {
+            let Some(Some(term)) = frame.terms.get(index) else {
+                continue;
+            };
+            // |W·N|, |W·ĥ| ≤ W: the dot is at most W², over W at most W.
+            let s = normal
+                .saturating_dot(term.toward)
+                .saturating_scale_down(S::WORK_EXP);
+            if s <= term.near {
+                continue; // N·L ≤ 0: the point faces away from the light
+            }
+            if frame.blocks(index, term, m) {
+                continue;
+            }
+            // D² = (1 − w)² + 2w(1 − s) ≤ 3/2 for s > w ≥ 0, in units of W².
+            let (one_minus_w, one_minus_s) = (w.saturating_sub(term.near), w.saturating_sub(s));
+            let cross = term.near.saturating_mul_nearest(one_minus_s);
+            let d2 = one_minus_w
+                .saturating_mul_nearest(one_minus_w)
+                .saturating_add(cross)
+                .saturating_add(cross);
+            let d = d2.clamped_sqrt();
+            // (s − w)/D = N·L ≤ 1: the quotient fits (a zero D is a light
+            // at the point itself, which lights nothing).
+            let Some(cos) = s.saturating_sub(term.near).checked_mul_div(w, d) else {
+                continue;
+            };
+            let fraction = cos.unit_fraction_q16();
+            for (acc, gain) in sum.iter_mut().zip(term.gain) {
+                // gain < 2^16 and fraction ≤ 2^16: the product fits u32.
+                *acc += (gain * fraction) >> 16;
+            }
+            base = Some(term.base);
+        }
+        let base = base?;
+        let level = |c: usize| {
+            let total = (base[c] + sum[c]).min(255 * SUBLEVELS);
+            // Rounded to nearest level: ≤ 255 after the clamp.
+            ((total + SUBLEVELS / 2) / SUBLEVELS) as u8
+        };
+        Some(Rgb888::new(level(0), level(1), level(2)))
+    }
+}
+
+impl<S: Real, const N: usize> LightFrame<S, N> {
+    /// Whether a sphere other than `index` blocks the segment from the hit
+    /// point `m` (relative to sphere `index`'s centre, in its scale) to
+    /// the light.
+    fn blocks(&self, index: usize, term: &LitTerm<S>, m: Vec3<S>) -> bool {
+        if term.blockers == 0 && self.occluders.len() <= MASK_BITS {
+            return false;
+        }
+        let Some(own) = self.occluders.get(index) else {
+            return false;
+        };
+        // The hit point seen from the light: |P| ≤ W, as every sphere is
+        // within W of the light in its frame.
+        let p = own
+            .center
+            .saturating_add(m.map(|c| c.saturating_scale_down(-term.shift)));
+        let over = S::WORK_EXP + 1;
+        let a = p.saturating_dot(p).saturating_scale_down(over);
+        self.occluders.iter().enumerate().any(|(j, occluder)| {
+            let candidate = if j < MASK_BITS {
+                term.blockers & (1 << j) != 0
+            } else {
+                j != index
+            };
+            candidate && occluder.blocks(p, a)
+        })
+    }
+}
+
+impl<S: Real> Occluder<S> {
+    /// Whether the sphere meets the segment `t·P`, `0 < t < 1`, with
+    /// `a = |P|²/(2W)`.
+    fn blocks(&self, p: Vec3<S>, a: S) -> bool {
+        let k = self.half_power;
+        // b = P·g/(2W) and a, k are at most W/2 in magnitude.
+        let b = p
+            .saturating_dot(self.center)
+            .saturating_scale_down(S::WORK_EXP + 1);
+        // c₁/(2W) = a − 2b + k; a saturated sum keeps its sign.
+        let end = a.saturating_add(k).saturating_sub(b).saturating_sub(b);
+        let zero = S::ZERO;
+        if k > zero && end > zero {
+            // Both ends outside: blocked iff the vertex b/a lies in (0, 1)
+            // and the discriminant b² − a·k is not negative.
+            b > zero && b < a && !b.product_lt(b, a, k)
+        } else if k > zero {
+            end < zero || (b > zero && b < a)
+        } else if k < zero {
+            end > zero
+        } else {
+            // The light on the sphere: the root t = 0 is not in (0, 1),
+            // the other, 2b/a, is iff the point is outside and b > 0.
+            b > zero && end > zero
+        }
+    }
+}
+
+/// `round(255·256·x·y)` per channel, for `x, y ∈ [0, 1]`.
+fn units(x: [f64; 3], y: [f64; 3]) -> [u32; 3] {
+    // ≤ 65280.5: the cast keeps it.
+    [0, 1, 2].map(|c| libm::floor(FULL_SCALE * x[c] * y[c] + 0.5) as u32)
+}
+
+/// The spheres that can block `light` somewhere on sphere `index`: those
+/// within their radius of the hull of sphere `index` and the light, which
+/// lies within `r` of the segment from its centre to the light. The slack
+/// covers the rounding of this f64 test: a mask only saves work.
+fn blocker_mask<S: Real>(spheres: &[crate::Sphere<S>], index: usize, light: Vec3<f64>) -> u64 {
+    let Some(own) = spheres.get(index) else {
+        return 0;
+    };
+    let q = own.center().to_f64();
+    let axis = light.minus(q);
+    let length2 = axis.dot(axis);
+    let mut mask = 0u64;
+    for (j, other) in spheres.iter().enumerate().take(MASK_BITS) {
+        if j == index {
+            continue;
+        }
+        let c = other.center().to_f64();
+        let t = if length2 > 0.0 {
+            (c.minus(q).dot(axis) / length2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let distance = c.minus(q.plus(axis.scale(t))).length();
+        let reach = own.radius().to_f64() + other.radius().to_f64();
+        let slack = 1e-9 * (reach + libm::sqrt(length2) + c.length() + q.length());
+        if distance <= reach + slack {
+            mask |= 1 << j;
+        }
+    }
+    mask
+}
