@@ -99,6 +99,14 @@ pub struct Analysis {
     /// [`RenderPath::Spans`] the render is exact for the format's values,
     /// so only the rounding of the inputs enters the bound.
     pub path: RenderPath,
+    /// The colour error bound of lit pixels, in 8-bit channel levels
+    /// before quantization (0 for a scene that is not lit): on every lit
+    /// pixel that is neither on a reference silhouette nor on a shadow
+    /// edge (a neighbour showing another sphere, or seeing other lights),
+    /// each channel's value is within this of the reference's, so the
+    /// quantized colours are equal wherever the reference is farther than
+    /// this from a rounding boundary. See [`Analysis::new`]'s colour terms.
+    pub color_bound: f64,
 }
 
 /// Factor over the first-order error terms, for the neglected
@@ -281,27 +289,9 @@ impl Analysis {
         };
         let sqrt3 = libm::sqrt(3.0);
 
-        // Ray direction, in the view scale 2^−v (R·2^−v ≤ W).
-        let view_scale = pow2_f64(-fit_shift(view.reach, format.work_exp()));
-        let component = rd.nearest(w) + 2.0 * (rd.nearest(2.0 * w) + rd.ratio(2.0 * w) + rd.add(w));
-        let d_error = sqrt3 * component;
-        let d_min = view.eye_distance * view_scale;
-        let dd_error = rd.dot();
-        let length_error = dd_error / (2.0 * d_min * d_min) + rd.down(w) / d_min;
-        let normalize = sqrt3 * rd.ratio(w) / w;
-        let eta = length_error / (1.0 - length_error).max(f64::MIN_POSITIVE) + normalize;
-        let [tl, tr, _, bl] = camera.view_plane().map(Vec3::to_f64);
-        let corner_rounding = [tl, tr, bl].iter().fold(0.0f64, |m, &c| m.max(moved3(c)));
         let eye_rounding = moved3(view.eye);
-        // A sample point is an affine combination of three corners with
-        // weights of total magnitude at most 3.
-        let ray_angle = if d_error < 0.5 * d_min && eta < 0.5 {
-            d_error / (d_min - d_error)
-                + normalize
-                + (3.0 * corner_rounding + eye_rounding) / view.eye_distance
-        } else {
-            f64::INFINITY
-        };
+        let (ray_angle, eta) = ray_error(&rd, &view, camera, format, moved3);
+        let dd_error = rd.dot();
 
         // Per sphere.
         let per_sphere = scene.spheres().iter().map(|sphere| {
@@ -353,6 +343,15 @@ impl Analysis {
             }
         }
         let silhouette_bound = SAFETY * (ray_angle + worst) / view.pixel_angle;
+        let color_bound = if scene.is_lit() {
+            // Lit pixels are shaded in the format's arithmetic on either
+            // path: the per-pixel path's roundings apply.
+            let shading = Rounding::new(format);
+            let (shading_ray, _) = ray_error(&shading, &view, camera, format, moved3);
+            color_error(scene, format, &shading, &view, shading_ray, moved, moved3)
+        } else {
+            0.0
+        };
         Self {
             format,
             refusal,
@@ -362,6 +361,11 @@ impl Analysis {
                 silhouette_bound
             },
             path,
+            color_bound: if color_bound.is_nan() {
+                f64::INFINITY
+            } else {
+                color_bound
+            },
         }
     }
 
@@ -371,10 +375,131 @@ impl Analysis {
     }
 
     /// Whether the format renders the scene with a silhouette error under
-    /// one pixel: it then differs from the reference only at silhouettes.
+    /// one pixel and, where it is lit, a colour error under one level: it
+    /// then differs from the reference only at silhouettes and shadow
+    /// edges, and by at most one level where a channel is within the
+    /// bound of a rounding boundary.
     pub fn correct(&self) -> bool {
-        self.accepted() && self.silhouette_bound < 1.0
+        self.accepted() && self.silhouette_bound < 1.0 && self.color_bound < 1.0
     }
+}
+
+/// The ray direction's error as an angle, and the error `η` of its length
+/// after normalizing, for the roundings `rd`, in the view scale `2^−v`
+/// (`R·2^−v ≤ W`), with the rounding of the camera's inputs (`moved3`).
+fn ray_error<T: Real>(
+    rd: &Rounding,
+    view: &View,
+    camera: &crate::Camera<T>,
+    format: Format,
+    moved3: impl Fn(Vec3<f64>) -> f64,
+) -> (f64, f64) {
+    let (w, sqrt3) = (rd.w, libm::sqrt(3.0));
+    let view_scale = pow2_f64(-fit_shift(view.reach, format.work_exp()));
+    let component = rd.nearest(w) + 2.0 * (rd.nearest(2.0 * w) + rd.ratio(2.0 * w) + rd.add(w));
+    let d_error = sqrt3 * component;
+    let d_min = view.eye_distance * view_scale;
+    let length_error = rd.dot() / (2.0 * d_min * d_min) + rd.down(w) / d_min;
+    let normalize = sqrt3 * rd.ratio(w) / w;
+    let eta = length_error / (1.0 - length_error).max(f64::MIN_POSITIVE) + normalize;
+    let [tl, tr, _, bl] = camera.view_plane().map(Vec3::to_f64);
+    let corner_rounding = [tl, tr, bl].iter().fold(0.0f64, |m, &c| m.max(moved3(c)));
+    // A sample point is an affine combination of three corners with
+    // weights of total magnitude at most 3.
+    let angle = if d_error < 0.5 * d_min && eta < 0.5 {
+        d_error / (d_min - d_error)
+            + normalize
+            + (3.0 * corner_rounding + moved3(view.eye)) / view.eye_distance
+    } else {
+        f64::INFINITY
+    };
+    (angle, eta)
+}
+
+/// The colour error bound of lit pixels, in levels (see
+/// [`Analysis::color_bound`]): the largest over spheres of the sum over
+/// lights of `255·Ip·ρd·δcos`, with the integer colour sum's roundings.
+///
+/// In units of `W` (so every rounding of a scaled length is at most `ε`,
+/// `rd.unit/W`), for sphere `i` (`d = |f|`, `r` scaled) and a light at
+/// distance `ℓ` from its centre (`w = r/ℓ`), following the arithmetic of
+/// [`crate::Renderer`]'s shading:
+///
+/// - the direction `u` is off by the angle `δθ` ([`ray_error`]), so
+///   `δb ≤ 4ε + d·δθ` and `|δp| ≤ 2√3ε + δb + d·δθ`;
+/// - `√Δ` is off by `ε + r·|δp|/√Δ`. A pixel off the silhouette has a
+///   neighbour one pixel angle `θ` farther out that still hits, so
+///   `r − |p| ≥ d·cos α·θ` (`sin α = r/d`) and `√Δ ≥ √(r·d·cos α·θ)`;
+/// - the hit point `m` is then off by `|δp| + δ√Δ + r·δθ + 2ε`, the normal
+///   by `δN = |δm|/r + √3ε`, and `s = N·ĥ` by `δs = δN + (√3 + 4)ε`;
+/// - `cos = (s − w)/D`, `D ≥ 1 − w`, has `|∂cos/∂s| ≤ (1 + w)/(1 − w)³`
+///   and `|∂cos/∂w| ≤ 1/(1 − w)³`; forming `D²` (three products) and its
+///   floor root adds `(1.5ε/(1 − w) + ε)/(1 − w)`, the quotient `ε`, the
+///   cosine's 16-bit floor `2^−16`;
+/// - the inputs' rounding into the format moves `N` by
+///   `(|δq| + δr + δe)(1 + r/√Δ)/r` and `ĥ` and `w` by
+///   `(|δq| + |δlight| + δr)/ℓ`;
+/// - the sum: each light's gain is rounded (½), the product floored (1)
+///   and the base rounded (½), in 1/256 of a level.
+///
+/// Shadow decisions are not in this bound: a pixel whose lights differ
+/// from a neighbour's is a shadow edge, excluded as a silhouette is.
+fn color_error<T: Real, const N: usize, const L: usize>(
+    scene: &Scene<T, N, L>,
+    format: Format,
+    rd: &Rounding,
+    view: &View,
+    ray_angle: f64,
+    moved: impl Fn(f64) -> f64,
+    moved3: impl Fn(Vec3<f64>) -> f64,
+) -> f64 {
+    let eps = rd.unit / rd.w;
+    let sqrt3 = libm::sqrt(3.0);
+    let eye_rounding = moved3(view.eye);
+    let mut worst = 0.0f64;
+    for sphere in scene.spheres().iter().filter(|s| s.is_diffuse()) {
+        let q = sphere.center().to_f64();
+        let r = sphere.radius().to_f64();
+        let dist = q.minus(view.eye).length();
+        let scale = pow2_f64(-fit_shift(dist + r, format.work_exp()));
+        let (d_s, r_s) = (dist * scale, r * scale);
+        // The smallest √Δ off the silhouette, in scene units.
+        let root_min = if dist > r {
+            let cos_alpha = libm::sqrt(1.0 - (r / dist) * (r / dist));
+            libm::sqrt(r * dist * cos_alpha * view.pixel_angle)
+        } else {
+            libm::sqrt(r * r - dist * dist)
+        };
+        let root_min_s = root_min * scale;
+        let db = 4.0 * eps + d_s * ray_angle;
+        let dp = 2.0 * sqrt3 * eps + db + d_s * ray_angle;
+        let droot = eps + r_s * dp / root_min_s;
+        let dm = dp + droot + r_s * ray_angle + 2.0 * eps;
+        let input_normal = (moved3(q) + moved(r) + eye_rounding) * (1.0 + r / root_min) / r;
+        let dn = dm / r_s + sqrt3 * eps + input_normal;
+        let mut levels = 0.5 / 256.0;
+        for light in scene.lights() {
+            let to_light = light.position().to_f64().minus(q).length();
+            if to_light <= r {
+                continue; // lights nothing on this sphere
+            }
+            let w = r / to_light;
+            let input_light = (moved3(q) + moved3(light.position().to_f64()) + moved(r)) / to_light;
+            let ds = dn + (sqrt3 + 4.0) * eps + input_light;
+            let dw = eps + input_light;
+            let gap = 1.0 - w;
+            let dcos = ((1.0 + w) * ds + dw) / (gap * gap * gap)
+                + (1.5 * eps / gap + eps) / gap
+                + eps
+                + pow2_f64(-16);
+            let ip = light.intensity();
+            let rho = sphere.diffuse();
+            let gain = (0..3).fold(0.0f64, |m, c| m.max(ip[c] * rho[c]));
+            levels += 255.0 * gain * dcos.min(1.0) + 1.5 / 256.0;
+        }
+        worst = worst.max(levels);
+    }
+    SAFETY * worst
 }
 
 /// The widening of a sphere's silhouette cone when the ray's distance to

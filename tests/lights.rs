@@ -1,7 +1,8 @@
 //! Lights: every format against the f64 reference on lit scenes.
 
+use embedded_graphics::pixelcolor::RgbColor;
 use fixed::types::{I8F8, I12F20, I16F16, I32F32};
-use fixray::{Camera, Light, Real, Reference, Renderer, Scene, Sphere, Vec3};
+use fixray::{Analysis, Camera, Real, Reference, Renderer, Scene, Sphere, Vec3};
 
 type Lit = Scene<f64, 8, 4>;
 
@@ -33,18 +34,28 @@ fn lit_bench(size: u32) -> Lit {
     scene
 }
 
-/// The largest channel error on lit pixels that are neither on a reference
-/// silhouette nor on a shadow edge, and how many pixels differ in which
-/// sphere they show.
-fn lit_error<S: Real>(scene: &Lit) -> (u8, u64, u64) {
+/// Checks the colour bound on every lit pixel of `scene` in `S` that is
+/// neither on a reference silhouette nor on a shadow edge: each channel's
+/// level is within `0.5 + bound` of the reference's value (255·c before
+/// quantization). Returns the bound, the largest excess of
+/// `|level − value| − 0.5` seen, and the pixels checked.
+fn check_bound<S: Real, const L: usize>(scene: &Scene<f64, 8, L>) -> (f64, f64, u64) {
+    let format = S::FORMAT;
+    let analysis = Analysis::new(scene, format);
     let reference = Reference::new(scene);
-    let converted = scene.to_format::<S, 8>().unwrap();
+    let Ok(converted) = scene.to_format::<S, 8>() else {
+        assert!(
+            !analysis.accepted(),
+            "{format}: accepted but does not convert"
+        );
+        return (f64::INFINITY, 0.0, 0);
+    };
     let render = Renderer::new(&converted);
     let size = scene.camera().size();
-    let (mut worst, mut edge_pixels, mut lit) = (0u8, 0u64, 0u64);
+    let (mut worst, mut checked) = (0.0f64, 0u64);
     for row in 0..size.height {
         for col in 0..size.width {
-            let Some((mask, _)) = reference.lighting(row, col) else {
+            let Some((mask, value)) = reference.lighting(row, col) else {
                 continue;
             };
             let here = reference.trace(row, col);
@@ -55,36 +66,162 @@ fn lit_error<S: Real>(scene: &Lit) -> (u8, u64, u64) {
                 })
             });
             if edge {
-                edge_pixels += 1;
                 continue;
             }
-            lit += 1;
-            let want = reference.color(row, col);
+            checked += 1;
             let have = render.color(row, col);
-            use embedded_graphics::pixelcolor::RgbColor;
-            for (a, b) in [
-                (want.r(), have.r()),
-                (want.g(), have.g()),
-                (want.b(), have.b()),
-            ] {
-                worst = worst.max(a.abs_diff(b));
+            for (level, v) in [have.r(), have.g(), have.b()].into_iter().zip(value) {
+                let excess = (f64::from(level) - 255.0 * v.clamp(0.0, 1.0)).abs() - 0.5;
+                worst = worst.max(excess);
             }
         }
     }
-    (worst, edge_pixels, lit)
+    assert!(
+        worst <= analysis.color_bound,
+        "{format}: a lit channel is {worst:.4} levels past its rounding, over the bound {:.4}",
+        analysis.color_bound
+    );
+    (analysis.color_bound, worst, checked)
+}
+
+/// [`check_bound`] in every format of the report.
+fn check_every_format<const L: usize>(name: &str, scene: &Scene<f64, 8, L>) {
+    let results = [
+        ("f64", check_bound::<f64, L>(scene)),
+        ("f32", check_bound::<f32, L>(scene)),
+        ("i32f32", check_bound::<I32F32, L>(scene)),
+        ("i16f16", check_bound::<I16F16, L>(scene)),
+        ("i12f20", check_bound::<I12F20, L>(scene)),
+        ("i8f8", check_bound::<I8F8, L>(scene)),
+    ];
+    for (format, (bound, worst, checked)) in results {
+        if bound.is_infinite() {
+            println!("{name} {format}: refused");
+            continue;
+        }
+        println!("{name} {format}: bound {bound:.4} measured {worst:.4} on {checked} pixels");
+        assert!(checked > 0, "{name}: no lit pixel off the edges");
+    }
 }
 
 #[test]
-fn lit_bench_in_every_format() {
+fn lit_bench_within_the_bound_in_every_format() {
     let scene = lit_bench(128);
-    for (name, result) in [
-        ("f64", lit_error::<f64>(&scene)),
-        ("f32", lit_error::<f32>(&scene)),
-        ("i32f32", lit_error::<I32F32>(&scene)),
-        ("i16f16", lit_error::<I16F16>(&scene)),
-        ("i12f20", lit_error::<I12F20>(&scene)),
-        ("i8f8", lit_error::<I8F8>(&scene)),
-    ] {
-        println!("{name}: {result:?}");
+    check_every_format("lit bench", &scene);
+    // The good formats are within a level; i8f8 is not, and says so.
+    for format in ["f32", "i16f16", "i12f20", "i32f32"] {
+        assert!(
+            Analysis::new(&scene, format.parse().unwrap()).color_bound < 1.0,
+            "{format}"
+        );
     }
+    assert!(Analysis::new(&scene, "i8f8".parse().unwrap()).color_bound > 1.0);
+}
+
+#[test]
+fn auto_keeps_lit_colours_within_a_level() {
+    let scene = lit_bench(64);
+    let format = fixray::auto_format(&scene);
+    let analysis = Analysis::new(&scene, format);
+    assert!(
+        analysis.correct() && analysis.color_bound < 1.0,
+        "{format}: {analysis:?}"
+    );
+    // The unlit bench picks a coarser format: lights make it pay for colour.
+    let mut unlit = scene.clone();
+    for sphere in unlit.spheres_mut() {
+        *sphere = sphere.with_diffuse([0.0; 3]).unwrap();
+    }
+    assert!(!unlit.is_lit());
+    assert_eq!(Analysis::new(&unlit, format).color_bound, 0.0);
+}
+
+/// One sphere under one light at `light`, seen from the lecture camera.
+fn one_light(light: [f64; 3], spheres: &[([f64; 3], f64)]) -> Scene<f64, 8, 1> {
+    let mut scene = Scene::new(Camera::lecture(48, 48).unwrap(), [0.1; 3], [0.0; 3]).unwrap();
+    for &(c, r) in spheres {
+        let s = Sphere::new(Vec3::new(c[0], c[1], c[2]), r, [0.3, 0.5, 0.7])
+            .unwrap()
+            .with_diffuse([0.9, 0.7, 0.5])
+            .unwrap();
+        scene.push(s).unwrap();
+    }
+    scene
+        .push_light_values(Vec3::new(light[0], light[1], light[2]), [1.0; 3])
+        .unwrap();
+    scene
+}
+
+#[test]
+fn light_at_the_surface() {
+    // On the sphere, facing the eye: it lights nothing of its own sphere
+    // (N·L ≤ 0 there), exactly, and the sphere behind it normally.
+    let scene = one_light(
+        [0.0, 0.0, 2.0],
+        &[([0.0, 0.0, 3.0], 1.0), ([0.0, 0.0, 8.0], 4.0)],
+    );
+    let reference = Reference::new(&scene);
+    let render = Renderer::new(&scene.to_format::<I16F16, 8>().unwrap());
+    let ambient = reference.color_of(Some(0));
+    for (row, col) in [(24, 24), (20, 26), (26, 22)] {
+        assert_eq!(reference.trace(row, col), Some(0));
+        assert_eq!(reference.color(row, col), ambient);
+        assert_eq!(render.color(row, col), ambient);
+    }
+    check_every_format("light at the surface", &scene);
+}
+
+#[test]
+fn grazing_light() {
+    // In the plane tangent to the sphere's limb seen from the light: most
+    // lit points see it at a grazing angle.
+    let scene = one_light([3.0, 0.0, 3.0], &[([0.0, 0.0, 3.0], 1.0)]);
+    check_every_format("grazing light", &scene);
+}
+
+#[test]
+fn light_inside_a_sphere() {
+    // Inside sphere 1: hidden from every point outside it, so sphere 0 is
+    // ambient only; sphere 1 itself is unlit (N·L < 0 everywhere).
+    let scene = one_light(
+        [2.0, 0.0, 6.0],
+        &[([0.0, 0.0, 3.0], 1.0), ([2.0, 0.0, 6.0], 1.5)],
+    );
+    let reference = Reference::new(&scene);
+    let render = Renderer::new(&scene.to_format::<I16F16, 8>().unwrap());
+    for row in 0..48 {
+        for col in 0..48 {
+            if let Some((mask, _)) = reference.lighting(row, col) {
+                // Sphere 0 cannot see the light; sphere 1 sees it from
+                // behind its own surface.
+                let visible = reference.trace(row, col);
+                assert_eq!(mask, u32::from(visible == Some(1)));
+                let ambient = reference.color_of(reference.trace(row, col));
+                assert_eq!(
+                    render.color(row, col),
+                    ambient,
+                    "({row}, {col}) {:?}",
+                    reference.trace(row, col)
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn occluder_touching_the_shadow_ray() {
+    // Sphere 1 touches the segment from sphere 0's nearest point to the
+    // light: the shadow edge passes through the lit area.
+    let scene = one_light(
+        [0.0, 3.0, 0.0],
+        &[([0.0, 0.0, 3.0], 1.0), ([0.5, 1.8, 1.9], 0.3)],
+    );
+    check_every_format("occluder touching", &scene);
+}
+
+#[test]
+fn far_light() {
+    // A light 10^4 units away: w = r/ℓ ≈ 10^−4, cos = N·ĥ.
+    let scene = one_light([6000.0, 8000.0, -3000.0], &[([0.0, 0.0, 3.0], 1.0)]);
+    check_every_format("far light", &scene);
 }
