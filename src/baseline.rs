@@ -104,6 +104,145 @@ macro_rules! textbook {
 textbook!(textbook_f32, f32, libm::sqrtf);
 textbook!(textbook_f64, f64, libm::sqrt);
 
+macro_rules! lit_loop {
+    ($name:ident, $float:ty, $sqrt:path) => {
+        /// Renders a lit `scene` ([`Scene`]'s model) with the textbook
+        /// formulas in this float type: the nearest hit as in the unlit
+        /// loop, then per light `N·L` and, where it is positive, the
+        /// shadow quadratic (`0 < t < 1`) against every other sphere.
+        pub fn $name<const N: usize, const L: usize, D>(
+            scene: &Scene<f64, N, L>,
+            target: &mut D,
+        ) -> Result<(), D::Error>
+        where
+            D: DrawTarget,
+            D::Color: From<Rgb888>,
+        {
+            type F = $float;
+            let v = |v: crate::Vec3<f64>| [v.x as F, v.y as F, v.z as F];
+            let dot = |a: [F; 3], b: [F; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+            let camera = scene.camera();
+            let e = v(camera.eye());
+            let [tl, tr, _, bl] = camera.view_plane().map(v);
+            let (cols, rows) = (camera.width(), camera.height());
+            let dx = [0, 1, 2].map(|k| (tr[k] - tl[k]) / cols as F);
+            let dy = [0, 1, 2].map(|k| (bl[k] - tl[k]) / rows as F);
+            let origin = [0, 1, 2].map(|k| tl[k] - e[k] + 0.5 * dx[k] + 0.5 * dy[k]);
+            // Per sphere, once: f = e − q, C = f·f − r², q, r², 1/r, and
+            // the colour terms 255·Ia·ρa and 255·Ip·ρd per light.
+            struct Prepared<F, const L: usize> {
+                f: [F; 3],
+                c: F,
+                q: [F; 3],
+                r2: F,
+                inv_r: F,
+                base: [F; 3],
+                gain: [[F; 3]; L],
+            }
+            let ia = scene.ambient();
+            let mut spheres: heapless::Vec<Prepared<F, L>, N> = heapless::Vec::new();
+            for s in scene.spheres() {
+                let q = v(s.center());
+                let r = s.radius() as F;
+                let f = [e[0] - q[0], e[1] - q[1], e[2] - q[2]];
+                let (ra, rd) = (s.ambient(), s.diffuse());
+                let mut gain = [[0.0; 3]; L];
+                for (g, light) in gain.iter_mut().zip(scene.lights()) {
+                    let ip = light.intensity();
+                    *g = [0, 1, 2].map(|k| (255.0 * ip[k] * rd[k]) as F);
+                }
+                // Same capacity as the scene: the push cannot fail.
+                let _ = spheres.push(Prepared {
+                    f,
+                    c: dot(f, f) - r * r,
+                    q,
+                    r2: r * r,
+                    inv_r: 1.0 / r,
+                    base: [0, 1, 2].map(|k| (255.0 * ia[k] * ra[k]) as F),
+                    gain,
+                });
+            }
+            let mut lights: heapless::Vec<[F; 3], L> = heapless::Vec::new();
+            for light in scene.lights() {
+                let _ = lights.push(v(light.position()));
+            }
+            let background = D::Color::from(quantize_rgb(scene.background()));
+            let (spheres, lights) = (&spheres, &lights);
+            let pixels = (0..rows).flat_map(move |i| {
+                let mut d = [0, 1, 2].map(|k| origin[k] + i as F * dy[k] - dx[k]);
+                (0..cols).map(move |_| {
+                    d = [0, 1, 2].map(|k| d[k] + dx[k]);
+                    let aa = dot(d, d);
+                    let mut best: Option<(usize, F)> = None;
+                    for (index, s) in spheres.iter().enumerate() {
+                        let bb = dot(d, s.f);
+                        let disc = bb * bb - aa * s.c;
+                        if disc < 0.0 {
+                            continue;
+                        }
+                        let root = $sqrt(disc);
+                        let t0 = (-bb - root) / aa;
+                        let t = if t0 > 0.0 { t0 } else { (-bb + root) / aa };
+                        if t > 0.0 && best.is_none_or(|(_, bt)| t < bt) {
+                            best = Some((index, t));
+                        }
+                    }
+                    let Some((index, t)) = best else {
+                        return background;
+                    };
+                    let Some(s) = spheres.get(index) else {
+                        return background;
+                    };
+                    let p = [0, 1, 2].map(|k| e[k] + t * d[k]);
+                    let n = [0, 1, 2].map(|k| (p[k] - s.q[k]) * s.inv_r);
+                    let mut color = s.base;
+                    for (light, gain) in lights.iter().zip(&s.gain) {
+                        let to = [0, 1, 2].map(|k| light[k] - p[k]);
+                        let n_dot = dot(n, to);
+                        if n_dot <= 0.0 {
+                            continue;
+                        }
+                        let a = dot(to, to);
+                        let shadowed = spheres.iter().enumerate().any(|(j, o)| {
+                            if j == index {
+                                return false;
+                            }
+                            let pq = [0, 1, 2].map(|k| p[k] - o.q[k]);
+                            let b = dot(to, pq);
+                            let c = dot(pq, pq) - o.r2;
+                            let disc = b * b - a * c;
+                            if disc < 0.0 {
+                                return false;
+                            }
+                            let root = $sqrt(disc);
+                            let (t0, t1) = ((-b - root) / a, (-b + root) / a);
+                            (t0 > 0.0 && t0 < 1.0) || (t1 > 0.0 && t1 < 1.0)
+                        });
+                        if shadowed {
+                            continue;
+                        }
+                        let cos = n_dot / $sqrt(a);
+                        for k in 0..3 {
+                            color[k] += gain[k] * cos;
+                        }
+                    }
+                    // Clamped to [0, 255] and rounded: the cast saturates.
+                    let level = |c: F| (c + 0.5).clamp(0.0, 255.0) as u8;
+                    D::Color::from(Rgb888::new(
+                        level(color[0]),
+                        level(color[1]),
+                        level(color[2]),
+                    ))
+                })
+            });
+            target.fill_contiguous(&Rectangle::new(Point::zero(), camera.size()), pixels)
+        }
+    };
+}
+
+lit_loop!(lit_f32, f32, libm::sqrtf);
+lit_loop!(lit_f64, f64, libm::sqrt);
+
 /// Q16.16: one unit is `2^16`.
 const ONE: i64 = 1 << 16;
 

@@ -366,8 +366,15 @@ macro_rules! impl_fixed {
 
             fn clamped_sqrt(self) -> Self {
                 if self > Self::ZERO {
-                    // `None` only when the root exceeds MAX.
-                    self.checked_sqrt().unwrap_or(Self::MAX)
+                    // √(raw·2^−F)·2^F = √(raw·2^F), floored: the same value
+                    // as `fixed`'s bitwise `sqrt` (exact to the last bit,
+                    // rounded down), by the wide type's much faster integer
+                    // root. raw < 2^(bits−1) and F ≤ bits keep raw·2^F
+                    // inside the double-width type; the root is below
+                    // 2^bits and saturates only past MAX (as `checked_sqrt`
+                    // would refuse).
+                    let scaled = <$Wide>::from(self.to_bits()) << Self::FRAC_NBITS;
+                    Self::from_bits(saturate_raw(scaled.isqrt()))
                 } else {
                     Self::ZERO
                 }
@@ -682,6 +689,32 @@ mod tests {
         assert_eq!(f32::checked_from_f64(1e39), None);
         assert_eq!(f64::checked_from_f64(f64::INFINITY), None);
         assert_eq!(I16F16::checked_from_f64(-32768.0), Some(I16F16::MIN));
+    }
+
+    #[test]
+    fn integer_root_equals_fixeds_sqrt() {
+        macro_rules! check {
+            ($t:ty, $raws:expr) => {
+                for raw in $raws {
+                    let x = <$t>::from_bits(raw);
+                    let expected = if x > <$t>::ZERO {
+                        x.checked_sqrt().unwrap_or(<$t>::MAX)
+                    } else {
+                        <$t>::ZERO
+                    };
+                    assert_eq!(Real::clamped_sqrt(x), expected, "{x:?}");
+                }
+            };
+        }
+        let edges16 = [-1i16, 0, 1, 2, 3, 255, 256, 257, 0x3fff, 0x4000, i16::MAX];
+        check!(I8F8, edges16);
+        check!(I0F16, edges16);
+        check!(I16F0, edges16);
+        check!(I16F16, (0..20000i32).map(|i| i.wrapping_mul(107_374)));
+        check!(fixed::types::I0F32, [1i32, 2, i32::MAX, i32::MAX - 1]);
+        check!(fixed::types::I1F31, [1i32, 2, i32::MAX]);
+        check!(I32F32, [1i64, 3, i64::MAX, 1 << 40]);
+        check!(fixed::types::I0F64, [1i64, i64::MAX]);
     }
 
     #[test]
