@@ -6,6 +6,10 @@
 //! the image atomically) and nothing else. It makes none of the renderer's
 //! guarantees. The trade-off report times both processes in the same run.
 //!
+//! The loop is the lecture's ambient-only one: a lit scene (lights and a
+//! sphere with `diffuse` above 0) is refused rather than rendered unlit,
+//! so that no timing compares an unlit loop with a lit render.
+//!
 //! Exit status as `render`'s (see `shared/cli.rs`): 2 for a usage or input
 //! error, 1 for a run-time failure, each with one line on stderr.
 
@@ -59,6 +63,12 @@ fn run(options: &Options) -> Result<(), Failure> {
         scene = scene
             .with_size(width, height)
             .map_err(|e| Failure::usage(format_args!("--size {width}x{height}: {e}")))?;
+    }
+    if scene.is_lit() {
+        return Err(Failure::usage(format_args!(
+            "{}: the scene is lit, and the textbook loop is ambient only",
+            options.scene.display()
+        )));
     }
     // The baseline draws whole frames, as the loop a user would write does;
     // a frame too large to allocate is a run-time failure.

@@ -45,6 +45,7 @@ use embedded_graphics_simulator::{
 use fixray::fixed::types::{I8F8, I12F20, I16F16, I32F32};
 use fixray::{
     Dithered, FileScene, Format, FormatVisitor, Real, Reference, Renderer, SCENE_FILE_CAPACITY,
+    SCENE_FILE_LIGHTS,
     SceneError, auto_format, load_scene, with_format,
 };
 
@@ -261,7 +262,7 @@ fn run(args: &Args) -> Result<(), Failure> {
 /// Shows `scene` until the user quits or asks for a reload.
 fn show(
     scene: &FileScene,
-    reference: &Reference<'_, SCENE_FILE_CAPACITY>,
+    reference: &Reference<'_, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS>,
     (choice, overlay): (&mut Choice, &mut bool),
     (display, view, window): (&mut SimulatorDisplay<Rgb888>, &mut View, &mut Window),
 ) -> Next {
@@ -394,7 +395,7 @@ impl Frame {
     /// Renders `scene` in `choice` into the top-left of `display`.
     fn render(
         scene: &FileScene,
-        reference: &Reference<'_, SCENE_FILE_CAPACITY>,
+        reference: &Reference<'_, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS>,
         choice: Choice,
         display: &mut SimulatorDisplay<Rgb888>,
     ) -> Self {
@@ -502,7 +503,7 @@ impl Frame {
 /// visible sphere differs from the reference.
 struct Draw<'a> {
     scene: &'a FileScene,
-    reference: &'a Reference<'a, SCENE_FILE_CAPACITY>,
+    reference: &'a Reference<'a, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS>,
     display: &'a mut SimulatorDisplay<Rgb888>,
 }
 

@@ -17,6 +17,11 @@
 //!
 //! They make none of the renderer's guarantees: the Q16.16 one overflows
 //! silently (wrapping) once a product leaves ±2^47, as a naive port would.
+//!
+//! They are the lecture's ambient-only loops: they take a scene of any
+//! light capacity but read none of its lights, so a lit scene
+//! ([`Scene::is_lit`]) renders as if unlit. A lit scene's anchor is a lit
+//! loop, not one of these.
 
 use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::Point;
@@ -28,8 +33,8 @@ use crate::scene::Scene;
 
 /// The display colour of each sphere and of the background, computed
 /// once before the pixel loop.
-fn display_colors<const N: usize, C: From<Rgb888> + Copy>(
-    scene: &Scene<f64, N>,
+fn display_colors<const N: usize, const L: usize, C: From<Rgb888> + Copy>(
+    scene: &Scene<f64, N, L>,
 ) -> (heapless::Vec<C, N>, C) {
     let mut colors = heapless::Vec::new();
     for s in scene.spheres() {
@@ -41,9 +46,10 @@ fn display_colors<const N: usize, C: From<Rgb888> + Copy>(
 
 macro_rules! textbook {
     ($name:ident, $float:ty, $sqrt:path) => {
-        /// Renders `scene` with the textbook formulas in this float type.
-        pub fn $name<const N: usize, D>(
-            scene: &Scene<f64, N>,
+        /// Renders `scene` with the textbook formulas in this float type
+        /// (ambient only: see the module docs).
+        pub fn $name<const N: usize, const L: usize, D>(
+            scene: &Scene<f64, N, L>,
             target: &mut D,
         ) -> Result<(), D::Error>
         where
@@ -70,7 +76,7 @@ macro_rules! textbook {
                 // Same capacity as the scene: the push cannot fail.
                 let _ = spheres.push((f, c));
             }
-            let (colors, background) = display_colors::<N, D::Color>(scene);
+            let (colors, background) = display_colors::<N, L, D::Color>(scene);
             let (spheres, colors) = (&spheres, &colors);
             let pixels = (0..rows).flat_map(move |i| {
                 // The ray to the row's first cell, stepped one cell at a time.
@@ -132,9 +138,10 @@ fn isqrt(x: u64) -> u64 {
     res
 }
 
-/// Renders `scene` in hand-rolled Q16.16 (see the module docs).
-pub fn textbook_q16<const N: usize, D>(
-    scene: &Scene<f64, N>,
+/// Renders `scene` in hand-rolled Q16.16 (ambient only; see the module
+/// docs).
+pub fn textbook_q16<const N: usize, const L: usize, D>(
+    scene: &Scene<f64, N, L>,
     target: &mut D,
 ) -> Result<(), D::Error>
 where
@@ -161,7 +168,7 @@ where
         // Same capacity as the scene: the push cannot fail.
         let _ = spheres.push((f, cc));
     }
-    let (colors, background) = display_colors::<N, D::Color>(scene);
+    let (colors, background) = display_colors::<N, L, D::Color>(scene);
     let (spheres, colors) = (&spheres, &colors);
     let pixels = (0..rows).flat_map(move |i| {
         let row = [0, 1, 2].map(|k| origin[k] + i * dy[k]);
@@ -220,7 +227,7 @@ mod tests {
             0
         );
         for render in [
-            textbook_f32::<4, MockDisplay<Rgb888>>,
+            textbook_f32::<4, 0, MockDisplay<Rgb888>>,
             textbook_f64,
             textbook_q16,
         ] {

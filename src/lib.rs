@@ -93,7 +93,9 @@ pub use reference::Reference;
 pub use render::{RenderPath, Renderer};
 pub use scene::Scene;
 #[cfg(feature = "scene-file")]
-pub use scene_file::{FileScene, SCENE_FILE_CAPACITY, SceneFileError, load_scene, parse_scene};
+pub use scene_file::{
+    FileScene, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS, SceneFileError, load_scene, parse_scene,
+};
 pub use span::SpanRefusal;
 pub use sphere::Sphere;
 pub use vector::Vec3;

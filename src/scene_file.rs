@@ -13,7 +13,16 @@
 //! center = [0.0, 0.0, 3.0]
 //! radius = 1.0
 //! ambient = [0.8, 0.2, 0.4]       # rho_a, each in [0, 1]
+//! diffuse = [0.8, 0.2, 0.4]       # rho_d, each in [0, 1]; optional, default 0 (ambient only)
+//! [[light]]                       # optional; repeat, up to SCENE_FILE_LIGHTS times
+//! position = [4.0, -2.0, 0.5]
+//! intensity = [0.8, 0.8, 0.8]     # Ip, each in [0, 1]
 //! ```
+//!
+//! A file with no `[[light]]`, or whose spheres all have `diffuse = 0`,
+//! renders exactly as the ambient-only model; the lit model and its rules
+//! (hard shadows, the hit sphere left out of its own shadow test) are on
+//! [`Scene`].
 //!
 //! Every refusal is one line that names the problem: a TOML syntax or
 //! schema error gives the line, the column and the key path
@@ -30,16 +39,25 @@ use serde::de::{self, Deserializer, IgnoredAny, SeqAccess, Visitor};
 use toml::de::{DeTable, DeValue};
 
 use crate::camera::lecture_values;
-use crate::error::SceneError;
+use crate::error::{Field, SceneError};
 use crate::scene::Scene;
+use crate::validate::check_unit_color;
 use crate::vector::Vec3;
 
 /// How many spheres a scene file may hold.
 pub const SCENE_FILE_CAPACITY: usize = 64;
 
+/// How many point lights (`[[light]]`) a scene file may hold: 8, more than
+/// any scene here uses (the lit bench has two), while a [`FileScene`]'s
+/// light list stays small (8 positions and intensities). A ninth light is
+/// refused with [`SceneError::LightCapacityExceeded`].
+pub const SCENE_FILE_LIGHTS: usize = 8;
+
 /// A scene as read from a file: in `f64`, the format that holds every valid
-/// input, to be converted with [`Scene::to_format`] for rendering.
-pub type FileScene = Scene<f64, SCENE_FILE_CAPACITY>;
+/// input, to be converted with [`Scene::to_format`] for rendering. It has
+/// room for [`SCENE_FILE_CAPACITY`] spheres and [`SCENE_FILE_LIGHTS`]
+/// lights; [`Scene::is_lit`] says whether it uses any.
+pub type FileScene = Scene<f64, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS>;
 
 /// Why a scene file was refused.
 ///
@@ -253,6 +271,8 @@ struct SceneToml {
     camera: Option<CameraToml>,
     #[serde(default)]
     sphere: Vec<SphereToml>,
+    #[serde(default)]
+    light: Vec<LightToml>,
 }
 
 /// `[camera]`: both fields are required once the table is given, so that a
@@ -271,29 +291,66 @@ struct SphereToml {
     center: Vector,
     radius: Number,
     ambient: Vector,
+    /// `ρd`; absent means 0, ambient only.
+    #[serde(default)]
+    diffuse: Option<Vector>,
+}
+
+/// One `[[light]]`: both fields are required.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightToml {
+    position: Vector,
+    intensity: Vector,
 }
 
 impl SceneToml {
-    /// The scene, through the one conversion ([`Scene::from_f64_values`]),
-    /// which checks the values in file order, so that the first bad one is
-    /// reported, and names each sphere's index as it makes the error.
+    /// The scene, through the one conversion ([`Scene::from_f64_values`],
+    /// then [`Scene::push_light_values`] for each light), which checks the
+    /// values in file order, so that the first bad one is reported, and
+    /// names each sphere's and light's index as it makes the error.
     fn into_scene(self) -> Result<FileScene, SceneError> {
         let (eye, view_plane) = match self.camera {
             None => lecture_values(),
             Some(c) => (c.eye.into(), c.view_plane.0.map(Vec3::from)),
         };
         let background = self.background.map_or([0.0; 3], Vector::to_array);
-        Scene::from_f64_values(
+        // A sphere's `ρd` is checked after its other values: the spheres
+        // up to the first bad one are converted, so that an earlier error
+        // (the camera, an earlier sphere, this sphere's radius) wins.
+        let diffuse = |i: usize, s: &SphereToml| {
+            s.diffuse.map_or(Ok([0.0; 3]), |d| {
+                let d = d.to_array();
+                check_unit_color(d, Field::SphereDiffuse(Some(i))).map(|()| d)
+            })
+        };
+        let bad_diffuse = self
+            .sphere
+            .iter()
+            .enumerate()
+            .find_map(|(i, s)| diffuse(i, s).err().map(|e| (i, e)));
+        let checked = bad_diffuse.map_or(self.sphere.len(), |(i, _)| i + 1);
+        let mut scene = Scene::from_f64_values(
             eye,
             view_plane,
             self.width,
             self.height,
             self.ambient.to_array(),
             background,
-            self.sphere
-                .into_iter()
+            self.sphere[..checked]
+                .iter()
                 .map(|s| (s.center.into(), s.radius.0, s.ambient.to_array())),
-        )
+        )?;
+        if let Some((_, e)) = bad_diffuse {
+            return Err(e);
+        }
+        for (i, (sphere, given)) in scene.spheres_mut().iter_mut().zip(&self.sphere).enumerate() {
+            *sphere = sphere.with_checked_diffuse(diffuse(i, given)?);
+        }
+        for light in self.light {
+            scene.push_light_values(light.position.into(), light.intensity.to_array())?;
+        }
+        Ok(scene)
     }
 }
 

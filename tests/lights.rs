@@ -1,7 +1,7 @@
 //! Lights: every format against the f64 reference on lit scenes.
 
 use fixed::types::{I8F8, I12F20, I16F16, I32F32};
-use fixray::{Camera, Light, Real, Reference, Renderer, Scene, Sphere, Vec3};
+use fixray::{Camera, Real, Reference, Renderer, Scene, Sphere, Vec3};
 
 type Lit = Scene<f64, 8, 4>;
 

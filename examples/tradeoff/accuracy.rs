@@ -125,10 +125,10 @@ impl Accuracy {
 
 /// A format's accuracy: the metrics from `fixray::Comparison`, the marks
 /// from the renderer's sphere index against the reference's.
-pub fn of_renderer<S: Real, const N: usize>(
+pub fn of_renderer<S: Real, const N: usize, const L: usize>(
     scene: &FileScene,
     image: &ReferenceImage,
-    renderer: &Renderer<S, N>,
+    renderer: &Renderer<S, N, L>,
 ) -> Accuracy {
     let cmp = Comparison::new(&Reference::new(scene), renderer);
     let mut marks = Vec::with_capacity(image.pixels());

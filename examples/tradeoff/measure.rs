@@ -9,7 +9,7 @@ use embedded_graphics::pixelcolor::{Rgb565, Rgb888};
 use embedded_graphics::prelude::*;
 use embedded_graphics::primitives::Rectangle;
 use fixray::baseline::{textbook_f32, textbook_f64, textbook_q16};
-use fixray::{FileScene, FrameChecksum, Real, Renderer, SCENE_FILE_CAPACITY};
+use fixray::{FileScene, FrameChecksum, Real, Renderer, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS};
 
 /// 32-bit FNV-1a over Rgb565 raw values, two little-endian bytes each, in
 /// the order the pixels arrive: the firmware's and `render --checksum`'s
@@ -139,7 +139,9 @@ pub fn median_frame_ns(runs: usize, mut frame: impl FnMut() -> (u32, u64)) -> (f
 /// One frame of `scene` in format `S`: prepare the renderer and stream
 /// every pixel into a [`HashTarget`]. Preparation is `O(N)` and included,
 /// as it is in the baselines, which set up their values per call.
-pub fn render_frame<S: Real>(scene: &fixray::Scene<S, SCENE_FILE_CAPACITY>) -> (u32, u64) {
+pub fn render_frame<S: Real>(
+    scene: &fixray::Scene<S, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS>,
+) -> (u32, u64) {
     let renderer = Renderer::new(black_box(scene));
     let mut target = HashTarget::new(renderer.size());
     let Ok(()) = renderer.draw(&mut target);

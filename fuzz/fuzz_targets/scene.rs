@@ -43,7 +43,8 @@ macro_rules! each_format {
     )*};
 }
 
-/// `scene` with its grid clamped to `MAX_SIDE`.
+/// `scene` with its grid clamped to `MAX_SIDE` (its spheres, with their
+/// `ρd`, and its lights kept).
 fn small(scene: &FileScene) -> Option<FileScene> {
     let cam = scene.camera();
     let (w, h) = (cam.width().min(MAX_SIDE), cam.height().min(MAX_SIDE));
@@ -51,6 +52,9 @@ fn small(scene: &FileScene) -> Option<FileScene> {
     let mut out = Scene::new(camera, scene.ambient(), scene.background()).ok()?;
     for sphere in scene.spheres() {
         out.push(*sphere).ok()?;
+    }
+    for light in scene.lights() {
+        out.push_light(*light).ok()?;
     }
     Some(out)
 }
