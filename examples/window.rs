@@ -45,8 +45,7 @@ use embedded_graphics_simulator::{
 use fixray::fixed::types::{I8F8, I12F20, I16F16, I32F32};
 use fixray::{
     Dithered, FileScene, Format, FormatVisitor, Real, Reference, Renderer, SCENE_FILE_CAPACITY,
-    SCENE_FILE_LIGHTS,
-    SceneError, auto_format, load_scene, with_format,
+    SCENE_FILE_LIGHTS, SceneError, auto_format, load_scene, with_format,
 };
 
 #[path = "shared/cli.rs"]

@@ -743,6 +743,242 @@ mod tests {
         );
     }
 
+    const LIGHT: &str = "[[light]]\nposition = [4.0, -2.0, 0.5]\nintensity = [0.8, 0.8, 0.8]\n";
+
+    #[test]
+    fn lights_and_diffuse_are_read() {
+        let lit_sphere = SPHERE.replace(
+            "[0.8, 0.2, 0.4]\n",
+            "[0.8, 0.2, 0.4]\ndiffuse = [0.5, 0.25, 1]\n",
+        );
+        let second = "[[light]]\nposition = [-3, 4, -2]\nintensity = [0.5, 0.5, 0.6]\n";
+        let scene = parse_scene(&format!("{HEADER}{lit_sphere}{SPHERE}{LIGHT}{second}")).unwrap();
+        assert_eq!(scene.spheres()[0].diffuse(), [0.5, 0.25, 1.0]);
+        // Without `diffuse` a sphere is ambient only, as before.
+        assert_eq!(scene.spheres()[1].diffuse(), [0.0; 3]);
+        assert!(!scene.spheres()[1].is_diffuse());
+        let expected = [
+            crate::Light::new(Vec3::new(4.0, -2.0, 0.5), [0.8; 3]).unwrap(),
+            crate::Light::new(Vec3::new(-3.0, 4.0, -2.0), [0.5, 0.5, 0.6]).unwrap(),
+        ];
+        assert_eq!(scene.lights(), &expected);
+        assert!(scene.is_lit());
+        // The `[[light]]` tables may come anywhere, even before the spheres.
+        let early = parse_scene(&format!("{HEADER}{LIGHT}{lit_sphere}")).unwrap();
+        assert_eq!(early.lights(), &expected[..1]);
+        // Lights alone, or diffuse alone, light nothing.
+        assert!(
+            !parse_scene(&format!("{HEADER}{SPHERE}{LIGHT}"))
+                .unwrap()
+                .is_lit()
+        );
+        let unlit = parse_scene(&format!("{HEADER}{lit_sphere}")).unwrap();
+        assert!(unlit.lights().is_empty() && !unlit.is_lit());
+    }
+
+    #[test]
+    fn light_fields_are_checked_by_the_schema() {
+        assert_eq!(
+            refusal(&format!("{HEADER}[[light]]\nposition = [0, 0, 0]\n")),
+            "line 4, column 1: light[0]: missing field `intensity`"
+        );
+        assert_eq!(
+            refusal(&format!(
+                "{HEADER}{LIGHT}[[light]]\nintensity = [1, 1, 1]\n"
+            )),
+            "line 7, column 1: light[1]: missing field `position`"
+        );
+        let message = refusal(&format!("{HEADER}{}", LIGHT.replace("intensity", "colour")));
+        assert!(
+            message.starts_with(
+                "line 6, column 1: light[0].colour: unknown field `colour`, expected `position` or `intensity`"
+            ),
+            "{message}"
+        );
+        let message = refusal(&format!(
+            "{HEADER}{SPHERE}diffuse = [1, 1, 1]\nspecular = 1\n"
+        ));
+        assert!(
+            message.contains("sphere[0].specular: unknown field `specular`, expected one of"),
+            "{message}"
+        );
+        assert_eq!(
+            refusal(&format!(
+                "{HEADER}{}",
+                LIGHT.replace("[4.0, -2.0, 0.5]", "[4.0, -2.0]")
+            )),
+            "line 5, column 12: light[0].position: invalid length 2, expected an array of 3 numbers"
+        );
+        assert_eq!(
+            refusal(&format!(
+                "{HEADER}{}",
+                LIGHT.replace("[0.8, 0.8, 0.8]", "0.8")
+            )),
+            "line 6, column 13: light[0].intensity: invalid type: floating point `0.8`, expected an array of 3 numbers"
+        );
+        assert_eq!(
+            refusal(&format!("{HEADER}{SPHERE}diffuse = \"red\"\n")),
+            "line 8, column 11: sphere[0].diffuse: invalid type: string \"red\", expected an array of 3 numbers"
+        );
+        // `light` is an array of tables, not one table.
+        assert!(
+            refusal(&format!(
+                "{HEADER}[light]\nposition = [0, 0, 0]\nintensity = [1, 1, 1]\n"
+            ))
+            .contains("light: invalid type: map, expected a sequence"),
+        );
+    }
+
+    #[test]
+    fn light_values_are_checked() {
+        let nan = format!("{HEADER}{LIGHT}{}", LIGHT.replace("-2.0", "nan"));
+        assert_eq!(
+            invalid(&nan),
+            SceneError::NotFinite {
+                field: Field::LightPosition(Some(1))
+            }
+        );
+        assert_eq!(
+            refusal(&nan),
+            "light[1].position: NaN or infinity is not allowed"
+        );
+        let inf = format!("{HEADER}{}", LIGHT.replace("0.5]", "-inf]"));
+        assert_eq!(
+            refusal(&inf),
+            "light[0].position: NaN or infinity is not allowed"
+        );
+        let bright = format!(
+            "{HEADER}{LIGHT}{}",
+            LIGHT.replace("[0.8, 0.8, 0.8]", "[0.8, 1.5, 0.8]")
+        );
+        assert_eq!(
+            invalid(&bright),
+            SceneError::ColorOutOfRange {
+                field: Field::LightIntensity(Some(1)),
+                value: 1.5
+            }
+        );
+        assert_eq!(
+            refusal(&bright),
+            "light[1].intensity: component 1.5 is outside [0, 1]"
+        );
+        let dark = format!(
+            "{HEADER}{}",
+            LIGHT.replace("[0.8, 0.8, 0.8]", "[0, 0, -0.1]")
+        );
+        assert_eq!(
+            refusal(&dark),
+            "light[0].intensity: component -0.1 is outside [0, 1]"
+        );
+        let intensity_nan = format!(
+            "{HEADER}{}",
+            LIGHT.replace("[0.8, 0.8, 0.8]", "[nan, 0, 0]")
+        );
+        assert_eq!(
+            refusal(&intensity_nan),
+            "light[0].intensity: NaN or infinity is not allowed"
+        );
+        // Any finite position is a light, even far away or inside a sphere.
+        let far = format!(
+            "{HEADER}{SPHERE}{}",
+            LIGHT.replace("[4.0, -2.0, 0.5]", "[0, 0, 3]")
+        );
+        assert_eq!(
+            parse_scene(&far).unwrap().lights()[0].position(),
+            Vec3::new(0.0, 0.0, 3.0)
+        );
+    }
+
+    #[test]
+    fn diffuse_is_checked_in_file_order() {
+        let with = |rho: &str| {
+            SPHERE.replace(
+                "[0.8, 0.2, 0.4]\n",
+                &format!("[0.8, 0.2, 0.4]\ndiffuse = {rho}\n"),
+            )
+        };
+        let bad = format!("{HEADER}{}{}", with("[1, 1, 1]"), with("[0.5, 1.2, 0]"));
+        assert_eq!(
+            invalid(&bad),
+            SceneError::ColorOutOfRange {
+                field: Field::SphereDiffuse(Some(1)),
+                value: 1.2
+            }
+        );
+        assert_eq!(
+            refusal(&bad),
+            "sphere[1].diffuse: component 1.2 is outside [0, 1]"
+        );
+        let nan = format!("{HEADER}{}", with("[nan, 0, 0]"));
+        assert_eq!(
+            refusal(&nan),
+            "sphere[0].diffuse: NaN or infinity is not allowed"
+        );
+        // The first bad value in file order wins: an earlier sphere's ρd
+        // before a later sphere's radius, ...
+        let later_radius = format!(
+            "{HEADER}{}{}",
+            with("[2, 0, 0]"),
+            SPHERE.replace("radius = 1.0", "radius = -1")
+        );
+        assert_eq!(
+            refusal(&later_radius),
+            "sphere[0].diffuse: component 2 is outside [0, 1]"
+        );
+        // ... a sphere's own radius and ρa before its ρd, the camera before
+        // any sphere, and every sphere before any light.
+        let own_radius = format!(
+            "{HEADER}{}",
+            with("[2, 0, 0]").replace("radius = 1.0", "radius = 0")
+        );
+        assert_eq!(
+            refusal(&own_radius),
+            "sphere[0].radius = 0: a radius must be greater than 0"
+        );
+        let camera = format!(
+            "{HEADER}{}[camera]\neye = [0, 0, inf]\nview_plane = [[-1, 1, 0], [1, 1, 0], [1, -1, 0], [-1, -1, 0]]\n",
+            with("[2, 0, 0]")
+        );
+        assert_eq!(
+            invalid(&camera),
+            SceneError::NotFinite { field: Field::Eye }
+        );
+        let light = format!(
+            "{HEADER}{}{}",
+            LIGHT.replace("0.5]", "nan]"),
+            with("[2, 0, 0]")
+        );
+        assert_eq!(
+            invalid(&light),
+            SceneError::ColorOutOfRange {
+                field: Field::SphereDiffuse(Some(0)),
+                value: 2.0
+            }
+        );
+        // Past the capacity, the capacity error comes at the 65th sphere.
+        let over = format!(
+            "{HEADER}{}{}",
+            SPHERE.repeat(SCENE_FILE_CAPACITY + 1),
+            with("[2, 0, 0]")
+        );
+        assert_eq!(
+            invalid(&over),
+            SceneError::CapacityExceeded { capacity: 64 }
+        );
+    }
+
+    #[test]
+    fn capacity_is_8_lights() {
+        let full = format!("{HEADER}{SPHERE}{}", LIGHT.repeat(SCENE_FILE_LIGHTS));
+        assert_eq!(parse_scene(&full).unwrap().lights().len(), 8);
+        let over = format!("{HEADER}{SPHERE}{}", LIGHT.repeat(SCENE_FILE_LIGHTS + 1));
+        assert_eq!(
+            invalid(&over),
+            SceneError::LightCapacityExceeded { capacity: 8 }
+        );
+        assert_eq!(refusal(&over), "too many lights: the scene holds at most 8");
+    }
+
     #[test]
     fn camera_geometry_is_checked() {
         let camera = |eye: &str, plane: &str| {
