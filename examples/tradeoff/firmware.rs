@@ -8,13 +8,19 @@
 //! (`firmware/qemu-plugin/icount.c`), as `firmware/ci.sh` counts them:
 //! the counts are exact and repeatable, so one run per build suffices.
 //!
+//! The `oled` firmware (issue 14) runs on [`M3`] and idles with its frame
+//! on the panel instead of exiting: [`Firmware::count_until`] quits QEMU
+//! through its monitor once the firmware's last line is out, and the
+//! plugin's count is read at QEMU's exit (see `crate::display`).
+//!
 //! Builds go to a target directory of this tool's own, so that they never
 //! overwrite an ELF someone else is testing in `firmware/target`.
 
 use std::fmt;
-use std::io::Read;
+use std::io::{BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 /// A QEMU machine and the Rust target that runs on it.
@@ -45,6 +51,15 @@ pub const MACHINES: [Machine; 2] = [
         qemu: "mps2-an386",
     },
 ];
+
+/// The display firmware's machine (issue 14): the LM3S6965EVB with its
+/// SSD0323 OLED on SSI0.
+pub const M3: Machine = Machine {
+    key: "m3",
+    label: "Cortex-M3",
+    target: "thumbv7m-none-eabi",
+    qemu: "lm3s6965evb",
+};
 
 /// What one firmware run printed.
 #[derive(Debug, Clone, PartialEq)]
@@ -193,11 +208,11 @@ impl Firmware {
             return Mcu::NotAvailable(format!("firmware has no `{feature}` feature"));
         }
         let measured = self
-            .build(machine, feature)
+            .build(machine, "bench", feature)
             .and_then(|elf| run_qemu(machine, &elf, None))
             .and_then(|mut run| {
                 // The whole run of the frame-only build, counted exactly.
-                let elf = self.build(machine, &format!("{feature},frame-only"))?;
+                let elf = self.build(machine, "bench", &format!("{feature},frame-only"))?;
                 let counted = run_qemu(machine, &elf, Some(&self.plugin))?;
                 if counted.checksum != run.checksum {
                     return Err(format!(
@@ -215,7 +230,25 @@ impl Firmware {
         }
     }
 
-    fn build(&self, machine: &Machine, feature: &str) -> Result<PathBuf, String> {
+    /// Counts the whole run of `bin` built with `features` for `machine`,
+    /// which prints `cue` when it is done and then idles with no interrupt
+    /// enabled (the core halts, so the count has ended). Returns what the
+    /// firmware printed, with the plugin's `insns=N` line.
+    pub fn count_until(
+        &self,
+        machine: &Machine,
+        bin: &str,
+        features: &str,
+        cue: &str,
+    ) -> Result<String, String> {
+        if let Some(reason) = &self.unavailable {
+            return Err(reason.clone());
+        }
+        let elf = self.build(machine, bin, features)?;
+        count_until(machine, &elf, &self.plugin, cue)
+    }
+
+    fn build(&self, machine: &Machine, bin: &str, feature: &str) -> Result<PathBuf, String> {
         let output = Command::new("cargo")
             .current_dir(&self.dir)
             .args([
@@ -224,6 +257,8 @@ impl Firmware {
                 "--quiet",
                 "--target",
                 machine.target,
+                "--bin",
+                bin,
                 "--features",
                 feature,
                 "--target-dir",
@@ -247,7 +282,7 @@ impl Firmware {
             .target_dir
             .join(machine.target)
             .join("release")
-            .join("bench");
+            .join(bin);
         if elf.is_file() {
             Ok(elf)
         } else {
@@ -316,14 +351,124 @@ fn run_qemu(machine: &Machine, elf: &Path, plugin: Option<&Path>) -> Result<Firm
     })
 }
 
+/// Runs `elf` on `machine` under the counting `plugin` with QEMU's monitor
+/// on stdin, waits for the line `cue`, then sends `quit`: the plugin prints
+/// `insns=N` at QEMU's exit. Returns stdout and stderr together.
+fn count_until(machine: &Machine, elf: &Path, plugin: &Path, cue: &str) -> Result<String, String> {
+    let mut child = Command::new("qemu-system-arm")
+        .args([
+            "-machine",
+            machine.qemu,
+            "-display",
+            "none",
+            "-serial",
+            "null",
+        ])
+        .args([
+            "-monitor",
+            "stdio",
+            "-semihosting-config",
+            "enable=on,target=native",
+        ])
+        .arg("-kernel")
+        .arg(elf)
+        .arg("-plugin")
+        .arg(plugin)
+        .args(["-d", "plugin"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("qemu-system-arm: {e}"))?;
+    // Both streams line by line into one channel: the firmware's lines come
+    // on stdout, the plugin's count on stderr.
+    let (lines, received) = mpsc::channel();
+    let readers: Vec<_> = [
+        child
+            .stdout
+            .take()
+            .map(|s| Box::new(s) as Box<dyn Read + Send>),
+        child
+            .stderr
+            .take()
+            .map(|s| Box::new(s) as Box<dyn Read + Send>),
+    ]
+    .into_iter()
+    .flatten()
+    .map(|stream| {
+        let lines = lines.clone();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stream).lines().map_while(Result::ok) {
+                // The monitor echoes its prompt before the firmware's text.
+                let _ = lines.send(line.replace("(qemu) ", ""));
+            }
+        })
+    })
+    .collect();
+    drop(lines);
+    let mut output = String::new();
+    let deadline = Instant::now() + RUN_TIMEOUT;
+    let mut cued = false;
+    while !cued {
+        let left = deadline.saturating_duration_since(Instant::now());
+        match received.recv_timeout(left) {
+            Ok(line) => {
+                cued = line.trim() == cue;
+                output.push_str(&line);
+                output.push('\n');
+            }
+            // Timed out, or QEMU closed both streams (it exited).
+            Err(_) => break,
+        }
+    }
+    if cued && let Some(stdin) = child.stdin.as_mut() {
+        let _ = stdin.write_all(b"quit\n");
+    }
+    // QEMU quits at once on `quit`; past the deadline it is ended.
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(status)) => break Some(status),
+            Ok(None) if !cued || Instant::now() > deadline => {
+                // Our own child: end it by its handle, nothing broader.
+                let _ = child.kill();
+                let _ = child.wait();
+                break None;
+            }
+            Ok(None) => std::thread::sleep(Duration::from_millis(20)),
+            Err(e) => return Err(format!("waiting for QEMU: {e}")),
+        }
+    };
+    for reader in readers {
+        let _ = reader.join();
+    }
+    output.extend(received.try_iter().map(|line| line + "\n"));
+    if !cued {
+        return Err(format!(
+            "no `{cue}` from {} on {} within {} s: {:?}",
+            elf.display(),
+            machine.qemu,
+            RUN_TIMEOUT.as_secs(),
+            output.trim()
+        ));
+    }
+    match status {
+        Some(status) if status.success() => Ok(output),
+        Some(status) => Err(format!("QEMU exited with {status} on {}", machine.qemu)),
+        None => Err(format!("QEMU did not quit on {}", machine.qemu)),
+    }
+}
+
+/// The first `key=value` word of a firmware's output: its value.
+pub fn value<'a>(output: &'a str, key: &str) -> Option<&'a str> {
+    output.split_whitespace().find_map(|word| {
+        word.strip_prefix(key)
+            .and_then(|rest| rest.strip_prefix('='))
+    })
+}
+
 /// Reads the `key=value` lines the firmware prints.
 fn parse(output: &str) -> Option<FirmwareRun> {
-    let value = |key: &str| -> Option<&str> {
-        output.split_whitespace().find_map(|word| {
-            word.strip_prefix(key)
-                .and_then(|rest| rest.strip_prefix('='))
-        })
-    };
+    let value = |key: &str| value(output, key);
     let checksum = u32::from_str_radix(value("checksum")?.trim_start_matches("0x"), 16).ok()?;
     let pixels: u64 = value("pixels")?.parse().ok()?;
     // The counter's whole-run count, else the firmware's own frame count.

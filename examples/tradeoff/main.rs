@@ -11,6 +11,10 @@
 //! firmware, output to `target/tradeoff-quick/`), `--runs N` (timings per
 //! median, default 7), `--out DIR`, `--no-firmware`.
 //!
+//! Without QEMU (or gcc, for the counting plugin), with `--quick` or with
+//! `--no-firmware`, every firmware figure is `n/a` and the report says why:
+//! the MCU columns, and the Cortex-M3 display section (`display.rs`).
+//!
 //! Every host ratio is against `fixray::baseline::textbook_f64`, the
 //! straightforward f64 loop a user would write, timed in the same run on
 //! the same scene. The accuracy reference is `fixray::Reference`.
@@ -19,6 +23,7 @@
 mod cli;
 
 mod accuracy;
+mod display;
 mod firmware;
 mod measure;
 mod plots;
@@ -202,8 +207,13 @@ fn run(options: Options) -> Result<(), String> {
     } else {
         0
     };
+    let display_steps = if firmware.unavailable().is_none() {
+        display::BUILDS.len()
+    } else {
+        0
+    };
     let plan = scaling::Plan::new(options.quick);
-    let total = scenes.len() * rows_per_scene + firmware_steps + plan.steps();
+    let total = scenes.len() * rows_per_scene + firmware_steps + display_steps + plan.steps();
     let progress = progress_bar(total as u64, options.quick);
 
     let mut reports = Vec::new();
@@ -250,6 +260,15 @@ fn run(options: Options) -> Result<(), String> {
         reports.push(report);
     }
 
+    // The frame on the SSD0323 (issue 14): the oled firmware's counted
+    // builds, fixray's and the f32 loop's, in this run.
+    let frames = display::measure(&firmware, |build| {
+        progress.set_message(format!("oled: {} on Cortex-M3", build.key));
+        progress.inc(1);
+    });
+    let display_md = display::markdown(&frames);
+    progress.suspend(|| println!("{display_md}"));
+
     progress.set_message("scaling curves");
     let bench = reports.first().map(|r| r.scene.clone());
     let curves = match bench {
@@ -286,6 +305,8 @@ fn run(options: Options) -> Result<(), String> {
         firmware: firmware.unavailable().map(str::to_string),
         figures: figures.unwrap_or_default(),
         targets: targets_md,
+        display: display_md,
+        display_csv: display::csv(&frames),
     };
     report::write(&options.out, &reports, &curves, &context)?;
     eprintln!(

@@ -22,6 +22,10 @@ pub struct Context {
     pub figures: Vec<PathBuf>,
     /// The performance targets section ([`crate::targets::markdown`]).
     pub targets: String,
+    /// The display section ([`crate::display::markdown`]).
+    pub display: String,
+    /// Its figures, for `oled.csv` ([`crate::display::csv`]).
+    pub display_csv: String,
 }
 
 /// A number in at most three significant figures.
@@ -251,6 +255,10 @@ pub fn write(
     );
     let _ = writeln!(
         md,
+        "- *Cortex-M3*: the `oled` firmware's frame on the SSD0323 panel of `lm3s6965evb`, SPI traffic included (`oled.csv`, the section before Scaling)."
+    );
+    let _ = writeln!(
+        md,
         "- *B/sphere*: renderer state per sphere (baselines and reference: the f64 `Sphere` they trace from); *stack*: the firmware's measured peak (`stack=`: setup with validation and analysis, or the render, whichever is deeper; the CSV also has the render's alone)."
     );
     let _ = writeln!(
@@ -271,6 +279,7 @@ pub fn write(
             markdown_table(report)
         );
     }
+    let _ = writeln!(md, "{}", context.display);
     let _ = writeln!(
         md,
         "## Scaling\n\nThe MCU columns are not measured here: the firmware renders the bench scene only, at 128×128.\n"
@@ -312,6 +321,9 @@ pub fn write(
     }
     let csv_path = dir.join("report.csv");
     std::fs::write(&csv_path, csv).map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    let oled_path = dir.join("oled.csv");
+    std::fs::write(&oled_path, &context.display_csv)
+        .map_err(|e| format!("{}: {e}", oled_path.display()))?;
     Ok(())
 }
 

@@ -18,34 +18,65 @@
 //! `textbook_f32` feature the straightforward f32 loop draws instead,
 //! through the same driver. A failure prints `oled: error ...` and exits
 //! through semihosting with status 1.
+//!
+//! With the feature `frame-only` it does only the reset, the panel's init,
+//! the setup and the frame, then prints
+//!
+//! ```text
+//! format=F machine=lm3s6965evb pixels=8192 bytes=4102
+//! oled: frame drawn
+//! ```
+//!
+//! and halts with no interrupt enabled, so that the core stops for good:
+//! an instruction counter over the whole run (QEMU's TCG plugin, read when
+//! QEMU quits) measures what a frame on this panel costs, SPI traffic
+//! included, and the panel still holds the frame for the screenshot.
+//! `frame-only` with `blank-frame` draws `clear(Gray4::BLACK)` as the
+//! frame instead: the same window and bytes without tracing, the driver's
+//! and SPI's share. The trade-off report and `oled-ci.sh` count these.
 #![no_std]
 #![no_main]
 
-use cortex_m_rt::{entry, exception};
+#[cfg(all(feature = "blank-frame", not(feature = "frame-only")))]
+compile_error!("`blank-frame` is a variant of the `frame-only` build");
+
+use cortex_m_rt::entry;
+#[cfg(not(feature = "frame-only"))]
+use cortex_m_rt::exception;
 use cortex_m_semihosting::debug;
-use embedded_graphics_core::draw_target::DrawTarget;
-use embedded_graphics_core::pixelcolor::{Gray4, GrayColor};
-#[cfg(not(feature = "textbook_f32"))]
+#[cfg(any(feature = "blank-frame", not(feature = "frame-only")))]
+use embedded_graphics_core::{
+    draw_target::DrawTarget,
+    pixelcolor::{Gray4, GrayColor},
+};
+#[cfg(not(any(feature = "textbook_f32", feature = "blank-frame")))]
 use fixray::Renderer;
-use fixray::SceneError;
-#[cfg(not(feature = "textbook_f32"))]
+#[cfg(not(feature = "blank-frame"))]
+use fixray_firmware::CAPACITY;
+#[cfg(not(feature = "frame-only"))]
+use fixray_firmware::CORE_CLOCK_HZ;
+#[cfg(not(any(feature = "textbook_f32", feature = "blank-frame")))]
 use fixray_firmware::OledNum;
+#[cfg(not(feature = "frame-only"))]
 use fixray_firmware::icount::{self, Counter};
 use fixray_firmware::lm3s6965::OledPins;
 use fixray_firmware::report::Line;
 use fixray_firmware::ssd0323::{self, Ssd0323};
-use fixray_firmware::{CAPACITY, CORE_CLOCK_HZ, MACHINE, OLED, OLED_FORMAT_NAME};
+use fixray_firmware::{MACHINE, OLED, OLED_FORMAT_NAME};
 
 /// A calibration loop of 2·N instructions: long against one tick.
+#[cfg(not(feature = "frame-only"))]
 const CALIBRATION_ITERATIONS: u32 = 1_000_000;
 /// Bytes a full frame sends: the 6-byte window, then 64 × 64 data bytes.
 const FRAME_BYTES: u64 = 6 + (ssd0323::WIDTH as u64 / 2) * ssd0323::HEIGHT as u64;
 
+#[cfg(not(feature = "frame-only"))]
 #[exception]
 fn SysTick() {
     icount::on_wrap();
 }
 
+#[cfg(not(feature = "frame-only"))]
 #[entry]
 fn main() -> ! {
     // SAFETY: the only uses of the core peripherals and of SSI0, PC7 and
@@ -65,15 +96,100 @@ fn main() -> ! {
     let Ok(()) = cleared;
     match draw(&counter, &mut display) {
         Ok(instructions) => report(instructions, clear, calibration),
-        Err(e) => {
-            let mut line = Line::new();
-            line.str("oled: error: ").str(e).print();
-            debug::exit(debug::EXIT_FAILURE);
-        }
+        Err(e) => fail(e),
     }
     // Idle with the frame on the panel, for the screenshot.
     loop {
         cortex_m::asm::wfi();
+    }
+}
+
+/// The counted build (feature `frame-only`): reset, init, setup and the
+/// frame, then the report line; no calibration loop, no clear, no SysTick.
+#[cfg(feature = "frame-only")]
+#[entry]
+fn main() -> ! {
+    // SAFETY: the only use of SSI0, PC7 and PD0 in this program.
+    let pins = unsafe { OledPins::take() };
+    let mut display = Ssd0323::new(pins.spi, pins.dc);
+    let Ok(()) = display.init();
+    if let Err(e) = frame(&mut display) {
+        fail(e);
+    }
+    let pixels = u64::from(OLED.width) * u64::from(OLED.height);
+    let mut line = Line::new();
+    line.str("format=")
+        .str(build_name())
+        .str(" machine=")
+        .str(MACHINE);
+    line.str(" pixels=")
+        .dec(pixels)
+        .str(" bytes=")
+        .dec(FRAME_BYTES)
+        .print();
+    line.str("oled: frame drawn").print();
+    // Nothing can interrupt: no exception or interrupt is enabled (SSI0's
+    // and the GPIOs' masks stay at their reset value, 0), so `wfi` stops
+    // the core for good and the count ends here, whenever QEMU quits.
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// Setup and the frame of the counted build: the renderer's, from the
+/// scene validated in [`OledNum`].
+#[cfg(all(
+    feature = "frame-only",
+    not(any(feature = "textbook_f32", feature = "blank-frame"))
+))]
+#[inline(never)]
+fn frame(display: &mut Display) -> Result<(), &'static str> {
+    let scene = OLED.to_scene::<OledNum, CAPACITY>().map_err(scene_error)?;
+    let Ok(()) = Renderer::new(&scene).draw(display);
+    Ok(())
+}
+
+/// Setup and the frame of the counted build: the straightforward f32 loop
+/// from the f64 scene (a baseline's setup is that conversion).
+#[cfg(all(feature = "frame-only", feature = "textbook_f32"))]
+#[inline(never)]
+fn frame(display: &mut Display) -> Result<(), &'static str> {
+    let scene = OLED.to_scene::<f64, CAPACITY>().map_err(scene_error)?;
+    let Ok(()) = fixray::baseline::textbook_f32(&scene, display);
+    Ok(())
+}
+
+/// The frame of the `blank-frame` build: the full-panel window and its
+/// 4 102 bytes, with no scene and no tracing.
+#[cfg(all(
+    feature = "frame-only",
+    feature = "blank-frame",
+    not(feature = "textbook_f32")
+))]
+#[inline(never)]
+fn frame(display: &mut Display) -> Result<(), &'static str> {
+    let Ok(()) = display.clear(Gray4::BLACK);
+    Ok(())
+}
+
+/// Reports `e` and exits through semihosting with status 1.
+fn fail(e: &str) -> ! {
+    let mut line = Line::new();
+    line.str("oled: error: ").str(e).print();
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// What draws the frame, for the report line.
+fn build_name() -> &'static str {
+    if cfg!(feature = "textbook_f32") {
+        "textbook_f32"
+    } else if cfg!(feature = "blank-frame") {
+        "blank"
+    } else {
+        OLED_FORMAT_NAME
     }
 }
 
@@ -82,7 +198,7 @@ type Display = Ssd0323<fixray_firmware::lm3s6965::Ssi0, fixray_firmware::lm3s696
 
 /// Validates and prepares the scene, then draws the frame: returns the
 /// draw's instructions.
-#[cfg(not(feature = "textbook_f32"))]
+#[cfg(not(any(feature = "textbook_f32", feature = "frame-only")))]
 #[inline(never)]
 fn draw(counter: &Counter, display: &mut Display) -> Result<u64, &'static str> {
     let scene = OLED.to_scene::<OledNum, CAPACITY>().map_err(scene_error)?;
@@ -94,7 +210,7 @@ fn draw(counter: &Counter, display: &mut Display) -> Result<u64, &'static str> {
 
 /// The straightforward f32 loop through the same driver: the anchor of the
 /// frame-time comparison.
-#[cfg(feature = "textbook_f32")]
+#[cfg(all(feature = "textbook_f32", not(feature = "frame-only")))]
 #[inline(never)]
 fn draw(counter: &Counter, display: &mut Display) -> Result<u64, &'static str> {
     let scene = OLED.to_scene::<f64, CAPACITY>().map_err(scene_error)?;
@@ -104,20 +220,18 @@ fn draw(counter: &Counter, display: &mut Display) -> Result<u64, &'static str> {
 }
 
 /// The kind of scene error, without `core::fmt`'s float code.
-fn scene_error(e: SceneError) -> &'static str {
+#[cfg(not(feature = "blank-frame"))]
+fn scene_error(e: fixray::SceneError) -> &'static str {
     match e {
-        SceneError::DoesNotFit { .. } => "a scene value does not fit the format",
+        fixray::SceneError::DoesNotFit { .. } => "a scene value does not fit the format",
         _ => "scenes/oled.toml does not validate in the format",
     }
 }
 
 /// The report lines, the last one the screenshot's cue.
+#[cfg(not(feature = "frame-only"))]
 fn report(instructions: u64, clear: u64, calibration: u64) {
-    let name = if cfg!(feature = "textbook_f32") {
-        "textbook_f32"
-    } else {
-        OLED_FORMAT_NAME
-    };
+    let name = build_name();
     let pixels = u64::from(OLED.width) * u64::from(OLED.height);
     let mut line = Line::new();
     line.str("format=").str(name).str(" machine=").str(MACHINE);
