@@ -6,11 +6,19 @@
 # scenes/oled.toml (`cargo run --example gray4`). Before it trusts the
 # comparison, it checks that the comparison fails on a blank panel, on the
 # host image shifted by one column and by one row, and on the host image with
-# one pixel changed. Any failure exits non-zero.
+# one pixel changed. It also checks that the README quotes the trade-off
+# report's M3 display block (firmware/oled-counts.py). Any failure exits
+# non-zero.
+#
+# With OLED_BASELINE=1 (CI) it then boots the three frame-only builds that
+# the trade-off report counts (fixray's frame, the straightforward f32 loop's
+# through the same driver, and a blank frame), each under QEMU's counting
+# plugin: their pictures are checked too, and their whole-run counts must be
+# the committed ones in docs/tradeoff/oled.csv.
 #
 #   bash firmware/oled-ci.sh                  # from anywhere
 #   OLED_DOCS=1 bash firmware/oled-ci.sh      # also writes docs/oled-*.png
-#   OLED_BASELINE=1 bash firmware/oled-ci.sh  # also the textbook f32 frame time
+#   OLED_BASELINE=1 bash firmware/oled-ci.sh  # also the counted frames
 set -euo pipefail
 
 FW="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -29,6 +37,8 @@ rustup target add "$TARGET" >/dev/null
 need_apt=()
 command -v qemu-system-arm >/dev/null || need_apt+=(qemu-system-arm)
 command -v python3 >/dev/null || need_apt+=(python3)
+# gcc builds the counting plugin.
+[ -z "${OLED_BASELINE:-}" ] || command -v gcc >/dev/null || need_apt+=(gcc libc6-dev)
 if ((${#need_apt[@]})); then
     apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}" >/dev/null
 fi
@@ -40,16 +50,17 @@ echo "== build"
 (cd "$FW" && cargo build --quiet --release --target "$TARGET" --bin oled)
 (cd "$ROOT" && cargo run --quiet --release --example gray4 -- scenes/oled.toml "$OUT/host.pgm")
 
-# boot ELF LOG PPM: runs the firmware, waits for its line, screendumps the
-# panel to PPM and quits QEMU.
+# boot ELF LOG PPM [QEMU ARGS...]: runs the firmware, waits for its line,
+# screendumps the panel to PPM and quits QEMU.
 boot() {
     local elf="$1" log="$2" ppm="$3" sock
+    shift 3
     # A short path: a unix socket's name is limited to 107 bytes, and the
     # checkout may be deep.
     sock="$(mktemp -u /tmp/oled-monitor-XXXXXX.sock)"
     qemu-system-arm -machine lm3s6965evb -display none -serial null \
         -semihosting-config enable=on,target=native -icount shift=0 \
-        -monitor "unix:$sock,server,nowait" -kernel "$elf" >"$log" 2>&1 </dev/null &
+        -monitor "unix:$sock,server,nowait" -kernel "$elf" "$@" >"$log" 2>&1 </dev/null &
     local qemu=$!
     # QEMU 7.2 prints "Timer with period zero, disabling" at this board's
     # reset, before the CPU runs (it shows with -S too): not the firmware's.
@@ -164,6 +175,14 @@ def magnified(levels):
     return bytes(17 * levels[(y // MAGNIFY) * W + x // MAGNIFY]
                  for y in range(H * MAGNIFY) for x in range(W * MAGNIFY) for _ in range(3))
 
+if sys.argv[2] == "--blank":
+    # The blank-frame build: every pixel must be level 0.
+    lit = [i for i, level in enumerate(panel_levels(sys.argv[1])) if level]
+    if lit:
+        sys.exit(f"blank frame: {len(lit)} pixels lit, the first at ({lit[0] % W}, {lit[0] // W})")
+    print(f"panel blank: all {W * H} pixels at level 0")
+    sys.exit(0)
+
 panel, host = panel_levels(sys.argv[1]), host_levels(sys.argv[2])
 
 # Self-test: each of these must differ from the host image, or the check
@@ -209,16 +228,37 @@ docs=()
 [ -z "${OLED_DOCS:-}" ] || docs=("$ROOT/docs")
 python3 "$OUT/compare.py" "$OUT/panel.ppm" "$OUT/host.pgm" "${docs[@]}"
 
+echo "== the README's M3 figures are the trade-off report's"
+python3 "$FW/oled-counts.py" --quote
+
 if [ -n "${OLED_BASELINE:-}" ]; then
-    echo "== the straightforward f32 loop through the same driver"
-    (cd "$FW" && cargo build --quiet --release --target "$TARGET" --bin oled --features textbook_f32)
-    boot "$FW/target/$TARGET/release/oled" "$OUT/oled-textbook_f32.log" "$OUT/panel-textbook_f32.ppm"
-    # Its picture is checked too; the frame time is the point here.
-    python3 "$OUT/compare.py" "$OUT/panel-textbook_f32.ppm" "$OUT/host.pgm" | tail -1
-    field() { grep -o "\b$1=[^ ]*" "$2" | head -1 | cut -d= -f2; }
-    fast="$(field instructions "$OUT/oled.log")"
-    slow="$(field instructions "$OUT/oled-textbook_f32.log")"
-    echo "frame instructions: $(field format "$OUT/oled.log") $fast, textbook_f32 $slow ($((slow * 10 / fast / 10)).$((slow * 10 / fast % 10))x)"
+    echo "== counted frames: the builds the trade-off report counts"
+    # An exact per-instruction counter (QEMU's TCG plugin). Each build halts
+    # after its line with no interrupt enabled, so the count read when QEMU
+    # quits is the whole run: reset, init, setup, the frame and its SPI bytes.
+    PLUGIN="$OUT/icount.so"
+    gcc -O2 -Wall -Wextra -Werror -shared -fPIC -o "$PLUGIN" "$FW/qemu-plugin/icount.c"
+    logs=()
+    for build in auto textbook_f32 blank; do
+        case "$build" in
+            auto) features=frame-only ;;
+            textbook_f32) features=textbook_f32,frame-only ;;
+            blank) features=blank-frame,frame-only ;;
+        esac
+        (cd "$FW" && cargo build --quiet --release --target "$TARGET" --bin oled --features "$features")
+        log="$OUT/count-$build.log"
+        boot "$FW/target/$TARGET/release/oled" "$log" "$OUT/panel-count-$build.ppm" \
+            -plugin "$PLUGIN" -d plugin >/dev/null
+        grep -q '^insns=[0-9]*$' "$log" || { cat "$log" >&2; fail "$log: the counter printed no count"; }
+        echo "$build ($features): $(grep '^format=' "$log") $(grep '^insns=' "$log")"
+        if [ "$build" = blank ]; then
+            python3 "$OUT/compare.py" "$OUT/panel-count-$build.ppm" --blank
+        else
+            python3 "$OUT/compare.py" "$OUT/panel-count-$build.ppm" "$OUT/host.pgm" | tail -1
+        fi
+        logs+=("$log")
+    done
+    python3 "$FW/oled-counts.py" --check "${logs[@]}"
     # The default build again, so the ELF left behind is the checked one.
     (cd "$FW" && cargo build --quiet --release --target "$TARGET" --bin oled)
 fi

@@ -194,7 +194,8 @@ fn block(frames: &Frames) -> String {
             "\nThe straightforward f32 loop takes {}× fixray's instructions for the same frame \
              through the same driver. A blank frame, the same window and {} SPI bytes after the \
              same reset and init with no scene, takes {} of fixray's {} ({:.0} %); the rest, \
-             {} ({:.1} per pixel), is fixray's setup and tracing.",
+             {} ({:.1} per pixel), is what fixray adds: its setup, the tracing and the Gray4 \
+             conversion.",
             short(slow.instructions as f64 / fast.instructions as f64),
             grouped(blank.bytes),
             grouped(blank.instructions),

@@ -1,0 +1,102 @@
+#!/usr/bin/env python3
+"""The Cortex-M3 display figures (issue 14): the README quotes the trade-off
+report's block, and the report's figures must be what the firmware counts.
+
+    python3 firmware/oled-counts.py --quote           # README's block == the report's
+    python3 firmware/oled-counts.py --check LOG...    # and each LOG's count == oled.csv's
+
+The report (`cargo run --release --features baselines --example tradeoff`)
+counts the whole runs of the `oled` firmware's frame-only builds with QEMU's
+TCG plugin and writes them to docs/tradeoff/oled.csv and, between the
+markers `<!-- oled-frame:begin -->` and `<!-- oled-frame:end -->`, to
+docs/tradeoff/report.md. The README holds a verbatim copy of that block.
+
+--quote fails if the README's copy differs from the report's block, or if the
+block does not carry oled.csv's counts. --check also reads the logs of
+`oled-ci.sh`'s counted boots (a `format=` line and the plugin's `insns=N`)
+and fails if a count is more than TOLERANCE off the committed one: the
+counts are exact and change only with the code or the compiler.
+"""
+import csv
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+REPORT = ROOT / "docs" / "tradeoff" / "report.md"
+CSV = ROOT / "docs" / "tradeoff" / "oled.csv"
+README = ROOT / "README.md"
+BEGIN, END = "<!-- oled-frame:begin -->\n", "<!-- oled-frame:end -->"
+# The `format=` a build prints, for the auto build the format auto picked.
+BUILD_OF_FORMAT = {"textbook_f32": "textbook_f32", "blank": "blank"}
+TOLERANCE = 0.05
+REGENERATE = (
+    "regenerate: cargo run --release --features baselines --example tradeoff, then copy the "
+    "block between the oled-frame markers of docs/tradeoff/report.md into README.md"
+)
+
+
+def block(path):
+    text = path.read_text()
+    if BEGIN not in text or END not in text:
+        sys.exit(f"{path}: no {BEGIN.strip()} ... {END} block")
+    return text.split(BEGIN, 1)[1].split(END, 1)[0]
+
+
+def grouped(n):
+    return f"{n:,}".replace(",", " ")
+
+
+def committed():
+    """build -> instructions, from oled.csv."""
+    counts = {}
+    with CSV.open() as f:
+        for row in csv.DictReader(f):
+            if not row["instructions"]:
+                sys.exit(f"{CSV}: no count for {row['build']} ({row['note']}); {REGENERATE}")
+            counts[row["build"]] = int(row["instructions"])
+    return counts
+
+
+def quote(counts):
+    report, readme = block(REPORT), block(README)
+    if readme != report:
+        sys.exit(f"README.md's oled-frame block differs from {REPORT.relative_to(ROOT)}'s:\n"
+                 f"--- README.md\n{readme}--- report\n{report}{REGENERATE}")
+    for build, n in counts.items():
+        if f"| {grouped(n)} |" not in report:
+            sys.exit(f"{REPORT.relative_to(ROOT)}'s block lacks {build}'s {grouped(n)} from oled.csv; {REGENERATE}")
+    print(f"README.md quotes the report's M3 display block; it carries oled.csv's {len(counts)} counts")
+
+
+def check(counts, logs):
+    drifted = False
+    for log in logs:
+        text = Path(log).read_text(errors="replace")
+        fmt = re.search(r"^format=(\S+)", text, re.M)
+        insns = re.search(r"^insns=(\d+)$", text, re.M)
+        if not fmt or not insns:
+            sys.exit(f"{log}: no format= line or no insns= count")
+        build = BUILD_OF_FORMAT.get(fmt.group(1), "auto")
+        new, old = int(insns.group(1)), counts.get(build)
+        if old is None:
+            sys.exit(f"{CSV}: no row for {build}")
+        off = abs(new - old) / max(new, old)
+        state = "equal" if new == old else f"{off:.2%} off"
+        print(f"{build}: this run {grouped(new)}, committed {grouped(old)}: {state}")
+        drifted |= off > TOLERANCE
+    if drifted:
+        sys.exit(f"the committed M3 display counts have drifted more than {TOLERANCE:.0%}; {REGENERATE}")
+
+
+def main():
+    if len(sys.argv) < 2 or sys.argv[1] not in ("--quote", "--check"):
+        sys.exit(__doc__)
+    counts = committed()
+    quote(counts)
+    if sys.argv[1] == "--check":
+        check(counts, sys.argv[2:])
+
+
+if __name__ == "__main__":
+    main()
