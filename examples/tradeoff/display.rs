@@ -208,18 +208,45 @@ fn block(frames: &Frames) -> String {
     out
 }
 
-/// The report's section, the quoted block between its markers.
-pub fn markdown(frames: &Frames) -> String {
+/// The report's section, the quoted block between its markers. `alone`:
+/// made by `--display-only`, not by the run the rest of the report is from.
+pub fn markdown(frames: &Frames, alone: bool) -> String {
+    let made = if alone {
+        " This section was rerun alone (`-- --display-only`); the rest of the report is the \
+         full run's."
+    } else {
+        ""
+    };
     format!(
-        "## A frame on a real display controller (issue 14)\n\n\
+        "{HEADING}\n\n\
          `scenes/oled.toml` (128×64) drawn by the `oled` firmware on QEMU's `lm3s6965evb`, a \
          Cortex-M3, through the SSD0323 driver (`firmware/src/ssd0323.rs`) and the SSI0 \
          registers. Each count is the whole run of a `frame-only` build under QEMU's TCG plugin \
          (`firmware/qemu-plugin/icount.c`): reset, the panel's init, setup, the frame with every \
          SPI byte and its FIFO polling, and the report line. `firmware/oled-ci.sh` checks that \
-         these builds put the host's picture on the panel.\n\n{BEGIN}\n{}{END}\n",
+         these builds put the host's picture on the panel.{made}\n\n{BEGIN}\n{}{END}\n",
         block(frames)
     )
+}
+
+/// The section's heading, which [`replace_section`] looks for.
+const HEADING: &str = "## A frame on a real display controller (issue 14)";
+
+/// `report` with its display section replaced by `section`, or, in a
+/// report that has none, with `section` before its `## Scaling` heading
+/// (`None` without one).
+pub fn replace_section(report: &str, section: &str) -> Option<String> {
+    let (head, tail) = match report.find(HEADING) {
+        Some(start) => {
+            let after = start + HEADING.len();
+            let end = report[after..]
+                .find("\n## ")
+                .map_or(report.len(), |i| after + i + 1);
+            (&report[..start], &report[end..])
+        }
+        None => report.split_at(report.find("## Scaling")?),
+    };
+    Some(format!("{head}{section}\n{tail}"))
 }
 
 /// `oled.csv`: one line per build, empty fields where it did not run.
@@ -301,12 +328,33 @@ mod tests {
 
     #[test]
     fn a_skipped_section_says_why_between_its_markers() {
-        let md = markdown(&Frames::Skipped("skipped by --quick".into()));
+        let md = markdown(&Frames::Skipped("skipped by --quick".into()), false);
         assert!(md.contains(&format!(
             "{BEGIN}\nNot measured: skipped by --quick.\n{END}"
         )));
         let csv = csv(&Frames::Skipped("no QEMU".into()));
         assert_eq!(csv.lines().count(), 1 + BUILDS.len());
+    }
+
+    #[test]
+    fn the_section_goes_before_scaling_or_in_place_of_itself() {
+        let report = "# R\n\n## Targets\n\nt\n\n## Scaling\n\ns\n";
+        let once = replace_section(
+            report,
+            "## A frame on a real display controller (issue 14)\n\nA\n",
+        )
+        .unwrap();
+        assert_eq!(
+            once,
+            "# R\n\n## Targets\n\nt\n\n## A frame on a real display controller (issue 14)\n\nA\n\n## Scaling\n\ns\n"
+        );
+        let twice = replace_section(
+            &once,
+            "## A frame on a real display controller (issue 14)\n\nA\n",
+        )
+        .unwrap();
+        assert_eq!(twice, once);
+        assert!(replace_section("# R\n", "x").is_none());
     }
 
     #[test]
@@ -324,7 +372,7 @@ mod tests {
             (TEXTBOOK, c("textbook_f32", 40_000_000)),
             (BLANK, Err("build failed".into())),
         ]);
-        let md = markdown(&frames);
+        let md = markdown(&frames, false);
         assert!(md.contains("| fixray `auto` (= i6f10) | 1 000 000 | 122.1 | 0.025 |"));
         assert!(md.contains("| 40 000 000 | 4882.8 | 1.000 |"));
         assert!(md.contains("n/a [1]") && md.contains("[1] build failed"));

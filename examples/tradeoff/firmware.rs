@@ -351,6 +351,9 @@ fn run_qemu(machine: &Machine, elf: &Path, plugin: Option<&Path>) -> Result<Firm
     })
 }
 
+/// How long [`count_until`] lets the core run on after the cue.
+const SETTLE: Duration = Duration::from_millis(500);
+
 /// Runs `elf` on `machine` under the counting `plugin` with QEMU's monitor
 /// on stdin, waits for the line `cue`, then sends `quit`: the plugin prints
 /// `insns=N` at QEMU's exit. Returns stdout and stderr together.
@@ -422,6 +425,10 @@ fn count_until(machine: &Machine, elf: &Path, plugin: &Path, cue: &str) -> Resul
         }
     }
     if cued && let Some(stdin) = child.stdin.as_mut() {
+        // The core reaches its `wfi` a few instructions after the cue and
+        // then halts for good; quitting before it gets there would cut the
+        // count short. Half a second is ample even on a loaded machine.
+        std::thread::sleep(SETTLE);
         let _ = stdin.write_all(b"quit\n");
     }
     // QEMU quits at once on `quit`; past the deadline it is ended.

@@ -9,7 +9,9 @@
 //!
 //! Options: `--quick` (scenes shrunk to at most 48×48, one run each, no
 //! firmware, output to `target/tradeoff-quick/`), `--runs N` (timings per
-//! median, default 7), `--out DIR`, `--no-firmware`.
+//! median, default 7), `--out DIR`, `--no-firmware`, `--display-only`
+//! (only the Cortex-M3 display section: counted, printed, written to
+//! `oled.csv` and put in place of that section of an existing `report.md`).
 //!
 //! Without QEMU (or gcc, for the counting plugin), with `--quick` or with
 //! `--no-firmware`, every firmware figure is `n/a` and the report says why:
@@ -77,6 +79,11 @@ struct Options {
     /// Skip the firmware builds and QEMU runs.
     #[arg(long)]
     no_firmware: bool,
+    /// Only the Cortex-M3 display section: count it, write oled.csv and
+    /// replace that section of the existing report.md in the output
+    /// directory; the host and M0/M4F figures stay as they were.
+    #[arg(long, conflicts_with = "quick")]
+    display_only: bool,
 }
 
 /// The options with `--quick`'s defaults applied.
@@ -86,6 +93,7 @@ struct Settings {
     runs: usize,
     out: PathBuf,
     firmware: bool,
+    display_only: bool,
 }
 
 impl Settings {
@@ -102,6 +110,7 @@ impl Settings {
                 .map_or(runs, |n| usize::try_from(n).unwrap_or(usize::MAX)),
             out: options.out.unwrap_or(out),
             firmware: !options.quick && !options.no_firmware,
+            display_only: options.display_only,
         }
     }
 }
@@ -171,6 +180,9 @@ fn run(options: Options) -> Result<(), String> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let options = Settings::new(options, &root);
     std::fs::create_dir_all(&options.out).map_err(|e| format!("{}: {e}", options.out.display()))?;
+    if options.display_only {
+        return display_only(&root, &options);
+    }
 
     let mut scenes = Vec::new();
     for path in SCENES {
@@ -266,7 +278,7 @@ fn run(options: Options) -> Result<(), String> {
         progress.set_message(format!("oled: {} on Cortex-M3", build.key));
         progress.inc(1);
     });
-    let display_md = display::markdown(&frames);
+    let display_md = display::markdown(&frames, false);
     progress.suspend(|| println!("{display_md}"));
 
     progress.set_message("scaling curves");
@@ -312,6 +324,45 @@ fn run(options: Options) -> Result<(), String> {
     eprintln!(
         "tradeoff: wrote {} ({plot_note}) in {elapsed:.1} s",
         options.out.display()
+    );
+    Ok(())
+}
+
+/// `--display-only`: the display section alone, put in place in the
+/// existing report.
+fn display_only(root: &Path, options: &Settings) -> Result<(), String> {
+    let disabled = (!options.firmware).then(|| "skipped by --no-firmware".to_string());
+    let firmware = Firmware::new(
+        &root.join("firmware"),
+        &root.join("target/tradeoff-firmware"),
+        disabled,
+    );
+    let frames = display::measure(&firmware, |build| {
+        eprintln!("tradeoff: counting oled {} on Cortex-M3", build.key);
+    });
+    let section = display::markdown(&frames, true);
+    println!("{section}");
+    let md_path = options.out.join("report.md");
+    let md = std::fs::read_to_string(&md_path).map_err(|e| {
+        format!(
+            "{}: {e} (--display-only updates an existing report)",
+            md_path.display()
+        )
+    })?;
+    let md = display::replace_section(&md, &section).ok_or_else(|| {
+        format!(
+            "{}: no `## Scaling` heading to put the section before",
+            md_path.display()
+        )
+    })?;
+    std::fs::write(&md_path, md).map_err(|e| format!("{}: {e}", md_path.display()))?;
+    let csv_path = options.out.join("oled.csv");
+    std::fs::write(&csv_path, display::csv(&frames))
+        .map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    eprintln!(
+        "tradeoff: wrote the display section of {} and {}",
+        md_path.display(),
+        csv_path.display()
     );
     Ok(())
 }
