@@ -31,8 +31,9 @@ BEGIN, END = "<!-- oled-frame:begin -->\n", "<!-- oled-frame:end -->"
 BUILD_OF_FORMAT = {"textbook_f32": "textbook_f32", "blank": "blank"}
 TOLERANCE = 0.05
 REGENERATE = (
-    "regenerate: cargo run --release --features baselines --example tradeoff, then copy the "
-    "block between the oled-frame markers of docs/tradeoff/report.md into README.md"
+    "regenerate: cargo run --release --features baselines --example tradeoff (-- --display-only "
+    "for this section alone), then copy the block between the oled-frame markers of "
+    "docs/tradeoff/report.md into README.md"
 )
 
 
