@@ -9,7 +9,13 @@
 //!
 //! Options: `--quick` (scenes shrunk to at most 48×48, one run each, no
 //! firmware, output to `target/tradeoff-quick/`), `--runs N` (timings per
-//! median, default 7), `--out DIR`, `--no-firmware`.
+//! median, default 7), `--out DIR`, `--no-firmware`, `--display-only`
+//! (only the Cortex-M3 display section: counted, printed, written to
+//! `oled.csv` and put in place of that section of an existing `report.md`).
+//!
+//! Without QEMU (or gcc, for the counting plugin), with `--quick` or with
+//! `--no-firmware`, every firmware figure is `n/a` and the report says why:
+//! the MCU columns, and the Cortex-M3 display section (`display.rs`).
 //!
 //! Every host ratio is against `fixray::baseline::textbook_f64`, the
 //! straightforward f64 loop a user would write, timed in the same run on
@@ -19,6 +25,7 @@
 mod cli;
 
 mod accuracy;
+mod display;
 mod firmware;
 mod measure;
 mod plots;
@@ -72,6 +79,11 @@ struct Options {
     /// Skip the firmware builds and QEMU runs.
     #[arg(long)]
     no_firmware: bool,
+    /// Only the Cortex-M3 display section: count it, write oled.csv and
+    /// replace that section of the existing report.md in the output
+    /// directory; the host and M0/M4F figures stay as they were.
+    #[arg(long, conflicts_with = "quick")]
+    display_only: bool,
 }
 
 /// The options with `--quick`'s defaults applied.
@@ -81,6 +93,7 @@ struct Settings {
     runs: usize,
     out: PathBuf,
     firmware: bool,
+    display_only: bool,
 }
 
 impl Settings {
@@ -97,6 +110,7 @@ impl Settings {
                 .map_or(runs, |n| usize::try_from(n).unwrap_or(usize::MAX)),
             out: options.out.unwrap_or(out),
             firmware: !options.quick && !options.no_firmware,
+            display_only: options.display_only,
         }
     }
 }
@@ -166,6 +180,9 @@ fn run(options: Options) -> Result<(), String> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let options = Settings::new(options, &root);
     std::fs::create_dir_all(&options.out).map_err(|e| format!("{}: {e}", options.out.display()))?;
+    if options.display_only {
+        return display_only(&root, &options);
+    }
 
     let mut scenes = Vec::new();
     for path in SCENES {
@@ -202,8 +219,13 @@ fn run(options: Options) -> Result<(), String> {
     } else {
         0
     };
+    let display_steps = if firmware.unavailable().is_none() {
+        display::BUILDS.len()
+    } else {
+        0
+    };
     let plan = scaling::Plan::new(options.quick);
-    let total = scenes.len() * rows_per_scene + firmware_steps + plan.steps();
+    let total = scenes.len() * rows_per_scene + firmware_steps + display_steps + plan.steps();
     let progress = progress_bar(total as u64, options.quick);
 
     let mut reports = Vec::new();
@@ -250,6 +272,15 @@ fn run(options: Options) -> Result<(), String> {
         reports.push(report);
     }
 
+    // The frame on the SSD0323 (issue 14): the oled firmware's counted
+    // builds, fixray's and the f32 loop's, in this run.
+    let frames = display::measure(&firmware, |build| {
+        progress.set_message(format!("oled: {} on Cortex-M3", build.key));
+        progress.inc(1);
+    });
+    let display_md = display::markdown(&frames, false);
+    progress.suspend(|| println!("{display_md}"));
+
     progress.set_message("scaling curves");
     let bench = reports.first().map(|r| r.scene.clone());
     let curves = match bench {
@@ -286,11 +317,52 @@ fn run(options: Options) -> Result<(), String> {
         firmware: firmware.unavailable().map(str::to_string),
         figures: figures.unwrap_or_default(),
         targets: targets_md,
+        display: display_md,
+        display_csv: display::csv(&frames),
     };
     report::write(&options.out, &reports, &curves, &context)?;
     eprintln!(
         "tradeoff: wrote {} ({plot_note}) in {elapsed:.1} s",
         options.out.display()
+    );
+    Ok(())
+}
+
+/// `--display-only`: the display section alone, put in place in the
+/// existing report.
+fn display_only(root: &Path, options: &Settings) -> Result<(), String> {
+    let disabled = (!options.firmware).then(|| "skipped by --no-firmware".to_string());
+    let firmware = Firmware::new(
+        &root.join("firmware"),
+        &root.join("target/tradeoff-firmware"),
+        disabled,
+    );
+    let frames = display::measure(&firmware, |build| {
+        eprintln!("tradeoff: counting oled {} on Cortex-M3", build.key);
+    });
+    let section = display::markdown(&frames, true);
+    println!("{section}");
+    let md_path = options.out.join("report.md");
+    let md = std::fs::read_to_string(&md_path).map_err(|e| {
+        format!(
+            "{}: {e} (--display-only updates an existing report)",
+            md_path.display()
+        )
+    })?;
+    let md = display::replace_section(&md, &section).ok_or_else(|| {
+        format!(
+            "{}: no `## Scaling` heading to put the section before",
+            md_path.display()
+        )
+    })?;
+    std::fs::write(&md_path, md).map_err(|e| format!("{}: {e}", md_path.display()))?;
+    let csv_path = options.out.join("oled.csv");
+    std::fs::write(&csv_path, display::csv(&frames))
+        .map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    eprintln!(
+        "tradeoff: wrote the display section of {} and {}",
+        md_path.display(),
+        csv_path.display()
     );
     Ok(())
 }
