@@ -430,8 +430,9 @@ fn ray_error<T: Real>(
 /// - `√Δ` is off by `ε + r·|δp|/√Δ`. A pixel off the silhouette has a
 ///   neighbour one pixel angle `θ` farther out that still hits, so
 ///   `r − |p| ≥ d·cos α·θ` (`sin α = r/d`) and `√Δ ≥ √(r·d·cos α·θ)`;
-/// - the hit point `m` is then off by `|δp| + δ√Δ + r·δθ + 2ε`, the normal
-///   by `δN = |δm|/r + √3ε`, and `s = N·ĥ` by `δs = δN + (√3 + 4)ε`;
+/// - the hit point `m` is then off by `|δm| = |δp| + δ√Δ + r·δθ + 2ε`, and
+///   `s = (m·ĥ)/r` by `δs = (|δm| + 1.5ε)/r + (√3 + 2)ε` (the dot's three
+///   roundings, `ĥ`'s, the quotient's floor and the scaling);
 /// - `cos = (s − w)/D`, `D ≥ 1 − w`, has `|∂cos/∂s| ≤ (1 + w)/(1 − w)³`
 ///   and `|∂cos/∂w| ≤ 1/(1 − w)³`; forming `D²` (three products) and its
 ///   floor root adds `(1.5ε/(1 − w) + ε)/(1 − w)`, the quotient `ε`, the
@@ -476,7 +477,7 @@ fn color_error<T: Real, const N: usize, const L: usize>(
         let droot = eps + r_s * dp / root_min_s;
         let dm = dp + droot + r_s * ray_angle + 2.0 * eps;
         let input_normal = (moved3(q) + moved(r) + eye_rounding) * (1.0 + r / root_min) / r;
-        let dn = dm / r_s + sqrt3 * eps + input_normal;
+        let dn = (dm + 1.5 * eps) / r_s + input_normal;
         let mut levels = 0.5 / 256.0;
         for light in scene.lights() {
             let to_light = light.position().to_f64().minus(q).length();
@@ -485,7 +486,7 @@ fn color_error<T: Real, const N: usize, const L: usize>(
             }
             let w = r / to_light;
             let input_light = (moved3(q) + moved3(light.position().to_f64()) + moved(r)) / to_light;
-            let ds = dn + (sqrt3 + 4.0) * eps + input_light;
+            let ds = dn + (sqrt3 + 2.0) * eps + input_light;
             let dw = eps + input_light;
             let gap = 1.0 - w;
             let dcos = ((1.0 + w) * ds + dw) / (gap * gap * gap)

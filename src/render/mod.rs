@@ -54,27 +54,33 @@ trait Tracer<const N: usize> {
 /// The colour of a pixel whose visible sphere a light can reach: the one
 /// seam between the paths and the lights ([`shade`]).
 trait Shader {
+    /// What a row's pixels share (the row's part of the ray direction).
+    type Row: Copy;
+
     /// Whether a pixel showing sphere `index` can differ from its ambient
     /// colour. `false` for every sphere of an unlit scene, at no cost.
     fn lights_sphere(&self, index: usize) -> bool;
 
-    /// The colour at (`row`, `col`) of a grid of `size`, showing sphere
-    /// `index`; `None` for its ambient colour.
-    fn shade(&self, size: Size, row: u32, col: u32, index: usize) -> Option<Rgb888>;
+    /// The state shared by the pixels of row `row` of a grid of `size`.
+    fn row(&self, size: Size, row: u32) -> Self::Row;
 
-    /// The colour of (`row`, `col`) showing `visible`, in the target's type.
+    /// The colour at column `col` of `row`, showing sphere `index`; `None`
+    /// for its ambient colour.
+    fn shade(&self, row: &Self::Row, col: u32, index: usize) -> Option<Rgb888>;
+
+    /// The colour of column `col` of `row` showing `visible`, in the
+    /// target's type.
     #[inline]
     fn color<C: Copy + From<Rgb888>, const N: usize>(
         &self,
         palette: &Palette<C, N>,
-        size: Size,
-        row: u32,
+        row: &Self::Row,
         col: u32,
         visible: Option<usize>,
     ) -> C {
         match visible {
             Some(index) if self.lights_sphere(index) => self
-                .shade(size, row, col, index)
+                .shade(row, col, index)
                 .map_or_else(|| palette.color(visible), C::from),
             _ => palette.color(visible),
         }
@@ -82,13 +88,19 @@ trait Shader {
 }
 
 impl<S: Real, const N: usize, const L: usize> Shader for Lighting<S, N, L> {
+    type Row = shade::RowRays<S>;
+
     #[inline]
     fn lights_sphere(&self, index: usize) -> bool {
         Lighting::lights_sphere(self, index)
     }
 
-    fn shade(&self, size: Size, row: u32, col: u32, index: usize) -> Option<Rgb888> {
-        Lighting::shade(self, size, row, col, index)
+    fn row(&self, size: Size, row: u32) -> Self::Row {
+        Lighting::row(self, size, row)
+    }
+
+    fn shade(&self, row: &Self::Row, col: u32, index: usize) -> Option<Rgb888> {
+        Lighting::shade(self, row, col, index)
     }
 }
 
@@ -239,8 +251,8 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
     /// or its shaded colour where the scene is lit ([`Scene`]'s model).
     pub fn color(&self, row: u32, col: u32) -> Rgb888 {
         let visible = self.trace(row, col);
-        self.lighting
-            .color(&self.palette, self.size, row, col, visible)
+        let rays = self.lighting.row(self.size, row);
+        self.lighting.color(&self.palette, &rays, col, visible)
     }
 
     /// Whether any pixel can be shaded ([`Scene::is_lit`]).

@@ -125,18 +125,33 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     /// The ray direction through the centre of cell (`row`, `col`),
     /// normalized to length `W`; `None` if it rounds to zero.
     pub(super) fn direction(&self, size: Size, row: u32, col: u32) -> Option<Vec3<S>> {
-        let (cols, rows) = (size.width, size.height);
+        self.direction_in_row(size, self.row_term(size, row), col)
+    }
+
+    /// The part of [`PerPixel::direction`] that depends on the row alone,
+    /// `(BL − TL)·(2i + 1)/(2·rows)`, for a row's pixels to share.
+    pub(super) fn row_term(&self, size: Size, row: u32) -> Vec3<S> {
+        // (2i + 1)/(2·rows) ≤ 1, so the term cannot exceed its edge vector.
+        self.down
+            .map(|c| c.saturating_mul_ratio(2 * row + 1, 2 * size.height))
+    }
+
+    /// [`PerPixel::direction`] of column `col` in the row of `row_term`:
+    /// the same operations in the same order, so the same value.
+    pub(super) fn direction_in_row(
+        &self,
+        size: Size,
+        row_term: Vec3<S>,
+        col: u32,
+    ) -> Option<Vec3<S>> {
         // (2j + 1)/(2·cols) ≤ 1, so neither term can exceed its edge vector.
         let d = self
             .origin
             .saturating_add(
                 self.across
-                    .map(|c| c.saturating_mul_ratio(2 * col + 1, 2 * cols)),
+                    .map(|c| c.saturating_mul_ratio(2 * col + 1, 2 * size.width)),
             )
-            .saturating_add(
-                self.down
-                    .map(|c| c.saturating_mul_ratio(2 * row + 1, 2 * rows)),
-            );
+            .saturating_add(row_term);
         // |d| ≤ W (every sample is inside the corners' reach), so d·d ≤ W².
         let length = d.saturating_dot(d).clamped_sqrt();
         if length == S::ZERO {
@@ -239,12 +254,14 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
 
 /// The colours of an area on the per-pixel path, in the target's colour
 /// type: one pixel's state.
-pub(super) struct PerPixelPixels<'a, S, C, Sh, const N: usize> {
+pub(super) struct PerPixelPixels<'a, S, C, Sh: Shader, const N: usize> {
     per_pixel: &'a PerPixel<S, N>,
     size: Size,
     palette: Palette<C, N>,
     shader: &'a Sh,
     cursor: Cursor,
+    /// The current row's shared shading state, once a pixel needs it.
+    row: Option<(u32, Sh::Row)>,
 }
 
 impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
@@ -255,10 +272,19 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
     fn next(&mut self) -> Option<C> {
         let (row, col, _) = self.cursor.next()?;
         let visible = self.per_pixel.trace(self.size, row, col);
-        Some(
-            self.shader
-                .color(&self.palette, self.size, row, col, visible),
-        )
+        let lit = visible.filter(|&index| self.shader.lights_sphere(index));
+        let Some(index) = lit else {
+            return Some(self.palette.color(visible));
+        };
+        let rays = match self.row {
+            Some((at, rays)) if at == row => rays,
+            _ => {
+                let rays = self.shader.row(self.size, row);
+                self.row = Some((row, rays));
+                rays
+            }
+        };
+        Some(self.shader.color(&self.palette, &rays, col, Some(index)))
     }
 }
 
@@ -281,6 +307,7 @@ impl<S: Real, const N: usize> Tracer<N> for PerPixel<S, N> {
             palette,
             shader,
             cursor: Cursor::new(area),
+            row: None,
         }
     }
 

@@ -15,7 +15,8 @@
 //!   from the ray's nearest point) and `√Δ`, the hit point relative to the
 //!   centre is `m = −p ∓ √Δ·u/W`, of length `r` in the sphere's scale, with
 //!   no difference of two large numbers (`t·u − f` would lose
-//!   `|f|/r` of the precision on a far sphere). `W·N = m·W/r`.
+//!   `|f|/r` of the precision on a far sphere). The normal `N = m/r` is
+//!   never formed: each light's `N·ĥ` is `(m·ĥ)/r`, one division.
 //! - **Cosine.** With `ĥ` the unit vector from the centre to the light and
 //!   `w = r/|light − q| < 1` (both set up once per sphere and light),
 //!   `N·L = (s − w)/√(1 − 2sw + w²)` for `s = N·ĥ`: a dot product, a root
@@ -86,6 +87,14 @@ struct LitTerm<S> {
 struct LightFrame<S, const N: usize> {
     occluders: Vec<Occluder<S>, N>,
     terms: Vec<Option<LitTerm<S>>, N>,
+}
+
+/// The state a row's pixels share: its part of the ray direction
+/// ([`PerPixel::row_term`]), computed once per row or run.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct RowRays<S> {
+    size: Size,
+    term: Vec3<S>,
 }
 
 /// A scene's lights, prepared: empty (and zero-sized for `L = 0`) for a
@@ -179,30 +188,44 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
                 .any(|frame| matches!(frame.terms.get(index), Some(Some(_))))
     }
 
-    /// The colour of pixel (`row`, `col`) of a grid of `size`, which shows
-    /// sphere `index`; `None` where no light adds to its ambient colour
-    /// (every light shadowed, behind the surface, or none can reach it).
-    pub(super) fn shade(&self, size: Size, row: u32, col: u32, index: usize) -> Option<Rgb888> {
+    /// What the pixels of row `row` of a grid of `size` share.
+    pub(super) fn row(&self, size: Size, row: u32) -> RowRays<S> {
+        RowRays {
+            size,
+            term: self
+                .eye
+                .first()
+                .map_or(Vec3::new(S::ZERO, S::ZERO, S::ZERO), |eye| {
+                    eye.row_term(size, row)
+                }),
+        }
+    }
+
+    /// The colour of column `col` of the row of `rays`, which shows sphere
+    /// `index`; `None` where no light adds to its ambient colour (every
+    /// light shadowed, behind the surface, or none can reach it).
+    pub(super) fn shade(&self, rays: &RowRays<S>, col: u32, index: usize) -> Option<Rgb888> {
         if !self.lights_sphere(index) {
             return None;
         }
         let eye = self.eye.first()?;
-        let u = eye.direction(size, row, col)?;
+        let u = eye.direction_in_row(rays.size, rays.term, col)?;
         let (m, radius) = eye.surface(index, u)?;
         let w = S::saturating_pow2(S::WORK_EXP);
-        // |m| = r (up to rounding), so each component of W·m/r is at most
-        // W (and the quotient fits).
-        let normal = m.map(|c| c.checked_mul_div(w, radius).unwrap_or(S::ZERO));
         let mut sum = [0u32; 3];
         let mut base = None;
         for frame in &self.frames {
             let Some(Some(term)) = frame.terms.get(index) else {
                 continue;
             };
-            // |W·N|, |W·ĥ| ≤ W: the dot is at most W², over W at most W.
-            let s = normal
-                .saturating_dot(term.toward)
-                .saturating_scale_down(S::WORK_EXP);
+            // s·W = (m·W·ĥ)/r: |m| = r and |W·ĥ| = W (up to rounding), so
+            // the dot is at most r·W and the quotient by r, times W, at most
+            // W². One division a light, where the unit normal W·m/r would
+            // take three a pixel.
+            let Some(s_w2) = m.saturating_dot(term.toward).checked_mul_div(w, radius) else {
+                continue;
+            };
+            let s = s_w2.saturating_scale_down(S::WORK_EXP);
             if s <= term.near {
                 continue; // N·L ≤ 0: the point faces away from the light
             }

@@ -13,13 +13,15 @@ use crate::span::{RowRanges, RowWalk, Spans};
 ///
 /// A pixel inside a run costs a decrement and a copy; inside a run of a
 /// sphere that a light reaches, it is shaded one by one.
-pub(super) struct SpanPixels<'a, C, Sh, const N: usize> {
+pub(super) struct SpanPixels<'a, C, Sh: Shader, const N: usize> {
     spans: &'a Spans<N>,
     shader: &'a Sh,
     size: Size,
-    /// The sphere of the current lit run, and its pixels still owed.
+    /// The sphere of the current lit run, its pixels still owed, and its
+    /// row's shared state.
     lit: usize,
     lit_left: u32,
+    lit_row: Option<Sh::Row>,
     /// The rows each sphere can cover, computed once per draw.
     ranges: RowRanges<N>,
     palette: Palette<C, N>,
@@ -55,6 +57,7 @@ impl<const N: usize> Tracer<N> for Spans<N> {
             size,
             lit: 0,
             lit_left: 0,
+            lit_row: None,
             // Started on the first row by `next_run`.
             walk: RowWalk::empty(),
             row_started: false,
@@ -104,6 +107,7 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N
             // A lit run: each pixel its own colour, from the run's start.
             self.lit = index;
             self.lit_left = length;
+            self.lit_row = Some(self.shader.row(self.size, row));
             return Some(self.next_lit());
         }
         self.color = self.palette.color(visible);
@@ -120,8 +124,10 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N
         self.col += 1;
         self.lit_left -= 1;
         let visible = Some(self.lit);
-        self.shader
-            .color(&self.palette, self.size, self.row, col, visible)
+        match &self.lit_row {
+            Some(rays) => self.shader.color(&self.palette, rays, col, visible),
+            None => self.palette.color(visible),
+        }
     }
 }
 
