@@ -444,7 +444,9 @@ fn ray_error<T: Real>(
 ///   and the base rounded (½), in 1/256 of a level.
 ///
 /// Shadow decisions are not in this bound: a pixel whose lights differ
-/// from a neighbour's is a shadow edge, excluded as a silhouette is.
+/// from a neighbour's is a shadow edge, excluded as a silhouette is. A
+/// light within rounding of any sphere's surface makes the bound infinite:
+/// whether that sphere hides it from a whole region is then undecided.
 fn color_error<T: Real, const N: usize, const L: usize>(
     scene: &Scene<T, N, L>,
     format: Format,
@@ -457,6 +459,36 @@ fn color_error<T: Real, const N: usize, const L: usize>(
     let eps = rd.unit / rd.w;
     let sqrt3 = libm::sqrt(3.0);
     let eye_rounding = moved3(view.eye);
+    // A light within rounding of a sphere's surface cannot be told inside
+    // from outside: the sphere then hides it from everything or from
+    // nothing, a whole region's light at stake. The light frame's scale
+    // is its farthest sphere's reach; `half_power` is rounded in it.
+    for light in scene.lights() {
+        let at = light.position().to_f64();
+        let reach = scene.spheres().iter().fold(0.0f64, |m, s| {
+            m.max(s.center().to_f64().minus(at).length() + s.radius().to_f64())
+        });
+        let shift = fit_shift(reach, format.work_exp());
+        let frame = pow2_f64(shift) * rd.w;
+        for sphere in scene.spheres() {
+            let (q, r) = (sphere.center().to_f64(), sphere.radius().to_f64());
+            let input = moved3(q) + moved(r) + moved3(at);
+            // Exactly on the surface, with every value of the light frame
+            // exact in the format: the renderer decides exactly (the power
+            // is exactly 0), as the reference does.
+            let g = q.minus(at).scale(pow2_f64(-shift));
+            let exact_frame = g.to_array().iter().all(|&c| format.round(c) == c)
+                && format.round(r * pow2_f64(-shift)) == r * pow2_f64(-shift);
+            let power = q.minus(at).dot(q.minus(at)) - r * r;
+            if input == 0.0 && power == 0.0 && exact_frame {
+                continue;
+            }
+            let margin = input + 4.0 * eps * frame + 1e-12 * reach;
+            if libm::fabs(q.minus(at).length() - r) <= margin {
+                return f64::INFINITY;
+            }
+        }
+    }
     let mut worst = 0.0f64;
     for sphere in scene.spheres().iter().filter(|s| s.is_diffuse()) {
         let q = sphere.center().to_f64();

@@ -95,7 +95,7 @@ fn check_every_format<const L: usize>(name: &str, scene: &Scene<f64, 8, L>) {
         ("i8f8", check_bound::<I8F8, L>(scene)),
     ];
     for (format, (bound, worst, checked)) in results {
-        if bound.is_infinite() {
+        if checked == 0 && bound.is_infinite() {
             println!("{name} {format}: refused");
             continue;
         }
@@ -224,4 +224,58 @@ fn far_light() {
     // A light 10^4 units away: w = r/ℓ ≈ 10^−4, cos = N·ĥ.
     let scene = one_light([6000.0, 8000.0, -3000.0], &[([0.0, 0.0, 3.0], 1.0)]);
     check_every_format("far light", &scene);
+}
+
+/// A random lit scene: up to four spheres in front of the lecture camera
+/// and one or two lights anywhere around them, some inside or on spheres.
+fn random_lit(
+    balls: &[((f64, f64, f64), f64)],
+    lights: &[(f64, f64, f64)],
+    on_surface: bool,
+) -> Option<Scene<f64, 8, 2>> {
+    let mut scene = Scene::new(Camera::lecture(24, 24).ok()?, [0.15; 3], [0.0; 3]).ok()?;
+    for (i, &((x, y, z), r)) in balls.iter().enumerate() {
+        let rho = [0.2 + i as f64 / 5.0, 0.9 - i as f64 / 5.0, 0.5];
+        let s = Sphere::new(Vec3::new(x, y, z), r, [0.3; 3])
+            .ok()?
+            .with_diffuse(rho)
+            .ok()?;
+        scene.push(s).ok()?;
+    }
+    for (k, &(x, y, z)) in lights.iter().enumerate() {
+        let mut at = Vec3::new(x, y, z);
+        if on_surface && k == 0 {
+            // On sphere 0's surface, towards the eye's side.
+            let s = scene.spheres()[0];
+            at = s.center().plus(Vec3::new(0.0, 0.0, -s.radius()));
+        }
+        scene.push_light_values(at, [0.9, 0.8, 0.7]).ok()?;
+    }
+    Some(scene)
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(
+        std::env::var("PROPTEST_CASES").ok().and_then(|c| c.parse().ok()).unwrap_or(24)
+    ))]
+
+    /// Random lit scenes stay within the colour bound in every format,
+    /// in either profile, with no panic and no overflow.
+    #[test]
+    fn random_lit_scenes_stay_within_the_bound(
+        balls in proptest::collection::vec(
+            ((-2.5..2.5f64, -2.5..2.5f64, 1.5..9.0f64), 0.2..2.0f64), 1..=4),
+        lights in proptest::collection::vec((-8.0..8.0f64, -8.0..8.0f64, -4.0..10.0f64), 1..=2),
+        on_surface in proptest::bool::ANY,
+    ) {
+        if let Some(scene) = random_lit(&balls, &lights, on_surface) {
+            check_bound::<f32, 2>(&scene);
+            check_bound::<I16F16, 2>(&scene);
+            check_bound::<fixed::types::I13F19, 2>(&scene);
+            check_bound::<I12F20, 2>(&scene);
+            check_bound::<I32F32, 2>(&scene);
+            check_bound::<I8F8, 2>(&scene);
+            check_bound::<fixed::types::I5F11, 2>(&scene);
+        }
+    }
 }
