@@ -69,6 +69,21 @@
 //! `tests/properties.rs` (random scenes); `examples/error_table.rs` prints
 //! the bound next to the measured error.
 //!
+//! # Colour error of lit pixels
+//!
+//! In a lit scene ([`Scene::is_lit`]) each lit pixel is shaded in the
+//! format's arithmetic on either path, from the per-pixel path's ray and
+//! hit. [`Analysis::color_bound`] bounds the resulting error of every
+//! channel, in 8-bit levels before quantization, on every lit pixel off
+//! the silhouettes and shadow edges, by the same first-order rounding
+//! model carried through the normal, the cosine `N·L` and the integer
+//! colour sum (the terms are listed on `color_error`). A grazing light
+//! costs nothing special; a light near a sphere's surface (`r/ℓ → 1`)
+//! makes the cosine ill-conditioned and the bound large, and one within
+//! rounding of any sphere's surface makes it infinite. [`Analysis::correct`]
+//! and so [`auto_format`] require it under one level. `tests/lights.rs`
+//! checks it on the lit bench, on named extremes and on random scenes.
+//!
 //! A feature smaller than a pixel (a far sphere, a thin protrusion) may
 //! fall between the reference's samples and so have no silhouette pixel;
 //! the bound still limits how far from the feature a wrong pixel can be.
