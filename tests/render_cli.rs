@@ -361,6 +361,74 @@ fn sixty_five_spheres() {
     refuses("spheres", Some(&text), &[], &["too many spheres", "64"]);
 }
 
+/// One `[[light]]`, appended to `BASE` by the light cases.
+const LIGHT: &str = "[[light]]\nposition = [4.0, -2.0, 0.5]\nintensity = [0.8, 0.8, 0.8]\n";
+
+#[test]
+fn bad_lights_and_diffuse() {
+    let lit = |light: &str| format!("{BASE}{light}");
+    refuses(
+        "light-missing",
+        Some(&lit("[[light]]\nposition = [0, 0, 0]\n")),
+        &[],
+        &["line 8, column 1", "light[0]", "missing field `intensity`"],
+    );
+    refuses(
+        "light-misspelt",
+        Some(&lit(&LIGHT.replace("intensity", "intensty"))),
+        &[],
+        &["light[0].intensty", "unknown field `intensty`"],
+    );
+    refuses(
+        "light-vec2",
+        Some(&lit(&LIGHT.replace("[4.0, -2.0, 0.5]", "[4.0, 0.5]"))),
+        &[],
+        &[
+            "light[0].position",
+            "invalid length 2, expected an array of 3 numbers",
+        ],
+    );
+    refuses(
+        "light-nan",
+        Some(&lit(&LIGHT.replace("-2.0", "nan"))),
+        &[],
+        &["light[0].position: NaN or infinity is not allowed"],
+    );
+    refuses(
+        "light-bright",
+        Some(&lit(&format!(
+            "{LIGHT}{}",
+            LIGHT.replace("[0.8, 0.8, 0.8]", "[0.8, 1.5, 0.8]")
+        ))),
+        &[],
+        &["light[1].intensity: component 1.5 is outside [0, 1]"],
+    );
+    refuses(
+        "lights",
+        Some(&lit(&LIGHT.repeat(9))),
+        &[],
+        &["too many lights", "8"],
+    );
+    refuses(
+        "diffuse",
+        Some(&edit(
+            "ambient = [0.8, 0.2, 0.4]",
+            "ambient = [0.8, 0.2, 0.4]\ndiffuse = [0.8, -0.2, 0.4]",
+        )),
+        &[],
+        &["sphere[0].diffuse: component -0.2 is outside [0, 1]"],
+    );
+    refuses(
+        "diffuse-type",
+        Some(&edit(
+            "ambient = [0.8, 0.2, 0.4]",
+            "ambient = [0.8, 0.2, 0.4]\ndiffuse = 1",
+        )),
+        &[],
+        &["sphere[0].diffuse", "expected an array of 3 numbers"],
+    );
+}
+
 #[test]
 fn non_parallelogram() {
     let camera = "[camera]\neye = [0, 0, -1]\nview_plane = [[-1, 1, 0], [1, 1, 0], [1.2, -1, 0], [-1, -1, 0]]\n";
@@ -911,4 +979,59 @@ fn compare_and_explain_report() {
         ),
         "{stdout}"
     );
+}
+
+#[test]
+fn lit_bench_shows_the_shadow_of_sphere_2_on_sphere_0() {
+    let dir = Scratch::new("lit");
+    let scene = scene_path("lit-bench.toml");
+    let output = run(
+        &dir.0,
+        &[
+            &scene,
+            "--format",
+            "f64",
+            "--out",
+            "lit.ppm",
+            "--checksum",
+            "--explain",
+        ],
+    );
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stdout = String::from_utf8(output.stdout).unwrap();
+    assert!(stdout.contains("f64 128x128 rendered in "), "{stdout}");
+    let (w, h, rgb) = read_ppm(&std::fs::read(dir.0.join("lit.ppm")).unwrap());
+    assert_eq!((w, h), (128, 128));
+    assert!(
+        stdout.ends_with(&format!(
+            "checksum=0x{:08x} pixels=16384\n",
+            fnv1a_rgb565(&rgb)
+        )),
+        "{stdout}"
+    );
+    let parsed = parse_scene(&std::fs::read_to_string(&scene).unwrap()).unwrap();
+    assert!(parsed.is_lit());
+    let reference = Reference::new(&parsed);
+    let pixel = |row: u32, col: u32| {
+        let at = 3 * (row * w + col) as usize;
+        Rgb888::new(rgb[at], rgb[at + 1], rgb[at + 2])
+    };
+    // Both on sphere 0 and facing light 0; sphere 2 hides it from the first.
+    let (shadowed, lit) = ((72, 74), (72, 70));
+    for (row, col) in [shadowed, lit] {
+        assert_eq!(reference.trace(row, col), Some(0), "({row}, {col})");
+        assert_eq!(pixel(row, col), reference.color(row, col), "({row}, {col})");
+    }
+    let light_0 = |(row, col)| reference.lighting(row, col).map(|(mask, _)| mask & 1);
+    assert_eq!(light_0(shadowed), Some(0), "light 0 is hidden");
+    assert_eq!(light_0(lit), Some(1), "light 0 is visible");
+    // The shadow is plain to see: light 0 adds over 100 levels of red.
+    let (dark, bright) = (pixel(shadowed.0, shadowed.1), pixel(lit.0, lit.1));
+    assert!(bright.r() > dark.r() + 100, "{dark:?} against {bright:?}");
+    // Turned away from light 1 as well, it keeps the ambient term alone.
+    assert_eq!(dark, reference.color_of(Some(0)));
 }

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use fixray::{
-    Analysis, Comparison, FileScene, Format, FormatVisitor, Real, Reference, Renderer,
+    Analysis, Comparison, FileScene, Format, FormatVisitor, Light, Real, Reference, Renderer,
     SCENE_FILE_CAPACITY, Sphere, Vec3, auto_format, load_scene, with_format,
 };
 
@@ -129,6 +129,7 @@ fn the_required_scenes_exist_and_cover_their_cases() {
         "wide.toml",
         "tiny.toml",
         "rotated.toml",
+        "lit-bench.toml",
     ] {
         assert!(
             names.iter().any(|n| n == required),
@@ -142,6 +143,8 @@ fn the_required_scenes_exist_and_cover_their_cases() {
     assert_eq!((tiny.camera().width(), tiny.camera().height()), (1, 1));
     let demo = load("demo.toml");
     assert_eq!((demo.camera().width(), demo.camera().height()), (160, 120));
+    // The README's picture shows shaded spheres (issue 13).
+    assert!(demo.is_lit() && demo.lights().len() == 2);
     // The rotated plane's normal is along no axis: every component matters.
     let [tl, tr, _, bl] = load("rotated.toml").camera().view_plane();
     let normal = tr.minus(tl).cross(bl.minus(tl));
@@ -175,4 +178,26 @@ fn bench_scene_is_exactly_the_firmware_benchmark() {
         .map(|&(c, r, rho)| Sphere::new(Vec3::new(c[0], c[1], c[2]), r, rho).unwrap())
         .collect();
     assert_eq!(bench.spheres(), expected.as_slice());
+}
+
+#[test]
+fn lit_bench_is_the_bench_scene_lit() {
+    let bench = load("bench.toml");
+    let lit = load("lit-bench.toml");
+    assert_eq!(lit.camera(), bench.camera());
+    assert_eq!(lit.background(), bench.background());
+    assert_eq!(lit.ambient(), [0.2f32 as f64; 3]);
+    // bench.toml's spheres, each with ρd = ρa.
+    let expected: Vec<Sphere<f64>> = bench
+        .spheres()
+        .iter()
+        .map(|s| s.with_diffuse(s.ambient()).unwrap())
+        .collect();
+    assert_eq!(lit.spheres(), expected.as_slice());
+    // The lights of tests/lights.rs's `lit_bench`.
+    let lights = [
+        Light::new(Vec3::new(4.0, -2.0, 0.5), [0.8; 3]).unwrap(),
+        Light::new(Vec3::new(-3.0, 4.0, -2.0), [0.5, 0.5, 0.6]).unwrap(),
+    ];
+    assert_eq!(lit.lights(), &lights);
 }
