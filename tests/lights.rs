@@ -2,7 +2,7 @@
 
 use embedded_graphics::pixelcolor::RgbColor;
 use fixed::types::{I8F8, I12F20, I16F16, I32F32};
-use fixray::{Analysis, Camera, Real, Reference, Renderer, Scene, Sphere, Vec3};
+use fixray::{Analysis, Camera, Format, Real, Reference, Renderer, Scene, Sphere, Vec3};
 
 type Lit = Scene<f64, 8, 4>;
 
@@ -277,5 +277,129 @@ proptest::proptest! {
             check_bound::<I8F8, 2>(&scene);
             check_bound::<fixed::types::I5F11, 2>(&scene);
         }
+    }
+}
+
+/// Renders a lit scene in the visited format with every pixel's colour
+/// asked for (debug builds trap any overflow), and checks the colour
+/// bound where the format accepts the scene.
+struct LitRender<'a, const L: usize>(&'a Scene<f64, 8, L>);
+
+impl<const L: usize> fixray::FormatVisitor for LitRender<'_, L> {
+    type Output = ();
+
+    fn visit<S: Real>(self) {
+        let analysis = Analysis::new(self.0, S::FORMAT);
+        let Ok(converted) = self.0.to_format::<S, 8>() else {
+            return;
+        };
+        let renderer = Renderer::new(&converted);
+        let size = self.0.camera().size();
+        for row in 0..size.height {
+            for col in 0..size.width {
+                let _ = renderer.color(row, col);
+            }
+        }
+        if analysis.color_bound.is_finite() && analysis.silhouette_bound < 1.0 {
+            check_bound::<S, L>(self.0);
+        }
+    }
+}
+
+/// A copy of `scene` with every sphere diffuse and lights at `lights`.
+fn lit_copy<const N: usize>(
+    scene: &Scene<f64, N>,
+    lights: &[[f64; 3]],
+) -> Option<Scene<f64, 8, 3>> {
+    let camera = *scene.camera();
+    let mut lit = Scene::new(camera, [0.2; 3], [0.0; 3]).ok()?;
+    for s in scene.spheres() {
+        lit.push(s.with_diffuse([0.8, 0.6, 0.4]).ok()?).ok()?;
+    }
+    for &[x, y, z] in lights {
+        lit.push_light_values(Vec3::new(x, y, z), [1.0; 3]).ok()?;
+    }
+    Some(lit)
+}
+
+#[test]
+fn lit_extremes_of_every_fixed_format() {
+    // The numerics issue's extremes: the eye at the format's MIN, spheres
+    // at its MAX and corners, with lights at the opposite corners and on
+    // the axis; rendered in the format itself and in f32 and f64.
+    for format in fixray::CANDIDATE_FORMATS.iter().copied() {
+        let Some((lo, hi)) = format.range() else {
+            continue;
+        };
+        let hi = {
+            let mut h = hi;
+            while !format.fits(h) {
+                h = h.next_down();
+            }
+            h
+        };
+        let p = -lo / 4.0;
+        let z = lo + p;
+        let corners =
+            [[-p, p, z], [p, p, z], [p, -p, z], [-p, -p, z]].map(|[x, y, z]| Vec3::new(x, y, z));
+        let Ok(camera) = Camera::new(Vec3::new(0.0, 0.0, lo), corners, 12, 12) else {
+            continue;
+        };
+        let mut base = Scene::<f64, 8>::new(camera, [0.2; 3], [0.0; 3]).unwrap();
+        for (c, r) in [
+            ([0.0, 0.0, hi], 2.0 * p),
+            ([hi, lo, 0.0], p),
+            ([lo, hi, hi], p / 2.0),
+            ([hi, hi, lo + p / 4.0], p / 8.0),
+        ] {
+            base.push(Sphere::new(Vec3::new(c[0], c[1], c[2]), r, [0.5; 3]).unwrap())
+                .unwrap();
+        }
+        let lights = [[lo, lo, lo], [hi, hi, 0.0], [0.0, 0.0, lo / 2.0]];
+        let Some(lit) = lit_copy(&base, &lights) else {
+            continue;
+        };
+        fixray::with_format(format, LitRender(&lit));
+        if format.bits() == 16 {
+            fixray::with_format(Format::F32, LitRender(&lit));
+        }
+    }
+}
+
+#[test]
+fn no_lit_render_panics_on_hostile_scenes() {
+    // Huge and tiny radii, lights at the eye, at a centre, at 1e300 and on
+    // a surface: only the absence of panics (and overflow traps) matters.
+    let mut hostile =
+        Scene::<f64, 8>::new(Camera::lecture(8, 8).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
+    for (c, r) in [
+        ([0.0, 0.0, -1.0], 1e-9),
+        ([0.0, 0.0, 0.0], 1.0),
+        ([1e300, -1e300, 1e300], 1e300),
+        ([0.0, 0.0, 2.0], 3.0),
+    ] {
+        hostile
+            .push(Sphere::new(Vec3::new(c[0], c[1], c[2]), r, [0.5; 3]).unwrap())
+            .unwrap();
+    }
+    let lights = [[0.0, 0.0, -1.0], [0.0, 0.0, 0.0], [-1e300, 1e300, 1e300]];
+    let lit = lit_copy(&hostile, &lights).unwrap();
+    for &format in &fixray::CANDIDATE_FORMATS {
+        let _ = Analysis::new(&lit, format);
+        struct Draw<'a>(&'a Scene<f64, 8, 3>);
+        impl fixray::FormatVisitor for Draw<'_> {
+            type Output = ();
+            fn visit<S: Real>(self) {
+                if let Ok(s) = self.0.to_format::<S, 8>() {
+                    let r = Renderer::new(&s);
+                    for row in 0..8 {
+                        for col in 0..8 {
+                            let _ = r.color(row, col);
+                        }
+                    }
+                }
+            }
+        }
+        fixray::with_format(format, Draw(&lit));
     }
 }
