@@ -59,7 +59,7 @@
 //!
 //! - **The exact span path.** Where the renderer takes
 //!   [`RenderPath::Spans`] (decided here by the same test the renderer
-//!   makes), its image is the exact image of the scene's values in the
+//!   makes, or taken from the renderer itself by [`Prepared`]), its image is the exact image of the scene's values in the
 //!   format: every arithmetic term above is zero, and only the rounding of
 //!   the inputs remains, in the sphere, pair and near-surface terms alike.
 //!
@@ -76,7 +76,7 @@
 use crate::error::SceneError;
 use crate::format::Format;
 use crate::real::{Real, pow2_f64};
-use crate::render::{RenderPath, fit_shift};
+use crate::render::{RenderPath, Renderer, fit_shift};
 use crate::scene::Scene;
 use crate::span::Spans;
 use crate::vector::Vec3;
@@ -250,15 +250,33 @@ impl Analysis {
     /// When `format` differs from the scene's own, the rounding of each
     /// input into `format` is part of the bound: the reference is the
     /// scene as given.
+    ///
+    /// This is the check of one candidate format, as [`auto_format`] makes
+    /// it: the path is decided by the span path's own test, without
+    /// building what only a renderer needs. To render what was analysed,
+    /// [`Prepared::new`] converts the scene, builds the renderer and takes
+    /// the path from it, once.
     pub fn new<T: Real, const N: usize>(scene: &Scene<T, N>, format: Format) -> Self {
+        let path = match Spans::check_scene(scene, format) {
+            Ok(()) => RenderPath::Spans,
+            Err(reason) => RenderPath::PerPixel { reason },
+        };
+        Self::on_path(scene, format, path)
+    }
+
+    /// The analysis of `scene` in `format` when the renderer takes `path`
+    /// (which [`Analysis::new`] and [`Prepared::new`] decide).
+    fn on_path<T: Real, const N: usize>(
+        scene: &Scene<T, N>,
+        format: Format,
+        path: RenderPath,
+    ) -> Self {
+        #[cfg(test)]
+        count::ANALYSES.with(|n| n.set(n.get() + 1));
         let input_rounding = T::FORMAT != format;
         let refusal = scene.check_format(format).err();
         let camera = scene.camera();
         let view = View::new(camera);
-        let path = match Spans::for_scene(scene, format) {
-            Ok(_) => RenderPath::Spans,
-            Err(reason) => RenderPath::PerPixel { reason },
-        };
         let rd = match path {
             RenderPath::Spans => Rounding::EXACT,
             RenderPath::PerPixel { .. } => Rounding::new(format),
@@ -374,6 +392,66 @@ impl Analysis {
     }
 }
 
+/// A scene converted to the format `S` and prepared for rendering, with
+/// its analysis in that format: the integer scene of the span path is built
+/// once, by the renderer, and the analysis takes the path from it.
+///
+/// Plain data: no heap, and nothing to go wrong but the conversion, whose
+/// error ([`Scene::to_format`]'s, which [`Scene::check_format`] and
+/// [`Analysis::refusal`] give too) comes back.
+///
+/// ```
+/// use embedded_graphics::mock_display::MockDisplay;
+/// use embedded_graphics::pixelcolor::Rgb888;
+/// use fixed::types::I16F16;
+/// use fixray::{Analysis, Camera, Prepared, RenderPath, Scene, Sphere, Vec3};
+///
+/// let mut scene = Scene::<f64, 2>::new(Camera::lecture(4, 4)?, [1.0; 3], [0.0; 3])?;
+/// scene.push(Sphere::new(Vec3::new(0.0, 0.0, 3.0), 2.0, [1.0, 0.0, 0.0])?)?;
+/// let prepared = Prepared::<I16F16, 2>::new(&scene)?;
+/// // The analysis `auto_format` makes of the candidate, on the renderer's own path.
+/// assert_eq!(*prepared.analysis(), Analysis::new(&scene, "i16f16".parse().unwrap()));
+/// assert_eq!(prepared.renderer().path(), RenderPath::Spans);
+/// let mut display = MockDisplay::<Rgb888>::new();
+/// prepared.renderer().draw(&mut display)?;
+/// display.assert_pattern(&["KKKK", "KRRK", "KRRK", "KKKK"]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Prepared<S, const N: usize> {
+    analysis: Analysis,
+    renderer: Renderer<S, N>,
+}
+
+impl<S: Real, const N: usize> Prepared<S, N> {
+    /// Converts `scene` into `S` ([`Scene::to_format`]), prepares its
+    /// renderer ([`Renderer::new`], which decides the path and builds the
+    /// span path's integer scene where it applies), and analyses `scene`
+    /// in `S`'s format on that path: as [`Analysis::new`], with the
+    /// rounding of the inputs into `S` in the bound.
+    pub fn new<T: Real>(scene: &Scene<T, N>) -> Result<Self, SceneError> {
+        let converted = scene.to_format::<S, N>()?;
+        let renderer = Renderer::new(&converted);
+        let analysis = Analysis::on_path(scene, S::FORMAT, renderer.path());
+        Ok(Self { analysis, renderer })
+    }
+
+    /// The analysis of the scene as given, in `S`'s format.
+    pub const fn analysis(&self) -> &Analysis {
+        &self.analysis
+    }
+
+    /// The renderer of the converted scene.
+    pub const fn renderer(&self) -> &Renderer<S, N> {
+        &self.renderer
+    }
+
+    /// The renderer, for a caller that keeps it (the analysis is `Copy`).
+    pub fn into_renderer(self) -> Renderer<S, N> {
+        self.renderer
+    }
+}
+
 /// The widening of a sphere's silhouette cone when the ray's distance to
 /// the centre is off by `error.sil` (its depth error for an eye near the
 /// surface), as an angle.
@@ -484,9 +562,33 @@ const fn candidates() -> [Format; 117] {
 /// # Ok::<(), fixray::SceneError>(())
 /// ```
 pub fn auto_format<T: Real, const N: usize>(scene: &Scene<T, N>) -> Format {
+    auto_format_with(scene, |_| ())
+}
+
+/// [`auto_format`], handing each candidate's analysis to `seen` as it is
+/// made, in [`CANDIDATE_FORMATS`] order: so that a caller that reports the
+/// candidates (`render --explain`) analyses each once. Each is checked by
+/// [`Analysis::new`], which decides the path without building the span
+/// path's integer scene.
+///
+/// ```
+/// use fixray::{auto_format, auto_format_with, Camera, Scene, Sphere, Vec3};
+/// let mut scene = Scene::<f64, 1>::new(Camera::lecture(64, 64)?, [1.0; 3], [0.0; 3])?;
+/// scene.push(Sphere::new(Vec3::new(0.0, 0.0, 3.0), 1.0, [0.5; 3])?)?;
+/// let mut refused = 0;
+/// let choice = auto_format_with(&scene, |a| refused += usize::from(!a.accepted()));
+/// assert_eq!(choice, auto_format(&scene));
+/// assert!(refused > 0); // i0f16 cannot hold the eye
+/// # Ok::<(), fixray::SceneError>(())
+/// ```
+pub fn auto_format_with<T: Real, const N: usize>(
+    scene: &Scene<T, N>,
+    mut seen: impl FnMut(&Analysis),
+) -> Format {
     let mut per_pixel = None;
     for format in CANDIDATE_FORMATS {
         let analysis = Analysis::new(scene, format);
+        seen(&analysis);
         if analysis.correct() {
             if analysis.path == RenderPath::Spans {
                 return format;
@@ -505,6 +607,24 @@ pub fn smallest_accepting_format<T: Real, const N: usize>(scene: &Scene<T, N>) -
         .copied()
         .find(|&f| scene.check_format(f).is_ok())
         .unwrap_or(Format::F64)
+}
+
+/// What this thread has computed, for the tests that count it: the
+/// analyses ([`Analysis::on_path`]) and the integer scenes completed for a
+/// renderer (`Spans::with_masks`).
+#[cfg(test)]
+pub(crate) mod count {
+    use core::cell::Cell;
+
+    std::thread_local! {
+        pub(crate) static ANALYSES: Cell<usize> = const { Cell::new(0) };
+        pub(crate) static BUILDS: Cell<usize> = const { Cell::new(0) };
+    }
+
+    /// (analyses, integer scenes) so far.
+    pub(crate) fn so_far() -> (usize, usize) {
+        (ANALYSES.with(Cell::get), BUILDS.with(Cell::get))
+    }
 }
 
 #[cfg(test)]

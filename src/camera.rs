@@ -34,6 +34,23 @@ pub(crate) fn convert_checked<T: Real>(x: f64, field: Field) -> Result<T, SceneE
     })
 }
 
+/// The value of raw integer `raw` in `T`, for a raw value already checked
+/// to fit (see [`crate::validate::read_exactly`]): as [`convert_checked`],
+/// the error is only the panic-free way to say that none fails.
+pub(crate) fn from_raw<T: Real>(raw: i64, field: Field) -> Result<T, SceneError> {
+    T::checked_from_raw_bits(raw).ok_or(SceneError::DoesNotFit {
+        field,
+        value: raw as f64 * crate::real::pow2_f64(-i32::from(T::FORMAT.frac_bits().unwrap_or(0))),
+        format: T::FORMAT,
+    })
+}
+
+/// [`from_raw`] of a point.
+pub(crate) fn from_raw_point<T: Real>(p: [i64; 3], field: Field) -> Result<Vec3<T>, SceneError> {
+    let [x, y, z] = p;
+    Ok(Vec3::new(from_raw(x, field)?, from_raw(y, field)?, from_raw(z, field)?))
+}
+
 /// [`convert_checked`] of a point.
 // Out of line: the camera's five points and every centre share one copy.
 #[inline(never)]
@@ -171,7 +188,7 @@ impl<S: Real> Camera<S> {
     }
 
     /// A camera whose values the caller has checked.
-    const fn from_checked(eye: Vec3<S>, view_plane: [Vec3<S>; 4], width: u32, height: u32) -> Self {
+    pub(crate) const fn from_checked(eye: Vec3<S>, view_plane: [Vec3<S>; 4], width: u32, height: u32) -> Self {
         Self {
             eye,
             view_plane,

@@ -77,7 +77,10 @@ mod sphere;
 mod validate;
 mod vector;
 
-pub use analysis::{Analysis, CANDIDATE_FORMATS, auto_format, smallest_accepting_format};
+pub use analysis::{
+    Analysis, CANDIDATE_FORMATS, Prepared, auto_format, auto_format_with,
+    smallest_accepting_format,
+};
 pub use camera::{Camera, MAX_RESOLUTION};
 pub use checksum::FrameChecksum;
 pub use color::{dither_on, quantize, shade};

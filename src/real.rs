@@ -117,6 +117,11 @@ pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
     /// where [`Real::to_f64`] rounds (64-bit values beyond 2^53 units);
     /// `None` for floating point.
     fn raw_bits(self) -> Option<i64>;
+
+    /// The fixed-point value whose raw integer is `raw` (`raw·2^−F`), the
+    /// inverse of [`Real::raw_bits`]; `None` if `raw` does not fit the
+    /// format's integer, and always for floating point.
+    fn checked_from_raw_bits(raw: i64) -> Option<Self>;
 }
 
 /// `2^exp` as an `f64`, for exponents of normal numbers.
@@ -239,6 +244,10 @@ macro_rules! impl_float {
             }
 
             fn raw_bits(self) -> Option<i64> {
+                None
+            }
+
+            fn checked_from_raw_bits(_: i64) -> Option<Self> {
                 None
             }
         }
@@ -380,6 +389,10 @@ macro_rules! impl_fixed {
 
             fn raw_bits(self) -> Option<i64> {
                 Some(i64::from(self.to_bits()))
+            }
+
+            fn checked_from_raw_bits(raw: i64) -> Option<Self> {
+                <$Raw>::try_from(raw).ok().map(Self::from_bits)
             }
         }
     };

@@ -2,12 +2,14 @@
 
 use heapless::Vec;
 
-use crate::camera::{Camera, convert_checked, convert_point};
+use crate::camera::{Camera, convert_checked, convert_point, from_raw, from_raw_point};
 use crate::error::{Field, SceneError};
 use crate::format::Format;
 use crate::real::Real;
 use crate::sphere::{Sphere, color_to_f32};
-use crate::validate::{check_camera, check_sphere, check_sphere_given, check_unit_color};
+use crate::validate::{
+    check_camera, check_sphere, check_sphere_given, check_unit_color, read_exactly,
+};
 use crate::vector::Vec3;
 
 /// Everything a frame depends on, with room for `N` spheres.
@@ -114,6 +116,9 @@ impl<S: Real, const N: usize> Scene<S, N> {
         if format == S::FORMAT {
             return Ok(());
         }
+        if let Some(read) = read_exactly(self, format, |_, _, _, _| Ok(())) {
+            return read.map(drop);
+        }
         let cam = &self.camera;
         check_camera(
             format,
@@ -143,11 +148,14 @@ impl<S: Real, const N: usize> Scene<S, N> {
     /// a camera degenerate in the format; or with
     /// [`SceneError::CapacityExceeded`].
     ///
-    /// The values are read through `f64`, which is exact for every format
-    /// but 64-bit fixed point holding values of more than 53 significant
-    /// bits: those are rounded to `f64` first (and one at the very top of
-    /// the range can then be refused even by its own format, which
-    /// [`Scene::check_format`] accepts).
+    /// Each value is rounded once, from its exact value: a scene's own
+    /// format keeps it unchanged. The values are read through `f64`, which
+    /// holds every value of every format but the 64-bit fixed-point values
+    /// of more than 53 significant bits; from a 64-bit fixed-point scene
+    /// into a fixed-point format they are read from their raw integers
+    /// instead, by the same reading as [`Scene::check_format`]'s. (Into
+    /// `f32` such a value is rounded to `f64` first; check and conversion
+    /// read it alike.)
     ///
     /// ```
     /// use fixed::types::I8F8;
@@ -159,6 +167,31 @@ impl<S: Real, const N: usize> Scene<S, N> {
     /// # Ok::<(), SceneError>(())
     /// ```
     pub fn to_format<T: Real, const M: usize>(&self) -> Result<Scene<T, M>, SceneError> {
+        let mut spheres = Vec::new();
+        let exact = read_exactly(self, T::FORMAT, |i, center, radius, rho| {
+            let center = from_raw_point(center, Field::SphereCenter(Some(i)))?;
+            let radius = from_raw(radius, Field::SphereRadius(Some(i)))?;
+            spheres
+                .push(Sphere::from_checked(center, radius, rho))
+                .map_err(|_| SceneError::CapacityExceeded { capacity: M })
+        });
+        if let Some(camera) = exact {
+            let [tl, tr, br, bl, eye] = camera?;
+            let point = from_raw_point::<T>;
+            let view_plane = [
+                point(tl, Field::ViewPlane(0))?,
+                point(tr, Field::ViewPlane(1))?,
+                point(br, Field::ViewPlane(2))?,
+                point(bl, Field::ViewPlane(3))?,
+            ];
+            let cam = &self.camera;
+            return Ok(Scene {
+                camera: Camera::from_checked(point(eye, Field::Eye)?, view_plane, cam.width(), cam.height()),
+                ambient: self.ambient,
+                background: self.background,
+                spheres,
+            });
+        }
         let cam = &self.camera;
         Scene::convert(
             S::FORMAT,

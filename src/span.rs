@@ -18,9 +18,9 @@
 //! lecture's `B² − AC ≥ 0` with `B = −a`, and the positive root. All of it
 //! is evaluated exactly in `i128`, so the image is the exact image of the
 //! scene's values in the format: no rounding happens after the inputs.
-//! Construction refuses ([`Spans::new`] returns `None`) any scene whose
-//! magnitudes could leave `i128`, and the renderer then takes the
-//! per-pixel path.
+//! Construction refuses ([`Spans::decide`] returns the [`SpanRefusal`])
+//! any scene whose magnitudes could leave `i128`, and the renderer then
+//! takes the per-pixel path.
 //!
 //! # Row spans
 //!
@@ -46,6 +46,7 @@ use heapless::Vec;
 use crate::format::Format;
 use crate::real::Real;
 use crate::scene::Scene;
+use crate::validate::rounded;
 
 /// Every exact sum of products stays below this magnitude (checked at
 /// construction), so that no `i128` step can overflow: each polynomial
@@ -174,13 +175,13 @@ fn sub3(a: [i64; 3], b: [i64; 3]) -> [i64; 3] {
 }
 
 /// The exact dot product. Callers keep each vector within the bounds
-/// checked in [`Spans::new`], so the sum stays far inside `i128`.
+/// checked in [`Spans::decide`], so the sum stays far inside `i128`.
 fn dot(a: [i64; 3], b: [i64; 3]) -> i128 {
     (0..3).map(|k| i128::from(a[k]) * i128::from(b[k])).sum()
 }
 
 /// The exact dot product of two directions or a direction and an offset,
-/// in `i64`: [`Spans::new`] keeps `a`, `A` and the row sums below `2^63`.
+/// in `i64`: [`Spans::decide`] keeps `a`, `A` and the row sums below `2^63`.
 /// (A 64-bit product is a few instructions on a Cortex-M0, a 128-bit one
 /// a library call.)
 fn dot64(a: [i64; 3], b: [i64; 3]) -> i64 {
@@ -232,10 +233,33 @@ impl<const N: usize> Spans<N> {
     /// The integer scene, or why there is none ([`SpanRefusal`]): a value
     /// that is not an integer multiple of `2^−F` within 32 bits, the eye on
     /// or inside a sphere, or a product of the exact tests that could leave
-    /// [`LIMIT`].
+    /// [`LIMIT`]. [`Spans::decide`] makes that decision; this adds the
+    /// pairs' disjointness masks, the `O(N²)` part a renderer needs and the
+    /// decision does not.
+    #[cfg(test)]
+    pub(crate) fn new<I>(input: &SpanInput, spheres: I) -> Result<Self, SpanRefusal>
+    where
+        I: IntoIterator<Item = ([f64; 3], f64)>,
+    {
+        Self::decide(input, spheres).map(Self::with_masks)
+    }
+
+    /// The decided integer scene completed for a renderer.
+    fn with_masks(mut self) -> Self {
+        #[cfg(test)]
+        crate::analysis::count::BUILDS.with(|n| n.set(n.get() + 1));
+        self.apart = apart_masks(&self.spheres);
+        self
+    }
+
+    /// The one test of whether the span path applies: the integer scene
+    /// without its pair masks ([`Spans::apart`], empty here), or the
+    /// reason it does not apply. [`Spans::for_scene`] builds on it for the
+    /// renderer, and [`Spans::check_scene`] asks it for the analysis, so
+    /// they cannot disagree.
     // Once per scene: kept out of line, for flash.
     #[inline(never)]
-    pub(crate) fn new<I>(input: &SpanInput, spheres: I) -> Result<Self, SpanRefusal>
+    fn decide<I>(input: &SpanInput, spheres: I) -> Result<Self, SpanRefusal>
     where
         I: IntoIterator<Item = ([f64; 3], f64)>,
     {
@@ -333,24 +357,41 @@ impl<const N: usize> Spans<N> {
             origin,
             across,
             down,
-            apart: apart_masks(&out),
             spheres: out,
+            apart: Vec::new(),
         })
     }
 
     /// The integer scene of `scene` rendered in `format`: its values
     /// rounded to the format, as [`Scene::to_format`] rounds them; or why
-    /// the span path refuses it. This one function decides the path, for
-    /// the renderer and the analysis alike.
+    /// the span path refuses it. The renderer's; the decision is
+    /// [`Spans::decide`]'s.
     pub(crate) fn for_scene<T: Real>(
         scene: &Scene<T, N>,
         format: Format,
     ) -> Result<Self, SpanRefusal> {
+        Self::with_input(scene, format).map(Self::with_masks)
+    }
+
+    /// Whether the span path applies to `scene` in `format`, or why not:
+    /// [`Spans::for_scene`]'s answer, by the same test, without building
+    /// what only a renderer needs. The analysis asks this for every format
+    /// it considers.
+    pub(crate) fn check_scene<T: Real>(
+        scene: &Scene<T, N>,
+        format: Format,
+    ) -> Result<(), SpanRefusal> {
+        Self::with_input(scene, format).map(drop)
+    }
+
+    /// [`Spans::decide`] of `scene`'s values rounded to `format`.
+    fn with_input<T: Real>(scene: &Scene<T, N>, format: Format) -> Result<Self, SpanRefusal> {
         let frac = format.frac_bits().ok_or(SpanRefusal::NotNarrowFixedPoint)?;
         if format.bits() > 32 {
             return Err(SpanRefusal::NotNarrowFixedPoint);
         }
-        let round = |v: crate::Vec3<T>| v.to_f64().to_array().map(|x| format.round(x));
+        // As the conversion rounds (exactly, from a 64-bit fixed-point scene).
+        let round = |v: crate::Vec3<T>| v.to_array().map(|x| rounded(x, format));
         let camera = scene.camera();
         let [tl, tr, _, bl] = camera.view_plane();
         let input = SpanInput {
@@ -364,8 +405,8 @@ impl<const N: usize> Spans<N> {
         let spheres = scene
             .spheres()
             .iter()
-            .map(|s| (round(s.center()), format.round(s.radius().to_f64())));
-        Self::new(&input, spheres)
+            .map(|s| (round(s.center()), rounded(s.radius(), format)));
+        Self::decide(&input, spheres)
     }
 
     /// The direction `D(row, col)`; within ±`d_max` inside the grid.
@@ -712,7 +753,7 @@ impl PairTerms {
     // Once per row or run: kept out of line, for flash.
     #[inline(never)]
     fn at(d: [i64; 3], x: &SpanSphere, y: &SpanSphere) -> Self {
-        // Every product below is bounded in `Spans::new` (P, M, Q < LIMIT).
+        // Every product below is bounded in `Spans::decide` (P, M, Q < LIMIT).
         let big_a = i128::from(dot64(d, d));
         let (ax, ay) = (
             i128::from(dot64(d, wide(x.offset))),
@@ -722,7 +763,7 @@ impl PairTerms {
         let da = ax - ay;
         let dc = cx - i128::from(y.power);
         // |A| < 2^61 and |a_x|, |ΔC|, |Δa|, C_x < 2^63 (the i64 bounds of
-        // `Spans::new`): each pair product below is under 2^126, and P
+        // `Spans::decide`): each pair product below is under 2^126, and P
         // under 2^WIDE_LIMIT_EXP.
         let cross = Wide::product(ax * dc, da).minus(Wide::product(cx * da, da));
         let four_cross = cross.plus(cross).plus(cross.plus(cross));
@@ -734,7 +775,7 @@ impl PairTerms {
         }
     }
 
-    /// Term by term: a forward-difference step (the bounds of `Spans::new`
+    /// Term by term: a forward-difference step (the bounds of `Spans::decide`
     /// keep every sum in range).
     fn plus(self, other: Self) -> Self {
         Self {

@@ -19,7 +19,8 @@
 
 use crate::error::{Field, SceneError};
 use crate::format::Format;
-use crate::real::pow2_f64;
+use crate::real::{Real, pow2_f64};
+use crate::scene::Scene;
 use crate::vector::Vec3;
 
 /// The camera's points in the order the checks use: TL, TR, BR, BL, eye.
@@ -387,6 +388,161 @@ pub(crate) fn check_sphere_given(
     check_finite(&center.to_array(), Field::SphereCenter(index))?;
     check_radius(radius, Field::SphereRadius(index))?;
     check_unit_color(ambient, Field::SphereAmbient(index))
+}
+
+/// A value of a fixed-point format, exactly: `raw·2^−frac`.
+///
+/// `f64` holds every value of every format but the 64-bit fixed-point
+/// values of more than 53 significant bits; the conversion from a 64-bit
+/// fixed-point scene into a fixed-point format reads its values this way
+/// instead ([`read_exactly`]), so that rounding happens once.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Exact {
+    raw: i64,
+    frac: u8,
+}
+
+impl Exact {
+    /// The value of `x`, for a fixed-point `S`; `None` for floats.
+    fn of<S: Real>(x: S) -> Option<Self> {
+        Some(Self {
+            raw: x.raw_bits()?,
+            frac: S::FORMAT.frac_bits()?,
+        })
+    }
+
+    /// The nearest `f64` (as [`Real::to_f64`] reads it): for the checks
+    /// that do not depend on the target format, and for messages.
+    fn to_f64(self) -> f64 {
+        // The cast rounds to nearest; the power of two scales exactly.
+        self.raw as f64 * pow2_f64(-i32::from(self.frac))
+    }
+}
+
+/// `x` rounded to nearest, ties to even (as [`Format::round`] and the
+/// conversions round), in the fixed-point `format`: its raw integer, or
+/// [`SceneError::DoesNotFit`] (also for a floating-point `format`, which
+/// callers never pass).
+pub(crate) fn round_exact(format: Format, x: Exact, field: Field) -> Result<i64, SceneError> {
+    let refused = SceneError::DoesNotFit {
+        field,
+        value: x.to_f64(),
+        format,
+    };
+    let Some(frac) = format.frac_bits() else {
+        return Err(refused);
+    };
+    let raw = i128::from(x.raw);
+    let rounded = match frac.checked_sub(x.frac) {
+        // A finer grid: exact. |raw| ≤ 2^63 and the shift at most 64, so
+        // the result stays within ±2^127 (only −2^127 reaches it).
+        Some(up) => raw << up,
+        None => {
+            // 1..=64 bits dropped: floor, then up past the half, or at the
+            // half to the even neighbour.
+            let down = x.frac - frac;
+            let floor = raw >> down;
+            let rest = raw - (floor << down);
+            let half = 1i128 << (down - 1);
+            if rest > half || (rest == half && floor & 1 == 1) {
+                floor + 1
+            } else {
+                floor
+            }
+        }
+    };
+    let top = 1i128 << (format.bits() - 1);
+    match i64::try_from(rounded) {
+        Ok(raw) if (-top..top).contains(&rounded) => Ok(raw),
+        _ => Err(refused),
+    }
+}
+
+/// The one exact reading of a 64-bit fixed-point scene for a fixed-point
+/// `format`: [`check_camera`]'s and [`check_sphere`]'s checks, in their
+/// order, on the exact values ([`Exact`]) and their exact rounding
+/// ([`round_exact`]). Returns the camera's rounded raw values (TL, TR, BR,
+/// BL, eye) and hands each sphere's (index, centre, radius, `ρa`) to
+/// `sphere`, whose error ends the reading. [`Scene::check_format`] and
+/// [`Scene::to_format`] both read through it, so they agree exactly.
+///
+/// `None` unless `S` is 64-bit fixed point and `format` fixed point: every
+/// other value is exact in `f64`, and read through it.
+pub(crate) fn read_exactly<S: Real, const N: usize>(
+    scene: &Scene<S, N>,
+    format: Format,
+    mut sphere: impl FnMut(usize, [i64; 3], i64, [f64; 3]) -> Result<(), SceneError>,
+) -> Option<Result<Points<i64>, SceneError>> {
+    if S::FORMAT.bits() != 64 || !S::FORMAT.is_fixed() || !format.is_fixed() {
+        return None;
+    }
+    let point = |v: Vec3<S>| Some([Exact::of(v.x)?, Exact::of(v.y)?, Exact::of(v.z)?]);
+    let approx = |p: [Exact; 3]| Vec3::new(p[0].to_f64(), p[1].to_f64(), p[2].to_f64());
+    let round = |p: [Exact; 3], field: Field| -> Result<[i64; 3], SceneError> {
+        Ok([
+            round_exact(format, p[0], field)?,
+            round_exact(format, p[1], field)?,
+            round_exact(format, p[2], field)?,
+        ])
+    };
+    let cam = scene.camera();
+    let [tl, tr, br, bl] = cam.view_plane();
+    let (eye, plane) = (point(cam.eye())?, [point(tl)?, point(tr)?, point(br)?, point(bl)?]);
+    let camera = (|| {
+        let given = plane.map(approx);
+        check_camera_given(S::FORMAT, approx(eye), given, cam.width(), cam.height())?;
+        let eye = round(eye, Field::Eye)?;
+        let [tl, tr, br, bl] = plane;
+        let raw = [
+            round(tl, Field::ViewPlane(0))?,
+            round(tr, Field::ViewPlane(1))?,
+            round(br, Field::ViewPlane(2))?,
+            round(bl, Field::ViewPlane(3))?,
+            eye,
+        ];
+        check_degenerate_fixed(raw, format.bits() <= 32)?;
+        Ok(raw)
+    })();
+    let Ok(camera) = camera else {
+        return Some(camera);
+    };
+    for (i, s) in scene.spheres().iter().enumerate() {
+        let (center, radius) = (point(s.center())?, Exact::of(s.radius())?);
+        let (center_field, radius_field) = (Field::SphereCenter(Some(i)), Field::SphereRadius(Some(i)));
+        let read = check_sphere_given(Some(i), approx(center), radius.to_f64(), s.ambient())
+            .and_then(|()| round(center, center_field))
+            .and_then(|c| Ok((c, round_exact(format, radius, radius_field)?)))
+            .and_then(|(c, r)| {
+                if r > 0 {
+                    sphere(i, c, r, s.ambient())
+                } else {
+                    Err(SceneError::RadiusRoundsToZero {
+                        field: radius_field,
+                        value: radius.to_f64(),
+                        format,
+                    })
+                }
+            });
+        if let Err(e) = read {
+            return Some(Err(e));
+        }
+    }
+    Some(Ok(camera))
+}
+
+/// `x` rounded to nearest in `format` as the conversion rounds it (exactly
+/// from the raw value where `S` is 64-bit fixed point and `format` fixed
+/// point, see [`read_exactly`]; through `f64` otherwise), as an `f64`:
+/// exact for every format of at most 32 bits. NaN where an exactly read
+/// value does not fit `format`.
+pub(crate) fn rounded<S: Real>(x: S, format: Format) -> f64 {
+    let exact = S::FORMAT.bits() == 64 && format.is_fixed();
+    match (Exact::of(x), format.frac_bits()) {
+        (Some(e), Some(frac)) if exact => round_exact(format, e, Field::Eye).map_or(f64::NAN, |raw| {
+            Exact { raw, frac }.to_f64()
+        }),
+        _ => format.round(x.to_f64()),
+    }
 }
 
 /// A signed 256-bit integer in two's complement, little-endian limbs: just

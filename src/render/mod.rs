@@ -6,10 +6,12 @@
 //! - [`per_pixel`]: a ray per pixel in the format's own arithmetic, for
 //!   every other scene and format.
 //!
-//! [`Spans::for_scene`] decides the path, once, for the renderer and the
-//! analysis alike. Each path implements [`Tracer`], the one seam between
-//! the renderer and a path: adding a path means a file, an impl and one
-//! match arm in [`Renderer::new`]'s `Path`.
+//! One test decides the path, for the renderer and the analysis alike:
+//! [`Spans::for_scene`] builds on it, and the analysis of a candidate
+//! format asks it without building ([`crate::Prepared`] takes the
+//! renderer's path instead of asking again). Each path implements
+//! [`Tracer`], the one seam between the renderer and a path: adding a path
+//! means a file, an impl and one match arm in [`Renderer::new`]'s `Path`.
 
 use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{Point, Size};
