@@ -26,9 +26,9 @@ use embedded_graphics::pixelcolor::{Rgb565, Rgb888, RgbColor};
 use embedded_graphics::prelude::*;
 use embedded_graphics::primitives::Rectangle;
 use fixray::{
-    Analysis, CANDIDATE_FORMATS, Comparison, FileScene, Format, FormatVisitor, FrameChecksum, Real,
-    Reference, RenderPath, Renderer, SCENE_FILE_CAPACITY, auto_format, smallest_accepting_format,
-    with_format,
+    Analysis, Comparison, FileScene, Format, FormatVisitor, FrameChecksum, Prepared, Real,
+    Reference, RenderPath, SCENE_FILE_CAPACITY, auto_format, auto_format_with,
+    smallest_accepting_format, with_format,
 };
 
 #[path = "shared/cli.rs"]
@@ -93,14 +93,14 @@ fn run(options: &Options) -> Result<(), Failure> {
             .with_size(width, height)
             .map_err(|e| Failure::usage(format_args!("--size {width}x{height}: {e}")))?;
     }
+    // `auto` checks each candidate once and keeps the verdicts for
+    // `--explain`; the chosen format is then analysed and prepared once,
+    // in the render, whose analysis the report reuses.
+    let mut candidates = Vec::new();
     let format = match options.format.0 {
         Some(format) => check_accepts(&scene, format).map_err(Failure::Usage)?,
-        None => auto_format(&scene),
+        None => auto_format_with(&scene, |verdict| candidates.push(*verdict)),
     };
-    let mut report = Vec::new();
-    if options.explain {
-        report.extend(explain(&scene, format, options.format.0.is_none()));
-    }
     let frame = with_format(
         format,
         RenderIn {
@@ -110,6 +110,14 @@ fn run(options: &Options) -> Result<(), Failure> {
             checksum: options.checksum,
         },
     )?;
+    let mut report = Vec::new();
+    if options.explain {
+        report.extend(explain(
+            &scene,
+            &frame.analysis,
+            options.format.0.is_none().then_some(&candidates[..]),
+        ));
+    }
     let size = scene.camera().size();
     let summary = format!(
         "{format} {}x{} rendered in {:.1} ms to {}",
@@ -121,7 +129,7 @@ fn run(options: &Options) -> Result<(), Failure> {
     match &frame.comparison {
         Some(comparison) => {
             report.push(format!("{summary}: {comparison}"));
-            report.extend(metrics(comparison, &Analysis::new(&scene, format)));
+            report.extend(metrics(comparison, &frame.analysis));
         }
         None => report.push(summary),
     }
@@ -157,20 +165,21 @@ fn check_output(path: &Path) -> Result<(), Failure> {
 /// Refuses an explicitly chosen format that cannot represent the scene,
 /// naming the value and the smallest format that can.
 fn check_accepts(scene: &FileScene, format: Format) -> Result<Format, String> {
-    match Analysis::new(scene, format).refusal {
-        None => Ok(format),
-        Some(refusal) => Err(format!(
+    match scene.check_format(format) {
+        Ok(()) => Ok(format),
+        Err(refusal) => Err(format!(
             "{refusal}; the smallest format that accepts this scene is {}",
             smallest_accepting_format(scene)
         )),
     }
 }
 
-/// Why `format` is used: for `auto`, every cheaper candidate's verdict; for
-/// an explicit format, its expected silhouette error.
-fn explain(scene: &FileScene, format: Format, auto: bool) -> Vec<String> {
-    let analysis = Analysis::new(scene, format);
-    if !auto {
+/// Why the analysed format is used: for `auto` (`candidates`, the
+/// verdicts `auto` made), every cheaper candidate's verdict; for an
+/// explicit format (`None`), its expected silhouette error.
+fn explain(scene: &FileScene, analysis: &Analysis, candidates: Option<&[Analysis]>) -> Vec<String> {
+    let format = analysis.format;
+    let Some(candidates) = candidates else {
         let mut lines = vec![format!(
             "format {format} (explicit, {}): silhouette error bound {} px",
             path_name(analysis.path),
@@ -183,18 +192,14 @@ fn explain(scene: &FileScene, format: Format, auto: bool) -> Vec<String> {
             ));
         }
         return lines;
-    }
+    };
     let mut lines = vec![format!(
         "format auto -> {format}: the cheapest format whose silhouette error bound is under 1 px ({} px), on the {}",
         bound(analysis.silhouette_bound),
         path_name(analysis.path)
     )];
-    for candidate in CANDIDATE_FORMATS
-        .iter()
-        .copied()
-        .take_while(|&f| f != format)
-    {
-        let verdict = Analysis::new(scene, candidate);
+    for verdict in candidates.iter().take_while(|v| v.format != format) {
+        let candidate = verdict.format;
         lines.push(match verdict.refusal {
             Some(refusal) => format!("  {candidate}: refused: {refusal}"),
             // Correct, but auto prefers the exact span path.
@@ -323,6 +328,8 @@ impl DrawTarget for Row<'_> {
 
 /// What rendering a frame to its file measured.
 struct Frame {
+    /// The analysis of the scene in the format, on the renderer's path.
+    analysis: Analysis,
     /// The rows' render time, without encoding and I/O.
     elapsed: Duration,
     /// Against the f64 reference (`--compare`).
@@ -347,14 +354,14 @@ impl FormatVisitor for RenderIn<'_> {
         let scene = self.scene;
         // Rounding into the format can still refuse a value (a tiny radius
         // that rounds to 0): name it, and a format that holds it.
-        let converted = scene.to_format::<S, SCENE_FILE_CAPACITY>().map_err(|e| {
+        let prepared = Prepared::<S, SCENE_FILE_CAPACITY>::new(scene).map_err(|e| {
             Failure::usage(format_args!(
                 "{e} (in {}); the smallest format that accepts this scene is {}",
                 S::FORMAT,
                 smallest_accepting_format(scene)
             ))
         })?;
-        let renderer = Renderer::new(&converted);
+        let renderer = prepared.renderer();
         let size = renderer.size();
         let mut elapsed = Duration::ZERO;
         let mut checksum = self.checksum.then(FrameChecksum::new);
@@ -375,8 +382,9 @@ impl FormatVisitor for RenderIn<'_> {
         .map_err(Failure::Runtime)?;
         let comparison = self
             .compare
-            .then(|| Comparison::new(&Reference::new(scene), &renderer));
+            .then(|| Comparison::new(&Reference::new(scene), renderer));
         Ok(Frame {
+            analysis: *prepared.analysis(),
             elapsed,
             comparison,
             checksum: checksum.map(|sum| sum.value()),

@@ -664,4 +664,75 @@ mod tests {
             Format::fixed(17, 15).unwrap()
         );
     }
+
+    fn two_spheres() -> Scene<f64, 4> {
+        let mut scene =
+            Scene::<f64, 4>::new(Camera::lecture(16, 12).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
+        for (x, z, r) in [(-0.6, 2.0, 1.2), (0.9, 4.0, 2.5)] {
+            scene
+                .push(Sphere::new(Vec3::new(x, 0.0, z), r, [0.5; 3]).unwrap())
+                .unwrap();
+        }
+        scene
+    }
+
+    /// `auto` analyses each candidate once, in order, and builds no integer
+    /// scene: a candidate's check asks the span path's test only. (Before,
+    /// each candidate on the span path built one.)
+    #[test]
+    fn auto_analyses_each_candidate_once_and_builds_nothing() {
+        let scene = two_spheres();
+        let before = count::so_far();
+        let mut seen = std::vec::Vec::new();
+        let choice = auto_format_with(&scene, |a| seen.push(a.format));
+        let (analyses, builds) = count::so_far();
+        assert_eq!(seen.last(), Some(&choice));
+        assert_eq!(seen, CANDIDATE_FORMATS[..seen.len()]);
+        assert_eq!(Analysis::new(&scene, choice).path, RenderPath::Spans);
+        assert_eq!((analyses - before.0, builds - before.1), (seen.len(), 0));
+
+        // The eye on a sphere's surface: no format can promise a bound, so
+        // `auto` tries all 117 and falls back to f64, still building none.
+        let mut on_eye = scene.clone();
+        on_eye
+            .push(Sphere::new(Vec3::new(0.0, 0.0, 1.0), 2.0, [0.5; 3]).unwrap())
+            .unwrap();
+        let before = count::so_far();
+        assert_eq!(auto_format(&on_eye), Format::F64);
+        let (analyses, builds) = count::so_far();
+        assert_eq!((analyses - before.0, builds - before.1), (117, 0));
+    }
+
+    /// `Prepared` analyses once and builds the integer scene once, in the
+    /// renderer, whose path the analysis takes: the analysis of the same
+    /// candidate that `auto` made.
+    #[test]
+    fn prepared_builds_the_integer_scene_once() {
+        use fixed::types::I16F16;
+        let scene = two_spheres();
+        let before = count::so_far();
+        let prepared = Prepared::<I16F16, 4>::new(&scene).unwrap();
+        let after = count::so_far();
+        assert_eq!((after.0 - before.0, after.1 - before.1), (1, 1));
+        assert_eq!(prepared.renderer().path(), RenderPath::Spans);
+        assert_eq!(*prepared.analysis(), Analysis::new(&scene, I16F16::FORMAT));
+        // The count is the renderer's own build: a renderer builds one.
+        let converted = scene.to_format::<I16F16, 4>().unwrap();
+        let renderer = Renderer::new(&converted);
+        assert_eq!(count::so_far().1 - after.1, 1);
+        let pixels = |r: &Renderer<I16F16, 4>| {
+            let area = embedded_graphics_core::primitives::Rectangle::new(
+                embedded_graphics_core::geometry::Point::zero(),
+                r.size(),
+            );
+            r.colors(&area).collect::<std::vec::Vec<_>>()
+        };
+        assert_eq!(pixels(prepared.renderer()), pixels(&renderer));
+        // A refused format is the conversion's error, as the analysis says.
+        let i2f14 = Format::fixed(2, 14).unwrap();
+        assert_eq!(
+            Prepared::<fixed::types::I2F14, 4>::new(&scene).err(),
+            Analysis::new(&scene, i2f14).refusal
+        );
+    }
 }

@@ -48,7 +48,11 @@ pub(crate) fn from_raw<T: Real>(raw: i64, field: Field) -> Result<T, SceneError>
 /// [`from_raw`] of a point.
 pub(crate) fn from_raw_point<T: Real>(p: [i64; 3], field: Field) -> Result<Vec3<T>, SceneError> {
     let [x, y, z] = p;
-    Ok(Vec3::new(from_raw(x, field)?, from_raw(y, field)?, from_raw(z, field)?))
+    Ok(Vec3::new(
+        from_raw(x, field)?,
+        from_raw(y, field)?,
+        from_raw(z, field)?,
+    ))
 }
 
 /// [`convert_checked`] of a point.
@@ -188,7 +192,12 @@ impl<S: Real> Camera<S> {
     }
 
     /// A camera whose values the caller has checked.
-    pub(crate) const fn from_checked(eye: Vec3<S>, view_plane: [Vec3<S>; 4], width: u32, height: u32) -> Self {
+    pub(crate) const fn from_checked(
+        eye: Vec3<S>,
+        view_plane: [Vec3<S>; 4],
+        width: u32,
+        height: u32,
+    ) -> Self {
         Self {
             eye,
             view_plane,

@@ -78,8 +78,7 @@ mod validate;
 mod vector;
 
 pub use analysis::{
-    Analysis, CANDIDATE_FORMATS, Prepared, auto_format, auto_format_with,
-    smallest_accepting_format,
+    Analysis, CANDIDATE_FORMATS, Prepared, auto_format, auto_format_with, smallest_accepting_format,
 };
 pub use camera::{Camera, MAX_RESOLUTION};
 pub use checksum::FrameChecksum;

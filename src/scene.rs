@@ -186,7 +186,12 @@ impl<S: Real, const N: usize> Scene<S, N> {
             ];
             let cam = &self.camera;
             return Ok(Scene {
-                camera: Camera::from_checked(point(eye, Field::Eye)?, view_plane, cam.width(), cam.height()),
+                camera: Camera::from_checked(
+                    point(eye, Field::Eye)?,
+                    view_plane,
+                    cam.width(),
+                    cam.height(),
+                ),
                 ambient: self.ambient,
                 background: self.background,
                 spheres,

@@ -487,7 +487,10 @@ pub(crate) fn read_exactly<S: Real, const N: usize>(
     };
     let cam = scene.camera();
     let [tl, tr, br, bl] = cam.view_plane();
-    let (eye, plane) = (point(cam.eye())?, [point(tl)?, point(tr)?, point(br)?, point(bl)?]);
+    let (eye, plane) = (
+        point(cam.eye())?,
+        [point(tl)?, point(tr)?, point(br)?, point(bl)?],
+    );
     let camera = (|| {
         let given = plane.map(approx);
         check_camera_given(S::FORMAT, approx(eye), given, cam.width(), cam.height())?;
@@ -508,7 +511,8 @@ pub(crate) fn read_exactly<S: Real, const N: usize>(
     };
     for (i, s) in scene.spheres().iter().enumerate() {
         let (center, radius) = (point(s.center())?, Exact::of(s.radius())?);
-        let (center_field, radius_field) = (Field::SphereCenter(Some(i)), Field::SphereRadius(Some(i)));
+        let (center_field, radius_field) =
+            (Field::SphereCenter(Some(i)), Field::SphereRadius(Some(i)));
         let read = check_sphere_given(Some(i), approx(center), radius.to_f64(), s.ambient())
             .and_then(|()| round(center, center_field))
             .and_then(|c| Ok((c, round_exact(format, radius, radius_field)?)))
@@ -538,9 +542,9 @@ pub(crate) fn read_exactly<S: Real, const N: usize>(
 pub(crate) fn rounded<S: Real>(x: S, format: Format) -> f64 {
     let exact = S::FORMAT.bits() == 64 && format.is_fixed();
     match (Exact::of(x), format.frac_bits()) {
-        (Some(e), Some(frac)) if exact => round_exact(format, e, Field::Eye).map_or(f64::NAN, |raw| {
-            Exact { raw, frac }.to_f64()
-        }),
+        (Some(e), Some(frac)) if exact => {
+            round_exact(format, e, Field::Eye).map_or(f64::NAN, |raw| Exact { raw, frac }.to_f64())
+        }
         _ => format.round(x.to_f64()),
     }
 }
@@ -730,5 +734,118 @@ mod tests {
             check_degenerate_float(zero),
             Err(SceneError::DegenerateViewPlane)
         );
+    }
+
+    /// An `I32F32` scene with a sphere at `(x, y, 3)`, radius 1.
+    fn i32f32_scene(x: i64, y: i64) -> Scene<fixed::types::I32F32, 1> {
+        use fixed::types::I32F32;
+        let n = I32F32::from_num;
+        let mut scene =
+            Scene::new(crate::Camera::lecture(4, 4).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
+        let center = Vec3::new(I32F32::from_bits(x), I32F32::from_bits(y), n(3));
+        scene
+            .push(crate::Sphere::new(center, n(1), [0.5; 3]).unwrap())
+            .unwrap();
+        scene
+    }
+
+    /// `to_format` into every format, for comparing with `check_format`.
+    struct Converts<'a>(&'a Scene<fixed::types::I32F32, 1>);
+
+    impl crate::FormatVisitor for Converts<'_> {
+        type Output = Result<(), SceneError>;
+        fn visit<S: Real>(self) -> Self::Output {
+            self.0.to_format::<S, 1>().map(drop)
+        }
+    }
+
+    /// Raw `2^63 − 8`: `2^31 − 2^−29` in I32F32, 60 significant bits at the
+    /// top of the range. `f64` rounds it up to `2^31`, which I32F32 cannot
+    /// hold: read through `f64`, the scene's own format refused it.
+    #[test]
+    fn a_value_beyond_f64_converts_where_check_format_accepts_it() {
+        use fixed::types::I32F32;
+        let top = i64::MAX - 7;
+        assert_eq!(top.count_ones(), 60);
+        assert_eq!(I32F32::from_bits(top).to_f64(), 2f64.powi(31));
+        let scene = i32f32_scene(top, 0);
+        assert_eq!(scene.check_format(I32F32::FORMAT), Ok(()));
+        assert_eq!(scene.to_format::<I32F32, 1>().as_ref(), Ok(&scene));
+        let mut accepting = 0;
+        for format in crate::CANDIDATE_FORMATS {
+            let check = scene.check_format(format);
+            assert_eq!(
+                check,
+                crate::with_format(format, Converts(&scene)),
+                "{format}"
+            );
+            accepting += usize::from(check.is_ok());
+        }
+        // I32F32 up to I64F0, f32 and f64 (which read it as 2^31).
+        assert_eq!(accepting, 33 + 2);
+        // Rounded once into I33F31: 2^62 − 4 raw, not 2^62.
+        let wider = scene.to_format::<fixed::types::I33F31, 1>().unwrap();
+        assert_eq!(wider.spheres()[0].center().x.to_bits(), (1 << 62) - 4);
+    }
+
+    /// `2^30 + ½ + 2^−32`: rounded once into I32F0 it is `2^30 + 1`; read
+    /// through `f64` first it would be the tie `2^30 + ½`, and then `2^30`.
+    /// The span path reads it the same way.
+    #[test]
+    fn a_value_beyond_f64_is_rounded_once() {
+        use fixed::types::I32F0;
+        let scene = i32f32_scene(0, (1 << 62) + (1 << 31) + 1);
+        let rounded = scene.to_format::<I32F0, 1>().unwrap();
+        assert_eq!(
+            rounded.spheres()[0].center().y,
+            I32F0::from_num((1 << 30) + 1)
+        );
+        assert_eq!(scene.check_format(I32F0::FORMAT), Ok(()));
+        let spans = crate::span::Spans::<1>::for_scene(&scene, I32F0::FORMAT);
+        assert!(spans.is_ok());
+        assert_eq!(
+            spans,
+            crate::span::Spans::for_scene(&rounded, I32F0::FORMAT)
+        );
+    }
+
+    #[test]
+    fn exact_rounding_ties_to_even_and_refuses_past_the_range() {
+        let i8f8 = Format::fixed(8, 8).unwrap();
+        let at = |raw: i64, frac: u8, format| round_exact(format, Exact { raw, frac }, Field::Eye);
+        // Two fraction bits dropped: 0.25 and 0.75 of a unit, and the ties.
+        for (raw, expected) in [
+            (4 * 3 + 1, 3),
+            (4 * 3 + 3, 4),
+            (4 * 3 + 2, 4),
+            (4 * 2 + 2, 2),
+        ] {
+            assert_eq!(at(raw, 10, i8f8), Ok(expected), "{raw}");
+            assert_eq!(at(-raw, 10, i8f8), Ok(-expected), "-{raw}");
+        }
+        // Finer: exact; the top of the range and one step past it.
+        assert_eq!(at(i64::from(i16::MAX), 8, i8f8), Ok(i64::from(i16::MAX)));
+        assert_eq!(at(i64::from(i16::MIN), 8, i8f8), Ok(i64::from(i16::MIN)));
+        assert!(at(i64::from(i16::MAX) + 1, 8, i8f8).is_err());
+        // −128 − 2^−9 is a tie, to the even −128; −128 − 3·2^−9 rounds past it.
+        assert_eq!(
+            at(i64::from(i16::MIN) * 2 - 1, 9, i8f8),
+            Ok(i64::from(i16::MIN))
+        );
+        assert!(at(i64::from(i16::MIN) * 2 - 3, 9, i8f8).is_err());
+        let i0f64 = Format::fixed(0, 64).unwrap();
+        let i64f0 = Format::fixed(64, 0).unwrap();
+        assert_eq!(
+            at(-1, 0, i0f64),
+            Err(SceneError::DoesNotFit {
+                field: Field::Eye,
+                value: -1.0,
+                format: i0f64
+            })
+        );
+        // Sixty-four bits dropped: −½ and −1½ are ties, to 0 and −2.
+        assert_eq!(at(i64::MIN, 64, i64f0), Ok(0));
+        assert_eq!(at(-3, 1, i64f0), Ok(-2));
+        assert_eq!(at(i64::MAX, 0, i64f0), Ok(i64::MAX));
     }
 }
