@@ -611,7 +611,7 @@ pub fn smallest_accepting_format<T: Real, const N: usize>(scene: &Scene<T, N>) -
 
 /// What this thread has computed, for the tests that count it: the
 /// analyses ([`Analysis::on_path`]) and the integer scenes completed for a
-/// renderer (`Spans::with_masks`).
+/// renderer (`Spans::decide` with its masks).
 #[cfg(test)]
 pub(crate) mod count {
     use core::cell::Cell;

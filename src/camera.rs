@@ -6,7 +6,7 @@ use embedded_graphics_core::geometry::Size;
 use crate::error::{Field, SceneError};
 use crate::format::Format;
 use crate::real::Real;
-use crate::validate::{check_camera_given, check_degenerate_fixed, check_degenerate_float};
+use crate::validate::{Points, check_camera_given, check_degenerate_fixed, check_degenerate_float};
 use crate::vector::Vec3;
 
 /// The lecture camera's eye and view-plane corners (TL, TR, BR, BL).
@@ -192,18 +192,31 @@ impl<S: Real> Camera<S> {
     }
 
     /// A camera whose values the caller has checked.
-    pub(crate) const fn from_checked(
-        eye: Vec3<S>,
-        view_plane: [Vec3<S>; 4],
-        width: u32,
-        height: u32,
-    ) -> Self {
+    const fn from_checked(eye: Vec3<S>, view_plane: [Vec3<S>; 4], width: u32, height: u32) -> Self {
         Self {
             eye,
             view_plane,
             width,
             height,
         }
+    }
+
+    /// The camera of raw values of `S` (TL, TR, BR, BL, eye) that
+    /// [`crate::validate::read_exactly`] has checked.
+    pub(crate) fn from_raw_values(
+        raw: Points<i64>,
+        width: u32,
+        height: u32,
+    ) -> Result<Self, SceneError> {
+        let [tl, tr, br, bl, eye] = raw;
+        let view_plane = [
+            from_raw_point(tl, Field::ViewPlane(0))?,
+            from_raw_point(tr, Field::ViewPlane(1))?,
+            from_raw_point(br, Field::ViewPlane(2))?,
+            from_raw_point(bl, Field::ViewPlane(3))?,
+        ];
+        let eye = from_raw_point(eye, Field::Eye)?;
+        Ok(Self::from_checked(eye, view_plane, width, height))
     }
 
     /// The lecture's camera: `e = (0, 0, −1)` and the view plane

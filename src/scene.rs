@@ -176,22 +176,9 @@ impl<S: Real, const N: usize> Scene<S, N> {
                 .map_err(|_| SceneError::CapacityExceeded { capacity: M })
         });
         if let Some(camera) = exact {
-            let [tl, tr, br, bl, eye] = camera?;
-            let point = from_raw_point::<T>;
-            let view_plane = [
-                point(tl, Field::ViewPlane(0))?,
-                point(tr, Field::ViewPlane(1))?,
-                point(br, Field::ViewPlane(2))?,
-                point(bl, Field::ViewPlane(3))?,
-            ];
             let cam = &self.camera;
             return Ok(Scene {
-                camera: Camera::from_checked(
-                    point(eye, Field::Eye)?,
-                    view_plane,
-                    cam.width(),
-                    cam.height(),
-                ),
+                camera: Camera::from_raw_values(camera?, cam.width(), cam.height())?,
                 ambient: self.ambient,
                 background: self.background,
                 spheres,

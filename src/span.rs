@@ -233,33 +233,24 @@ impl<const N: usize> Spans<N> {
     /// The integer scene, or why there is none ([`SpanRefusal`]): a value
     /// that is not an integer multiple of `2^−F` within 32 bits, the eye on
     /// or inside a sphere, or a product of the exact tests that could leave
-    /// [`LIMIT`]. [`Spans::decide`] makes that decision; this adds the
-    /// pairs' disjointness masks, the `O(N²)` part a renderer needs and the
-    /// decision does not.
+    /// [`LIMIT`] ([`Spans::decide`], complete).
     #[cfg(test)]
     pub(crate) fn new<I>(input: &SpanInput, spheres: I) -> Result<Self, SpanRefusal>
     where
         I: IntoIterator<Item = ([f64; 3], f64)>,
     {
-        Self::decide(input, spheres).map(Self::with_masks)
+        Self::decide(input, spheres, true)
     }
 
-    /// The decided integer scene completed for a renderer.
-    fn with_masks(mut self) -> Self {
-        #[cfg(test)]
-        crate::analysis::count::BUILDS.with(|n| n.set(n.get() + 1));
-        self.apart = apart_masks(&self.spheres);
-        self
-    }
-
-    /// The one test of whether the span path applies: the integer scene
-    /// without its pair masks ([`Spans::apart`], empty here), or the
-    /// reason it does not apply. [`Spans::for_scene`] builds on it for the
-    /// renderer, and [`Spans::check_scene`] asks it for the analysis, so
-    /// they cannot disagree.
+    /// The one test of whether the span path applies: the integer scene,
+    /// or the reason it does not apply. With `masks` it is complete for a
+    /// renderer ([`Spans::for_scene`]); without, the pairs' disjointness
+    /// masks ([`Spans::apart`]) stay empty, the `O(N²)` part that the
+    /// decision does not need ([`Spans::check_scene`], for the analysis).
+    /// One test either way, so renderer and analysis cannot disagree.
     // Once per scene: kept out of line, for flash.
     #[inline(never)]
-    fn decide<I>(input: &SpanInput, spheres: I) -> Result<Self, SpanRefusal>
+    fn decide<I>(input: &SpanInput, spheres: I, masks: bool) -> Result<Self, SpanRefusal>
     where
         I: IntoIterator<Item = ([f64; 3], f64)>,
     {
@@ -357,8 +348,14 @@ impl<const N: usize> Spans<N> {
             origin,
             across,
             down,
+            apart: if masks {
+                #[cfg(test)]
+                crate::analysis::count::BUILDS.with(|n| n.set(n.get() + 1));
+                apart_masks(&out)
+            } else {
+                Vec::new()
+            },
             spheres: out,
-            apart: Vec::new(),
         })
     }
 
@@ -370,7 +367,7 @@ impl<const N: usize> Spans<N> {
         scene: &Scene<T, N>,
         format: Format,
     ) -> Result<Self, SpanRefusal> {
-        Self::with_input(scene, format).map(Self::with_masks)
+        Self::with_input(scene, format, true)
     }
 
     /// Whether the span path applies to `scene` in `format`, or why not:
@@ -381,11 +378,15 @@ impl<const N: usize> Spans<N> {
         scene: &Scene<T, N>,
         format: Format,
     ) -> Result<(), SpanRefusal> {
-        Self::with_input(scene, format).map(drop)
+        Self::with_input(scene, format, false).map(drop)
     }
 
     /// [`Spans::decide`] of `scene`'s values rounded to `format`.
-    fn with_input<T: Real>(scene: &Scene<T, N>, format: Format) -> Result<Self, SpanRefusal> {
+    fn with_input<T: Real>(
+        scene: &Scene<T, N>,
+        format: Format,
+        masks: bool,
+    ) -> Result<Self, SpanRefusal> {
         let frac = format.frac_bits().ok_or(SpanRefusal::NotNarrowFixedPoint)?;
         if format.bits() > 32 {
             return Err(SpanRefusal::NotNarrowFixedPoint);
@@ -406,7 +407,7 @@ impl<const N: usize> Spans<N> {
             .spheres()
             .iter()
             .map(|s| (round(s.center()), rounded(s.radius(), format)));
-        Self::decide(&input, spheres)
+        Self::decide(&input, spheres, masks)
     }
 
     /// The direction `D(row, col)`; within ±`d_max` inside the grid.

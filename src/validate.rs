@@ -477,61 +477,86 @@ pub(crate) fn read_exactly<S: Real, const N: usize>(
         return None;
     }
     let point = |v: Vec3<S>| Some([Exact::of(v.x)?, Exact::of(v.y)?, Exact::of(v.z)?]);
-    let approx = |p: [Exact; 3]| Vec3::new(p[0].to_f64(), p[1].to_f64(), p[2].to_f64());
-    let round = |p: [Exact; 3], field: Field| -> Result<[i64; 3], SceneError> {
-        Ok([
-            round_exact(format, p[0], field)?,
-            round_exact(format, p[1], field)?,
-            round_exact(format, p[2], field)?,
-        ])
-    };
     let cam = scene.camera();
     let [tl, tr, br, bl] = cam.view_plane();
-    let (eye, plane) = (
-        point(cam.eye())?,
-        [point(tl)?, point(tr)?, point(br)?, point(bl)?],
-    );
-    let camera = (|| {
-        let given = plane.map(approx);
-        check_camera_given(S::FORMAT, approx(eye), given, cam.width(), cam.height())?;
-        let eye = round(eye, Field::Eye)?;
-        let [tl, tr, br, bl] = plane;
-        let raw = [
-            round(tl, Field::ViewPlane(0))?,
-            round(tr, Field::ViewPlane(1))?,
-            round(br, Field::ViewPlane(2))?,
-            round(bl, Field::ViewPlane(3))?,
-            eye,
-        ];
-        check_degenerate_fixed(raw, format.bits() <= 32)?;
-        Ok(raw)
-    })();
-    let Ok(camera) = camera else {
-        return Some(camera);
-    };
+    let plane = [point(tl)?, point(tr)?, point(br)?, point(bl)?];
+    let (width, height) = (cam.width(), cam.height());
+    let camera =
+        match check_camera_exact(format, S::FORMAT, point(cam.eye())?, plane, width, height) {
+            Ok(camera) => camera,
+            Err(e) => return Some(Err(e)),
+        };
     for (i, s) in scene.spheres().iter().enumerate() {
         let (center, radius) = (point(s.center())?, Exact::of(s.radius())?);
-        let (center_field, radius_field) =
-            (Field::SphereCenter(Some(i)), Field::SphereRadius(Some(i)));
-        let read = check_sphere_given(Some(i), approx(center), radius.to_f64(), s.ambient())
-            .and_then(|()| round(center, center_field))
-            .and_then(|c| Ok((c, round_exact(format, radius, radius_field)?)))
-            .and_then(|(c, r)| {
-                if r > 0 {
-                    sphere(i, c, r, s.ambient())
-                } else {
-                    Err(SceneError::RadiusRoundsToZero {
-                        field: radius_field,
-                        value: radius.to_f64(),
-                        format,
-                    })
-                }
-            });
+        let read = check_sphere_exact(format, i, center, radius, s.ambient())
+            .and_then(|(center, radius)| sphere(i, center, radius, s.ambient()));
         if let Err(e) = read {
             return Some(Err(e));
         }
     }
     Some(Ok(camera))
+}
+
+/// The nearest `f64` of each coordinate.
+fn approx(p: [Exact; 3]) -> Vec3<f64> {
+    Vec3::new(p[0].to_f64(), p[1].to_f64(), p[2].to_f64())
+}
+
+/// [`round_exact`] of each coordinate.
+fn round_point(format: Format, p: [Exact; 3], field: Field) -> Result<[i64; 3], SceneError> {
+    Ok([
+        round_exact(format, p[0], field)?,
+        round_exact(format, p[1], field)?,
+        round_exact(format, p[2], field)?,
+    ])
+}
+
+/// [`check_camera`] of exact values given in the 64-bit fixed-point format
+/// `given` for the fixed-point `format`, in its order: the rounded raw values (TL,
+/// TR, BR, BL, eye).
+fn check_camera_exact(
+    format: Format,
+    given: Format,
+    eye: [Exact; 3],
+    view_plane: [[Exact; 3]; 4],
+    width: u32,
+    height: u32,
+) -> Result<Points<i64>, SceneError> {
+    check_camera_given(given, approx(eye), view_plane.map(approx), width, height)?;
+    let eye = round_point(format, eye, Field::Eye)?;
+    let [tl, tr, br, bl] = view_plane;
+    let raw = [
+        round_point(format, tl, Field::ViewPlane(0))?,
+        round_point(format, tr, Field::ViewPlane(1))?,
+        round_point(format, br, Field::ViewPlane(2))?,
+        round_point(format, bl, Field::ViewPlane(3))?,
+        eye,
+    ];
+    check_degenerate_fixed(raw, format.bits() <= 32)?;
+    Ok(raw)
+}
+
+/// [`check_sphere`] of exact values for the fixed-point `format`, in its
+/// order: the rounded raw centre and radius of sphere `index`.
+fn check_sphere_exact(
+    format: Format,
+    index: usize,
+    center: [Exact; 3],
+    radius: Exact,
+    ambient: [f64; 3],
+) -> Result<([i64; 3], i64), SceneError> {
+    let index = Some(index);
+    let radius_field = Field::SphereRadius(index);
+    check_sphere_given(index, approx(center), radius.to_f64(), ambient)?;
+    let center = round_point(format, center, Field::SphereCenter(index))?;
+    match round_exact(format, radius, radius_field)? {
+        rounded if rounded > 0 => Ok((center, rounded)),
+        _ => Err(SceneError::RadiusRoundsToZero {
+            field: radius_field,
+            value: radius.to_f64(),
+            format,
+        }),
+    }
 }
 
 /// `x` rounded to nearest in `format` as the conversion rounds it (exactly
@@ -542,6 +567,7 @@ pub(crate) fn read_exactly<S: Real, const N: usize>(
 pub(crate) fn rounded<S: Real>(x: S, format: Format) -> f64 {
     let exact = S::FORMAT.bits() == 64 && format.is_fixed();
     match (Exact::of(x), format.frac_bits()) {
+        // The field only names an error, which NaN stands for here.
         (Some(e), Some(frac)) if exact => {
             round_exact(format, e, Field::Eye).map_or(f64::NAN, |raw| Exact { raw, frac }.to_f64())
         }
