@@ -59,7 +59,7 @@
 //!
 //! - **The exact span path.** Where the renderer takes
 //!   [`RenderPath::Spans`] (decided here by the same test the renderer
-//!   makes), its image is the exact image of the scene's values in the
+//!   makes, or taken from the renderer itself by [`Prepared`]), its image is the exact image of the scene's values in the
 //!   format: every arithmetic term above is zero, and only the rounding of
 //!   the inputs remains, in the sphere, pair and near-surface terms alike.
 //!
@@ -91,7 +91,7 @@
 use crate::error::SceneError;
 use crate::format::Format;
 use crate::real::{Real, pow2_f64};
-use crate::render::{RenderPath, fit_shift};
+use crate::render::{RenderPath, Renderer, fit_shift};
 use crate::scene::Scene;
 use crate::span::Spans;
 use crate::vector::Vec3;
@@ -273,18 +273,36 @@ impl Analysis {
     /// When `format` differs from the scene's own, the rounding of each
     /// input into `format` is part of the bound: the reference is the
     /// scene as given.
+    ///
+    /// This is the check of one candidate format, as [`auto_format`] makes
+    /// it: the path is decided by the span path's own test, without
+    /// building what only a renderer needs. To render what was analysed,
+    /// [`Prepared::new`] converts the scene, builds the renderer and takes
+    /// the path from it, once.
     pub fn new<T: Real, const N: usize, const L: usize>(
         scene: &Scene<T, N, L>,
         format: Format,
     ) -> Self {
+        let path = match Spans::check_scene(scene, format) {
+            Ok(()) => RenderPath::Spans,
+            Err(reason) => RenderPath::PerPixel { reason },
+        };
+        Self::on_path(scene, format, path)
+    }
+
+    /// The analysis of `scene` in `format` when the renderer takes `path`
+    /// (which [`Analysis::new`] and [`Prepared::new`] decide).
+    fn on_path<T: Real, const N: usize, const L: usize>(
+        scene: &Scene<T, N, L>,
+        format: Format,
+        path: RenderPath,
+    ) -> Self {
+        #[cfg(test)]
+        count::ANALYSES.with(|n| n.set(n.get() + 1));
         let input_rounding = T::FORMAT != format;
         let refusal = scene.check_format(format).err();
         let camera = scene.camera();
         let view = View::new(camera);
-        let path = match Spans::for_scene(scene, format) {
-            Ok(_) => RenderPath::Spans,
-            Err(reason) => RenderPath::PerPixel { reason },
-        };
         let rd = match path {
             RenderPath::Spans => Rounding::EXACT,
             RenderPath::PerPixel { .. } => Rounding::new(format),
@@ -550,6 +568,66 @@ fn color_error<T: Real, const N: usize, const L: usize>(
     SAFETY * worst
 }
 
+/// A scene converted to the format `S` and prepared for rendering, with
+/// its analysis in that format: the integer scene of the span path is built
+/// once, by the renderer, and the analysis takes the path from it.
+///
+/// Plain data: no heap, and nothing to go wrong but the conversion, whose
+/// error ([`Scene::to_format`]'s, which [`Scene::check_format`] and
+/// [`Analysis::refusal`] give too) comes back.
+///
+/// ```
+/// use embedded_graphics::mock_display::MockDisplay;
+/// use embedded_graphics::pixelcolor::Rgb888;
+/// use fixed::types::I16F16;
+/// use fixray::{Analysis, Camera, Prepared, RenderPath, Scene, Sphere, Vec3};
+///
+/// let mut scene = Scene::<f64, 2>::new(Camera::lecture(4, 4)?, [1.0; 3], [0.0; 3])?;
+/// scene.push(Sphere::new(Vec3::new(0.0, 0.0, 3.0), 2.0, [1.0, 0.0, 0.0])?)?;
+/// let prepared = Prepared::<I16F16, 2>::new(&scene)?;
+/// // The analysis `auto_format` makes of the candidate, on the renderer's own path.
+/// assert_eq!(*prepared.analysis(), Analysis::new(&scene, "i16f16".parse().unwrap()));
+/// assert_eq!(prepared.renderer().path(), RenderPath::Spans);
+/// let mut display = MockDisplay::<Rgb888>::new();
+/// prepared.renderer().draw(&mut display)?;
+/// display.assert_pattern(&["KKKK", "KRRK", "KRRK", "KKKK"]);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Prepared<S, const N: usize, const L: usize = 0> {
+    analysis: Analysis,
+    renderer: Renderer<S, N, L>,
+}
+
+impl<S: Real, const N: usize, const L: usize> Prepared<S, N, L> {
+    /// Converts `scene` into `S` ([`Scene::to_format`]), prepares its
+    /// renderer ([`Renderer::new`], which decides the path and builds the
+    /// span path's integer scene where it applies), and analyses `scene`
+    /// in `S`'s format on that path: as [`Analysis::new`], with the
+    /// rounding of the inputs into `S` in the bound.
+    pub fn new<T: Real>(scene: &Scene<T, N, L>) -> Result<Self, SceneError> {
+        let converted = scene.to_format::<S, N>()?;
+        let renderer = Renderer::new(&converted);
+        let analysis = Analysis::on_path(scene, S::FORMAT, renderer.path());
+        Ok(Self { analysis, renderer })
+    }
+
+    /// The analysis of the scene as given, in `S`'s format.
+    pub const fn analysis(&self) -> &Analysis {
+        &self.analysis
+    }
+
+    /// The renderer of the converted scene.
+    pub const fn renderer(&self) -> &Renderer<S, N, L> {
+        &self.renderer
+    }
+
+    /// The renderer, for a caller that keeps it (the analysis is `Copy`).
+    pub fn into_renderer(self) -> Renderer<S, N, L> {
+        self.renderer
+    }
+}
+
 /// The widening of a sphere's silhouette cone when the ray's distance to
 /// the centre is off by `error.sil` (its depth error for an eye near the
 /// surface), as an angle.
@@ -660,9 +738,33 @@ const fn candidates() -> [Format; 117] {
 /// # Ok::<(), fixray::SceneError>(())
 /// ```
 pub fn auto_format<T: Real, const N: usize, const L: usize>(scene: &Scene<T, N, L>) -> Format {
+    auto_format_with(scene, |_| ())
+}
+
+/// [`auto_format`], handing each candidate's analysis to `seen` as it is
+/// made, in [`CANDIDATE_FORMATS`] order: so that a caller that reports the
+/// candidates (`render --explain`) analyses each once. Each is checked by
+/// [`Analysis::new`], which decides the path without building the span
+/// path's integer scene.
+///
+/// ```
+/// use fixray::{auto_format, auto_format_with, Camera, Scene, Sphere, Vec3};
+/// let mut scene = Scene::<f64, 1>::new(Camera::lecture(64, 64)?, [1.0; 3], [0.0; 3])?;
+/// scene.push(Sphere::new(Vec3::new(0.0, 0.0, 3.0), 1.0, [0.5; 3])?)?;
+/// let mut refused = 0;
+/// let choice = auto_format_with(&scene, |a| refused += usize::from(!a.accepted()));
+/// assert_eq!(choice, auto_format(&scene));
+/// assert!(refused > 0); // i0f16 cannot hold the eye
+/// # Ok::<(), fixray::SceneError>(())
+/// ```
+pub fn auto_format_with<T: Real, const N: usize, const L: usize>(
+    scene: &Scene<T, N, L>,
+    mut seen: impl FnMut(&Analysis),
+) -> Format {
     let mut per_pixel = None;
     for format in CANDIDATE_FORMATS {
         let analysis = Analysis::new(scene, format);
+        seen(&analysis);
         if analysis.correct() {
             if analysis.path == RenderPath::Spans {
                 return format;
@@ -683,6 +785,24 @@ pub fn smallest_accepting_format<T: Real, const N: usize, const L: usize>(
         .copied()
         .find(|&f| scene.check_format(f).is_ok())
         .unwrap_or(Format::F64)
+}
+
+/// What this thread has computed, for the tests that count it: the
+/// analyses ([`Analysis::on_path`]) and the integer scenes completed for a
+/// renderer (`Spans::decide` with its masks).
+#[cfg(test)]
+pub(crate) mod count {
+    use core::cell::Cell;
+
+    std::thread_local! {
+        pub(crate) static ANALYSES: Cell<usize> = const { Cell::new(0) };
+        pub(crate) static BUILDS: Cell<usize> = const { Cell::new(0) };
+    }
+
+    /// (analyses, integer scenes) so far.
+    pub(crate) fn so_far() -> (usize, usize) {
+        (ANALYSES.with(Cell::get), BUILDS.with(Cell::get))
+    }
 }
 
 #[cfg(test)]
@@ -720,6 +840,77 @@ mod tests {
         assert_eq!(
             smallest_accepting_format(&scene),
             Format::fixed(17, 15).unwrap()
+        );
+    }
+
+    fn two_spheres() -> Scene<f64, 4> {
+        let mut scene =
+            Scene::<f64, 4>::new(Camera::lecture(16, 12).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
+        for (x, z, r) in [(-0.6, 2.0, 1.2), (0.9, 4.0, 2.5)] {
+            scene
+                .push(Sphere::new(Vec3::new(x, 0.0, z), r, [0.5; 3]).unwrap())
+                .unwrap();
+        }
+        scene
+    }
+
+    /// `auto` analyses each candidate once, in order, and builds no integer
+    /// scene: a candidate's check asks the span path's test only. (Before,
+    /// each candidate on the span path built one.)
+    #[test]
+    fn auto_analyses_each_candidate_once_and_builds_nothing() {
+        let scene = two_spheres();
+        let before = count::so_far();
+        let mut seen = std::vec::Vec::new();
+        let choice = auto_format_with(&scene, |a| seen.push(a.format));
+        let (analyses, builds) = count::so_far();
+        assert_eq!(seen.last(), Some(&choice));
+        assert_eq!(seen, CANDIDATE_FORMATS[..seen.len()]);
+        assert_eq!(Analysis::new(&scene, choice).path, RenderPath::Spans);
+        assert_eq!((analyses - before.0, builds - before.1), (seen.len(), 0));
+
+        // The eye on a sphere's surface: no format can promise a bound, so
+        // `auto` tries all 117 and falls back to f64, still building none.
+        let mut on_eye = scene.clone();
+        on_eye
+            .push(Sphere::new(Vec3::new(0.0, 0.0, 1.0), 2.0, [0.5; 3]).unwrap())
+            .unwrap();
+        let before = count::so_far();
+        assert_eq!(auto_format(&on_eye), Format::F64);
+        let (analyses, builds) = count::so_far();
+        assert_eq!((analyses - before.0, builds - before.1), (117, 0));
+    }
+
+    /// `Prepared` analyses once and builds the integer scene once, in the
+    /// renderer, whose path the analysis takes: the analysis of the same
+    /// candidate that `auto` made.
+    #[test]
+    fn prepared_builds_the_integer_scene_once() {
+        use fixed::types::I16F16;
+        let scene = two_spheres();
+        let before = count::so_far();
+        let prepared = Prepared::<I16F16, 4>::new(&scene).unwrap();
+        let after = count::so_far();
+        assert_eq!((after.0 - before.0, after.1 - before.1), (1, 1));
+        assert_eq!(prepared.renderer().path(), RenderPath::Spans);
+        assert_eq!(*prepared.analysis(), Analysis::new(&scene, I16F16::FORMAT));
+        // The count is the renderer's own build: a renderer builds one.
+        let converted = scene.to_format::<I16F16, 4>().unwrap();
+        let renderer = Renderer::new(&converted);
+        assert_eq!(count::so_far().1 - after.1, 1);
+        let pixels = |r: &Renderer<I16F16, 4>| {
+            let area = embedded_graphics_core::primitives::Rectangle::new(
+                embedded_graphics_core::geometry::Point::zero(),
+                r.size(),
+            );
+            r.colors(&area).collect::<std::vec::Vec<_>>()
+        };
+        assert_eq!(pixels(prepared.renderer()), pixels(&renderer));
+        // A refused format is the conversion's error, as the analysis says.
+        let i2f14 = Format::fixed(2, 14).unwrap();
+        assert_eq!(
+            Prepared::<fixed::types::I2F14, 4>::new(&scene).err(),
+            Analysis::new(&scene, i2f14).refusal
         );
     }
 }

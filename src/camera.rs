@@ -6,7 +6,7 @@ use embedded_graphics_core::geometry::Size;
 use crate::error::{Field, SceneError};
 use crate::format::Format;
 use crate::real::Real;
-use crate::validate::{check_camera_given, check_degenerate_fixed, check_degenerate_float};
+use crate::validate::{Points, check_camera_given, check_degenerate_fixed, check_degenerate_float};
 use crate::vector::Vec3;
 
 /// The lecture camera's eye and view-plane corners (TL, TR, BR, BL).
@@ -32,6 +32,27 @@ pub(crate) fn convert_checked<T: Real>(x: f64, field: Field) -> Result<T, SceneE
         value: x,
         format: T::FORMAT,
     })
+}
+
+/// The value of raw integer `raw` in `T`, for a raw value already checked
+/// to fit (see [`crate::validate::read_exactly`]): as [`convert_checked`],
+/// the error is only the panic-free way to say that none fails.
+pub(crate) fn from_raw<T: Real>(raw: i64, field: Field) -> Result<T, SceneError> {
+    T::checked_from_raw_bits(raw).ok_or(SceneError::DoesNotFit {
+        field,
+        value: raw as f64 * crate::real::pow2_f64(-i32::from(T::FORMAT.frac_bits().unwrap_or(0))),
+        format: T::FORMAT,
+    })
+}
+
+/// [`from_raw`] of a point.
+pub(crate) fn from_raw_point<T: Real>(p: [i64; 3], field: Field) -> Result<Vec3<T>, SceneError> {
+    let [x, y, z] = p;
+    Ok(Vec3::new(
+        from_raw(x, field)?,
+        from_raw(y, field)?,
+        from_raw(z, field)?,
+    ))
 }
 
 /// [`convert_checked`] of a point.
@@ -178,6 +199,24 @@ impl<S: Real> Camera<S> {
             width,
             height,
         }
+    }
+
+    /// The camera of raw values of `S` (TL, TR, BR, BL, eye) that
+    /// [`crate::validate::read_exactly`] has checked.
+    pub(crate) fn from_raw_values(
+        raw: Points<i64>,
+        width: u32,
+        height: u32,
+    ) -> Result<Self, SceneError> {
+        let [tl, tr, br, bl, eye] = raw;
+        let view_plane = [
+            from_raw_point(tl, Field::ViewPlane(0))?,
+            from_raw_point(tr, Field::ViewPlane(1))?,
+            from_raw_point(br, Field::ViewPlane(2))?,
+            from_raw_point(bl, Field::ViewPlane(3))?,
+        ];
+        let eye = from_raw_point(eye, Field::Eye)?;
+        Ok(Self::from_checked(eye, view_plane, width, height))
     }
 
     /// The lecture's camera: `e = (0, 0, −1)` and the view plane

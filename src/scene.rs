@@ -3,7 +3,7 @@
 
 use heapless::Vec;
 
-use crate::camera::{Camera, convert_checked, convert_point};
+use crate::camera::{Camera, convert_checked, convert_point, from_raw, from_raw_point};
 use crate::error::{Field, SceneError};
 use crate::format::Format;
 use crate::light::Light;
@@ -11,7 +11,7 @@ use crate::real::Real;
 use crate::sphere::{Sphere, color_to_f32};
 use crate::validate::{
     check_camera, check_light, check_light_given, check_sphere, check_sphere_given,
-    check_unit_color,
+    check_unit_color, read_exactly, read_light_exactly,
 };
 use crate::vector::Vec3;
 
@@ -173,6 +173,14 @@ impl<S: Real, const N: usize, const L: usize> Scene<S, N, L> {
         if format == S::FORMAT {
             return Ok(());
         }
+        if let Some(read) = read_exactly(self, format, |_, _, _, _| Ok(())) {
+            read?;
+            for (i, light) in self.lights.iter().enumerate() {
+                let field = Field::LightPosition(Some(i));
+                read_light_exactly(light.position(), format, field)?;
+            }
+            return Ok(());
+        }
         let cam = &self.camera;
         check_camera(
             format,
@@ -210,11 +218,14 @@ impl<S: Real, const N: usize, const L: usize> Scene<S, N, L> {
     /// a camera degenerate in the format; or with
     /// [`SceneError::CapacityExceeded`].
     ///
-    /// The values are read through `f64`, which is exact for every format
-    /// but 64-bit fixed point holding values of more than 53 significant
-    /// bits: those are rounded to `f64` first (and one at the very top of
-    /// the range can then be refused even by its own format, which
-    /// [`Scene::check_format`] accepts).
+    /// Each value is rounded once, from its exact value: a scene's own
+    /// format keeps it unchanged. The values are read through `f64`, which
+    /// holds every value of every format but the 64-bit fixed-point values
+    /// of more than 53 significant bits; from a 64-bit fixed-point scene
+    /// into a fixed-point format they are read from their raw integers
+    /// instead, by the same reading as [`Scene::check_format`]'s. (Into
+    /// `f32` such a value is rounded to `f64` first; check and conversion
+    /// read it alike.)
     ///
     /// ```
     /// use fixed::types::I8F8;
@@ -226,6 +237,32 @@ impl<S: Real, const N: usize, const L: usize> Scene<S, N, L> {
     /// # Ok::<(), SceneError>(())
     /// ```
     pub fn to_format<T: Real, const M: usize>(&self) -> Result<Scene<T, M, L>, SceneError> {
+        let mut spheres = Vec::new();
+        let exact = read_exactly(self, T::FORMAT, |i, center, radius, rho| {
+            let center = from_raw_point(center, Field::SphereCenter(Some(i)))?;
+            let radius = from_raw(radius, Field::SphereRadius(Some(i)))?;
+            let diffuse = self.spheres.get(i).map_or([0.0; 3], Sphere::diffuse);
+            spheres
+                .push(Sphere::from_checked(center, radius, rho).with_checked_diffuse(diffuse))
+                .map_err(|_| SceneError::CapacityExceeded { capacity: M })
+        });
+        if let Some(camera) = exact {
+            let cam = &self.camera;
+            let mut scene = Scene {
+                camera: Camera::from_raw_values(camera?, cam.width(), cam.height())?,
+                ambient: self.ambient,
+                background: self.background,
+                spheres,
+                lights: Vec::new(),
+            };
+            for (i, light) in self.lights.iter().enumerate() {
+                let field = Field::LightPosition(Some(i));
+                let raw = read_light_exactly(light.position(), T::FORMAT, field)?;
+                let position = from_raw_point(raw, field)?;
+                scene.push_light(Light::from_checked(position, light.intensity()))?;
+            }
+            return Ok(scene);
+        }
         let cam = &self.camera;
         let mut scene = Scene::convert(
             S::FORMAT,

@@ -19,7 +19,8 @@
 
 use crate::error::{Field, SceneError};
 use crate::format::Format;
-use crate::real::pow2_f64;
+use crate::real::{Real, pow2_f64};
+use crate::scene::Scene;
 use crate::vector::Vec3;
 
 /// The camera's points in the order the checks use: TL, TR, BR, BL, eye.
@@ -415,6 +416,210 @@ pub(crate) fn check_light_given(
     check_unit_color(intensity, Field::LightIntensity(index))
 }
 
+/// A value of a fixed-point format, exactly: `raw·2^−frac`.
+///
+/// `f64` holds every value of every format but the 64-bit fixed-point
+/// values of more than 53 significant bits; the conversion from a 64-bit
+/// fixed-point scene into a fixed-point format reads its values this way
+/// instead ([`read_exactly`]), so that rounding happens once.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Exact {
+    raw: i64,
+    frac: u8,
+}
+
+impl Exact {
+    /// The value of `x`, for a fixed-point `S`; `None` for floats.
+    fn of<S: Real>(x: S) -> Option<Self> {
+        Some(Self {
+            raw: x.raw_bits()?,
+            frac: S::FORMAT.frac_bits()?,
+        })
+    }
+
+    /// The nearest `f64` (as [`Real::to_f64`] reads it): for the checks
+    /// that do not depend on the target format, and for messages.
+    fn to_f64(self) -> f64 {
+        // The cast rounds to nearest; the power of two scales exactly.
+        self.raw as f64 * pow2_f64(-i32::from(self.frac))
+    }
+}
+
+/// `x` rounded to nearest, ties to even (as [`Format::round`] and the
+/// conversions round), in the fixed-point `format`: its raw integer, or
+/// [`SceneError::DoesNotFit`] (also for a floating-point `format`, which
+/// callers never pass).
+pub(crate) fn round_exact(format: Format, x: Exact, field: Field) -> Result<i64, SceneError> {
+    let refused = SceneError::DoesNotFit {
+        field,
+        value: x.to_f64(),
+        format,
+    };
+    let Some(frac) = format.frac_bits() else {
+        return Err(refused);
+    };
+    let raw = i128::from(x.raw);
+    let rounded = match frac.checked_sub(x.frac) {
+        // A finer grid: exact. |raw| ≤ 2^63 and the shift at most 64, so
+        // the result stays within ±2^127 (only −2^127 reaches it).
+        Some(up) => raw << up,
+        None => {
+            // 1..=64 bits dropped: floor, then up past the half, or at the
+            // half to the even neighbour.
+            let down = x.frac - frac;
+            let floor = raw >> down;
+            let rest = raw - (floor << down);
+            let half = 1i128 << (down - 1);
+            if rest > half || (rest == half && floor & 1 == 1) {
+                floor + 1
+            } else {
+                floor
+            }
+        }
+    };
+    let top = 1i128 << (format.bits() - 1);
+    match i64::try_from(rounded) {
+        Ok(raw) if (-top..top).contains(&rounded) => Ok(raw),
+        _ => Err(refused),
+    }
+}
+
+/// The one exact reading of a 64-bit fixed-point scene for a fixed-point
+/// `format`: [`check_camera`]'s and [`check_sphere`]'s checks, in their
+/// order, on the exact values ([`Exact`]) and their exact rounding
+/// ([`round_exact`]). Returns the camera's rounded raw values (TL, TR, BR,
+/// BL, eye) and hands each sphere's (index, centre, radius, `ρa`) to
+/// `sphere`, whose error ends the reading. [`Scene::check_format`] and
+/// [`Scene::to_format`] both read through it, so they agree exactly.
+///
+/// `None` unless `S` is 64-bit fixed point and `format` fixed point: every
+/// other value is exact in `f64`, and read through it.
+pub(crate) fn read_exactly<S: Real, const N: usize, const L: usize>(
+    scene: &Scene<S, N, L>,
+    format: Format,
+    mut sphere: impl FnMut(usize, [i64; 3], i64, [f64; 3]) -> Result<(), SceneError>,
+) -> Option<Result<Points<i64>, SceneError>> {
+    if S::FORMAT.bits() != 64 || !S::FORMAT.is_fixed() || !format.is_fixed() {
+        return None;
+    }
+    let point = |v: Vec3<S>| Some([Exact::of(v.x)?, Exact::of(v.y)?, Exact::of(v.z)?]);
+    let cam = scene.camera();
+    let [tl, tr, br, bl] = cam.view_plane();
+    let plane = [point(tl)?, point(tr)?, point(br)?, point(bl)?];
+    let (width, height) = (cam.width(), cam.height());
+    let camera =
+        match check_camera_exact(format, S::FORMAT, point(cam.eye())?, plane, width, height) {
+            Ok(camera) => camera,
+            Err(e) => return Some(Err(e)),
+        };
+    for (i, s) in scene.spheres().iter().enumerate() {
+        let (center, radius) = (point(s.center())?, Exact::of(s.radius())?);
+        let read = check_sphere_exact(format, i, center, radius, s.ambient())
+            .and_then(|(center, radius)| sphere(i, center, radius, s.ambient()));
+        if let Err(e) = read {
+            return Some(Err(e));
+        }
+    }
+    Some(Ok(camera))
+}
+
+/// A light's position in a 64-bit fixed-point scene ([`read_exactly`]'s
+/// case) rounded exactly into `format`: its raw values, or the error that
+/// it does not fit. Any rounding of a position is a valid light.
+pub(crate) fn read_light_exactly<S: Real>(
+    position: Vec3<S>,
+    format: Format,
+    field: Field,
+) -> Result<[i64; 3], SceneError> {
+    match [
+        Exact::of(position.x),
+        Exact::of(position.y),
+        Exact::of(position.z),
+    ] {
+        [Some(x), Some(y), Some(z)] => round_point(format, [x, y, z], field),
+        // Only floats have no raw value, and they are not read this way.
+        _ => Err(SceneError::NotFinite { field }),
+    }
+}
+
+/// The nearest `f64` of each coordinate.
+fn approx(p: [Exact; 3]) -> Vec3<f64> {
+    Vec3::new(p[0].to_f64(), p[1].to_f64(), p[2].to_f64())
+}
+
+/// [`round_exact`] of each coordinate.
+fn round_point(format: Format, p: [Exact; 3], field: Field) -> Result<[i64; 3], SceneError> {
+    Ok([
+        round_exact(format, p[0], field)?,
+        round_exact(format, p[1], field)?,
+        round_exact(format, p[2], field)?,
+    ])
+}
+
+/// [`check_camera`] of exact values given in the 64-bit fixed-point format
+/// `given` for the fixed-point `format`, in its order: the rounded raw values (TL,
+/// TR, BR, BL, eye).
+fn check_camera_exact(
+    format: Format,
+    given: Format,
+    eye: [Exact; 3],
+    view_plane: [[Exact; 3]; 4],
+    width: u32,
+    height: u32,
+) -> Result<Points<i64>, SceneError> {
+    check_camera_given(given, approx(eye), view_plane.map(approx), width, height)?;
+    let eye = round_point(format, eye, Field::Eye)?;
+    let [tl, tr, br, bl] = view_plane;
+    let raw = [
+        round_point(format, tl, Field::ViewPlane(0))?,
+        round_point(format, tr, Field::ViewPlane(1))?,
+        round_point(format, br, Field::ViewPlane(2))?,
+        round_point(format, bl, Field::ViewPlane(3))?,
+        eye,
+    ];
+    check_degenerate_fixed(raw, format.bits() <= 32)?;
+    Ok(raw)
+}
+
+/// [`check_sphere`] of exact values for the fixed-point `format`, in its
+/// order: the rounded raw centre and radius of sphere `index`.
+fn check_sphere_exact(
+    format: Format,
+    index: usize,
+    center: [Exact; 3],
+    radius: Exact,
+    ambient: [f64; 3],
+) -> Result<([i64; 3], i64), SceneError> {
+    let index = Some(index);
+    let radius_field = Field::SphereRadius(index);
+    check_sphere_given(index, approx(center), radius.to_f64(), ambient)?;
+    let center = round_point(format, center, Field::SphereCenter(index))?;
+    match round_exact(format, radius, radius_field)? {
+        rounded if rounded > 0 => Ok((center, rounded)),
+        _ => Err(SceneError::RadiusRoundsToZero {
+            field: radius_field,
+            value: radius.to_f64(),
+            format,
+        }),
+    }
+}
+
+/// `x` rounded to nearest in `format` as the conversion rounds it (exactly
+/// from the raw value where `S` is 64-bit fixed point and `format` fixed
+/// point, see [`read_exactly`]; through `f64` otherwise), as an `f64`:
+/// exact for every format of at most 32 bits. NaN where an exactly read
+/// value does not fit `format`.
+pub(crate) fn rounded<S: Real>(x: S, format: Format) -> f64 {
+    let exact = S::FORMAT.bits() == 64 && format.is_fixed();
+    match (Exact::of(x), format.frac_bits()) {
+        // The field only names an error, which NaN stands for here.
+        (Some(e), Some(frac)) if exact => {
+            round_exact(format, e, Field::Eye).map_or(f64::NAN, |raw| Exact { raw, frac }.to_f64())
+        }
+        _ => format.round(x.to_f64()),
+    }
+}
+
 /// A signed 256-bit integer in two's complement, little-endian limbs: just
 /// enough for the exact triple product of 64-bit coordinates. Every result
 /// the camera check forms is below 2^195 in magnitude, so the arithmetic
@@ -600,5 +805,118 @@ mod tests {
             check_degenerate_float(zero),
             Err(SceneError::DegenerateViewPlane)
         );
+    }
+
+    /// An `I32F32` scene with a sphere at `(x, y, 3)`, radius 1.
+    fn i32f32_scene(x: i64, y: i64) -> Scene<fixed::types::I32F32, 1> {
+        use fixed::types::I32F32;
+        let n = I32F32::from_num;
+        let mut scene =
+            Scene::new(crate::Camera::lecture(4, 4).unwrap(), [1.0; 3], [0.0; 3]).unwrap();
+        let center = Vec3::new(I32F32::from_bits(x), I32F32::from_bits(y), n(3));
+        scene
+            .push(crate::Sphere::new(center, n(1), [0.5; 3]).unwrap())
+            .unwrap();
+        scene
+    }
+
+    /// `to_format` into every format, for comparing with `check_format`.
+    struct Converts<'a>(&'a Scene<fixed::types::I32F32, 1>);
+
+    impl crate::FormatVisitor for Converts<'_> {
+        type Output = Result<(), SceneError>;
+        fn visit<S: Real>(self) -> Self::Output {
+            self.0.to_format::<S, 1>().map(drop)
+        }
+    }
+
+    /// Raw `2^63 − 8`: `2^31 − 2^−29` in I32F32, 60 significant bits at the
+    /// top of the range. `f64` rounds it up to `2^31`, which I32F32 cannot
+    /// hold: read through `f64`, the scene's own format refused it.
+    #[test]
+    fn a_value_beyond_f64_converts_where_check_format_accepts_it() {
+        use fixed::types::I32F32;
+        let top = i64::MAX - 7;
+        assert_eq!(top.count_ones(), 60);
+        assert_eq!(I32F32::from_bits(top).to_f64(), 2f64.powi(31));
+        let scene = i32f32_scene(top, 0);
+        assert_eq!(scene.check_format(I32F32::FORMAT), Ok(()));
+        assert_eq!(scene.to_format::<I32F32, 1>().as_ref(), Ok(&scene));
+        let mut accepting = 0;
+        for format in crate::CANDIDATE_FORMATS {
+            let check = scene.check_format(format);
+            assert_eq!(
+                check,
+                crate::with_format(format, Converts(&scene)),
+                "{format}"
+            );
+            accepting += usize::from(check.is_ok());
+        }
+        // I32F32 up to I64F0, f32 and f64 (which read it as 2^31).
+        assert_eq!(accepting, 33 + 2);
+        // Rounded once into I33F31: 2^62 − 4 raw, not 2^62.
+        let wider = scene.to_format::<fixed::types::I33F31, 1>().unwrap();
+        assert_eq!(wider.spheres()[0].center().x.to_bits(), (1 << 62) - 4);
+    }
+
+    /// `2^30 + ½ + 2^−32`: rounded once into I32F0 it is `2^30 + 1`; read
+    /// through `f64` first it would be the tie `2^30 + ½`, and then `2^30`.
+    /// The span path reads it the same way.
+    #[test]
+    fn a_value_beyond_f64_is_rounded_once() {
+        use fixed::types::I32F0;
+        let scene = i32f32_scene(0, (1 << 62) + (1 << 31) + 1);
+        let rounded = scene.to_format::<I32F0, 1>().unwrap();
+        assert_eq!(
+            rounded.spheres()[0].center().y,
+            I32F0::from_num((1 << 30) + 1)
+        );
+        assert_eq!(scene.check_format(I32F0::FORMAT), Ok(()));
+        let spans = crate::span::Spans::<1>::for_scene(&scene, I32F0::FORMAT);
+        assert!(spans.is_ok());
+        assert_eq!(
+            spans,
+            crate::span::Spans::for_scene(&rounded, I32F0::FORMAT)
+        );
+    }
+
+    #[test]
+    fn exact_rounding_ties_to_even_and_refuses_past_the_range() {
+        let i8f8 = Format::fixed(8, 8).unwrap();
+        let at = |raw: i64, frac: u8, format| round_exact(format, Exact { raw, frac }, Field::Eye);
+        // Two fraction bits dropped: 0.25 and 0.75 of a unit, and the ties.
+        for (raw, expected) in [
+            (4 * 3 + 1, 3),
+            (4 * 3 + 3, 4),
+            (4 * 3 + 2, 4),
+            (4 * 2 + 2, 2),
+        ] {
+            assert_eq!(at(raw, 10, i8f8), Ok(expected), "{raw}");
+            assert_eq!(at(-raw, 10, i8f8), Ok(-expected), "-{raw}");
+        }
+        // Finer: exact; the top of the range and one step past it.
+        assert_eq!(at(i64::from(i16::MAX), 8, i8f8), Ok(i64::from(i16::MAX)));
+        assert_eq!(at(i64::from(i16::MIN), 8, i8f8), Ok(i64::from(i16::MIN)));
+        assert!(at(i64::from(i16::MAX) + 1, 8, i8f8).is_err());
+        // −128 − 2^−9 is a tie, to the even −128; −128 − 3·2^−9 rounds past it.
+        assert_eq!(
+            at(i64::from(i16::MIN) * 2 - 1, 9, i8f8),
+            Ok(i64::from(i16::MIN))
+        );
+        assert!(at(i64::from(i16::MIN) * 2 - 3, 9, i8f8).is_err());
+        let i0f64 = Format::fixed(0, 64).unwrap();
+        let i64f0 = Format::fixed(64, 0).unwrap();
+        assert_eq!(
+            at(-1, 0, i0f64),
+            Err(SceneError::DoesNotFit {
+                field: Field::Eye,
+                value: -1.0,
+                format: i0f64
+            })
+        );
+        // Sixty-four bits dropped: −½ and −1½ are ties, to 0 and −2.
+        assert_eq!(at(i64::MIN, 64, i64f0), Ok(0));
+        assert_eq!(at(-3, 1, i64f0), Ok(-2));
+        assert_eq!(at(i64::MAX, 0, i64f0), Ok(i64::MAX));
     }
 }
