@@ -1,7 +1,7 @@
 //! Build script: puts the machine's `memory.x` on the linker path and turns
-//! `scenes/bench.toml` into Rust constants plus the number type `Num`
-//! selected by a cargo feature (`auto`: the format `fixray::auto_format`
-//! picks for the scene).
+//! `scenes/bench.toml` (with the feature `lit`, `scenes/lit-bench.toml`)
+//! into Rust constants plus the number type `Num` selected by a cargo
+//! feature (`auto`: the format `fixray::auto_format` picks for the scene).
 
 use std::env;
 use std::fmt::Write as _;
@@ -42,7 +42,16 @@ fn main() -> Result<(), String> {
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rerun-if-changed={memory}");
 
-    let scene_path = manifest.join("..").join("scenes").join("bench.toml");
+    // The lit bench of issue 13 with `lit`; its lights are compiled in and
+    // `LIGHTS` is their number, so an unlit build keeps a scene type with
+    // room for none (`Scene<Num, CAPACITY>`) and none of the shading code.
+    let lit = env::var_os("CARGO_FEATURE_LIT").is_some();
+    let scene_file = if lit {
+        "scenes/lit-bench.toml"
+    } else {
+        "scenes/bench.toml"
+    };
+    let scene_path = manifest.join("..").join(scene_file);
     println!("cargo:rerun-if-changed={}", scene_path.display());
     let scene = fixray::load_scene(&scene_path).map_err(|e| e.to_string())?;
     if scene.spheres().len() > CAPACITY {
@@ -51,6 +60,28 @@ fn main() -> Result<(), String> {
             scene_path.display(),
             scene.spheres().len()
         ));
+    }
+    let lights = if lit { scene.lights().len() } else { 0 };
+    if lit && !scene.is_lit() {
+        return Err(format!("{scene_file}: the lit bench lights nothing"));
+    }
+    // `cfg(baseline)`: a baseline draws instead of the renderer.
+    println!("cargo::rustc-check-cfg=cfg(baseline)");
+    let baseline = baseline_name();
+    if let Some(name) = baseline {
+        println!("cargo::rustc-cfg=baseline");
+        // The ambient-only loops would draw a lit scene unlit, the lit ones
+        // an unlit scene with nothing to shade: neither is a fair anchor.
+        if lit != name.starts_with("lit_") {
+            return Err(format!(
+                "{name} draws {}: enable `lit` only with lit_f32 or lit_f64",
+                if lit {
+                    "the unlit bench"
+                } else {
+                    "the lit bench"
+                }
+            ));
+        }
     }
 
     let format = selected_format(&scene)?;
@@ -67,7 +98,7 @@ fn main() -> Result<(), String> {
         &mut code,
         format!(
             "/// The name of [`Num`]'s format, or of the baseline drawn instead.\npub const FORMAT_NAME: &str = \"{}\";\n",
-            baseline_name().unwrap_or(&format.to_string())
+            baseline.unwrap_or(&format.to_string())
         ),
     );
     w(
@@ -84,7 +115,14 @@ fn main() -> Result<(), String> {
         &mut code,
         format!("/// Sphere capacity of the scene.\npub const CAPACITY: usize = {CAPACITY};\n"),
     );
-    scene_constant(&mut code, "BENCH", "scenes/bench.toml", &scene);
+    w(
+        &mut code,
+        format!(
+            "/// Light capacity of the scene: the lit bench's lights, 0 unlit.\npub const LIGHTS: usize = {lights};\n\
+             /// The scene file compiled in.\npub const SCENE_FILE: &str = \"{scene_file}\";\n"
+        ),
+    );
+    scene_constant(&mut code, "BENCH", scene_file, &scene);
     animation_constant(&mut code, &scene);
     fs::write(out.join("bench_scene.rs"), code).map_err(|e| e.to_string())?;
     write_oled_scene(&manifest, &out)
@@ -92,13 +130,22 @@ fn main() -> Result<(), String> {
 
 /// The baseline feature enabled, if any.
 fn baseline_name() -> Option<&'static str> {
-    ["textbook_f32", "textbook_f64", "textbook_q16"]
-        .into_iter()
-        .find(|name| env::var_os(format!("CARGO_FEATURE_{}", name.to_uppercase())).is_some())
+    [
+        "textbook_f32",
+        "textbook_f64",
+        "textbook_q16",
+        "lit_f32",
+        "lit_f64",
+    ]
+    .into_iter()
+    .find(|name| env::var_os(format!("CARGO_FEATURE_{}", name.to_uppercase())).is_some())
 }
 
-/// The format named by the enabled feature; `auto` asks the analysis.
-fn selected_format<const N: usize>(scene: &Scene<f64, N>) -> Result<Format, String> {
+/// The format named by the enabled feature; `auto` asks the analysis
+/// (for a lit scene, its colour bound too).
+fn selected_format<const N: usize, const L: usize>(
+    scene: &Scene<f64, N, L>,
+) -> Result<Format, String> {
     let enabled = |name: &str| env::var_os(format!("CARGO_FEATURE_{name}")).is_some();
     let mut chosen: Vec<Format> = Vec::new();
     for (feature, name) in FORMAT_FEATURES {
@@ -158,11 +205,11 @@ fn write_oled_scene(manifest: &std::path::Path, out: &std::path::Path) -> Result
 
 /// Appends `pub const NAME: SceneData = …` for `scene`, read from `file`,
 /// with its f64 values printed exactly (`{:?}` round-trips).
-fn scene_constant<const N: usize>(
+fn scene_constant<const N: usize, const L: usize>(
     code: &mut String,
     name: &str,
     file: &str,
-    scene: &Scene<f64, N>,
+    scene: &Scene<f64, N, L>,
 ) {
     let value = scene_value(scene, |_| [0.0; 3]);
     let _ = writeln!(
@@ -181,7 +228,7 @@ const ANIMATION_RADIUS: f64 = 0.2;
 /// Appends `BENCH_ANIMATION`: the bench scene with every sphere moved on a
 /// circle around its place in the x-y plane, one step per frame, each
 /// sphere a step out of phase with the last.
-fn animation_constant<const N: usize>(code: &mut String, scene: &Scene<f64, N>) {
+fn animation_constant<const N: usize, const L: usize>(code: &mut String, scene: &Scene<f64, N, L>) {
     let steps: Vec<String> = (0..ANIMATION_STEPS)
         .map(|step| {
             scene_value(scene, |sphere| {
@@ -204,9 +251,10 @@ fn animation_constant<const N: usize>(code: &mut String, scene: &Scene<f64, N>) 
     );
 }
 
-/// `scene` as a `SceneData` expression, sphere `k` moved by `offset(k)`.
-fn scene_value<const N: usize>(
-    scene: &Scene<f64, N>,
+/// `scene` as a `SceneData` expression, sphere `k` moved by `offset(k)`
+/// (the lights stay).
+fn scene_value<const N: usize, const L: usize>(
+    scene: &Scene<f64, N, L>,
     offset: impl Fn(usize) -> [f64; 3],
 ) -> String {
     let camera = scene.camera();
@@ -226,10 +274,20 @@ fn scene_value<const N: usize>(
         let d = offset(k);
         let _ = writeln!(
             value,
-            "        SphereData {{ center: {}, radius: {:?}, ambient: {} }},",
+            "        SphereData {{ center: {}, radius: {:?}, ambient: {}, diffuse: {} }},",
             c([q.x + d[0], q.y + d[1], q.z + d[2]]),
             s.radius(),
-            c(s.ambient())
+            c(s.ambient()),
+            c(s.diffuse())
+        );
+    }
+    value.push_str("    ],\n    lights: &[\n");
+    for light in scene.lights() {
+        let _ = writeln!(
+            value,
+            "        LightData {{ position: {}, intensity: {} }},",
+            v(light.position()),
+            c(light.intensity())
         );
     }
     value.push_str("    ],\n}");

@@ -52,7 +52,7 @@ fn render(tally: &Tally) -> Option<()> {
     let mut display = Ssd1306::new(interface, DisplaySize128x64, DisplayRotation::Rotate0)
         .into_buffered_graphics_mode();
     display.init().ok()?;
-    let scene = OLED.to_scene::<I16F16, 8>().ok()?;
+    let scene = OLED.to_scene::<I16F16, 8, 0>().ok()?;
     Renderer::new(&scene).draw_dithered(&mut display).ok()?;
     display.flush().ok()
 }

@@ -41,7 +41,7 @@ fn render(tally: &Tally) -> Option<()> {
         .reset_pin(PinShim)
         .init(&mut DelayShim)
         .ok()?;
-    let scene = BENCH.to_scene::<I16F16, 8>().ok()?;
+    let scene = BENCH.to_scene::<I16F16, 8, 0>().ok()?;
     // Streams 128×128 Rgb565 pixels into the panel's window: no frame buffer.
     Renderer::new(&scene).draw(&mut display).ok()
 }

@@ -1,5 +1,6 @@
 //! Support code for running fixray on Cortex-M: the bench scene compiled in
-//! from `scenes/bench.toml`, a `DrawTarget` that hashes the frame instead of
+//! from `scenes/bench.toml` (or, with the feature `lit`, the lit bench
+//! `scenes/lit-bench.toml`), a `DrawTarget` that hashes the frame instead of
 //! storing it, a SysTick instruction counter for QEMU's `-icount`, stack
 //! painting for the peak-stack measurement, a minimal embedded-hal shim
 //! for the display-driver examples, and for the `oled` firmware the
@@ -39,6 +40,17 @@ pub struct SphereData {
     pub radius: f64,
     /// Ambient coefficients `ρa`.
     pub ambient: [f64; 3],
+    /// Diffuse coefficients `ρd` (0 in an unlit scene file).
+    pub diffuse: [f64; 3],
+}
+
+/// A point light of [`SceneData`], in the f64 values of the scene file.
+#[derive(Debug, Clone, Copy)]
+pub struct LightData {
+    /// Position.
+    pub position: [f64; 3],
+    /// Intensity `Ip`.
+    pub intensity: [f64; 3],
 }
 
 /// A scene as constants: the f64 values of the scene file, converted to
@@ -63,21 +75,33 @@ pub struct SceneData {
     pub background: [f64; 3],
     /// The spheres, in drawing-priority order.
     pub spheres: &'static [SphereData],
+    /// The point lights, in file order (none in an unlit scene file).
+    pub lights: &'static [LightData],
 }
 
-// `Num`, `FORMAT_NAME`, `MACHINE`, `CORE_CLOCK_HZ`, `CAPACITY` and `BENCH`,
-// written by build.rs from scenes/bench.toml and the format feature.
+// `Num`, `FORMAT_NAME`, `MACHINE`, `CORE_CLOCK_HZ`, `CAPACITY`, `LIGHTS`,
+// `SCENE_FILE` and `BENCH`, written by build.rs from scenes/bench.toml (or
+// scenes/lit-bench.toml) and the format feature.
 include!(concat!(env!("OUT_DIR"), "/bench_scene.rs"));
 // `OledNum`, `OLED_FORMAT_NAME` and `OLED`, from scenes/oled.toml.
 include!(concat!(env!("OUT_DIR"), "/oled_scene.rs"));
 
 impl SceneData {
-    /// The scene in format `S` with capacity `N`: the library's
-    /// `Scene::from_f64_values`, which `Scene::to_format` uses on the host,
-    /// straight from the constants (no f64 copy of the scene on the stack).
-    pub fn to_scene<S: Real, const N: usize>(&self) -> Result<Scene<S, N>, SceneError> {
+    /// The scene in format `S` with room for `N` spheres and `L` lights:
+    /// the library's `Scene::from_f64_values`, which `Scene::to_format`
+    /// uses on the host, straight from the constants (no f64 copy of the
+    /// scene on the stack); then each sphere's `ρd` by
+    /// `Sphere::with_diffuse` and each light by `Scene::push_light_values`,
+    /// the checks the scene-file loader makes.
+    ///
+    /// With `L = 0` the scene can hold no light, so `ρd` could never be
+    /// used: it is left at 0 and that code is compiled out (a light then
+    /// is `SceneError::LightCapacityExceeded`, as a full list is).
+    pub fn to_scene<S: Real, const N: usize, const L: usize>(
+        &self,
+    ) -> Result<Scene<S, N, L>, SceneError> {
         let v = |[x, y, z]: [f64; 3]| Vec3::new(x, y, z);
-        Scene::from_f64_values(
+        let mut scene = Scene::from_f64_values(
             v(self.eye),
             self.view_plane.map(v),
             self.width,
@@ -87,6 +111,19 @@ impl SceneData {
             self.spheres
                 .iter()
                 .map(|s| (v(s.center), s.radius, s.ambient)),
-        )
+        )?;
+        if L == 0 {
+            return match self.lights {
+                [] => Ok(scene),
+                _ => Err(SceneError::LightCapacityExceeded { capacity: 0 }),
+            };
+        }
+        for (sphere, data) in scene.spheres_mut().iter_mut().zip(self.spheres) {
+            *sphere = sphere.with_diffuse(data.diffuse)?;
+        }
+        for light in self.lights {
+            scene.push_light_values(v(light.position), light.intensity)?;
+        }
+        Ok(scene)
     }
 }

@@ -1,12 +1,14 @@
-//! The bench firmware: renders scenes/bench.toml once, in the format chosen
-//! by a cargo feature, into a target that hashes every pixel, and reports
-//! over semihosting:
+//! The bench firmware: renders scenes/bench.toml (with the feature `lit`,
+//! the lit bench scenes/lit-bench.toml) once, in the format chosen by a
+//! cargo feature, into a target that hashes every pixel, and reports over
+//! semihosting:
 //!
 //! ```text
 //! checksum=0xXXXXXXXX pixels=N
 //! instructions=N per_pixel=X.Y setup=N
 //! stack=N
-//! format=F machine=M calibration_expected=N calibration_measured=N
+//! format=F machine=M scene=FILE silhouette_bound=X color_bound=X
+//! calibration_expected=N calibration_measured=N
 //! ```
 //!
 //! It exits 0 through semihosting; an error or a panic exits non-zero.
@@ -17,17 +19,7 @@
 #![no_main]
 // A frame-only baseline build draws without fixray's setup, which it then
 // leaves unused.
-#![cfg_attr(
-    all(
-        feature = "frame-only",
-        any(
-            feature = "textbook_f32",
-            feature = "textbook_f64",
-            feature = "textbook_q16"
-        )
-    ),
-    allow(dead_code)
-)]
+#![cfg_attr(all(feature = "frame-only", baseline), allow(dead_code))]
 
 use cortex_m_rt::entry;
 #[cfg(not(feature = "frame-only"))]
@@ -40,9 +32,9 @@ use fixray_firmware::hash::{HashTarget, OutOfOrder};
 #[cfg(not(feature = "frame-only"))]
 use fixray_firmware::icount::{self, Counter};
 use fixray_firmware::report::Line;
-use fixray_firmware::{BENCH, CAPACITY, FORMAT_NAME, Num, SceneData};
+use fixray_firmware::{BENCH, CAPACITY, FORMAT_NAME, LIGHTS, Num, SceneData};
 #[cfg(not(feature = "frame-only"))]
-use fixray_firmware::{CORE_CLOCK_HZ, MACHINE, stack};
+use fixray_firmware::{CORE_CLOCK_HZ, MACHINE, SCENE_FILE, stack};
 
 /// Iterations of the calibration loops (2·N instructions each): two
 /// lengths, so that a constant offset and a wrong scale both show; long
@@ -66,8 +58,20 @@ enum Failure {
 struct Frame {
     checksum: u32,
     pixels: u32,
-    /// The analysis' silhouette bound, in millionths of a pixel.
-    bound_micropixels: u64,
+    bounds: Bounds,
+}
+
+/// The analysis' bounds, in millionths (`as` saturates and maps NaN to 0:
+/// a huge bound prints as u64::MAX).
+#[derive(Clone, Copy)]
+// A frame-only build computes them (the setup a user pays) but prints none.
+#[cfg_attr(feature = "frame-only", allow(dead_code))]
+struct Bounds {
+    /// Silhouette error, in millionths of a pixel.
+    silhouette: u64,
+    /// Colour error of lit pixels, in millionths of a channel level (0
+    /// for an unlit scene).
+    color: u64,
 }
 
 #[cfg(not(feature = "frame-only"))]
@@ -124,22 +128,16 @@ fn main() -> ! {
 #[cfg(feature = "frame-only")]
 #[inline(never)]
 fn frame() -> Result<(u32, u32), Failure> {
-    #[cfg(not(any(
-        feature = "textbook_f32",
-        feature = "textbook_f64",
-        feature = "textbook_q16"
-    )))]
+    #[cfg(not(baseline))]
     {
         let (renderer, _) = prepare(&BENCH)?;
         draw(&renderer)
     }
-    #[cfg(any(
-        feature = "textbook_f32",
-        feature = "textbook_f64",
-        feature = "textbook_q16"
-    ))]
+    #[cfg(baseline)]
     {
-        let scene = BENCH.to_scene::<f64, CAPACITY>().map_err(Failure::Scene)?;
+        let scene = BENCH
+            .to_scene::<f64, CAPACITY, LIGHTS>()
+            .map_err(Failure::Scene)?;
         draw_baseline(&scene)
     }
 }
@@ -192,28 +190,22 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
     let (prepared, setup) = counter.measure(|| prepare(&BENCH));
     let setup_stack = painted.peak();
     // Borrowed, not moved: a move would copy the renderer on the stack.
-    let (renderer, bound_micropixels) = match &prepared {
+    let (renderer, bounds) = match &prepared {
         Ok((renderer, bound)) => (renderer, *bound),
         Err(failure) => return Err(*failure),
     };
     // Paint again: the draw's own peak, the prepared renderer held here.
     let repainted = stack::paint();
-    #[cfg(not(any(
-        feature = "textbook_f32",
-        feature = "textbook_f64",
-        feature = "textbook_q16"
-    )))]
+    #[cfg(not(baseline))]
     let (drawn, instructions) = counter.measure(|| draw(renderer));
     // A baseline draws from the f64 scene, converted before the count starts.
-    #[cfg(any(
-        feature = "textbook_f32",
-        feature = "textbook_f64",
-        feature = "textbook_q16"
-    ))]
+    #[cfg(baseline)]
     let (drawn, instructions) = {
         // The prepared renderer only keeps the setup the same as the others'.
         let _ = renderer;
-        let scene = BENCH.to_scene::<f64, CAPACITY>().map_err(Failure::Scene)?;
+        let scene = BENCH
+            .to_scene::<f64, CAPACITY, LIGHTS>()
+            .map_err(Failure::Scene)?;
         counter.measure(|| draw_baseline(&scene))
     };
     let render_stack = repainted.peak();
@@ -223,7 +215,7 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
         frame: Frame {
             checksum,
             pixels,
-            bound_micropixels,
+            bounds,
         },
         instructions,
         setup,
@@ -238,57 +230,57 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
 /// pixels. Each step is a function of its own, so that their temporaries
 /// share stack rather than add up.
 #[inline(never)]
-fn prepare(data: &SceneData) -> Result<(Renderer<Num, CAPACITY>, u64), Failure> {
+fn prepare(data: &SceneData) -> Result<(Renderer<Num, CAPACITY, LIGHTS>, Bounds), Failure> {
     let scene = validate(data)?;
     let bound = analyse(&scene)?;
     Ok((prepare_renderer(&scene), bound))
 }
 
-/// The bench scene in the render's format, validated.
+/// The bench scene in the render's format, validated (with room for the
+/// lit bench's lights, or for none).
 #[inline(never)]
-fn validate(data: &SceneData) -> Result<Scene<Num, CAPACITY>, Failure> {
-    data.to_scene::<Num, CAPACITY>().map_err(Failure::Scene)
+fn validate(data: &SceneData) -> Result<Scene<Num, CAPACITY, LIGHTS>, Failure> {
+    data.to_scene::<Num, CAPACITY, LIGHTS>()
+        .map_err(Failure::Scene)
 }
 
-/// The analysis: refuses a format the scene does not fit, else gives the
-/// silhouette bound in millionths of a pixel.
+/// The analysis: refuses a format the scene does not fit, else gives its
+/// silhouette and colour bounds.
 #[inline(never)]
-fn analyse(scene: &Scene<Num, CAPACITY>) -> Result<u64, Failure> {
+fn analyse(scene: &Scene<Num, CAPACITY, LIGHTS>) -> Result<Bounds, Failure> {
     let analysis = Analysis::new(scene, Num::FORMAT);
     match analysis.refusal {
         Some(refusal) => Err(Failure::Refused(refusal)),
-        // `as` saturates (and maps NaN to 0): a huge bound prints as u64::MAX.
-        None => Ok((analysis.silhouette_bound * 1e6) as u64),
+        None => Ok(Bounds {
+            silhouette: (analysis.silhouette_bound * 1e6) as u64,
+            color: (analysis.color_bound * 1e6) as u64,
+        }),
     }
 }
 
 /// The eye-relative, rescaled scene.
 #[inline(never)]
-fn prepare_renderer(scene: &Scene<Num, CAPACITY>) -> Renderer<Num, CAPACITY> {
+fn prepare_renderer(scene: &Scene<Num, CAPACITY, LIGHTS>) -> Renderer<Num, CAPACITY, LIGHTS> {
     Renderer::new(scene)
 }
 
 /// The render: every pixel, streamed to the hash.
-#[cfg(not(any(
-    feature = "textbook_f32",
-    feature = "textbook_f64",
-    feature = "textbook_q16"
-)))]
+#[cfg(not(baseline))]
 #[inline(never)]
-fn draw(renderer: &Renderer<Num, CAPACITY>) -> Result<(u32, u32), Failure> {
+fn draw(renderer: &Renderer<Num, CAPACITY, LIGHTS>) -> Result<(u32, u32), Failure> {
     let mut target = HashTarget::new(Size::new(BENCH.width, BENCH.height));
     renderer.draw(&mut target).map_err(Failure::Order)?;
     Ok((target.checksum(), target.pixels()))
 }
 
 /// A baseline's render: every pixel, streamed to the hash.
-#[cfg(any(
-    feature = "textbook_f32",
-    feature = "textbook_f64",
-    feature = "textbook_q16"
-))]
+#[cfg(baseline)]
 #[inline(never)]
-fn draw_baseline(scene: &Scene<f64, CAPACITY>) -> Result<(u32, u32), Failure> {
+fn draw_baseline(scene: &Scene<f64, CAPACITY, LIGHTS>) -> Result<(u32, u32), Failure> {
+    #[cfg(feature = "lit_f32")]
+    use fixray::baseline::lit_f32 as textbook;
+    #[cfg(feature = "lit_f64")]
+    use fixray::baseline::lit_f64 as textbook;
     #[cfg(feature = "textbook_f32")]
     use fixray::baseline::textbook_f32 as textbook;
     #[cfg(feature = "textbook_f64")]
@@ -379,16 +371,20 @@ fn report(m: &Measured, calibration: [u64; 2]) {
         .dec(m.draw_stack as u64);
     line.str(" painted=").dec(m.painted as u64);
     line.str(" renderer_bytes=")
-        .dec(core::mem::size_of::<Renderer<Num, CAPACITY>>() as u64);
+        .dec(core::mem::size_of::<Renderer<Num, CAPACITY, LIGHTS>>() as u64);
     line.str(" scene_bytes=")
-        .dec(core::mem::size_of::<Scene<Num, CAPACITY>>() as u64)
+        .dec(core::mem::size_of::<Scene<Num, CAPACITY, LIGHTS>>() as u64)
         .print();
     line.str("format=")
         .str(FORMAT_NAME)
         .str(" machine=")
-        .str(MACHINE);
+        .str(MACHINE)
+        .str(" scene=")
+        .str(SCENE_FILE);
     line.str(" silhouette_bound=")
-        .fixed_point(m.frame.bound_micropixels, 6)
+        .fixed_point(m.frame.bounds.silhouette, 6)
+        .str(" color_bound=")
+        .fixed_point(m.frame.bounds.color, 6)
         .print();
     for (n, measured) in CALIBRATION_ITERATIONS.iter().zip(calibration) {
         line.str("calibration_expected=")

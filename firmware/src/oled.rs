@@ -144,7 +144,9 @@ fn main() -> ! {
 ))]
 #[inline(never)]
 fn frame(display: &mut Display) -> Result<(), &'static str> {
-    let scene = OLED.to_scene::<OledNum, CAPACITY>().map_err(scene_error)?;
+    let scene = OLED
+        .to_scene::<OledNum, CAPACITY, 0>()
+        .map_err(scene_error)?;
     let Ok(()) = Renderer::new(&scene).draw(display);
     Ok(())
 }
@@ -154,7 +156,7 @@ fn frame(display: &mut Display) -> Result<(), &'static str> {
 #[cfg(all(feature = "frame-only", feature = "textbook_f32"))]
 #[inline(never)]
 fn frame(display: &mut Display) -> Result<(), &'static str> {
-    let scene = OLED.to_scene::<f64, CAPACITY>().map_err(scene_error)?;
+    let scene = OLED.to_scene::<f64, CAPACITY, 0>().map_err(scene_error)?;
     let Ok(()) = fixray::baseline::textbook_f32(&scene, display);
     Ok(())
 }
@@ -201,7 +203,9 @@ type Display = Ssd0323<fixray_firmware::lm3s6965::Ssi0, fixray_firmware::lm3s696
 #[cfg(not(any(feature = "textbook_f32", feature = "frame-only")))]
 #[inline(never)]
 fn draw(counter: &Counter, display: &mut Display) -> Result<u64, &'static str> {
-    let scene = OLED.to_scene::<OledNum, CAPACITY>().map_err(scene_error)?;
+    let scene = OLED
+        .to_scene::<OledNum, CAPACITY, 0>()
+        .map_err(scene_error)?;
     let renderer = Renderer::new(&scene);
     let (drawn, instructions) = counter.measure(|| renderer.draw(display));
     let Ok(()) = drawn;
@@ -213,7 +217,7 @@ fn draw(counter: &Counter, display: &mut Display) -> Result<u64, &'static str> {
 #[cfg(all(feature = "textbook_f32", not(feature = "frame-only")))]
 #[inline(never)]
 fn draw(counter: &Counter, display: &mut Display) -> Result<u64, &'static str> {
-    let scene = OLED.to_scene::<f64, CAPACITY>().map_err(scene_error)?;
+    let scene = OLED.to_scene::<f64, CAPACITY, 0>().map_err(scene_error)?;
     let (drawn, instructions) = counter.measure(|| fixray::baseline::textbook_f32(&scene, display));
     let Ok(()) = drawn;
     Ok(instructions)

@@ -36,13 +36,18 @@ impl Line {
         }
     }
 
+    // The appenders are called from dozens of places in a report: one
+    // copy each, not one per call, saves kilobytes of flash.
+
     /// Appends text.
+    #[inline(never)]
     pub fn str(&mut self, s: &str) -> &mut Self {
         s.bytes().for_each(|b| self.byte(b));
         self
     }
 
     /// Appends `n` in decimal.
+    #[inline(never)]
     pub fn dec(&mut self, n: u64) -> &mut Self {
         let mut digits = [0u8; 20]; // u64::MAX has 20 digits
         let mut count = 0;
@@ -63,6 +68,7 @@ impl Line {
 
     /// Appends `n / 10^decimals` with exactly `decimals` digits after the
     /// point (truncated).
+    #[inline(never)]
     pub fn fixed_point(&mut self, n: u64, decimals: u32) -> &mut Self {
         let scale = 10u64.saturating_pow(decimals);
         self.dec(n / scale);
@@ -81,6 +87,7 @@ impl Line {
     }
 
     /// Appends `0x` and `n` as eight lower-case hex digits.
+    #[inline(never)]
     pub fn hex32(&mut self, n: u32) -> &mut Self {
         self.str("0x");
         for shift in (0..8).rev() {
