@@ -4,10 +4,14 @@
 # format, runs each under QEMU with -icount shift=0, compares each checksum
 # with the host's `render --checksum`, runs the panic-free link proof,
 # checks the RAM/flash budgets, builds the display-driver examples and
-# prints the footprint table. Any failure exits non-zero.
+# prints the footprint table. Issue 13: the same for the lit bench
+# (scenes/lit-bench.toml, feature `lit`) in LIT_FORMATS and its
+# straightforward lit loops, counted against them. Any failure exits
+# non-zero.
 #
 #   bash firmware/ci.sh            # from anywhere
 #   FORMATS="i16f16 f32" bash firmware/ci.sh   # a subset
+#   LIT_FORMATS="auto" bash firmware/ci.sh     # a subset of the lit formats
 set -euo pipefail
 
 FW="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -18,6 +22,13 @@ read -r -a FORMATS <<<"${FORMATS:-f32 i8f8 i16f16 i12f20 i32f32 auto}"
 # Formats whose firmware checksum must equal the host's: fixed point is
 # deterministic integer arithmetic. f32 is reported, not required.
 is_fixed() { [[ "$1" == i*f* ]]; }
+# The lit bench (issue 13): every format of the firmware but f64, each
+# fixed one required to draw the host's frame in that format (i8f8 draws
+# one, though its colour bound is hundreds of levels); then the
+# straightforward lit loops its counts are against.
+ALL_LIT_FORMATS="f32 i8f8 i16f16 i12f20 i32f32 auto"
+read -r -a LIT_FORMATS <<<"${LIT_FORMATS:-$ALL_LIT_FORMATS}"
+LIT_BASELINES=(lit_f32 lit_f64)
 
 # Budgets (bytes), i16f16 on thumbv6m with room for 8 spheres, set from
 # measured values plus a small margin (see README.md for the numbers):
@@ -37,6 +48,11 @@ BUDGET_FLASH=${BUDGET_FLASH:-81000}
 # Issue 10's targets for the `auto` bench firmware, reported, not enforced.
 TARGET_FLASH=32768
 TARGET_STACK=2048
+# Issue 13's targets on the lit bench, reported, not enforced: `auto`'s
+# whole-run instructions per pixel at most this fraction of the
+# straightforward f32 lit loop's (soft float on the M0, hard on the M4F).
+LIT_TARGET_M0="1/10"
+LIT_TARGET_M4F="1/1"
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
 machine_of() { case "$1" in thumbv6m*) echo microbit ;; *) echo mps2-an386 ;; esac; }
@@ -142,12 +158,43 @@ done
 shares="$(field setup_share "$OUT/animated-thumbv6m-none-eabi.log" | tr -d %) % on the Cortex-M0 and $(field setup_share "$OUT/animated-thumbv7em-none-eabihf.log" | tr -d %) % on the Cortex-M4F"
 grep -q "$shares" "$ROOT/README.md" || fail "README.md should say \"$shares\" (the animated bench)"
 
+echo "== the lit bench (issue 13): whole-run counts and QEMU runs"
+# `--features lit,B`: scenes/lit-bench.toml compiled in. Each build is
+# counted whole (frame-only, the TCG plugin) and run with its report
+# (-icount shift=0, calibration checked), as the unlit builds above.
+for target in "${TARGETS[@]}"; do
+    machine="$(machine_of "$target")"
+    for build in "${LIT_BASELINES[@]}" "${LIT_FORMATS[@]}"; do
+        cargo build --quiet --release --target "$target" --features "lit,$build,frame-only" --bin bench
+        elf="$OUT/frame-$target-lit-$build.elf"
+        cp "target/$target/release/bench" "$elf"
+        count="$OUT/count-$target-lit-$build.log"
+        count_run "$machine" "$elf" "$count"
+        grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$count" || fail "$count: no checksum line"
+        cargo build --quiet --release --target "$target" --features "lit,$build" --bin bench
+        elf="$OUT/bench-lit-$target-$build.elf"
+        cp "target/$target/release/bench" "$elf"
+        log="$OUT/lit-$target-$build.log"
+        run_qemu "$machine" "$elf" "$log"
+        grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$log" || fail "$log: no checksum line"
+        grep -q 'scene=scenes/lit-bench.toml' "$log" || fail "$log: not the lit bench"
+        while read -r expected measured; do
+            ((measured - expected <= 125 && expected - measured <= 125)) ||
+                fail "$log: calibration loop of $expected instructions measured $measured"
+        done < <(sed -n 's/^calibration_expected=\([0-9]*\) calibration_measured=\([0-9]*\)$/\1 \2/p' "$log")
+        [[ "$(field checksum "$count")" == "$(field checksum "$log")" ]] ||
+            fail "$target lit $build: the frame-only build draws another frame"
+        echo "$target lit $build: $(grep -o 'insns=[0-9]*' "$count") $(head -1 "$log") $(field per_pixel "$log") instr/px (frame) stack=$(field stack "$log") format=$(field format "$log") color_bound=$(field color_bound "$log")"
+    done
+done
+
 echo "== instruction counts against the baselines (firmware/counts.md)"
 [[ -f "$OUT/thumbv6m-none-eabi-auto.log" ]] && field format "$OUT/thumbv6m-none-eabi-auto.log" >"$OUT/auto-format.txt"
+[[ -f "$OUT/lit-thumbv6m-none-eabi-auto.log" ]] && field format "$OUT/lit-thumbv6m-none-eabi-auto.log" >"$OUT/auto-format-lit.txt"
 python3 "$FW/counts.py" | tee "$OUT/counts.md"
 # The committed table (quoted in the README) must be this run's, within a
 # compiler update's drift; a subset of formats cannot check it.
-if [[ -z "${FORMATS_SUBSET:-}" && "${FORMATS[*]}" == "f32 i8f8 i16f16 i12f20 i32f32 auto" ]]; then
+if [[ -z "${FORMATS_SUBSET:-}" && "${FORMATS[*]}" == "f32 i8f8 i16f16 i12f20 i32f32 auto" && "${LIT_FORMATS[*]}" == "$ALL_LIT_FORMATS" ]]; then
     python3 "$FW/counts.py" --check "$FW/counts.md" "$ROOT/README.md"
 fi
 
@@ -180,6 +227,33 @@ for format in "${FORMATS[@]}"; do
     done
 done
 
+echo "== host checksums of the lit bench"
+# The same comparison for scenes/lit-bench.toml: every fixed-point lit
+# build must draw the host's frame. The lit loops are compared with the
+# host's f64 render, reported, not required (they make no guarantee).
+for format in "${LIT_FORMATS[@]}" f64; do
+    host="$OUT/host-lit-$format.txt"
+    ppm="$(mktemp --suffix=.ppm)"
+    "$render" scenes/lit-bench.toml --format "$format" --checksum --out "$ppm" >"$host"
+    rm -f "$ppm"
+done
+for build in "${LIT_FORMATS[@]}" "${LIT_BASELINES[@]}"; do
+    host_format="$build"
+    [[ "$build" == lit_* ]] && host_format=f64
+    host_sum="$(grep -o '^checksum=0x[0-9a-f]*' "$OUT/host-lit-$host_format.txt" | cut -d= -f2)"
+    [[ -n "$host_sum" ]] || fail "host render --checksum printed no checksum for the lit bench in $host_format"
+    for target in "${TARGETS[@]}"; do
+        mcu_sum="$(field checksum "$OUT/lit-$target-$build.log")"
+        if [[ "$mcu_sum" == "$host_sum" ]]; then
+            echo "match $target lit $build $mcu_sum"
+        elif is_fixed "$build"; then
+            fail "$target lit $build: firmware $mcu_sum, host $host_sum"
+        else
+            echo "DIFFER $target lit $build: firmware $mcu_sum, host $host_format $host_sum (reported, not required)"
+        fi
+    done
+done
+
 echo "== panic-free link proof (thumbv6m, release)"
 cd "$FW"
 for format in "${FORMATS[@]}"; do
@@ -197,6 +271,20 @@ for format in "${FORMATS[@]}"; do
     [[ "$(field checksum "$OUT/proof-$format.log")" == "$(field checksum "$OUT/thumbv6m-none-eabi-$format.log")" ]] ||
         fail "panic-proof firmware for $format renders another checksum"
     echo "panic-free: $format"
+done
+for format in "${LIT_FORMATS[@]}"; do
+    if ! cargo build --quiet --release --target thumbv6m-none-eabi --features "lit,$format,panic-proof" --bin bench 2>"$OUT/proof-lit-$format.err"; then
+        cat "$OUT/proof-lit-$format.err" >&2
+        grep -q 'undefined symbol: fixray_panic_path_is_reachable' "$OUT/proof-lit-$format.err" &&
+            fail "panic-proof lit build for $format: a panic path is reachable"
+        fail "panic-proof lit build for $format does not compile"
+    fi
+    elf="$OUT/proof-lit-thumbv6m-none-eabi-$format.elf"
+    cp target/thumbv6m-none-eabi/release/bench "$elf"
+    run_qemu microbit "$elf" "$OUT/proof-lit-$format.log"
+    [[ "$(field checksum "$OUT/proof-lit-$format.log")" == "$(field checksum "$OUT/lit-thumbv6m-none-eabi-$format.log")" ]] ||
+        fail "panic-proof lit firmware for $format renders another checksum"
+    echo "panic-free: lit $format"
 done
 
 echo "== display-driver examples"
@@ -232,6 +320,20 @@ for target in "${TARGETS[@]}"; do
     stack="$(field stack "$log")"
     verdict() { if (($1 <= $2)); then echo met; else echo "not met"; fi; }
     echo "$target auto: flash $flash B (target $TARGET_FLASH: $(verdict "$flash" "$TARGET_FLASH")), peak stack $stack B (target $TARGET_STACK: $(verdict "$stack" "$TARGET_STACK"))"
+done
+
+echo "== issue 13's lit-bench targets (auto against lit_f32, whole runs, reported)"
+# per_pixel LOG: the count's instructions over the frame's pixels.
+per_pixel() { awk -F= '/^insns=/ { i = $2 } /^checksum=/ { split($0, a, "pixels="); p = a[2] } END { if (p) printf "%.1f", i / p }' "$1"; }
+for target in "${TARGETS[@]}"; do
+    auto="$OUT/count-$target-lit-auto.log"
+    base="$OUT/count-$target-lit-lit_f32.log"
+    [[ -f "$auto" && -f "$base" ]] || continue
+    case "$target" in thumbv6m*) limit="$LIT_TARGET_M0" core="Cortex-M0, soft-float" ;; *) limit="$LIT_TARGET_M4F" core="Cortex-M4F, hard-float" ;; esac
+    a="$(per_pixel "$auto")" b="$(per_pixel "$base")"
+    # met iff a / b <= limit, i.e. a * den <= b * num (exact in awk's doubles).
+    verdict="$(awk -v a="$a" -v b="$b" -v l="$limit" 'BEGIN { split(l, f, "/"); r = a / b; printf "%.3g× lit_f32 (target ≤ %s): %s", r, l, (a * f[2] <= b * f[1]) ? "met" : "not met" }')"
+    echo "$target ($core) lit auto = $(field format "$OUT/lit-$target-auto.log"): $a instr/px, lit_f32 $b instr/px: $verdict"
 done
 
 echo "== footprint (the README's copy must be this run's)"

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The instruction-count table of issue 10, from what ci.sh left in target/ci.
+"""The instruction-count tables of issues 10 and 13, from what ci.sh left in target/ci.
 
     python3 firmware/counts.py                  # Markdown, to stdout
     python3 firmware/counts.py --check FILE...  # fail if a FILE's figures drifted
@@ -12,7 +12,8 @@ Every figure is the whole run of a frame-only build (setup, one frame, the
 checksum line), counted instruction by instruction by QEMU's TCG plugin
 (`firmware/qemu-plugin/icount.c`), divided by the frame's 16384 pixels.
 Baselines and fixray are measured by the same ci.sh run, so every ratio is
-a same-run ratio. The counts are exact; they change only with the code or
+a same-run ratio. The second table is the lit bench (scenes/lit-bench.toml,
+the firmware's feature `lit`) against the straightforward lit loops. The counts are exact; they change only with the code or
 the compiler, so --check allows TOLERANCE for a compiler update.
 """
 import re
@@ -36,6 +37,15 @@ TARGETS_OF_ISSUE = [
     ("i12f20", "textbook_q16", {"Cortex-M0": 1.0, "Cortex-M4F": 1.0}),
     ("i32f32", "textbook_q16", {"Cortex-M0": 2.0, "Cortex-M4F": 2.0}),
 ]
+# The lit bench (issue 13): its builds are `lit,BUILD`, logged as `lit-BUILD`.
+LIT_BASELINES = [
+    ("lit_f32", "straightforward f32 lit loop"),
+    ("lit_f64", "straightforward f64 lit loop"),
+]
+LIT_FORMATS = FORMATS
+# Issue 13's targets: `auto` at most 1/10 of the soft-float f32 lit loop on
+# the M0, at most the hard-float one on the M4F.
+LIT_TARGETS_OF_ISSUE = [("auto", "lit_f32", {"Cortex-M0": 1 / 10, "Cortex-M4F": 1.0})]
 TOLERANCE = 0.05
 
 
@@ -62,14 +72,21 @@ def run(target, build):
 
 
 def table():
-    runs = {(t, b): run(t, b) for t, _ in TARGETS for b, _ in BASELINES}
-    runs.update({(t, b): run(t, b) for t, _ in TARGETS for b in FORMATS})
-    auto = (OUT / "auto-format.txt").read_text().strip() if (OUT / "auto-format.txt").is_file() else "?"
+    return section("", "auto-format.txt", "build", BASELINES, FORMATS, "issue 10", TARGETS_OF_ISSUE) + "\n" + section(
+        "lit-", "auto-format-lit.txt", "lit bench build", LIT_BASELINES, LIT_FORMATS, "issue 13", LIT_TARGETS_OF_ISSUE
+    )
+
+
+def section(prefix, auto_file, heading, baselines, formats, issue, targets_of_issue):
+    """One table and its targets: builds logged as `count-TARGET-{prefix}BUILD.log`."""
+    runs = {(t, b): run(t, prefix + b) for t, _ in TARGETS for b, _ in baselines}
+    runs.update({(t, b): run(t, prefix + b) for t, _ in TARGETS for b in formats})
+    auto = (OUT / auto_file).read_text().strip() if (OUT / auto_file).is_file() else "?"
     lines = [
-        "| build | " + " | ".join(f"{label} instr/px | flash B" for _, label in TARGETS) + " | checksum |",
+        f"| {heading} | " + " | ".join(f"{label} instr/px | flash B" for _, label in TARGETS) + " | checksum |",
         "|---|" + "---:|---:|" * len(TARGETS) + "---|",
     ]
-    for build, label in BASELINES + [(f, f"fixray `{f}`" + (f" (= {auto})" if f == "auto" else "")) for f in FORMATS]:
+    for build, label in baselines + [(f, f"fixray `{f}`" + (f" (= {auto})" if f == "auto" else "")) for f in formats]:
         cells = []
         sums = set()
         for target, _ in TARGETS:
@@ -79,10 +96,10 @@ def table():
             else:
                 cells += [f"{r['per_pixel']:.1f}", str(r["flash"])]
                 sums.add(r["checksum"])
-        name = f"`{build}`: {label}" if build.startswith("textbook") else label
+        name = f"`{build}`: {label}" if build in dict(baselines) else label
         lines.append(f"| {name} | " + " | ".join(cells) + f" | {', '.join(sorted(sums))} |")
-    lines += ["", "| target (issue 10) | " + " | ".join(label for _, label in TARGETS) + " |", "|---|" + "---|" * len(TARGETS)]
-    for build, base, limits in TARGETS_OF_ISSUE:
+    lines += ["", f"| target ({issue}) | " + " | ".join(label for _, label in TARGETS) + " |", "|---|" + "---|" * len(TARGETS)]
+    for build, base, limits in targets_of_issue:
         cells = []
         for target, label in TARGETS:
             r, b = runs[(target, build)], runs[(target, base)]
