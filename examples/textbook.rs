@@ -1,14 +1,18 @@
 //! `textbook SCENE.toml --out FILE.ppm|FILE.png [--size WxH]`
 //!
-//! The host anchor of the speed claims: the straightforward f64 loop of
-//! [`fixray::baseline::textbook_f64`] as a whole process, doing what
-//! `render` does (load and validate the scene, render every pixel, write
-//! the image atomically) and nothing else. It makes none of the renderer's
-//! guarantees. The trade-off report times both processes in the same run.
+//! The host anchor of the speed claims: the straightforward f64 loop as a
+//! whole process, doing what `render` does (load and validate the scene,
+//! render every pixel, write the image atomically) and nothing else. It
+//! makes none of the renderer's guarantees. The trade-off report times
+//! both processes in the same run.
 //!
-//! The loop is the lecture's ambient-only one: a lit scene (lights and a
-//! sphere with `diffuse` above 0) is refused rather than rendered unlit,
-//! so that no timing compares an unlit loop with a lit render.
+//! The loop is the one the scene's model needs, so that no timing compares
+//! an unlit loop with a lit render: the lecture's ambient-only
+//! [`fixray::baseline::textbook_f64`] for an unlit scene, and for a lit one
+//! (lights and a sphere with `diffuse` above 0) the straightforward f64
+//! lit loop [`fixray::baseline::lit_f64`], shading and shadow rays
+//! included. The output is the same either way: the whole frame, then the
+//! image file.
 //!
 //! Exit status as `render`'s (see `shared/cli.rs`): 2 for a usage or input
 //! error, 1 for a run-time failure, each with one line on stderr.
@@ -17,7 +21,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
-use fixray::baseline::textbook_f64;
+use fixray::baseline::{lit_f64, textbook_f64};
 
 #[path = "shared/cli.rs"]
 mod cli;
@@ -64,15 +68,14 @@ fn run(options: &Options) -> Result<(), Failure> {
             .with_size(width, height)
             .map_err(|e| Failure::usage(format_args!("--size {width}x{height}: {e}")))?;
     }
-    if scene.is_lit() {
-        return Err(Failure::usage(format_args!(
-            "{}: the scene is lit, and the textbook loop is ambient only",
-            options.scene.display()
-        )));
-    }
     // The baseline draws whole frames, as the loop a user would write does;
     // a frame too large to allocate is a run-time failure.
     let mut frame = RgbBuffer::new(scene.camera().size()).map_err(Failure::Runtime)?;
-    let Ok(()) = textbook_f64(&scene, &mut frame);
+    // The ambient loop ignores lights, so a lit scene takes the lit loop.
+    let Ok(()) = if scene.is_lit() {
+        lit_f64(&scene, &mut frame)
+    } else {
+        textbook_f64(&scene, &mut frame)
+    };
     write_image(&options.out, &frame).map_err(Failure::Runtime)
 }

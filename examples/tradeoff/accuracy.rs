@@ -7,6 +7,16 @@
 //! nearest silhouette pixel, capped like `Comparison`'s). Two spheres of
 //! the same colour would hide a wrong pixel from this colour comparison;
 //! no scene of the set has two.
+//!
+//! On a lit scene a baseline's pixel is wrong when a channel is more than
+//! one level from the reference's (every lit loop rounds its shading
+//! differently, by a level here and there), and a wrong pixel on a
+//! silhouette or a shadow edge counts as a silhouette one.
+//!
+//! Lit scenes also get the colour error of the analysis' `color_bound`
+//! ([`LitError`]), on the pixels where that bound holds: those showing a
+//! sphere with no neighbour showing another sphere or seeing another set
+//! of lights, as `tests/lights.rs` checks it.
 
 use embedded_graphics::pixelcolor::{Rgb888, RgbColor};
 use fixray::{Comparison, FileScene, Real, Reference, Renderer, ring_distance};
@@ -20,10 +30,19 @@ pub struct ReferenceImage {
     pub height: u32,
     /// The visible sphere per pixel, row-major.
     pub index: Vec<Option<usize>>,
-    /// The colour per pixel, row-major.
+    /// The colour per pixel, row-major (`Reference::color`: shaded where
+    /// the scene is lit).
     pub colors: Vec<Rgb888>,
     /// Whether the pixel is on a reference silhouette, row-major.
     pub silhouette: Vec<bool>,
+    /// Whether the pixel is on a silhouette or a shadow edge (a neighbour
+    /// sees another set of lights), row-major; the same as `silhouette`
+    /// for an unlit scene.
+    pub edge: Vec<bool>,
+    /// Per pixel, row-major, the reference's unclamped colour
+    /// (`Reference::lighting`) where the colour bound applies: a lit
+    /// scene's sphere pixels off every edge. Empty for an unlit scene.
+    pub lit_values: Vec<Option<[f64; 3]>>,
 }
 
 impl ReferenceImage {
@@ -31,40 +50,50 @@ impl ReferenceImage {
     pub fn new(scene: &FileScene) -> Self {
         let reference = Reference::new(scene);
         let (width, height) = (scene.camera().width(), scene.camera().height());
-        let mut index = Vec::with_capacity(width as usize * height as usize);
+        let lit = scene.is_lit();
+        let (mut index, mut colors) = (Vec::new(), Vec::new());
+        let mut lighting = Vec::new();
         for row in 0..height {
             for col in 0..width {
                 index.push(reference.trace(row, col));
+                colors.push(reference.color(row, col));
+                if lit {
+                    lighting.push(reference.lighting(row, col));
+                }
             }
         }
-        let colors = index.iter().map(|&i| reference.color_of(i)).collect();
-        let at = |r: i64, c: i64| -> Option<Option<usize>> {
-            let inside = r >= 0 && c >= 0 && r < i64::from(height) && c < i64::from(width);
-            inside.then(|| {
-                index
-                    .get(r as usize * width as usize + c as usize)
-                    .copied()
-                    .flatten()
-            })
+        let silhouette = edges(width, height, |i| index.get(i).copied().flatten());
+        let (edge, lit_values) = if lit {
+            // A sphere and the lights it sees: a change of either is an edge.
+            let key = |i: usize| {
+                let sphere = index.get(i).copied().flatten();
+                let mask = lighting.get(i).copied().flatten().map(|(mask, _)| mask);
+                (sphere, mask)
+            };
+            let edge = edges(width, height, key);
+            let values = lighting
+                .iter()
+                .zip(&edge)
+                .map(|(l, &on_edge)| l.filter(|_| !on_edge).map(|(_, value)| value))
+                .collect();
+            (edge, values)
+        } else {
+            (silhouette.clone(), Vec::new())
         };
-        let mut silhouette = Vec::with_capacity(index.len());
-        for row in 0..i64::from(height) {
-            for col in 0..i64::from(width) {
-                let here = at(row, col).flatten();
-                let edge = (-1..=1)
-                    .flat_map(|dr| (-1..=1).map(move |dc| (dr, dc)))
-                    .filter(|&d| d != (0, 0))
-                    .any(|(dr, dc)| at(row + dr, col + dc).is_some_and(|other| other != here));
-                silhouette.push(edge);
-            }
-        }
         Self {
             width,
             height,
             index,
             colors,
             silhouette,
+            edge,
+            lit_values,
         }
+    }
+
+    /// Whether the scene is lit (the colour bound applies somewhere).
+    pub fn lit(&self) -> bool {
+        !self.lit_values.is_empty()
     }
 
     /// Pixels in the frame.
@@ -112,6 +141,8 @@ pub struct Accuracy {
     pub psnr: f64,
     /// The farthest a wrong pixel lies from a reference silhouette, px.
     pub max_silhouette_distance: u32,
+    /// The colour error where the colour bound applies (lit scenes only).
+    pub lit: Option<LitError>,
     /// Per pixel, row-major.
     pub marks: Vec<Mark>,
 }
@@ -123,6 +154,71 @@ impl Accuracy {
     }
 }
 
+/// The colour error of a render on the pixels where the analysis'
+/// `color_bound` applies (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LitError {
+    /// Pixels measured.
+    pub pixels: u64,
+    /// The largest difference of one 8-bit channel from the reference's
+    /// quantized colour.
+    pub max_channel_error: u8,
+    /// The largest `|level − 255·v| − ½` over every channel, `v` the
+    /// reference's value clamped to [0, 1]: how far past its own rounding
+    /// a level is, the figure `color_bound` bounds; 0 when every level is
+    /// within rounding of the reference's value.
+    pub max_excess: f64,
+}
+
+/// The [`LitError`] of `colors` (row-major, one per pixel) against the
+/// reference's `values` (from [`ReferenceImage::lit_values`]); `None` when
+/// no pixel has a value.
+pub fn lit_error(
+    values: &[Option<[f64; 3]>],
+    colors: impl IntoIterator<Item = Rgb888>,
+) -> Option<LitError> {
+    let mut error = LitError {
+        pixels: 0,
+        max_channel_error: 0,
+        max_excess: 0.0,
+    };
+    for (value, have) in values.iter().zip(colors) {
+        let Some(value) = value else {
+            continue;
+        };
+        error.pixels += 1;
+        for (level, v) in [have.r(), have.g(), have.b()].into_iter().zip(value) {
+            let exact = 255.0 * v.clamp(0.0, 1.0);
+            // The reference's quantization, floor(255c + ½).
+            let want = (exact + 0.5).floor();
+            let diff = (f64::from(level) - want).abs();
+            error.max_channel_error = error.max_channel_error.max(diff.min(255.0) as u8);
+            error.max_excess = error.max_excess.max((f64::from(level) - exact).abs() - 0.5);
+        }
+    }
+    (error.pixels > 0).then_some(error)
+}
+
+/// Per pixel of a `width × height` frame, row-major: whether one of its
+/// eight neighbours inside the frame has another `key`.
+fn edges<K: PartialEq>(width: u32, height: u32, key: impl Fn(usize) -> K) -> Vec<bool> {
+    let (w, h) = (i64::from(width), i64::from(height));
+    let mut out = Vec::with_capacity((width * height) as usize);
+    for row in 0..h {
+        for col in 0..w {
+            let here = key((row * w + col) as usize);
+            let edge = (-1..=1)
+                .flat_map(|dr| (-1..=1).map(move |dc| (dr, dc)))
+                .filter(|&d| d != (0, 0))
+                .map(|(dr, dc)| (row + dr, col + dc))
+                .filter(|&(r, c)| r >= 0 && c >= 0 && r < h && c < w)
+                .any(|(r, c)| key((r * w + c) as usize) != here);
+            out.push(edge);
+        }
+    }
+    out
+}
+
 /// A format's accuracy: the metrics from `fixray::Comparison`, the marks
 /// from the renderer's sphere index against the reference's.
 pub fn of_renderer<S: Real, const N: usize, const L: usize>(
@@ -132,6 +228,7 @@ pub fn of_renderer<S: Real, const N: usize, const L: usize>(
 ) -> Accuracy {
     let cmp = Comparison::new(&Reference::new(scene), renderer);
     let mut marks = Vec::with_capacity(image.pixels());
+    let mut colors = Vec::new();
     for row in 0..image.height {
         for col in 0..image.width {
             let i = (row * image.width + col) as usize;
@@ -140,6 +237,9 @@ pub fn of_renderer<S: Real, const N: usize, const L: usize>(
                 expected == renderer.trace(row, col),
                 image.silhouette.get(i).copied().unwrap_or(false),
             ));
+            if image.lit() {
+                colors.push(renderer.color(row, col));
+            }
         }
     }
     Accuracy {
@@ -148,6 +248,7 @@ pub fn of_renderer<S: Real, const N: usize, const L: usize>(
         max_channel_error: cmp.max_channel_error,
         psnr: cmp.psnr(),
         max_silhouette_distance: cmp.max_silhouette_distance,
+        lit: lit_error(&image.lit_values, colors),
         marks,
     }
 }
@@ -160,21 +261,26 @@ pub fn of_colors(image: &ReferenceImage, colors: &[Rgb888]) -> Accuracy {
         max_channel_error: 0,
         psnr: f64::INFINITY,
         max_silhouette_distance: 0,
+        lit: lit_error(&image.lit_values, colors.iter().copied()),
         marks: Vec::with_capacity(image.pixels()),
     };
+    // A lit loop's shading may round a level away from the reference's.
+    let tolerance = u8::from(image.lit());
     let mut squared = 0u64;
     for (i, (&want, &have)) in image.colors.iter().zip(colors).enumerate() {
+        let mut worst = 0;
         for (a, b) in [
             (want.r(), have.r()),
             (want.g(), have.g()),
             (want.b(), have.b()),
         ] {
             let diff = a.abs_diff(b);
-            acc.max_channel_error = acc.max_channel_error.max(diff);
+            worst = worst.max(diff);
             squared += u64::from(diff) * u64::from(diff);
         }
-        let on_edge = image.silhouette.get(i).copied().unwrap_or(false);
-        let m = mark(want == have, on_edge);
+        acc.max_channel_error = acc.max_channel_error.max(worst);
+        let on_edge = image.edge.get(i).copied().unwrap_or(false);
+        let m = mark(worst <= tolerance, on_edge);
         match m {
             Mark::Right => {}
             Mark::Silhouette => acc.silhouette += 1,
@@ -199,5 +305,61 @@ fn mark(right: bool, on_edge: bool) -> Mark {
         (true, _) => Mark::Right,
         (false, true) => Mark::Silhouette,
         (false, false) => Mark::Interior,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lit_error_measures_past_the_rounding() {
+        // 255·0.5 = 127.5: 127 and 128 are both half a level off, so
+        // within rounding; the reference quantizes to 128.
+        let values = [Some([0.5, 0.0, 1.0]), None, Some([0.2, 0.2, 0.2])];
+        let exact = [
+            Rgb888::new(128, 0, 255),
+            Rgb888::new(9, 9, 9),
+            Rgb888::new(51, 51, 51),
+        ];
+        let e = lit_error(&values, exact).unwrap();
+        assert_eq!((e.pixels, e.max_channel_error), (2, 0));
+        assert_eq!(e.max_excess, 0.0);
+        let low = [
+            Rgb888::new(127, 0, 255),
+            Rgb888::new(0, 0, 0),
+            Rgb888::new(51, 51, 51),
+        ];
+        let e = lit_error(&values, low).unwrap();
+        assert_eq!(e.max_channel_error, 1);
+        assert!(e.max_excess.abs() < 1e-9, "{}", e.max_excess);
+        // 51 = 255·0.2 exactly: 53 is two levels off, 1.5 past rounding.
+        let far = [
+            Rgb888::new(128, 0, 255),
+            Rgb888::new(0, 0, 0),
+            Rgb888::new(51, 53, 51),
+        ];
+        let e = lit_error(&values, far).unwrap();
+        assert_eq!(e.max_channel_error, 2);
+        assert!((e.max_excess - 1.5).abs() < 1e-9, "{}", e.max_excess);
+    }
+
+    #[test]
+    fn lit_error_clamps_the_reference_and_needs_a_pixel() {
+        // An unclamped 1.3 is shown as 255, exactly.
+        let e = lit_error(&[Some([1.3, -0.2, 0.0])], [Rgb888::new(255, 0, 0)]).unwrap();
+        assert_eq!((e.max_channel_error, e.max_excess), (0, 0.0));
+        assert_eq!(lit_error(&[None, None], [Rgb888::BLACK; 2]), None);
+        assert_eq!(lit_error(&[], [Rgb888::BLACK]), None);
+    }
+
+    #[test]
+    fn edges_compare_the_eight_neighbours_inside() {
+        // 3×2, one odd pixel in the top-left corner: it and its three
+        // neighbours are edges, the far column is not.
+        let keys = [1, 0, 0, 0, 0, 0];
+        let e = edges(3, 2, |i| keys[i]);
+        assert_eq!(e, [true, true, false, true, true, false]);
+        assert_eq!(edges(2, 1, |_| 7), [false, false]);
     }
 }

@@ -17,9 +17,12 @@
 //! `--no-firmware`, every firmware figure is `n/a` and the report says why:
 //! the MCU columns, and the Cortex-M3 display section (`display.rs`).
 //!
-//! Every host ratio is against `fixray::baseline::textbook_f64`, the
-//! straightforward f64 loop a user would write, timed in the same run on
-//! the same scene. The accuracy reference is `fixray::Reference`.
+//! Every host ratio is against the straightforward f64 loop a user would
+//! write, timed in the same run on the same scene:
+//! `fixray::baseline::textbook_f64` on an unlit scene, `lit_f64` on a lit
+//! one (`scenes/lit-bench.toml`, `scenes/tradeoff/lit-many.toml`). The accuracy reference is
+//! `fixray::Reference`; on a lit scene the rows also get the colour error
+//! of lit pixels next to the analysis' `color_bound`.
 
 #[path = "../shared/cli.rs"]
 mod cli;
@@ -48,11 +51,13 @@ use firmware::{Firmware, MACHINES, Mcu};
 use measure::{Baseline, BufferTarget, HashTarget};
 
 /// The benchmark set, relative to the package root.
-const SCENES: [&str; 4] = [
+const SCENES: [&str; 6] = [
     "scenes/bench.toml",
     "scenes/tradeoff/many.toml",
     "scenes/tradeoff/far.toml",
     "scenes/tradeoff/fine.toml",
+    "scenes/lit-bench.toml",
+    "scenes/tradeoff/lit-many.toml",
 ];
 
 /// The formats of the report, besides `auto`.
@@ -126,7 +131,8 @@ pub struct Row {
     pub verdict: String,
     /// Median host time per pixel, ns.
     pub host_ns: Option<f64>,
-    /// `host_ns` over textbook_f64's.
+    /// `host_ns` over the scene's anchor's (textbook_f64, or lit_f64 on a
+    /// lit scene).
     pub ratio: Option<f64>,
     /// Per machine of [`MACHINES`], in order.
     pub mcu: Vec<Mcu>,
@@ -136,6 +142,9 @@ pub struct Row {
     pub accuracy: Option<Accuracy>,
     /// Host checksum of the frame (Rgb565 FNV-1a).
     pub checksum: Option<u32>,
+    /// The analysis' colour bound of lit pixels, levels (accepted formats
+    /// on a lit scene only).
+    pub color_bound: Option<f64>,
 }
 
 /// What a row measures.
@@ -213,7 +222,10 @@ fn run(options: Options) -> Result<(), String> {
         disabled,
     );
 
-    let rows_per_scene = Baseline::ALL.len() + 1 + FORMATS.len() + 1;
+    let rows: usize = scenes
+        .iter()
+        .map(|(_, _, scene)| Baseline::for_scene(scene).len() + 1 + FORMATS.len() + 1)
+        .sum();
     let firmware_steps = if firmware.unavailable().is_none() {
         MACHINES.len() * (FORMATS.len() + 1 + Baseline::ALL.len())
     } else {
@@ -225,7 +237,7 @@ fn run(options: Options) -> Result<(), String> {
         0
     };
     let plan = scaling::Plan::new(options.quick);
-    let total = scenes.len() * rows_per_scene + firmware_steps + display_steps + plan.steps();
+    let total = rows + firmware_steps + display_steps + plan.steps();
     let progress = progress_bar(total as u64, options.quick);
 
     let mut reports = Vec::new();
@@ -295,6 +307,7 @@ fn run(options: Options) -> Result<(), String> {
         reports
             .iter()
             .find(|r| r.path == "scenes/bench.toml" && r.firmware_scene),
+        reports.iter().find(|r| r.path == "scenes/lit-bench.toml"),
         &reports,
         &process,
     );
@@ -415,7 +428,8 @@ fn measure_scene(
 ) -> Vec<Row> {
     let pixels = image.pixels().max(1) as f64;
     let mut rows = Vec::new();
-    for baseline in Baseline::ALL {
+    let baselines = Baseline::for_scene(scene);
+    for &baseline in baselines {
         progress.set_message(format!("{name}: {}", baseline.name()));
         let (frame_ns, checksum) = measure::median_frame_ns(runs, || baseline.frame(scene));
         let mut buffer = BufferTarget::new(scene.camera().size());
@@ -431,6 +445,7 @@ fn measure_scene(
             bytes_per_sphere: Some(std::mem::size_of::<fixray::Sphere<f64>>()),
             accuracy: Some(accuracy::of_colors(image, &buffer.pixels)),
             checksum: Some(checksum),
+            color_bound: None,
         });
         progress.inc(1);
     }
@@ -447,6 +462,7 @@ fn measure_scene(
         bytes_per_sphere: Some(std::mem::size_of::<fixray::Sphere<f64>>()),
         accuracy: None,
         checksum: Some(checksum),
+        color_bound: None,
     });
     progress.inc(1);
 
@@ -461,10 +477,13 @@ fn measure_scene(
         progress.inc(1);
     }
 
-    let anchor = rows
-        .iter()
-        .find(|r| r.kind == Kind::Baseline(Baseline::TextbookF64))
-        .and_then(|r| r.host_ns);
+    // The first baseline is the straightforward f64 loop of the scene's
+    // model: the ambient one, or the lit one on a lit scene.
+    let anchor = baselines.first().and_then(|&anchor| {
+        rows.iter()
+            .find(|r| r.kind == Kind::Baseline(anchor))
+            .and_then(|r| r.host_ns)
+    });
     for row in &mut rows {
         row.ratio = row.host_ns.zip(anchor).map(|(t, a)| t / a);
     }
@@ -505,6 +524,7 @@ fn measure_format(
         bytes_per_sphere: None,
         accuracy: None,
         checksum: None,
+        color_bound: None,
     };
     if let Some(refusal) = analysis.refusal {
         row.verdict = format!("refused: {refusal}");
@@ -513,19 +533,12 @@ fn measure_format(
     match fixray::with_format(format, HostRun { scene, image, runs }) {
         Err(e) => row.verdict = format!("refused: {e}"),
         Ok(m) => {
-            let bound = analysis.silhouette_bound;
-            row.verdict = if analysis.correct() {
-                format!("accepted (bound {} px)", report::short(bound))
-            } else {
-                format!(
-                    "accepted, bound {} px ≥ 1: not guaranteed",
-                    report::short(bound)
-                )
-            };
+            row.verdict = report::accepted_verdict(analysis.silhouette_bound, analysis.color_bound);
             row.host_ns = Some(m.frame_ns / image.pixels().max(1) as f64);
             row.bytes_per_sphere = Some(m.bytes_per_sphere);
             row.accuracy = Some(m.accuracy);
             row.checksum = Some(m.checksum);
+            row.color_bound = scene.is_lit().then_some(analysis.color_bound);
         }
     }
     row

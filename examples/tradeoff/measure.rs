@@ -8,7 +8,7 @@ use std::mem::size_of;
 use embedded_graphics::pixelcolor::{Rgb565, Rgb888};
 use embedded_graphics::prelude::*;
 use embedded_graphics::primitives::Rectangle;
-use fixray::baseline::{textbook_f32, textbook_f64, textbook_q16};
+use fixray::baseline::{lit_f32, lit_f64, textbook_f32, textbook_f64, textbook_q16};
 use fixray::{FileScene, FrameChecksum, Real, Renderer, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS};
 
 /// 32-bit FNV-1a over Rgb565 raw values, two little-endian bytes each, in
@@ -151,21 +151,38 @@ pub fn render_frame<S: Real>(
 /// The straightforward tracers a user would write instead.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Baseline {
-    /// `fixray::baseline::textbook_f64`: the anchor of every host ratio.
+    /// `fixray::baseline::textbook_f64`: the anchor of every host ratio on
+    /// an unlit scene.
     TextbookF64,
     /// `fixray::baseline::textbook_f32`.
     TextbookF32,
     /// `fixray::baseline::textbook_q16`: hand-rolled Q16.16.
     TextbookQ16,
+    /// `fixray::baseline::lit_f64`: the straightforward f64 lit loop, the
+    /// anchor of every host ratio on a lit scene.
+    LitF64,
+    /// `fixray::baseline::lit_f32`.
+    LitF32,
 }
 
 impl Baseline {
-    /// Every baseline, the ratio's anchor first.
+    /// Every ambient-only baseline, the ratio's anchor first.
     pub const ALL: [Baseline; 3] = [
         Baseline::TextbookF64,
         Baseline::TextbookF32,
         Baseline::TextbookQ16,
     ];
+
+    /// Every lit baseline, the ratio's anchor first. There is no lit
+    /// Q16.16 loop: the ambient one renders a lit scene unlit, so it would
+    /// time less work than the scene asks for.
+    pub const LIT: [Baseline; 2] = [Baseline::LitF64, Baseline::LitF32];
+
+    /// The baselines that draw `scene` as its model says, the anchor
+    /// first: the lit loops for a lit scene, the ambient ones otherwise.
+    pub fn for_scene(scene: &FileScene) -> &'static [Baseline] {
+        if scene.is_lit() { &Self::LIT } else { &Self::ALL }
+    }
 
     /// The function's name, as in the report.
     pub const fn name(self) -> &'static str {
@@ -173,6 +190,8 @@ impl Baseline {
             Baseline::TextbookF64 => "textbook_f64",
             Baseline::TextbookF32 => "textbook_f32",
             Baseline::TextbookQ16 => "textbook_q16",
+            Baseline::LitF64 => "lit_f64",
+            Baseline::LitF32 => "lit_f32",
         }
     }
 
@@ -186,6 +205,8 @@ impl Baseline {
             Baseline::TextbookF64 => textbook_f64(scene, target),
             Baseline::TextbookF32 => textbook_f32(scene, target),
             Baseline::TextbookQ16 => textbook_q16(scene, target),
+            Baseline::LitF64 => lit_f64(scene, target),
+            Baseline::LitF32 => lit_f32(scene, target),
         }
     }
 

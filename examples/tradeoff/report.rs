@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::firmware::{FirmwareRun, MACHINES, Mcu};
+use crate::measure::Baseline;
 use crate::scaling::{Axis, Curve};
 use crate::{Kind, Row, SceneReport};
 
@@ -45,11 +46,34 @@ pub fn short(x: f64) -> String {
     }
 }
 
+/// An accepted format's verdict: its silhouette bound, and why nothing is
+/// guaranteed where a bound is not under one (pixel, or colour level on
+/// a lit scene; `color_bound` is 0 on an unlit one).
+pub fn accepted_verdict(silhouette_bound: f64, color_bound: f64) -> String {
+    let (sil, color) = (short(silhouette_bound), short(color_bound));
+    match (silhouette_bound < 1.0, color_bound < 1.0) {
+        (true, true) => format!("accepted (bound {sil} px)"),
+        (false, true) => format!("accepted, bound {sil} px ≥ 1: not guaranteed"),
+        (true, false) => {
+            format!("accepted (bound {sil} px), colour bound {color} levels ≥ 1: not guaranteed")
+        }
+        (false, false) => {
+            format!("accepted, bound {sil} px and colour bound {color} levels ≥ 1: not guaranteed")
+        }
+    }
+}
+
 /// `### name (path, W×H, N spheres)`.
+/// A lit scene's heading also counts its lights.
 pub fn scene_heading(report: &SceneReport) -> String {
     let camera = report.scene.camera();
+    let lights = match report.scene.lights().len() {
+        _ if !report.scene.is_lit() => String::new(),
+        1 => ", 1 light".into(),
+        n => format!(", {n} lights"),
+    };
     format!(
-        "### {} (`{}`, {}×{}, {} spheres)",
+        "### {} (`{}`, {}×{}, {} spheres{lights})",
         report.name,
         report.path,
         camera.width(),
@@ -60,11 +84,40 @@ pub fn scene_heading(report: &SceneReport) -> String {
 
 const HEADER: &str = "| renderer | verdict | host ns/px | ÷ textbook_f64 | M0 instr/px | M4F instr/px | B/sphere | stack M0/M4F B | interior | silhouette | max ch err | PSNR dB | max sil dist px |";
 
+/// The columns a lit scene's table adds after *max ch err*.
+const LIT_COLUMNS: &str = " lit max ch err | lit excess lv | colour bound lv |";
+
+/// The table's header: [`HEADER`] on an unlit scene; on a lit one the
+/// ratio against `lit_f64` and [`LIT_COLUMNS`].
+fn header(lit: bool) -> String {
+    if !lit {
+        return HEADER.into();
+    }
+    let anchor = Baseline::LIT[0].name();
+    HEADER
+        .replace("÷ textbook_f64", &format!("÷ {anchor}"))
+        .replace(" max ch err |", &format!(" max ch err |{LIT_COLUMNS}"))
+}
+
+/// The lit columns of one row: the measured error where the colour bound
+/// applies, and the bound (formats only).
+fn lit_cells(row: &Row) -> [String; 3] {
+    let lit = row.accuracy.as_ref().and_then(|a| a.lit);
+    let dash = || "—".to_string();
+    [
+        lit.map_or_else(dash, |l| l.max_channel_error.to_string()),
+        lit.map_or_else(dash, |l| short(l.max_excess)),
+        row.color_bound.map_or_else(dash, short),
+    ]
+}
+
 /// The table of one scene, with the n/a reasons as footnotes.
 pub fn markdown_table(report: &SceneReport) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "{HEADER}");
-    let _ = writeln!(out, "|{}", "---|".repeat(HEADER.matches('|').count() - 1));
+    let lit = report.scene.is_lit();
+    let header = header(lit);
+    let _ = writeln!(out, "{header}");
+    let _ = writeln!(out, "|{}", "---|".repeat(header.matches('|').count() - 1));
     let mut reasons: Vec<String> = Vec::new();
     for row in &report.rows {
         let mcu: Vec<String> = row
@@ -103,9 +156,8 @@ pub fn markdown_table(report: &SceneReport) -> String {
         } else {
             format!("*{}*", row.name)
         };
-        let _ = writeln!(
-            out,
-            "| {name} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+        let mut cells = vec![
+            name,
             row.verdict.replace('|', "\\|"),
             cell(row.host_ns.map(short)),
             cell(row.ratio.map(|r| format!("{r:.2}"))),
@@ -116,9 +168,13 @@ pub fn markdown_table(report: &SceneReport) -> String {
             cell(acc.map(|a| a.interior.to_string())),
             cell(acc.map(|a| a.silhouette.to_string())),
             cell(acc.map(|a| a.max_channel_error.to_string())),
-            cell(acc.map(|a| short(a.psnr))),
-            cell(acc.map(|a| a.max_silhouette_distance.to_string())),
-        );
+        ];
+        if lit {
+            cells.extend(lit_cells(row));
+        }
+        cells.push(cell(acc.map(|a| short(a.psnr))));
+        cells.push(cell(acc.map(|a| a.max_silhouette_distance.to_string())));
+        let _ = writeln!(out, "| {} |", cells.join(" | "));
     }
     for (i, reason) in reasons.iter().enumerate() {
         let _ = writeln!(out, "\n[{}] {reason}", i + 1);
@@ -247,7 +303,7 @@ pub fn write(
     );
     let _ = writeln!(
         md,
-        "- *÷ textbook_f64*: that time over `fixray::baseline::textbook_f64`'s on the same scene in the same run (the straightforward f64 loop); below 1 is faster."
+        "- *÷ textbook_f64*: that time over `fixray::baseline::textbook_f64`'s on the same scene in the same run (the straightforward f64 loop); below 1 is faster. On the lit scene it is *÷ lit_f64*, over `fixray::baseline::lit_f64`'s (the straightforward f64 lit loop: shading and shadow rays), and the baselines are the lit loops."
     );
     let _ = writeln!(
         md,
@@ -265,6 +321,10 @@ pub fn write(
         md,
         "- Accuracy against `fixray::Reference` (formats: `fixray::Comparison`; baselines: colour by colour, same definitions). *max sil dist*: the farthest a wrong pixel lies from a reference silhouette, capped at {}.",
         fixray::SEARCH_RADIUS + 1
+    );
+    let _ = writeln!(
+        md,
+        "- Lit scene only: *lit max ch err* is the largest channel difference from the reference's colour, and *lit excess* the largest `|level − 255·v| − ½` (how far past its own rounding a level is, `v` the reference's unclamped colour clamped to [0, 1]), both on the lit pixels where the bound holds: showing a sphere, with no neighbour showing another sphere or seeing another set of lights (`tests/lights.rs` checks the same). *colour bound* is `Analysis::color_bound` in levels, the bound on *lit excess*. A baseline's pixel there counts as wrong when a channel is more than one level off, and on a silhouette or shadow edge as a silhouette one."
     );
     if let Some(reason) = &context.firmware {
         let _ = writeln!(md, "- No firmware numbers: {reason}.");
@@ -312,11 +372,11 @@ pub fn write(
     std::fs::write(&md_path, md).map_err(|e| format!("{}: {e}", md_path.display()))?;
 
     let mut csv = String::from(
-        "scene,renderer,kind,verdict,host_ns_per_pixel,ratio_vs_textbook_f64,m0_instructions_per_pixel,m4f_instructions_per_pixel,m0_checksum_agrees,m4f_checksum_agrees,bytes_per_sphere,m0_stack_bytes,m4f_stack_bytes,m0_render_stack_bytes,m4f_render_stack_bytes,interior_mismatches,silhouette_mismatches,max_channel_error,psnr_db,max_silhouette_distance,checksum,mcu_notes\n",
+        "scene,renderer,kind,verdict,host_ns_per_pixel,ratio_vs_baseline,ratio_baseline,m0_instructions_per_pixel,m4f_instructions_per_pixel,m0_checksum_agrees,m4f_checksum_agrees,bytes_per_sphere,m0_stack_bytes,m4f_stack_bytes,m0_render_stack_bytes,m4f_render_stack_bytes,interior_mismatches,silhouette_mismatches,max_channel_error,psnr_db,max_silhouette_distance,checksum,mcu_notes,lit_pixels,lit_max_channel_error,lit_max_excess_levels,color_bound_levels\n",
     );
     for report in reports {
         for row in &report.rows {
-            csv_row(&mut csv, &report.name, row);
+            csv_row(&mut csv, report, row);
         }
     }
     let csv_path = dir.join("report.csv");
@@ -327,7 +387,7 @@ pub fn write(
     Ok(())
 }
 
-fn csv_row(csv: &mut String, scene: &str, row: &Row) {
+fn csv_row(csv: &mut String, report: &SceneReport, row: &Row) {
     let quote = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
     let num = |x: Option<f64>| {
         x.filter(|v| v.is_finite())
@@ -339,13 +399,17 @@ fn csv_row(csv: &mut String, scene: &str, row: &Row) {
         Kind::Reference => "reference",
     };
     let acc = row.accuracy.as_ref();
+    let anchor = Baseline::for_scene(&report.scene)
+        .first()
+        .map_or("", |b| b.name());
     let mut fields = vec![
-        scene.to_string(),
+        report.name.clone(),
         quote(&row.name),
         kind.into(),
         quote(&row.verdict),
         num(row.host_ns),
         num(row.ratio),
+        anchor.into(),
     ];
     // One column per machine, empty where the firmware did not run.
     let per_machine = |cell: &dyn Fn(&FirmwareRun) -> String| -> Vec<String> {
@@ -390,6 +454,14 @@ fn csv_row(csv: &mut String, scene: &str, row: &Row) {
         })
         .collect();
     fields.push(quote(&notes.join("; ")));
+    let lit = acc.and_then(|a| a.lit);
+    fields.push(lit.map_or(String::new(), |l| l.pixels.to_string()));
+    fields.push(lit.map_or(String::new(), |l| l.max_channel_error.to_string()));
+    fields.push(num(lit.map(|l| l.max_excess)));
+    fields.push(match row.color_bound {
+        Some(b) if b.is_infinite() => "inf".into(),
+        b => num(b),
+    });
     csv.push_str(&fields.join(","));
     csv.push('\n');
 }
@@ -405,4 +477,84 @@ fn cpu_name() -> String {
                 .map(|s| s.trim().to_string())
         })
         .unwrap_or_else(|| std::env::consts::ARCH.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accuracy::{Accuracy, LitError};
+
+    fn row(lit: Option<LitError>, color_bound: Option<f64>) -> Row {
+        Row {
+            name: "i16f16".into(),
+            kind: Kind::Format(fixray::Format::fixed(16, 16).unwrap()),
+            verdict: String::new(),
+            host_ns: None,
+            ratio: None,
+            mcu: Vec::new(),
+            bytes_per_sphere: None,
+            accuracy: Some(Accuracy {
+                interior: 0,
+                silhouette: 0,
+                max_channel_error: 3,
+                psnr: f64::INFINITY,
+                max_silhouette_distance: 0,
+                lit,
+                marks: Vec::new(),
+            }),
+            checksum: None,
+            color_bound,
+        }
+    }
+
+    #[test]
+    fn the_unlit_header_is_the_old_one() {
+        assert_eq!(header(false), HEADER);
+    }
+
+    #[test]
+    fn the_lit_header_names_its_anchor_and_adds_three_columns() {
+        let lit = header(true);
+        assert!(lit.contains("| ÷ lit_f64 |") && !lit.contains("textbook"));
+        assert!(lit.contains(
+            "| max ch err | lit max ch err | lit excess lv | colour bound lv | PSNR dB |"
+        ));
+        assert_eq!(lit.matches('|').count(), HEADER.matches('|').count() + 3);
+    }
+
+    #[test]
+    fn lit_cells_show_the_error_and_the_bound() {
+        let measured = LitError {
+            pixels: 100,
+            max_channel_error: 1,
+            max_excess: 0.0312,
+        };
+        assert_eq!(
+            lit_cells(&row(Some(measured), Some(0.25))),
+            ["1", "0.03", "0.25"]
+        );
+        // A baseline has no bound; a refused format nothing at all.
+        assert_eq!(lit_cells(&row(Some(measured), None))[2], "—");
+        let mut refused = row(None, None);
+        refused.accuracy = None;
+        assert_eq!(lit_cells(&refused), ["—", "—", "—"]);
+        assert_eq!(lit_cells(&row(None, Some(f64::INFINITY)))[2], "inf");
+    }
+
+    #[test]
+    fn verdicts_name_the_bound_that_is_not_under_one() {
+        assert_eq!(accepted_verdict(0.12, 0.0), "accepted (bound 0.12 px)");
+        assert_eq!(
+            accepted_verdict(2.78, 0.0),
+            "accepted, bound 2.78 px ≥ 1: not guaranteed"
+        );
+        assert_eq!(
+            accepted_verdict(0.85, 3.5),
+            "accepted (bound 0.85 px), colour bound 3.50 levels ≥ 1: not guaranteed"
+        );
+        assert_eq!(
+            accepted_verdict(1.5, f64::INFINITY),
+            "accepted, bound 1.50 px and colour bound inf levels ≥ 1: not guaranteed"
+        );
+    }
 }

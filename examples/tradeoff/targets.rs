@@ -11,6 +11,17 @@
 //!   2048×2048 writing a PPM, at least 4× faster than the `textbook`
 //!   example (the straightforward f64 loop) doing the same, with the I/O
 //!   floor (the same process writing an empty scene's frame) beside it.
+//!
+//! And those of issue 13, on the lit bench (`scenes/lit-bench.toml`):
+//!
+//! - Cortex-M0 and Cortex-M4F, whole-run instructions per pixel: `auto`
+//!   at most 1/10 (M0) and 1× (M4F) of the straightforward f32 lit loop's
+//!   (reported as not measured while the firmware renders the unlit bench
+//!   only);
+//! - host, whole process: `render --format auto` of the lit bench at
+//!   2048×2048 writing a PPM faster than the `textbook` example, which
+//!   renders a lit scene with the straightforward f64 lit loop
+//!   (`fixray::baseline::lit_f64`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -31,13 +42,17 @@ pub struct ProcessTiming {
     /// `render EMPTY --format auto --out F.ppm` with the spheres removed:
     /// parsing, setup and writing the file, the floor of any renderer, ms.
     pub floor_ms: f64,
+    /// `render LIT --format auto --out F.ppm` of the lit bench, ms.
+    pub lit_auto_ms: f64,
+    /// `textbook LIT --out F.ppm`: the f64 lit loop, ms.
+    pub lit_textbook_ms: f64,
     /// Timed runs of each.
     pub runs: usize,
 }
 
-/// Builds `render` and `textbook`, has both render the bench scene at
-/// [`PROCESS_SIZE`]² (`--size`) and times both processes `runs` times, alternating so
-/// that a noisy neighbour hits both alike.
+/// Builds `render` and `textbook`, has both render the bench scene and
+/// the lit bench at [`PROCESS_SIZE`]² (`--size`) and times the processes
+/// `runs` times, alternating so that a noisy neighbour hits all alike.
 pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTiming, String> {
     let status = Command::new(env!("CARGO"))
         .current_dir(root)
@@ -52,6 +67,7 @@ pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTi
     // Both tools resize the scenes themselves (`--size`), so that the
     // bench file they read is the repository's.
     let scene = root.join("scenes/bench.toml");
+    let lit = root.join("scenes/lit-bench.toml");
     let size = format!("{PROCESS_SIZE}x{PROCESS_SIZE}");
     // The same scene without its spheres: what parsing, setup and writing
     // the frame cost, the floor of any renderer.
@@ -82,19 +98,26 @@ pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTi
     };
     let time = |program: &str, extra: &[&str]| time_scene(&scene, program, extra);
     let (mut auto, mut textbook, mut floor) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut lit_auto, mut lit_textbook) = (Vec::new(), Vec::new());
     // One untimed run of each warms the page cache.
     time("render", &["--format", "auto"])?;
     time("textbook", &[])?;
+    time_scene(&lit, "render", &["--format", "auto"])?;
+    time_scene(&lit, "textbook", &[])?;
     for _ in 0..runs.max(1) {
         auto.push(time("render", &["--format", "auto"])?);
         textbook.push(time("textbook", &[])?);
         floor.push(time_scene(&empty, "render", &["--format", "auto"])?);
+        lit_auto.push(time_scene(&lit, "render", &["--format", "auto"])?);
+        lit_textbook.push(time_scene(&lit, "textbook", &[])?);
     }
     let _ = std::fs::remove_file(&out);
     Ok(ProcessTiming {
         auto_ms: median(&mut auto),
         textbook_ms: median(&mut textbook),
         floor_ms: median(&mut floor),
+        lit_auto_ms: median(&mut lit_auto),
+        lit_textbook_ms: median(&mut lit_textbook),
         runs: runs.max(1),
     })
 }
@@ -135,7 +158,16 @@ fn mcu_targets(m: usize) -> [Target; 6] {
     ]
 }
 
-/// The host's per-pixel targets, on every scene, against textbook_f64.
+/// The lit bench's targets on machine `m` (issue 13): `auto` at most 1/10
+/// of the f32 lit loop on the Cortex-M0 (soft float) and at most it on
+/// the Cortex-M4F (hard float).
+fn lit_mcu_targets(m: usize) -> [Target; 1] {
+    let auto = if m == 0 { 1.0 / 10.0 } else { 1.0 };
+    [target("auto", "lit_f32", auto)]
+}
+
+/// The host's per-pixel targets, on every unlit scene, against
+/// textbook_f64.
 const HOST_TARGETS: [Target; 5] = [
     target("f32", "textbook_f64", 1.5),
     target("i8f8", "textbook_f64", 1.5),
@@ -155,35 +187,79 @@ fn verdict(ok: bool) -> &'static str {
     if ok { "met" } else { "**not met**" }
 }
 
-/// The targets section of the report.
+/// One target row of the MCU columns: `report`'s rows `t.build` and
+/// `t.baseline` on machine `m`, labelled `where_` (`Cortex-M0 instr/px`).
+fn mcu_row(where_: &str, report: Option<&SceneReport>, m: usize, t: &Target) -> String {
+    let per_pixel = |name: &str| {
+        let r = row(report?, name)?;
+        Some((r.name.clone(), r.mcu.get(m)?.run()?.per_pixel))
+    };
+    match (per_pixel(t.build), per_pixel(t.baseline)) {
+        (Some((name, x)), Some((_, base))) => format!(
+            "| {where_} | {name}: {x:.1} | {}: {base:.1} | {:.3}× | ≤ {:.3}× | {} |\n",
+            t.baseline,
+            x / base,
+            t.limit,
+            verdict(x / base <= t.limit)
+        ),
+        _ => format!(
+            "| {where_} | {}: not measured ({}) | | | ≤ {:.3}× | |\n",
+            t.build,
+            missing(report, m, t.build),
+            t.limit
+        ),
+    }
+}
+
+/// Why row `build` of `report` has no count on machine `m`: the reason
+/// a firmware-less scene gives, or that there was no firmware run.
+fn missing(report: Option<&SceneReport>, m: usize, build: &str) -> String {
+    let reason = report
+        .and_then(|r| row(r, build))
+        .and_then(|r| r.mcu.get(m))
+        .and_then(|mcu| match mcu {
+            crate::firmware::Mcu::NotAvailable(reason) if !report?.firmware_scene => {
+                Some(reason.clone())
+            }
+            _ => None,
+        });
+    reason.unwrap_or_else(|| "no firmware run".into())
+}
+
+/// The whole-process row of one scene: `render --format auto` against
+/// `textbook`, faster by at least `needed`.
+fn process_row(what: &str, runs: usize, auto_ms: f64, textbook_ms: f64, needed: f64) -> String {
+    let ratio = textbook_ms / auto_ms;
+    let (need, ok) = if needed > 1.0 {
+        (format!("≥ {needed}×"), ratio >= needed)
+    } else {
+        ("> 1×".to_string(), ratio > 1.0)
+    };
+    let how = if ratio >= 1.0 {
+        format!("{ratio:.2}× faster")
+    } else {
+        format!("{:.2}× slower", 1.0 / ratio)
+    };
+    format!(
+        "| host, whole process, {what} at {PROCESS_SIZE}² to PPM (median of {runs}) | `render --format auto`: {auto_ms:.1} ms | `textbook`: {textbook_ms:.1} ms | {how} | {need} | {} |\n",
+        verdict(ok)
+    )
+}
+
+/// The targets section of the report: issue 10's on the bench scene and
+/// every unlit scene, issue 13's on the lit bench (`lit`).
 pub fn markdown(
     bench: Option<&SceneReport>,
+    lit: Option<&SceneReport>,
     reports: &[SceneReport],
     process: &Result<ProcessTiming, String>,
 ) -> String {
     let mut md = String::from(
-        "## Performance targets (issue 10)\n\nEach figure is a ratio against a straightforward loop measured in this run: on the MCUs, whole-run instructions per pixel of the frame-only firmware (setup included, counted by QEMU's TCG plugin); on the host, median time per pixel.\n\n| where | fixray | baseline | ratio | needed | verdict |\n|---|---|---|---|---|---|\n",
+        "## Performance targets (issues 10 and 13)\n\nEach figure is a ratio against a straightforward loop measured in this run: on the MCUs, whole-run instructions per pixel of the frame-only firmware (setup included, counted by QEMU's TCG plugin); on the host, median time per pixel, and whole processes. Issue 13's rows are the lit bench's (`lit-bench`), against the straightforward lit loops.\n\n| where | fixray | baseline | ratio | needed | verdict |\n|---|---|---|---|---|---|\n",
     );
     for (m, machine) in crate::firmware::MACHINES.iter().enumerate() {
         for t in &mcu_targets(m) {
-            let per_pixel = |name: &str| {
-                let r = row(bench?, name)?;
-                Some((r.name.clone(), r.mcu.get(m)?.run()?.per_pixel))
-            };
-            match (per_pixel(t.build), per_pixel(t.baseline)) {
-                (Some((name, x)), Some((_, base))) => md.push_str(&format!(
-                    "| {} instr/px | {name}: {x:.1} | {}: {base:.1} | {:.3}× | ≤ {:.3}× | {} |\n",
-                    machine.label,
-                    t.baseline,
-                    x / base,
-                    t.limit,
-                    verdict(x / base <= t.limit)
-                )),
-                _ => md.push_str(&format!(
-                    "| {} instr/px | {}: not measured (no firmware run) | | | ≤ {:.3}× | |\n",
-                    machine.label, t.build, t.limit
-                )),
-            }
+            md.push_str(&mcu_row(&format!("{} instr/px", machine.label), bench, m, t));
         }
     }
     for report in reports {
@@ -203,26 +279,49 @@ pub fn markdown(
         }
     }
     match process {
-        Ok(t) => {
-            let ratio = t.textbook_ms / t.auto_ms;
-            md.push_str(&format!(
-                "| host, whole process, bench at {PROCESS_SIZE}² to PPM (median of {}) | `render --format auto`: {:.1} ms | `textbook`: {:.1} ms | {ratio:.2}× faster | ≥ 4× | {} |\n",
-                t.runs,
-                t.auto_ms,
-                t.textbook_ms,
-                verdict(ratio >= 4.0)
-            ));
-            md.push_str(&format!(
-                "\nThe I/O floor, the same `render` process on the scene without its spheres (parse, set up, write the {PROCESS_SIZE}² PPM), took {:.1} ms: `auto` spends {:.1} ms above it, the f64 loop {:.1} ms. No renderer can beat the f64 loop by more than {:.1}× as a whole process here.\n",
-                t.floor_ms,
-                t.auto_ms - t.floor_ms,
-                t.textbook_ms - t.floor_ms,
-                t.textbook_ms / t.floor_ms
-            ));
-        }
+        Ok(t) => md.push_str(&process_row(
+            "bench",
+            t.runs,
+            t.auto_ms,
+            t.textbook_ms,
+            4.0,
+        )),
         Err(e) => md.push_str(&format!(
             "| host, whole process | not measured: {e} | | | ≥ 4× | |\n"
         )),
+    }
+    for (m, machine) in crate::firmware::MACHINES.iter().enumerate() {
+        for t in &lit_mcu_targets(m) {
+            let where_ = format!("{} instr/px, lit-bench", machine.label);
+            md.push_str(&mcu_row(&where_, lit, m, t));
+        }
+    }
+    match process {
+        Ok(t) => md.push_str(&process_row(
+            "lit-bench (`textbook` runs `lit_f64`)",
+            t.runs,
+            t.lit_auto_ms,
+            t.lit_textbook_ms,
+            1.0,
+        )),
+        Err(e) => md.push_str(&format!(
+            "| host, whole process, lit-bench | not measured: {e} | | | > 1× | |\n"
+        )),
+    }
+    if let Ok(t) = process {
+        md.push_str(&format!(
+            "\nThe I/O floor, the same `render` process on the scene without its spheres (parse, set up, write the {PROCESS_SIZE}² PPM), took {:.1} ms: `auto` spends {:.1} ms above it, the f64 loop {:.1} ms. No renderer can beat the f64 loop by more than {:.1}× as a whole process here.\n",
+            t.floor_ms,
+            t.auto_ms - t.floor_ms,
+            t.textbook_ms - t.floor_ms,
+            t.textbook_ms / t.floor_ms
+        ));
+        md.push_str(&format!(
+            "\nOn the lit bench, above the same floor, `auto` spends {:.1} ms and the f64 lit loop {:.1} ms; no renderer can beat that loop by more than {:.1}× as a whole process here.\n",
+            t.lit_auto_ms - t.floor_ms,
+            t.lit_textbook_ms - t.floor_ms,
+            t.lit_textbook_ms / t.floor_ms
+        ));
     }
     md.push('\n');
     md
@@ -231,4 +330,36 @@ pub fn markdown(
 /// Where the process timing writes its scene and frame.
 pub fn work_dir(root: &Path) -> PathBuf {
     root.join("target/tradeoff-process")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn process_rows_say_how_much_faster_and_whether_it_is_enough() {
+        let row = process_row("bench", 5, 50.0, 100.0, 4.0);
+        assert_eq!(
+            row,
+            "| host, whole process, bench at 2048² to PPM (median of 5) | `render --format auto`: 50.0 ms | `textbook`: 100.0 ms | 2.00× faster | ≥ 4× | **not met** |\n"
+        );
+        let lit = process_row("lit-bench", 3, 80.0, 120.0, 1.0);
+        assert!(lit.ends_with("| 1.50× faster | > 1× | met |\n"), "{lit}");
+        // Equal times are not faster; a slower one says by how much.
+        let same = process_row("x", 1, 10.0, 10.0, 1.0);
+        assert!(same.ends_with("| 1.00× faster | > 1× | **not met** |\n"), "{same}");
+        let slower = process_row("x", 1, 550.0, 220.0, 1.0);
+        assert!(slower.contains("| 2.50× slower | > 1× | **not met** |"), "{slower}");
+    }
+
+    #[test]
+    fn unmeasured_mcu_rows_keep_the_needed_ratio() {
+        let t = target("auto", "lit_f32", 0.1);
+        assert_eq!(
+            mcu_row("Cortex-M0 instr/px, lit-bench", None, 0, &t),
+            "| Cortex-M0 instr/px, lit-bench | auto: not measured (no firmware run) | | | ≤ 0.100× | |\n"
+        );
+        assert_eq!(lit_mcu_targets(0)[0].limit, 0.1);
+        assert_eq!(lit_mcu_targets(1)[0].limit, 1.0);
+    }
 }
