@@ -181,7 +181,11 @@ impl Baseline {
     /// The baselines that draw `scene` as its model says, the anchor
     /// first: the lit loops for a lit scene, the ambient ones otherwise.
     pub fn for_scene(scene: &FileScene) -> &'static [Baseline] {
-        if scene.is_lit() { &Self::LIT } else { &Self::ALL }
+        if scene.is_lit() {
+            &Self::LIT
+        } else {
+            &Self::ALL
+        }
     }
 
     /// The function's name, as in the report.

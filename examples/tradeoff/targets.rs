@@ -259,7 +259,12 @@ pub fn markdown(
     );
     for (m, machine) in crate::firmware::MACHINES.iter().enumerate() {
         for t in &mcu_targets(m) {
-            md.push_str(&mcu_row(&format!("{} instr/px", machine.label), bench, m, t));
+            md.push_str(&mcu_row(
+                &format!("{} instr/px", machine.label),
+                bench,
+                m,
+                t,
+            ));
         }
     }
     for report in reports {
@@ -279,13 +284,7 @@ pub fn markdown(
         }
     }
     match process {
-        Ok(t) => md.push_str(&process_row(
-            "bench",
-            t.runs,
-            t.auto_ms,
-            t.textbook_ms,
-            4.0,
-        )),
+        Ok(t) => md.push_str(&process_row("bench", t.runs, t.auto_ms, t.textbook_ms, 4.0)),
         Err(e) => md.push_str(&format!(
             "| host, whole process | not measured: {e} | | | ≥ 4× | |\n"
         )),
@@ -347,9 +346,15 @@ mod tests {
         assert!(lit.ends_with("| 1.50× faster | > 1× | met |\n"), "{lit}");
         // Equal times are not faster; a slower one says by how much.
         let same = process_row("x", 1, 10.0, 10.0, 1.0);
-        assert!(same.ends_with("| 1.00× faster | > 1× | **not met** |\n"), "{same}");
+        assert!(
+            same.ends_with("| 1.00× faster | > 1× | **not met** |\n"),
+            "{same}"
+        );
         let slower = process_row("x", 1, 550.0, 220.0, 1.0);
-        assert!(slower.contains("| 2.50× slower | > 1× | **not met** |"), "{slower}");
+        assert!(
+            slower.contains("| 2.50× slower | > 1× | **not met** |"),
+            "{slower}"
+        );
     }
 
     #[test]
