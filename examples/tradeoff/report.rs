@@ -303,7 +303,7 @@ pub fn write(
     );
     let _ = writeln!(
         md,
-        "- *÷ textbook_f64*: that time over `fixray::baseline::textbook_f64`'s on the same scene in the same run (the straightforward f64 loop); below 1 is faster. On the lit scene it is *÷ lit_f64*, over `fixray::baseline::lit_f64`'s (the straightforward f64 lit loop: shading and shadow rays), and the baselines are the lit loops."
+        "- *÷ textbook_f64*: that time over `fixray::baseline::textbook_f64`'s on the same scene in the same run (the straightforward f64 loop); below 1 is faster. On the lit scenes it is *÷ lit_f64*, over `fixray::baseline::lit_f64`'s (the straightforward f64 lit loop: shading and shadow rays), and the baselines are the lit loops."
     );
     let _ = writeln!(
         md,
@@ -324,7 +324,7 @@ pub fn write(
     );
     let _ = writeln!(
         md,
-        "- Lit scene only: *lit max ch err* is the largest channel difference from the reference's colour, and *lit excess* the largest `|level − 255·v| − ½` (how far past its own rounding a level is, `v` the reference's unclamped colour clamped to [0, 1]), both on the lit pixels where the bound holds: showing a sphere, with no neighbour showing another sphere or seeing another set of lights (`tests/lights.rs` checks the same). *colour bound* is `Analysis::color_bound` in levels, the bound on *lit excess*. A baseline's pixel there counts as wrong when a channel is more than one level off, and on a silhouette or shadow edge as a silhouette one."
+        "- Lit scenes only: *lit max ch err* is the largest channel difference from the reference's colour, and *lit excess* the largest `|level − 255·v| − ½` (how far past its own rounding a level is, `v` the reference's unclamped colour clamped to [0, 1]), both on the lit pixels where the bound holds: showing a sphere, with no neighbour showing another sphere or seeing another set of lights (`tests/lights.rs` checks the same). *colour bound* is `Analysis::color_bound` in levels, the bound on *lit excess*. A baseline's pixel there counts as wrong when a channel is more than one level off, and on a silhouette or shadow edge as a silhouette one."
     );
     if let Some(reason) = &context.firmware {
         let _ = writeln!(md, "- No firmware numbers: {reason}.");
