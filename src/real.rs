@@ -374,18 +374,22 @@ macro_rules! impl_fixed {
             }
 
             fn clamped_sqrt(self) -> Self {
-                if self > Self::ZERO {
+                if self <= Self::ZERO {
+                    Self::ZERO
+                } else if $bits < 64 {
                     // √(raw·2^−F)·2^F = √(raw·2^F), floored: the same value
                     // as `fixed`'s bitwise `sqrt` (exact to the last bit,
-                    // rounded down), by the wide type's much faster integer
-                    // root. raw < 2^(bits−1) and F ≤ bits keep raw·2^F
-                    // inside the double-width type; the root is below
-                    // 2^bits and saturates only past MAX (as `checked_sqrt`
-                    // would refuse).
+                    // rounded down), by the `i64` integer root, which is
+                    // faster. raw < 2^(bits−1) and F ≤ bits keep raw·2^F
+                    // inside `i64`; the root is below 2^bits and saturates
+                    // only past MAX (as `checked_sqrt` would refuse). An
+                    // `i128` root is slower than `fixed`'s on a 32-bit core:
+                    // 64-bit formats keep `fixed`'s.
                     let scaled = <$Wide>::from(self.to_bits()) << Self::FRAC_NBITS;
                     Self::from_bits(saturate_raw(scaled.isqrt()))
                 } else {
-                    Self::ZERO
+                    // `None` only when the root exceeds MAX.
+                    self.checked_sqrt().unwrap_or(Self::MAX)
                 }
             }
 
