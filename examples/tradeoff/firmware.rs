@@ -204,8 +204,9 @@ impl Firmware {
         if let Some(reason) = &self.unavailable {
             return Mcu::NotAvailable(reason.clone());
         }
-        if !self.has_feature(feature) {
-            return Mcu::NotAvailable(format!("firmware has no `{feature}` feature"));
+        // `feature` may name several, comma-separated (`lit,auto`).
+        if let Some(missing) = feature.split(',').find(|f| !self.has_feature(f)) {
+            return Mcu::NotAvailable(format!("firmware has no `{missing}` feature"));
         }
         let measured = self
             .build(machine, "bench", feature)

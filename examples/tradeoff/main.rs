@@ -227,7 +227,8 @@ fn run(options: Options) -> Result<(), String> {
         .map(|(_, _, scene)| Baseline::for_scene(scene).len() + 1 + FORMATS.len() + 1)
         .sum();
     let firmware_steps = if firmware.unavailable().is_none() {
-        MACHINES.len() * (FORMATS.len() + 1 + Baseline::ALL.len())
+        // The bench and the lit bench, each format, auto and baseline.
+        2 * MACHINES.len() * (FORMATS.len() + 1 + Baseline::ALL.len())
     } else {
         0
     };
@@ -244,9 +245,11 @@ fn run(options: Options) -> Result<(), String> {
     for (name, path, scene) in scenes {
         progress.set_message(format!("{name}: reference"));
         let image = ReferenceImage::new(&scene);
-        // The firmware renders scenes/bench.toml at its own size: its
-        // numbers belong to that scene only, and only at full size.
-        let firmware_scene = path == "scenes/bench.toml" && !options.quick;
+        // The firmware renders scenes/bench.toml, or with its `lit`
+        // feature scenes/lit-bench.toml, at its own size: its numbers
+        // belong to those scenes only, and only at full size.
+        let lit_scene = path == "scenes/lit-bench.toml";
+        let firmware_scene = (path == "scenes/bench.toml" || lit_scene) && !options.quick;
         let mut rows = measure_scene(&name, &scene, &image, options.runs, &progress);
         for row in &mut rows {
             row.mcu = MACHINES
@@ -256,12 +259,21 @@ fn run(options: Options) -> Result<(), String> {
                         let reason = if options.quick {
                             "skipped by --quick"
                         } else {
-                            "the firmware renders scenes/bench.toml only"
+                            "the firmware renders scenes/bench.toml and scenes/lit-bench.toml only"
                         };
                         return Mcu::NotAvailable(reason.into());
                     }
                     let Some(feature) = firmware_feature(row) else {
                         return Mcu::NotAvailable("not a firmware build".into());
+                    };
+                    let feature = if !lit_scene || feature.starts_with("lit_") {
+                        feature
+                    } else if feature == "f64" {
+                        // As firmware/ci.sh: soft-float f64 lit setup
+                        // needs more stack than the micro:bit has.
+                        return Mcu::NotAvailable("no lit f64 firmware build".into());
+                    } else {
+                        format!("lit,{feature}")
                     };
                     if firmware.unavailable().is_none() {
                         progress.set_message(format!("{}: {feature} on {}", name, machine.label));
