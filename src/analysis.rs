@@ -91,7 +91,7 @@
 use crate::error::SceneError;
 use crate::format::Format;
 use crate::real::{Real, pow2_f64};
-use crate::render::{RenderPath, Renderer, fit_shift};
+use crate::render::{RenderPath, Renderer, fit_shift, light_reach};
 use crate::scene::Scene;
 use crate::span::Spans;
 use crate::vector::Vec3;
@@ -498,9 +498,7 @@ fn color_error<T: Real, const N: usize, const L: usize>(
     // is its farthest sphere's reach; `half_power` is rounded in it.
     for light in scene.lights() {
         let at = light.position().to_f64();
-        let reach = scene.spheres().iter().fold(0.0f64, |m, s| {
-            m.max(s.center().to_f64().minus(at).length() + s.radius().to_f64())
-        });
+        let reach = light_reach(scene.spheres(), at);
         let shift = fit_shift(reach, format.work_exp());
         let frame = pow2_f64(shift) * rd.w;
         for sphere in scene.spheres() {

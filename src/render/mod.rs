@@ -31,6 +31,7 @@ mod spans;
 use per_pixel::PerPixel;
 pub(crate) use per_pixel::fit_shift;
 use shade::Lighting;
+pub(crate) use shade::light_reach;
 
 /// What every render path implements.
 trait Tracer<const N: usize> {

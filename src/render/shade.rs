@@ -125,10 +125,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
         for light in scene.lights() {
             let at = light.position();
             let origin = at.to_f64();
-            let reach = spheres.iter().fold(0.0f64, |m, s| {
-                m.max(s.center().to_f64().minus(origin).length() + s.radius().to_f64())
-            });
-            let exp = fit_shift(reach, S::WORK_EXP);
+            let exp = fit_shift(light_reach(spheres, origin), S::WORK_EXP);
             let mut frame = LightFrame {
                 occluders: Vec::new(),
                 terms: Vec::new(),
@@ -203,11 +200,10 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
 
     /// The colour of column `col` of the row of `rays`, which shows sphere
     /// `index`; `None` where no light adds to its ambient colour (every
-    /// light shadowed, behind the surface, or none can reach it).
+    /// light shadowed, behind the surface, or none can reach it). Callers
+    /// ask [`Lighting::lights_sphere`] first ([`super::Shader::color`]): for
+    /// a sphere no light reaches this is `None` too, after a wasted hit.
     pub(super) fn shade(&self, rays: &RowRays<S>, col: u32, index: usize) -> Option<Rgb888> {
-        if !self.lights_sphere(index) {
-            return None;
-        }
         let eye = self.eye.first()?;
         let u = eye.direction_in_row(rays.size, rays.term, col)?;
         let (m, radius) = eye.surface(index, u)?;
@@ -317,6 +313,15 @@ impl<S: Real> Occluder<S> {
             b > zero && end > zero
         }
     }
+}
+
+/// The reach of a light's frame: the farthest far side of any sphere
+/// from the light, which [`fit_shift`] brings within `W`. The renderer
+/// scales the frame by it; the analysis bounds the frame's rounding by it.
+pub(crate) fn light_reach<T: Real>(spheres: &[crate::Sphere<T>], light: Vec3<f64>) -> f64 {
+    spheres.iter().fold(0.0f64, |m, s| {
+        m.max(s.center().to_f64().minus(light).length() + s.radius().to_f64())
+    })
 }
 
 /// `round(255·256·x·y)` per channel, for `x, y ∈ [0, 1]`.
