@@ -160,6 +160,18 @@ impl<'a, const N: usize, const L: usize> Reference<'a, N, L> {
         let camera = self.scene.camera();
         neighbours(row, col, camera.height(), camera.width()).any(|(r, c)| self.trace(r, c) != here)
     }
+
+    /// Whether (`row`, `col`) is on a silhouette or a shadow edge: one of
+    /// its eight neighbours inside the image shows another sphere or sees
+    /// another set of lights. Off these, on a sphere, is where
+    /// [`crate::Analysis::color_bound`] holds.
+    pub fn is_edge(&self, row: u32, col: u32) -> bool {
+        let here = self.lighting(row, col).map(|(mask, _)| mask);
+        let (sphere, camera) = (self.trace(row, col), self.scene.camera());
+        neighbours(row, col, camera.height(), camera.width()).any(|(r, c)| {
+            self.trace(r, c) != sphere || self.lighting(r, c).map(|(mask, _)| mask) != here
+        })
+    }
 }
 
 /// The two roots `t0 ≤ t1` of `|o + t·d − q|² = r²`, the lecture's

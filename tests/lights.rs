@@ -55,17 +55,10 @@ fn check_bound<S: Real, const L: usize>(scene: &Scene<f64, 8, L>) -> (f64, f64, 
     let (mut worst, mut checked) = (0.0f64, 0u64);
     for row in 0..size.height {
         for col in 0..size.width {
-            let Some((mask, value)) = reference.lighting(row, col) else {
+            let Some((_, value)) = reference.lighting(row, col) else {
                 continue;
             };
-            let here = reference.trace(row, col);
-            let edge = (row.saturating_sub(1)..=(row + 1).min(size.height - 1)).any(|r| {
-                (col.saturating_sub(1)..=(col + 1).min(size.width - 1)).any(|c| {
-                    reference.trace(r, c) != here
-                        || reference.lighting(r, c).map(|l| l.0) != Some(mask)
-                })
-            });
-            if edge {
+            if reference.is_edge(row, col) {
                 continue;
             }
             checked += 1;
