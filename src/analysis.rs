@@ -637,6 +637,11 @@ fn silhouette_angle(dist: f64, r: f64, error: SphereError) -> f64 {
         return 0.0; // the eye is inside: no silhouette
     }
     let e = error.sil;
+    if e == 0.0 {
+        // Exact geometry (the span path in the scene's own format): the
+        // cone cannot widen, and the arcsines below would all be equal.
+        return 0.0;
+    }
     let cone = libm::asin(r / dist);
     let wider = libm::asin(((r + e) / dist).min(1.0));
     let narrower = libm::asin(((r - e) / dist).max(0.0));
@@ -660,6 +665,13 @@ fn pair_angle<T: Real>(view: &View, a: &crate::Sphere<T>, b: &crate::Sphere<T>, 
         - error;
     if near.is_nan() || near <= 0.0 {
         return f64::INFINITY;
+    }
+    if error == 0.0 {
+        // Exact depths (the span path in the scene's own format): each
+        // band is the intersection circle itself, of no width
+        // (`band_arc(.., 0.0)` is 0), so the order is never in doubt. The
+        // arccosines it would take cost the most of a soft-float setup.
+        return 0.0;
     }
     let band = band_arc(ra, rb, d, error).max(band_arc(rb, ra, d, error));
     ((band + error) / near).min(core::f64::consts::PI)
@@ -807,6 +819,45 @@ pub(crate) mod count {
 mod tests {
     use super::*;
     use crate::{Camera, Field, Sphere};
+
+    #[test]
+    fn exact_geometry_shortcuts_give_the_formulas_value() {
+        // `pair_angle` and `silhouette_angle` return 0 for a zero error
+        // without evaluating their arcs: the arcs themselves are 0 there,
+        // for every intersecting pair and every cone, down to the rounding.
+        let steps: [f64; 9] = [1e-9, 0.01, 0.3, 0.5, 0.99, 1.0, 1.7, 3.0, 1e6];
+        for &ra in &steps {
+            for &rb in &steps {
+                for k in 1..64 {
+                    // Centre distances strictly between |ra − rb| and ra + rb.
+                    let (lo, hi) = ((ra - rb).abs(), ra + rb);
+                    let d = lo + (hi - lo) * f64::from(k) / 64.0;
+                    if d <= lo || d >= hi {
+                        continue;
+                    }
+                    assert_eq!(band_arc(ra, rb, d, 0.0), 0.0, "ra {ra} rb {rb} d {d}");
+                }
+            }
+        }
+        for &r in &steps {
+            for &dist in &[1.000001f64, 1.5, 4.0, 1e3] {
+                let dist = dist * r;
+                let cone = libm::asin(r / dist);
+                assert_eq!(libm::asin((r / dist).min(1.0)) - cone, 0.0);
+                let exact = SphereError {
+                    sil: 0.0,
+                    depth: 0.0,
+                };
+                assert_eq!(silhouette_angle(dist, r, exact), 0.0);
+            }
+        }
+        // The shortcut keeps the refusals before it: an eye on a surface.
+        let on_surface = SphereError {
+            sil: 0.0,
+            depth: 0.0,
+        };
+        assert_eq!(silhouette_angle(2.0, 2.0, on_surface), f64::INFINITY);
+    }
 
     #[test]
     fn candidates_are_complete_and_ordered() {
