@@ -167,13 +167,14 @@ macro_rules! ldexp {
 }
 
 macro_rules! impl_float {
-    ($float:ty, $name:expr, $step:expr, $sqrt:path) => {
+    ($float:ty, $name:expr, $step:expr, $sqrt:path, $surely_misses:path) => {
         impl Real for $float {
             const FORMAT: Format = $name;
             const ZERO: Self = 0.0;
             const WORK_EXP: i32 = Self::FORMAT.work_exp();
             const RELATIVE_RESOLUTION: f64 = Self::FORMAT.relative_resolution();
 
+            #[inline]
             fn checked_from_f64(x: f64) -> Option<Self> {
                 let y = x as $float;
                 // `as` saturates to ±inf on overflow: refuse instead.
@@ -184,22 +185,27 @@ macro_rules! impl_float {
                 }
             }
 
+            #[inline]
             fn to_f64(self) -> f64 {
                 self as f64
             }
 
+            #[inline]
             fn saturating_add(self, rhs: Self) -> Self {
                 clamp_float(self + rhs)
             }
 
+            #[inline]
             fn saturating_sub(self, rhs: Self) -> Self {
                 clamp_float(self - rhs)
             }
 
+            #[inline]
             fn saturating_mul_nearest(self, rhs: Self) -> Self {
                 clamp_float(self * rhs)
             }
 
+            #[inline]
             fn checked_mul_div(self, num: Self, den: Self) -> Option<Self> {
                 if den == 0.0 {
                     return None;
@@ -208,6 +214,7 @@ macro_rules! impl_float {
                 if q.is_finite() { Some(q) } else { None }
             }
 
+            #[inline]
             fn saturating_mul_ratio(self, num: u32, den: u32) -> Self {
                 if den == 0 {
                     return 0.0;
@@ -215,6 +222,7 @@ macro_rules! impl_float {
                 clamp_float(self * (num as $float) / (den as $float))
             }
 
+            #[inline]
             fn saturating_scaled_diff(self, rhs: Self, shift: i32) -> Self {
                 // Scale first: the difference of two finite values may overflow.
                 clamp_float(
@@ -222,15 +230,24 @@ macro_rules! impl_float {
                 )
             }
 
+            #[inline]
             fn clamped_sqrt(self) -> Self {
                 if self > 0.0 { $sqrt(self) } else { 0.0 }
             }
 
+            #[inline]
             fn saturating_pow2(exp: i32) -> Self {
                 clamp_float(ldexp!(1.0, exp, $float, $step))
             }
 
+            #[inline]
             fn checked_root_of_squares_diff(self, p: [Self; 3]) -> Option<Self> {
+                // A clear miss is decided in the format's own arithmetic
+                // (f32: hard float on an FPU) with its error bound; only
+                // the rest forms Δ as below, so the result is the same.
+                if $surely_misses(self, p) {
+                    return None;
+                }
                 // f32 products are exact in f64, whose sum rounds at 2^−53;
                 // f64 rounds each step at 2^−53 relative.
                 let sq = |x: $float| f64::from(x) * f64::from(x);
@@ -242,6 +259,7 @@ macro_rules! impl_float {
                 Some(clamp_float(libm::sqrt(diff) as $float))
             }
 
+            #[inline]
             fn scaled_lt(self, self_exp: i32, rhs: Self, rhs_exp: i32) -> bool {
                 // Exact: a power-of-two scaling of a float is exact unless it
                 // over- or underflows, and both then compare correctly.
@@ -249,14 +267,17 @@ macro_rules! impl_float {
                 self < ldexp!(rhs, shift, $float, $step)
             }
 
+            #[inline]
             fn is_finite(self) -> bool {
                 <$float>::is_finite(self)
             }
 
+            #[inline]
             fn product_lt(self, rhs: Self, a: Self, b: Self) -> bool {
                 f64::from(self) * f64::from(rhs) < f64::from(a) * f64::from(b)
             }
 
+            #[inline]
             fn unit_fraction_q16(self) -> u32 {
                 // Exact: a power-of-two scaling; NaN fails both tests.
                 let q = ldexp!(self, 16 - Self::WORK_EXP, $float, $step);
@@ -269,10 +290,12 @@ macro_rules! impl_float {
                 }
             }
 
+            #[inline]
             fn raw_bits(self) -> Option<i64> {
                 None
             }
 
+            #[inline]
             fn checked_from_raw_bits(_: i64) -> Option<Self> {
                 None
             }
@@ -306,9 +329,34 @@ impl FloatMax for f64 {
     const MIN_FINITE: Self = f64::MIN;
 }
 
+/// Whether `r² < p·p` for sure, from `p·p` and `r²` in f32: a filter
+/// (Shewchuk's, in its simplest form) in front of the exact f64 test.
+///
+/// Each square rounds at `u = 2^−24` relative and each of the two sums at
+/// `u`, so the computed `p·p` is within `3u` of the exact one and `r²`
+/// within `u`, and its product with the margin within `u` more; a
+/// subnormal result adds at most `2^−150` each. With `p·p ≥ 2^−100` those
+/// absolute errors are below `2^−48` of it, and a margin of
+/// `2^−20 > 5u + 2^−47` then proves the miss. Anything else
+/// (near the silhouette, NaN, an `r²` that overflows) is left to the
+/// exact test.
+#[inline]
+fn f32_surely_misses(r: f32, p: [f32; 3]) -> bool {
+    const MARGIN: f32 = 1.0 + 1.0 / (1u32 << 20) as f32;
+    const FLOOR: f32 = pow2_f64(-100) as f32;
+    let sum = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+    sum >= FLOOR && sum > r * r * MARGIN
+}
+
+/// f64 has no cheaper arithmetic to filter in: every test is the plain one.
+#[inline]
+fn f64_surely_misses(_: f64, _: [f64; 3]) -> bool {
+    false
+}
+
 // The step keeps each power-of-two factor a normal number.
-impl_float!(f32, Format::F32, 100, libm::sqrtf);
-impl_float!(f64, Format::F64, 1000, libm::sqrt);
+impl_float!(f32, Format::F32, 100, libm::sqrtf, f32_surely_misses);
+impl_float!(f64, Format::F64, 1000, libm::sqrt, f64_surely_misses);
 
 /// Implements [`Real`] for one fixed-point width, for every `Frac`.
 ///
@@ -588,6 +636,47 @@ fn scaled_lt_raw<R: RawInt>(a: R, ea: i32, b: R, eb: i32) -> bool {
 mod tests {
     use super::*;
     use fixed::types::{I0F16, I8F8, I16F0, I16F16, I32F32};
+
+    #[test]
+    fn the_f32_miss_filter_never_refuses_a_hit() {
+        // The exact test of the f64 fallback: f32 squares are exact in f64.
+        let hits = |r: f32, p: [f32; 3]| {
+            let sq = |x: f32| f64::from(x) * f64::from(x);
+            sq(r) - (sq(p[0]) + sq(p[1]) + sq(p[2])) >= 0.0
+        };
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 40) as f32 / (1u32 << 24) as f32
+        };
+        let mut decided = 0;
+        for scale_exp in [-140, -126, -100, -60, -20, -1, 0, 40, 63] {
+            let scale = pow2_f64(scale_exp) as f32;
+            for _ in 0..20_000 {
+                let r = (0.25 + next()) * scale;
+                let dir = [next() - 0.5, next() - 0.5, next() - 0.5];
+                let len = libm::sqrtf(dir.iter().map(|d| d * d).sum::<f32>()).max(1e-3);
+                // |p| at r·(1 + k·2^−24), k in −64..64: across the boundary.
+                let k = (next() * 128.0) as i32 - 64;
+                let at = r * (1.0 + k as f32 * pow2_f64(-24) as f32);
+                let p = dir.map(|d| d / len * at);
+                if f32_surely_misses(r, p) {
+                    decided += 1;
+                    assert!(!hits(r, p), "r {r:e} p {p:?}");
+                }
+            }
+        }
+        // Clear misses are decided, or the filter would save nothing.
+        assert!(decided > 0);
+        assert!(f32_surely_misses(0.5, [1.0, 0.0, 0.0]));
+        assert!(!f32_surely_misses(0.5, [0.5, 0.0, 0.0]));
+        // Saturated and non-finite values are left to the exact test.
+        assert!(!f32_surely_misses(f32::MAX, [f32::MAX, 0.0, 0.0]));
+        assert!(!f32_surely_misses(1.0, [f32::NAN, 0.0, 0.0]));
+        assert!(!f32_surely_misses(f32::INFINITY, [f32::MAX, 0.0, 0.0]));
+    }
 
     #[test]
     fn working_magnitude_leaves_room_for_a_dot_product() {
