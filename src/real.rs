@@ -400,7 +400,7 @@ macro_rules! impl_fixed {
                 let den = <$Wide>::from(den.to_bits());
                 let product = <$Wide>::from(self.to_bits()) * <$Wide>::from(num.to_bits());
                 // Raw units: (a·2^F)(b·2^F)/(c·2^F) = (ab/c)·2^F.
-                let quotient = product.checked_div(den)?;
+                let quotient = product.checked_quotient(den)?;
                 <$Raw>::try_from(quotient).ok().map(Self::from_bits)
             }
 
@@ -535,6 +535,9 @@ trait WideInt:
     fn checked_shl_sat(self, shift: u32) -> Self;
     fn shr(self, shift: u32) -> Self;
     fn div_floor(self, den: Self) -> Self;
+    /// `self / den` truncated toward zero; `None` for a zero `den` or an
+    /// overflow (as `checked_div`).
+    fn checked_quotient(self, den: Self) -> Option<Self>;
     fn from_u32(x: u32) -> Self;
     fn narrow<R: RawInt>(self) -> R;
 }
@@ -563,8 +566,16 @@ macro_rules! impl_wide {
             }
             fn div_floor(self, den: Self) -> Self {
                 // `den > 0` at every call site; `checked_` keeps the
-                // no-panic proof independent of that argument.
-                self.checked_div_euclid(den).unwrap_or(0)
+                // no-panic proof independent of that argument. For
+                // `den > 0` the Euclidean quotient is the floor.
+                match div_rem(self, den) {
+                    Some((q, r)) if r < 0 => q - 1,
+                    Some((q, _)) => q,
+                    None => 0,
+                }
+            }
+            fn checked_quotient(self, den: Self) -> Option<Self> {
+                div_rem(self, den).map(|(q, _)| q)
             }
             fn from_u32(x: u32) -> Self {
                 x as $t
@@ -581,6 +592,101 @@ macro_rules! impl_wide {
     )*};
 }
 impl_wide!(i64, i128);
+
+/// A truncated quotient and remainder (`checked_div`, `checked_rem`).
+trait DivRem: Sized {
+    fn div_rem(self, den: Self) -> Option<(Self, Self)>;
+}
+
+impl DivRem for i128 {
+    fn div_rem(self, den: Self) -> Option<(Self, Self)> {
+        Some((self.checked_div(den)?, self.checked_rem(den)?))
+    }
+}
+
+impl DivRem for i64 {
+    fn div_rem(self, den: Self) -> Option<(Self, Self)> {
+        // A 32-bit core has no 64-bit divide: the library routine's loop
+        // costs about 100 instructions on a Cortex-M4F. Every division of
+        // the render has a divisor and a quotient that fit 32 bits, which
+        // two 32-bit divisions settle ([`div_u64_by_u32`]); a 64-bit core
+        // divides directly.
+        #[cfg(target_pointer_width = "64")]
+        let narrow = false;
+        #[cfg(not(target_pointer_width = "64"))]
+        let narrow = true;
+        if narrow && let Some(qr) = div_rem_narrow(self, den) {
+            return Some(qr);
+        }
+        Some((self.checked_div(den)?, self.checked_rem(den)?))
+    }
+}
+
+fn div_rem<W: DivRem>(num: W, den: W) -> Option<(W, W)> {
+    num.div_rem(den)
+}
+
+/// `num / den` and `num % den` truncated (as `checked_div`, `checked_rem`),
+/// by [`div_u64_by_u32`], when `|den| < 2^32` and the quotient's magnitude
+/// is below `2^32`; `None` otherwise (the caller divides in 64 bits).
+fn div_rem_narrow(num: i64, den: i64) -> Option<(i64, i64)> {
+    let d = u32::try_from(den.unsigned_abs()).ok()?;
+    let n = num.unsigned_abs();
+    // |q| < 2^32 iff |num| < |den|·2^32, iff the high word is below |den|.
+    if d == 0 || (n >> 32) >= u64::from(d) {
+        return None;
+    }
+    let (q, r) = div_u64_by_u32(n, d);
+    let (q, r) = (i64::from(q), i64::from(r));
+    // Truncation: the quotient takes the sign of num·den, the remainder
+    // the sign of num.
+    let q = if (num < 0) != (den < 0) { -q } else { q };
+    let r = if num < 0 { -r } else { r };
+    Some((q, r))
+}
+
+/// `(n / d, n % d)` for `d > 0` and `n < d·2^32` (so the quotient fits
+/// `u32`), by long division in 16-bit digits with two 32-bit divisions
+/// (Hacker's Delight, 2nd ed., figure 9–3, `divlu`). The divisor is
+/// normalized (its top bit set) so that each digit's estimate from the
+/// top 16 bits is at most two too large, which the loops correct.
+fn div_u64_by_u32(n: u64, d: u32) -> (u32, u32) {
+    const B: u32 = 1 << 16;
+    let shift = d.leading_zeros();
+    let v = d << shift;
+    // n < d·2^32 < 2^(64 − shift): the shift keeps every bit.
+    let un = n << shift;
+    let (un32, un10) = ((un >> 32) as u32, un as u32);
+    let (vn1, vn0) = (v >> 16, v & 0xffff);
+    let (un1, un0) = (un10 >> 16, un10 & 0xffff);
+    // d > 0, so v ≥ 2^31 and vn1 ≥ 2^15: never zero.
+    let Some(vn1) = core::num::NonZeroU32::new(vn1) else {
+        return (0, 0);
+    };
+    // One 16-bit digit of the quotient of `top:next` (top < v) by v.
+    let digit = |top: u32, next: u32| {
+        let mut q = top / vn1;
+        let mut rhat = top - q * vn1.get();
+        // rhat < vn1 < 2^16 in every test, so `rhat·B + next` fits; q < B
+        // when the product is taken, so `q·vn0` fits.
+        while q >= B || q * vn0 > rhat * B + next {
+            q -= 1;
+            rhat += vn1.get();
+            if rhat >= B {
+                break;
+            }
+        }
+        // top:next − q·v, modulo 2^32: the true value is below v.
+        let rest = top
+            .wrapping_mul(B)
+            .wrapping_add(next)
+            .wrapping_sub(q.wrapping_mul(v));
+        (q, rest)
+    };
+    let (q1, un21) = digit(un32, un1);
+    let (q0, rest) = digit(un21, un0);
+    ((q1 << 16) | q0, rest >> shift)
+}
 
 /// `x · 2^−shift` rounded to nearest (ties up); a negative shift scales up,
 /// saturating at the wide type's range.
@@ -636,6 +742,69 @@ fn scaled_lt_raw<R: RawInt>(a: R, ea: i32, b: R, eb: i32) -> bool {
 mod tests {
     use super::*;
     use fixed::types::{I0F16, I8F8, I16F0, I16F16, I32F32};
+
+    #[test]
+    fn narrow_division_is_the_64_bit_division() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let edges = [
+            0i64,
+            1,
+            -1,
+            2,
+            0xffff,
+            0x1_0000,
+            0x7fff_ffff,
+            0x8000_0000,
+            0xffff_ffff,
+            0x1_0000_0000,
+            i64::MAX,
+            i64::MIN,
+            i64::MIN + 1,
+        ];
+        let mut pairs: std::vec::Vec<(i64, i64)> = std::vec::Vec::new();
+        for &n in &edges {
+            for &d in &edges {
+                pairs.push((n, d));
+                pairs.push((n.wrapping_neg(), d));
+                pairs.push((n, d.wrapping_neg()));
+            }
+        }
+        for _ in 0..200_000 {
+            let (a, b) = (next(), next());
+            // Every divisor width and quotient width, both signs.
+            let d = (b >> (b % 64)) as i64;
+            let n = (a >> (a % 64)) as i64;
+            pairs.push((n, d));
+            // A quotient just below and just above 2^32 for this divisor.
+            let d32 = i64::from(b as u32 | 1);
+            pairs.push((d32.wrapping_mul(0xffff_ffff) + (a % 7) as i64, d32));
+            pairs.push((d32.wrapping_mul(0x1_0000_0000), -d32));
+        }
+        let mut narrow = 0;
+        for (n, d) in pairs {
+            let exact = n.checked_div(d).zip(n.checked_rem(d));
+            match div_rem_narrow(n, d) {
+                Some(qr) => {
+                    narrow += 1;
+                    assert_eq!(Some(qr), exact, "{n} / {d}");
+                }
+                // Left to the 64-bit division only when it does not fit.
+                None => assert!(
+                    d.unsigned_abs() > u64::from(u32::MAX)
+                        || n.checked_div(d).is_none_or(|q| q.unsigned_abs() >= 1 << 32),
+                    "{n} / {d}"
+                ),
+            }
+            assert_eq!(div_rem(n, d), exact, "{n} / {d}");
+        }
+        assert!(narrow > 100_000);
+    }
 
     #[test]
     fn the_f32_miss_filter_never_refuses_a_hit() {
