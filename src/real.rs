@@ -434,7 +434,7 @@ macro_rules! impl_fixed {
                     // `i128` root is slower than `fixed`'s on a 32-bit core:
                     // 64-bit formats keep `fixed`'s.
                     let scaled = <$Wide>::from(self.to_bits()) << Self::FRAC_NBITS;
-                    Self::from_bits(saturate_raw(scaled.isqrt()))
+                    Self::from_bits(saturate_raw(scaled.floor_sqrt()))
                 } else {
                     // `None` only when the root exceeds MAX.
                     self.checked_sqrt().unwrap_or(Self::MAX)
@@ -461,7 +461,7 @@ macro_rules! impl_fixed {
                 }
                 // `diff` has 2·FRAC fraction bits, so its integer root has
                 // FRAC: rounded down and at most |self|, so it fits.
-                Some(Self::from_bits(saturate_raw(diff.isqrt())))
+                Some(Self::from_bits(saturate_raw(diff.floor_sqrt())))
             }
 
             fn scaled_lt(self, self_exp: i32, rhs: Self, rhs_exp: i32) -> bool {
@@ -546,6 +546,7 @@ macro_rules! impl_wide {
     ($($t:ty),*) => {$(
         impl WideInt for $t {
             const BITS: u32 = <$t>::BITS;
+            #[inline]
             fn checked_shl_sat(self, shift: u32) -> Self {
                 if self == 0 {
                     return 0;
@@ -561,9 +562,11 @@ macro_rules! impl_wide {
                     <$t>::MIN
                 }
             }
+            #[inline]
             fn shr(self, shift: u32) -> Self {
                 if shift >= <$t>::BITS { if self < 0 { -1 } else { 0 } } else { self >> shift }
             }
+            #[inline]
             fn div_floor(self, den: Self) -> Self {
                 // `den > 0` at every call site; `checked_` keeps the
                 // no-panic proof independent of that argument. For
@@ -574,12 +577,15 @@ macro_rules! impl_wide {
                     None => 0,
                 }
             }
+            #[inline]
             fn checked_quotient(self, den: Self) -> Option<Self> {
                 div_rem(self, den).map(|(q, _)| q)
             }
+            #[inline]
             fn from_u32(x: u32) -> Self {
                 x as $t
             }
+            #[inline]
             fn narrow<R: RawInt>(self) -> R {
                 let x = self as i128;
                 let lo: i128 = R::MIN_RAW.into();
@@ -593,18 +599,85 @@ macro_rules! impl_wide {
 }
 impl_wide!(i64, i128);
 
+/// `⌊√x⌋` of a non-negative wide value (0 for a negative one).
+trait FloorSqrt {
+    fn floor_sqrt(self) -> Self;
+}
+
+impl FloorSqrt for i128 {
+    #[inline]
+    fn floor_sqrt(self) -> Self {
+        self.max(0).isqrt()
+    }
+}
+
+impl FloorSqrt for i64 {
+    #[inline]
+    fn floor_sqrt(self) -> Self {
+        let x = self.max(0);
+        // Where libm's `sqrt` is the FPU's instruction (as its own
+        // `select_implementation` decides), the float root corrected by
+        // one step is the integer root at a fraction of the cost of the
+        // bitwise one, which dominated a lit frame on the host. Elsewhere
+        // (the MCUs' soft f64) the integer root is the cheaper.
+        #[cfg(any(
+            all(target_arch = "aarch64", target_feature = "neon"),
+            target_feature = "sse2"
+        ))]
+        {
+            floor_sqrt_by_float(x)
+        }
+        #[cfg(not(any(
+            all(target_arch = "aarch64", target_feature = "neon"),
+            target_feature = "sse2"
+        )))]
+        {
+            x.isqrt()
+        }
+    }
+}
+
+/// `⌊√x⌋` for `0 ≤ x < 2^63` from the f64 root: `x as f64` and the root
+/// each round at `2^−53` relative, so the root is within `2^−20` of `√x <
+/// 2^31.5` and its truncation `r` within one of `⌊√x⌋`; one step settles
+/// it. `r ≤ 2^31.5 + 1`, so `(r + 1)²` fits `u64`.
+#[cfg_attr(
+    not(any(
+        all(target_arch = "aarch64", target_feature = "neon"),
+        target_feature = "sse2"
+    )),
+    allow(dead_code)
+)]
+#[inline]
+fn floor_sqrt_by_float(x: i64) -> i64 {
+    let x = x.max(0).unsigned_abs();
+    // `as` saturates and maps NaN to 0; the root of a u64 is finite.
+    let r = libm::sqrt(x as f64) as u64;
+    let r = if r * r > x {
+        r - 1
+    } else if (r + 1) * (r + 1) <= x {
+        r + 1
+    } else {
+        r
+    };
+    // r ≤ 2^31.5: it fits.
+    r as i64
+}
+
 /// A truncated quotient and remainder (`checked_div`, `checked_rem`).
 trait DivRem: Sized {
     fn div_rem(self, den: Self) -> Option<(Self, Self)>;
 }
 
 impl DivRem for i128 {
+    #[inline]
     fn div_rem(self, den: Self) -> Option<(Self, Self)> {
         Some((self.checked_div(den)?, self.checked_rem(den)?))
     }
 }
 
 impl DivRem for i64 {
+    #[inline]
     fn div_rem(self, den: Self) -> Option<(Self, Self)> {
         // A 32-bit core has no 64-bit divide: the library routine's loop
         // costs about 100 instructions on a Cortex-M4F. Every division of
@@ -622,6 +695,7 @@ impl DivRem for i64 {
     }
 }
 
+#[inline]
 fn div_rem<W: DivRem>(num: W, den: W) -> Option<(W, W)> {
     num.div_rem(den)
 }
@@ -742,6 +816,52 @@ fn scaled_lt_raw<R: RawInt>(a: R, ea: i32, b: R, eb: i32) -> bool {
 mod tests {
     use super::*;
     use fixed::types::{I0F16, I8F8, I16F0, I16F16, I32F32};
+
+    #[test]
+    fn float_root_is_the_integer_root() {
+        let mut values = std::vec::Vec::new();
+        for k in [
+            0i64,
+            1,
+            2,
+            3,
+            1 << 15,
+            1 << 26,
+            1 << 31,
+            3_037_000_498,
+            3_037_000_499,
+        ] {
+            for d in -2..=2 {
+                values.push((k * k).saturating_add(d).max(0));
+            }
+        }
+        values.extend([
+            i64::MAX,
+            i64::MAX - 1,
+            (1 << 62) - 1,
+            1 << 62,
+            1 << 53,
+            (1 << 53) + 1,
+        ]);
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..200_000 {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let x = (seed >> 1 >> (seed % 63)) as i64;
+            values.push(x);
+            // Squares and their neighbours at every magnitude.
+            let k = x.isqrt();
+            values.extend([k * k, k * k - 1, k * k + 2 * k]);
+        }
+        for x in values {
+            let x = x.max(0);
+            assert_eq!(floor_sqrt_by_float(x), x.isqrt(), "{x}");
+            assert_eq!(x.floor_sqrt(), x.isqrt(), "{x}");
+        }
+        assert_eq!((-5i64).floor_sqrt(), 0);
+        assert_eq!((-5i128).floor_sqrt(), 0);
+    }
 
     #[test]
     fn narrow_division_is_the_64_bit_division() {
