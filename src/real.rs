@@ -304,29 +304,45 @@ macro_rules! impl_float {
 }
 
 /// Maps ±inf to the largest finite value, keeps everything else.
+#[inline]
 fn clamp_float<F: Into<f64> + Copy + PartialOrd + FloatMax>(x: F) -> F {
-    if x > F::MAX_FINITE {
+    // One comparison for the finite values every render computes (the
+    // per-pixel path's are at most a few W), where testing both ends took
+    // two: on a Cortex-M4F the clamps were half of an f32 pixel's work.
+    if x.magnitude() <= F::MAX_FINITE {
+        x
+    } else if x > F::MAX_FINITE {
         F::MAX_FINITE
     } else if x < F::MIN_FINITE {
         F::MIN_FINITE
     } else {
-        x
+        x // NaN
     }
 }
 
 trait FloatMax {
     const MAX_FINITE: Self;
     const MIN_FINITE: Self;
+    /// `|x|`, a sign-bit clear.
+    fn magnitude(self) -> Self;
 }
 
 impl FloatMax for f32 {
     const MAX_FINITE: Self = f32::MAX;
     const MIN_FINITE: Self = f32::MIN;
+    #[inline]
+    fn magnitude(self) -> Self {
+        f32::from_bits(self.to_bits() & !(1 << 31))
+    }
 }
 
 impl FloatMax for f64 {
     const MAX_FINITE: Self = f64::MAX;
     const MIN_FINITE: Self = f64::MIN;
+    #[inline]
+    fn magnitude(self) -> Self {
+        f64::from_bits(self.to_bits() & !(1 << 63))
+    }
 }
 
 /// Whether `r² < p·p` for sure, from `p·p` and `r²` in f32: a filter
