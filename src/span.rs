@@ -446,7 +446,7 @@ impl<const N: usize> Spans<N> {
                 let _ = cover.push(index);
             }
         }
-        nearest(self, &cover, row, col)
+        nearest(self, cover.iter().copied(), row, col)
     }
 
     /// `C` of sphere `index` (the largest value for no such sphere).
@@ -1049,9 +1049,16 @@ enum Run {
 pub(crate) struct RowWalk<const N: usize> {
     row: u32,
     /// The columns `lo..=hi` each sphere covers (only spheres that cover
-    /// some column of the area).
+    /// some column of the area), in index order: the next row finds its
+    /// hints in step with its own loop over the spheres.
     spans: Vec<(u16, u16, usize), N>,
-    /// The spheres covering the current run, in index order.
+    /// The positions in `spans` by increasing `lo`: the order in which a
+    /// walk along the row meets the spans' starts.
+    by_start: Vec<usize, N>,
+    /// How many of `by_start` the walk has met.
+    started: usize,
+    /// The spans covering the current run, as positions in `spans` (so in
+    /// index order).
     cover: Vec<usize, N>,
     /// The first column after the current run.
     run_end: u32,
@@ -1069,6 +1076,8 @@ impl<const N: usize> RowWalk<N> {
         Self {
             row: u32::MAX,
             spans: Vec::new(),
+            by_start: Vec::new(),
+            started: 0,
             cover: Vec::new(),
             run_end: 0,
             run: Run::Shows(None),
@@ -1107,15 +1116,16 @@ impl<const N: usize> RowWalk<N> {
         let hinted = self.row.checked_add(1) == Some(row);
         let mut covered = Vec::new();
         let start = spans.row_start(row);
+        // The previous row's spans are in index order, as this loop is:
+        // each sphere's hint is the next of them, found in step.
+        let mut previous = self.spans.iter().filter(|_| hinted).peekable();
         for index in 0..spans.len() {
             let Some(terms) = ranges.admits(index, row) else {
                 continue;
             };
-            let hint = self
-                .spans
-                .iter()
-                .filter(|_| hinted)
-                .find(|&&(_, _, i)| i == index)
+            while previous.next_if(|&&(_, _, i)| i < index).is_some() {}
+            let hint = previous
+                .next_if(|&&(_, _, i)| i == index)
                 .map(|&(lo, hi, _)| (u32::from(lo), u32::from(hi)));
             if let Some((lo, hi)) = spans.span_in(index, terms, &start, hint) {
                 // Columns < 16384 fit u16; one entry per sphere, so the push
@@ -1127,6 +1137,26 @@ impl<const N: usize> RowWalk<N> {
         }
         self.row = row;
         self.spans = covered;
+        self.by_start.clear();
+        for position in 0..self.spans.len() {
+            // One entry per span: the push cannot fail.
+            let _ = self.by_start.push(position);
+        }
+        let spans_now = &self.spans;
+        let start_of = |p: usize| spans_now.get(p).map_or(0, |&(lo, _, _)| lo);
+        // Insertion sort, stable: a row holds a few spans.
+        for k in 1..self.by_start.len() {
+            for j in (1..=k).rev() {
+                let Some([a, b]) = self.by_start.get_mut(j - 1..=j) else {
+                    break;
+                };
+                if start_of(*a) <= start_of(*b) {
+                    break;
+                }
+                core::mem::swap(a, b);
+            }
+        }
+        self.started = 0;
         self.cover.clear();
         self.run_end = left;
         self.run = Run::Shows(None);
@@ -1160,10 +1190,12 @@ impl<const N: usize> RowWalk<N> {
         }
         match self.run {
             Run::Shows(visible) => visible,
-            Run::Resolve { stepped: false } => nearest(spans, &self.cover, self.row, col),
+            Run::Resolve { stepped: false } => {
+                nearest(spans, covering(&self.cover, &self.spans), self.row, col)
+            }
             Run::Resolve { stepped: true } => {
                 let pairs = &self.pairs;
-                self.cover.iter().copied().reduce(|best, next| {
+                covering(&self.cover, &self.spans).reduce(|best, next| {
                     let (x, y) = (best.min(next), best.max(next));
                     let x_nearer = match pairs.iter().find(|p| p.x == x && p.y == y) {
                         Some(p) => p.now.x_nearer(p.dc, true),
@@ -1179,24 +1211,50 @@ impl<const N: usize> RowWalk<N> {
     // Once per row or run: kept out of line, for flash.
     #[inline(never)]
     fn start_run(&mut self, spans: &Spans<N>, col: u32) {
-        self.cover.clear();
-        let mut end = self.right;
-        for &(lo, hi, index) in &self.spans {
-            let (lo, hi) = (u32::from(lo), u32::from(hi));
-            if lo <= col && col <= hi {
-                let _ = self.cover.push(index);
-                end = end.min(hi + 1);
-            } else if lo > col {
-                end = end.min(lo);
+        // Columns come in increasing order, so the cover changes only where
+        // spans end or start: those that ended before `col` leave, those
+        // that start by `col` join, in index order.
+        let row_spans = &self.spans;
+        let hi_of = |p: usize| row_spans.get(p).map_or(0, |&(_, hi, _)| u32::from(hi));
+        self.cover.retain(|&p| col <= hi_of(p));
+        while let Some(&position) = self.by_start.get(self.started) {
+            let Some(&(lo, hi, _)) = row_spans.get(position) else {
+                break; // by_start holds positions in spans only
+            };
+            if u32::from(lo) > col {
+                break;
             }
+            if col <= u32::from(hi) {
+                // One entry per span: the push cannot fail.
+                let _ = self.cover.push(position);
+                for j in (1..self.cover.len()).rev() {
+                    let Some([a, b]) = self.cover.get_mut(j - 1..=j) else {
+                        break;
+                    };
+                    if *a < *b {
+                        break;
+                    }
+                    core::mem::swap(a, b);
+                }
+            }
+            self.started += 1;
+        }
+        // The run ends where the next span starts or a covering one ends.
+        let next_start = self
+            .by_start
+            .get(self.started)
+            .and_then(|&p| row_spans.get(p));
+        let mut end = next_start.map_or(self.right, |&(lo, _, _)| self.right.min(u32::from(lo)));
+        for &p in &self.cover {
+            // hi < 16384: no overflow.
+            end = end.min(hi_of(p) + 1);
         }
         self.run_end = end;
         self.pairs.clear();
-        let cover = &self.cover;
         let mut stepped = end - col >= 3;
         let mut all_disjoint = true;
-        for (k, &x) in cover.iter().enumerate() {
-            for &y in cover.get(k + 1..).unwrap_or_default() {
+        for (k, x) in covering(&self.cover, &self.spans).enumerate() {
+            for y in covering(&self.cover, &self.spans).skip(k + 1) {
                 if spans.disjoint(x, y) {
                     continue;
                 }
@@ -1224,11 +1282,21 @@ impl<const N: usize> RowWalk<N> {
         }
         self.run = if all_disjoint {
             // Pairwise disjoint: the smallest power is in front everywhere.
-            Run::Shows(cover.iter().copied().min_by_key(|&i| (spans.power(i), i)))
+            Run::Shows(covering(&self.cover, &self.spans).min_by_key(|&i| (spans.power(i), i)))
         } else {
             Run::Resolve { stepped }
         };
     }
+}
+
+/// The spheres of the spans at the positions `cover` in `spans`.
+fn covering<'a>(
+    cover: &'a [usize],
+    spans: &'a [(u16, u16, usize)],
+) -> impl Iterator<Item = usize> + 'a {
+    cover
+        .iter()
+        .filter_map(|&p| spans.get(p).map(|&(_, _, index)| index))
 }
 
 /// The nearest of the spheres `cover` (all covering the pixel), by the
@@ -1236,11 +1304,11 @@ impl<const N: usize> RowWalk<N> {
 #[inline(never)]
 pub(crate) fn nearest<const N: usize>(
     spans: &Spans<N>,
-    cover: &[usize],
+    cover: impl Iterator<Item = usize>,
     row: u32,
     col: u32,
 ) -> Option<usize> {
-    cover.iter().copied().reduce(|best, next| {
+    cover.reduce(|best, next| {
         if spans.in_front(next, best, row, col) {
             next
         } else {
