@@ -224,6 +224,51 @@ fn apart_masks<const N: usize>(spheres: &[SpanSphere]) -> Vec<u64, N> {
     masks
 }
 
+/// The first `i` in `lo..=hi` (`lo ≤ hi < 2^31`) where `test` holds, or
+/// `hi + 1` if none: `test` is false, then true. It gallops from `guess`
+/// (clamped into the range), then bisects, so a guess that is right costs
+/// two tests and one that is `d` rows off about `2·log₂ d`.
+fn first_row(lo: u32, hi: u32, guess: u32, mut test: impl FnMut(u32) -> bool) -> u32 {
+    // `test` is false below `below` (or below == lo) and true from
+    // `from` on (or from == hi + 1).
+    let guess = guess.clamp(lo, hi);
+    let (mut below, mut from) = (lo, hi + 1);
+    let mut step = 1;
+    if test(guess) {
+        from = guess;
+        while from > lo {
+            let probe = from.saturating_sub(step).max(lo);
+            if test(probe) {
+                from = probe;
+                step = step.saturating_mul(2);
+            } else {
+                below = probe + 1;
+                break;
+            }
+        }
+    } else {
+        below = guess + 1;
+        while below <= hi {
+            let probe = (below - 1).saturating_add(step).min(hi);
+            if test(probe) {
+                from = probe;
+                break;
+            }
+            below = probe + 1;
+            step = step.saturating_mul(2);
+        }
+    }
+    while below < from {
+        let mid = below + (from - below) / 2;
+        if test(mid) {
+            from = mid;
+        } else {
+            below = mid + 1;
+        }
+    }
+    below
+}
+
 /// The sign of `x`: −1, 0 or 1.
 fn sign(x: i128) -> i32 {
     x.signum() as i32
@@ -523,42 +568,50 @@ impl<const N: usize> Spans<N> {
         if r2.minus(r1).minus(r1.minus(r0)).is_non_negative() {
             return every;
         }
-        // Strictly concave: R rises to its peak row, then falls.
-        let (mut lo, mut hi) = (0, rows - 1);
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if r(mid + 1) > r(mid) {
-                lo = mid + 1;
-            } else {
-                hi = mid;
+        // Strictly concave: R rises to its peak row, then falls. Its roots
+        // and peak, estimated in f64 from the three exact values, only
+        // tell each search where to start; the exact tests decide.
+        let (d1, d2) = (
+            r1.minus(r0).to_f64(),
+            r2.minus(r1).minus(r1.minus(r0)).to_f64(),
+        );
+        // R(i) = r0 + d1·i + d2·i(i − 1)/2 = qa·i² + qb·i + r0, qa < 0.
+        let (qa, qb) = (d2 / 2.0, d1 - d2 / 2.0);
+        let disc = qb * qb - 4.0 * qa * r0.to_f64();
+        let root = libm::sqrt(disc.max(0.0));
+        // An f64 cast saturates (NaN to 0); the searches clamp.
+        let row_at = |x: f64| x as u32;
+        let last_row = rows - 1;
+        let top = -qb / (2.0 * qa);
+        // A row with R ≥ 0: the estimated peak's, or else the exact peak
+        // (the first i with R(i + 1) ≤ R(i), as the differences fall
+        // strictly, or the last row), or none.
+        let near_top = row_at(libm::round(top)).min(last_row);
+        let inside = if r(near_top).is_non_negative() {
+            near_top
+        } else {
+            let peak = first_row(0, last_row, row_at(libm::ceil(top - 0.5)), |i| {
+                i >= last_row || r(i + 1) <= r(i)
+            });
+            if !r(peak).is_non_negative() {
+                return (1, 0);
             }
-        }
-        let peak = lo;
-        if !r(peak).is_non_negative() {
-            return (1, 0);
-        }
-        // The first row with R ≥ 0 in 0..=peak, where R rises.
-        let (mut lo, mut hi) = (0, peak);
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if r(mid).is_non_negative() {
-                hi = mid;
-            } else {
-                lo = mid + 1;
-            }
-        }
-        let first = lo;
-        // The last row with R ≥ 0 in peak..rows, where R falls.
-        let (mut lo, mut hi) = (peak, rows - 1);
-        while lo < hi {
-            let mid = lo + (hi - lo).div_ceil(2);
-            if r(mid).is_non_negative() {
-                lo = mid;
-            } else {
-                hi = mid - 1;
-            }
-        }
-        (first, lo)
+            peak
+        };
+        // The rows with R ≥ 0 are one interval around `inside`: its first
+        // row in 0..=inside, where R ≥ 0 turns true, and the first row
+        // after it, where R < 0 turns true (qa < 0, so the smaller root is
+        // (−qb + root)/(2qa)).
+        let first = first_row(
+            0,
+            inside,
+            row_at(libm::ceil((-qb + root) / (2.0 * qa))),
+            |i| r(i).is_non_negative(),
+        );
+        let after_guess = row_at(libm::floor((-qb - root) / (2.0 * qa))).saturating_add(1);
+        let after = first_row(inside, last_row, after_guess, |i| !r(i).is_non_negative());
+        // `after` > inside, since R(inside) ≥ 0.
+        (first, after - 1)
     }
 
     /// Every sphere's [`Spans::row_range`].
@@ -905,6 +958,11 @@ impl Wide {
                 .wrapping_add(i128::from(carry)),
             lo,
         }
+    }
+
+    /// The value in f64, rounded (twice at most: `hi·2^128` is exact).
+    fn to_f64(self) -> f64 {
+        self.hi as f64 * crate::real::pow2_f64(128) + self.lo as f64
     }
 
     const fn is_non_negative(self) -> bool {
@@ -1425,6 +1483,98 @@ mod tests {
         // Behind the eye the rows of the cone's other nappe are kept (the
         // range is only a superset); `span` then finds no column in them.
         assert!((0..128).all(|r| s.span(3, r).is_none()));
+    }
+
+    #[test]
+    fn first_row_finds_the_switch_from_any_guess() {
+        for lo in 0..4 {
+            for hi in lo..lo + 12 {
+                for switch in lo..=hi + 1 {
+                    for guess in (0..hi + 6).chain([u32::MAX]) {
+                        let mut asked = std::vec::Vec::new();
+                        let found = first_row(lo, hi, guess, |i| {
+                            asked.push(i);
+                            i >= switch
+                        });
+                        assert_eq!(found, switch, "{lo}..={hi} guess {guess}");
+                        // Only rows of the range are tested.
+                        assert!(asked.iter().all(|&i| lo <= i && i <= hi), "{asked:?}");
+                    }
+                }
+            }
+        }
+        // A right guess costs two tests; a far one a few more, not a walk.
+        let mut tests = 0;
+        assert_eq!(
+            first_row(0, 4095, 1000, |i| {
+                tests += 1;
+                i >= 1000
+            }),
+            1000
+        );
+        assert_eq!(tests, 2);
+        tests = 0;
+        assert_eq!(
+            first_row(0, 4095, 0, |i| {
+                tests += 1;
+                i >= 3000
+            }),
+            3000
+        );
+        assert!(tests <= 26, "{tests}");
+    }
+
+    #[test]
+    fn row_ranges_are_the_rows_of_a_real_root() {
+        // Where R is strictly concave the range is exactly the rows with
+        // R ≥ 0, as every row's exact R gives it: spheres across the grid,
+        // touching its first and last rows, above and below it (no row),
+        // tiny, and one whose rim passes between two rows.
+        let mut spheres = std::vec![
+            ([0.0, 0.0, 3.0], 1.0),
+            ([0.0, 0.875, 3.0], 0.25),
+            ([0.25, -1.0, 3.0], 0.5), // cut by the last row's ray
+            ([-0.5, 1.0, 3.0], 0.5),  // cut by the first row's ray
+            ([0.0, 3.0, 3.0], 0.5),   // above the grid
+            ([0.0, -3.0, 3.0], 0.5),  // below it
+            ([0.5, 0.5, 7.0], 0.0625),
+            ([0.0, 0.0, -4.0], 1.0), // behind the eye
+        ];
+        for k in 0..24 {
+            // Small spheres stepped across the grid's top edge.
+            let y = 0.75 + f64::from(k) / 32.0;
+            spheres.push(([0.0, y, 3.0], 0.5));
+        }
+        // Concave ranges at the first row, at the last, and empty ones.
+        let mut edges = [0; 3];
+        for (w, h) in [(3, 3), (7, 5), (33, 128), (64, 48), (16, 1000)] {
+            let s = Spans::<40>::new(&input(w, h), spheres.iter().copied()).unwrap();
+            for (index, sphere) in s.spheres.iter().enumerate() {
+                let terms = s.sphere_terms(sphere);
+                let got = s.row_range(sphere, terms);
+                let r = |row| s.row_power(sphere, terms, row);
+                let concave =
+                    terms.alpha < 0 && !r(2).minus(r(1)).minus(r(1).minus(r(0))).is_non_negative();
+                let rows: std::vec::Vec<u32> = (0..h).filter(|&i| r(i).is_non_negative()).collect();
+                let expected = match (concave, rows.first(), rows.last()) {
+                    (false, _, _) => (0, h - 1),
+                    (true, Some(&first), Some(&last)) => (first, last),
+                    (true, _, _) => (1, 0),
+                };
+                assert_eq!(got, expected, "{w}x{h} sphere {index}");
+                if concave {
+                    edges[0] += usize::from(got.0 == 0);
+                    edges[1] += usize::from(got.1 == h - 1);
+                    edges[2] += usize::from(got.0 > got.1);
+                    // One interval.
+                    assert_eq!(
+                        rows.len() as u32,
+                        (expected.1 + 1).saturating_sub(expected.0)
+                    );
+                }
+            }
+        }
+        assert!(edges.iter().all(|&n| n > 0), "{edges:?}");
     }
 
     #[test]
