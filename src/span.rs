@@ -203,23 +203,36 @@ fn gcd(mut a: u32, mut b: u32) -> u32 {
 /// Whether two spheres are disjoint balls.
 fn balls_disjoint(x: &SpanSphere, y: &SpanSphere) -> bool {
     let gap = sub3(wide(x.offset), wide(y.offset));
-    let reach = i128::from(x.radius) + i128::from(y.radius);
+    // Radii within 2^31, gaps within ±2^33: i64 holds both.
+    let reach = i64::from(x.radius) + i64::from(y.radius);
+    // Apart along one axis by more than the radii: then the squares' sum
+    // is larger too, and most pairs of a scene are decided here.
+    if gap.iter().any(|&g| g.abs() > reach) {
+        return true;
+    }
+    let reach = i128::from(reach);
     // Offsets within ±2^32: squares below 2^67.
     dot(gap, gap) > reach * reach
 }
 
 /// [`Spans::apart`]: each sphere's disjoint partners among the first 64.
 fn apart_masks<const N: usize>(spheres: &[SpanSphere]) -> Vec<u64, N> {
-    let mut masks = Vec::new();
-    for x in spheres {
-        let mask = spheres
-            .iter()
-            .take(64)
-            .enumerate()
-            .filter(|(_, y)| balls_disjoint(x, y))
-            .fold(0u64, |m, (k, _)| m | (1 << k));
+    let mut masks: Vec<u64, N> = Vec::new();
+    for (i, x) in spheres.iter().enumerate() {
         // One mask per sphere, within the same capacity: the push cannot fail.
-        let _ = masks.push(mask);
+        let _ = masks.push(0);
+        // Each pair once, `k < i`: disjointness is symmetric (and no ball
+        // is disjoint from itself).
+        for (k, y) in spheres.iter().enumerate().take(i.min(64)) {
+            if balls_disjoint(x, y) {
+                if let Some(mask) = masks.get_mut(i) {
+                    *mask |= 1 << k;
+                }
+                if let Some(mask) = masks.get_mut(k).filter(|_| i < 64) {
+                    *mask |= 1 << i;
+                }
+            }
+        }
     }
     masks
 }
@@ -1594,6 +1607,33 @@ mod tests {
             }
         }
         assert!(!s.disjoint(0, 3) && s.disjoint(0, 4) && !s.disjoint(0, 2));
+        // Past the masks' 64 spheres, and pairs apart along one axis by
+        // more, exactly or less than the radii (the quick test's edge).
+        let many: std::vec::Vec<([f64; 3], f64)> = (0..70u32)
+            .map(|k| {
+                // Multiples of 1/16: exact in the format and in f64.
+                let at = |v: u32| f64::from(v) / 16.0;
+                let (x, y) = (at(k * 7 % 32) - 1.0, at(k * 5 % 24) - 0.75);
+                ([x, y, 3.0 + at(2 * k)], 0.25 + at(k % 3))
+            })
+            .chain([
+                ([0.0, 0.0, 20.0], 0.5),
+                ([1.0, 0.0, 20.0], 0.5),
+                ([1.0, 0.5, 20.0], 0.5),
+            ])
+            .collect();
+        let s = Spans::<80>::new(&input(8, 8), many.iter().copied()).unwrap();
+        for a in 0..s.len() {
+            for b in 0..s.len() {
+                let direct = balls_disjoint(&s.spheres[a], &s.spheres[b]);
+                assert_eq!(s.disjoint(a, b), direct, "{a} {b}");
+                let d = |k: usize| many[a].0[k] - many[b].0[k];
+                let exact = d(0) * d(0) + d(1) * d(1) + d(2) * d(2);
+                let reach = many[a].1 + many[b].1;
+                assert_eq!(direct, exact > reach * reach, "{a} {b}");
+            }
+        }
+        assert!(!s.disjoint(70, 71) && s.disjoint(70, 72));
     }
 
     #[test]
