@@ -201,6 +201,8 @@ fn gcd(mut a: u32, mut b: u32) -> u32 {
 }
 
 /// Whether two spheres are disjoint balls.
+// Kept out of line, for flash: the masks' loop would unroll it.
+#[inline(never)]
 fn balls_disjoint(x: &SpanSphere, y: &SpanSphere) -> bool {
     let gap = sub3(wide(x.offset), wide(y.offset));
     // Radii within 2^31, gaps within ±2^33: i64 holds both.
@@ -241,10 +243,13 @@ fn apart_masks<const N: usize>(spheres: &[SpanSphere]) -> Vec<u64, N> {
 /// `hi + 1` if none: `test` is false, then true. It gallops from `guess`
 /// (clamped into the range), then bisects, so a guess that is right costs
 /// two tests and one that is `d` rows off about `2·log₂ d`.
-fn first_row(lo: u32, hi: u32, guess: u32, mut test: impl FnMut(u32) -> bool) -> u32 {
+// One copy for every search (a `dyn` test), for flash.
+#[inline(never)]
+fn first_row(lo: u32, hi: u32, guess: u32, test: &mut dyn FnMut(u32) -> bool) -> u32 {
     // `test` is false below `below` (or below == lo) and true from
     // `from` on (or from == hi + 1).
-    let guess = guess.clamp(lo, hi);
+    // `max` then `min`, not `clamp`: `clamp` has a panic path.
+    let guess = guess.max(lo).min(hi);
     let (mut below, mut from) = (lo, hi + 1);
     let mut step = 1;
     if test(guess) {
@@ -603,7 +608,7 @@ impl<const N: usize> Spans<N> {
         let inside = if r(near_top).is_non_negative() {
             near_top
         } else {
-            let peak = first_row(0, last_row, row_at(libm::ceil(top - 0.5)), |i| {
+            let peak = first_row(0, last_row, row_at(libm::ceil(top - 0.5)), &mut |i| {
                 i >= last_row || r(i + 1) <= r(i)
             });
             if !r(peak).is_non_negative() {
@@ -619,10 +624,12 @@ impl<const N: usize> Spans<N> {
             0,
             inside,
             row_at(libm::ceil((-qb + root) / (2.0 * qa))),
-            |i| r(i).is_non_negative(),
+            &mut |i| r(i).is_non_negative(),
         );
         let after_guess = row_at(libm::floor((-qb - root) / (2.0 * qa))).saturating_add(1);
-        let after = first_row(inside, last_row, after_guess, |i| !r(i).is_non_negative());
+        let after = first_row(inside, last_row, after_guess, &mut |i| {
+            !r(i).is_non_negative()
+        });
         // `after` > inside, since R(inside) ≥ 0.
         (first, after - 1)
     }
@@ -1286,16 +1293,32 @@ impl<const N: usize> RowWalk<N> {
         // spans end or start: those that ended before `col` leave, those
         // that start by `col` join, in index order.
         let row_spans = &self.spans;
-        let hi_of = |p: usize| row_spans.get(p).map_or(0, |&(_, hi, _)| u32::from(hi));
-        self.cover.retain(|&p| col <= hi_of(p));
+        // The run ends where the next span starts or a covering one ends.
+        let mut end = self.right;
+        let mut kept = 0;
+        for k in 0..self.cover.len() {
+            let Some(&p) = self.cover.get(k) else { break };
+            let hi = row_spans.get(p).map_or(0, |&(_, hi, _)| u32::from(hi));
+            if col <= hi {
+                // hi < 16384: no overflow.
+                end = end.min(hi + 1);
+                if let Some(slot) = self.cover.get_mut(kept) {
+                    *slot = p;
+                }
+                kept += 1;
+            }
+        }
+        self.cover.truncate(kept);
         while let Some(&position) = self.by_start.get(self.started) {
             let Some(&(lo, hi, _)) = row_spans.get(position) else {
                 break; // by_start holds positions in spans only
             };
             if u32::from(lo) > col {
+                end = end.min(u32::from(lo));
                 break;
             }
             if col <= u32::from(hi) {
+                end = end.min(u32::from(hi) + 1);
                 // One entry per span: the push cannot fail.
                 let _ = self.cover.push(position);
                 for j in (1..self.cover.len()).rev() {
@@ -1310,22 +1333,17 @@ impl<const N: usize> RowWalk<N> {
             }
             self.started += 1;
         }
-        // The run ends where the next span starts or a covering one ends.
-        let next_start = self
-            .by_start
-            .get(self.started)
-            .and_then(|&p| row_spans.get(p));
-        let mut end = next_start.map_or(self.right, |&(lo, _, _)| self.right.min(u32::from(lo)));
-        for &p in &self.cover {
-            // hi < 16384: no overflow.
-            end = end.min(hi_of(p) + 1);
-        }
         self.run_end = end;
         self.pairs.clear();
         let mut stepped = end - col >= 3;
         let mut all_disjoint = true;
-        for (k, x) in covering(&self.cover, &self.spans).enumerate() {
-            for y in covering(&self.cover, &self.spans).skip(k + 1) {
+        let row_spans = &self.spans;
+        // Positions in `spans` only: the sentinel never shows.
+        let index_at = |p: usize| row_spans.get(p).map_or(usize::MAX, |&(_, _, index)| index);
+        for (k, &px) in self.cover.iter().enumerate() {
+            let x = index_at(px);
+            for &py in self.cover.get(k + 1..).unwrap_or_default() {
+                let y = index_at(py);
                 if spans.disjoint(x, y) {
                     continue;
                 }
@@ -1353,7 +1371,12 @@ impl<const N: usize> RowWalk<N> {
         }
         self.run = if all_disjoint {
             // Pairwise disjoint: the smallest power is in front everywhere.
-            Run::Shows(covering(&self.cover, &self.spans).min_by_key(|&i| (spans.power(i), i)))
+            Run::Shows(
+                self.cover
+                    .iter()
+                    .map(|&p| index_at(p))
+                    .min_by_key(|&i| (spans.power(i), i)),
+            )
         } else {
             Run::Resolve { stepped }
         };
@@ -1505,7 +1528,7 @@ mod tests {
                 for switch in lo..=hi + 1 {
                     for guess in (0..hi + 6).chain([u32::MAX]) {
                         let mut asked = std::vec::Vec::new();
-                        let found = first_row(lo, hi, guess, |i| {
+                        let found = first_row(lo, hi, guess, &mut |i| {
                             asked.push(i);
                             i >= switch
                         });
@@ -1519,7 +1542,7 @@ mod tests {
         // A right guess costs two tests; a far one a few more, not a walk.
         let mut tests = 0;
         assert_eq!(
-            first_row(0, 4095, 1000, |i| {
+            first_row(0, 4095, 1000, &mut |i| {
                 tests += 1;
                 i >= 1000
             }),
@@ -1528,7 +1551,7 @@ mod tests {
         assert_eq!(tests, 2);
         tests = 0;
         assert_eq!(
-            first_row(0, 4095, 0, |i| {
+            first_row(0, 4095, 0, &mut |i| {
                 tests += 1;
                 i >= 3000
             }),
@@ -1754,6 +1777,34 @@ mod tests {
                             s.trace(row, col),
                             "{w}x{h} ({row}, {col})"
                         );
+                    }
+                }
+                // Answered run by run, as a draw asks: every column of a
+                // run shows its answer, and a run ends only where the
+                // covering spheres change (or the area does).
+                let cover = |row, col| {
+                    (0..s.len())
+                        .filter(|&i| s.covers(i, row, col))
+                        .collect::<std::vec::Vec<_>>()
+                };
+                for row in 0..h {
+                    walk.next_row(&s, &ranges, row, left, right);
+                    let mut col = left;
+                    while col < right {
+                        let (shown, length) = walk.visible_run(&s, col);
+                        for c in col..col + length {
+                            assert_eq!(shown, s.trace(row, c), "{w}x{h} ({row}, {c})");
+                        }
+                        let end = walk.run_end;
+                        assert!(end > col && end <= right, "{w}x{h} ({row}, {col})");
+                        if end < right {
+                            assert_ne!(
+                                cover(row, end - 1),
+                                cover(row, end),
+                                "{w}x{h} ({row}, {end})"
+                            );
+                        }
+                        col += length;
                     }
                 }
             }
