@@ -1024,12 +1024,14 @@ struct SphereTerms {
 }
 
 impl<const N: usize> RowRanges<N> {
-    /// Sphere `index`'s terms if it can cover a column of `row`.
-    fn admits(&self, index: usize, row: u32) -> Option<SphereTerms> {
+    /// The spheres that can cover a column of `row`, by index, with their
+    /// terms: one pass over the ranges, as a row asks for all of them.
+    fn admitted(&self, row: u32) -> impl Iterator<Item = (usize, SphereTerms)> + '_ {
         self.0
-            .get(index)
-            .filter(|r| u32::from(r.first) <= row && row <= u32::from(r.last))
-            .map(|r| r.terms)
+            .iter()
+            .enumerate()
+            .filter(move |(_, r)| u32::from(r.first) <= row && row <= u32::from(r.last))
+            .map(|(index, r)| (index, r.terms))
     }
 }
 
@@ -1197,10 +1199,7 @@ impl<const N: usize> RowWalk<N> {
         // The previous row's spans are in index order, as this loop is:
         // each sphere's hint is the next of them, found in step.
         let mut previous = self.spans.iter().filter(|_| hinted).peekable();
-        for index in 0..spans.len() {
-            let Some(terms) = ranges.admits(index, row) else {
-                continue;
-            };
+        for (index, terms) in ranges.admitted(row) {
             while previous.next_if(|&&(_, _, i)| i < index).is_some() {}
             let hint = previous
                 .next_if(|&&(_, _, i)| i == index)
