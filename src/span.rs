@@ -83,7 +83,9 @@ pub enum SpanRefusal {
     ProductsTooLarge,
     /// The grid has no rows or no columns.
     EmptyGrid,
-    /// More spheres than the capacity.
+    /// More spheres than the capacity, or than the span path's 65 536 (a
+    /// row's walk keeps sphere indices in 16 bits, for a microcontroller's
+    /// stack).
     CapacityExceeded,
 }
 
@@ -376,6 +378,9 @@ impl<const N: usize> Spans<N> {
             c_max = c_max.max(sphere.power);
             out.push(sphere)
                 .map_err(|_| SpanRefusal::CapacityExceeded)?;
+            if index > usize::from(u16::MAX) {
+                return Err(SpanRefusal::CapacityExceeded);
+            }
         }
 
         // The bounds in f64: every value below is a product of at most
@@ -1131,15 +1136,15 @@ pub(crate) struct RowWalk<const N: usize> {
     /// The columns `lo..=hi` each sphere covers (only spheres that cover
     /// some column of the area), in index order: the next row finds its
     /// hints in step with its own loop over the spheres.
-    spans: Vec<(u16, u16, usize), N>,
+    spans: Vec<(u16, u16, u16), N>,
     /// The positions in `spans` by increasing `lo`: the order in which a
     /// walk along the row meets the spans' starts.
-    by_start: Vec<usize, N>,
+    by_start: Vec<u16, N>,
     /// How many of `by_start` the walk has met.
     started: usize,
     /// The spans covering the current run, as positions in `spans` (so in
     /// index order).
-    cover: Vec<usize, N>,
+    cover: Vec<u16, N>,
     /// The first column after the current run.
     run_end: u32,
     run: Run,
@@ -1200,15 +1205,19 @@ impl<const N: usize> RowWalk<N> {
         // each sphere's hint is the next of them, found in step.
         let mut previous = self.spans.iter().filter(|_| hinted).peekable();
         for (index, terms) in ranges.admitted(row) {
-            while previous.next_if(|&&(_, _, i)| i < index).is_some() {}
+            while previous
+                .next_if(|&&(_, _, i)| usize::from(i) < index)
+                .is_some()
+            {}
             let hint = previous
-                .next_if(|&&(_, _, i)| i == index)
+                .next_if(|&&(_, _, i)| usize::from(i) == index)
                 .map(|&(lo, hi, _)| (u32::from(lo), u32::from(hi)));
             if let Some((lo, hi)) = spans.span_in(index, terms, &start, hint) {
-                // Columns < 16384 fit u16; one entry per sphere, so the push
+                // Columns < 16384 fit u16, and so do indices (`decide`
+                // refuses more spheres); one entry per sphere, so the push
                 // cannot fail.
                 if hi >= left && lo < right {
-                    let _ = covered.push((lo as u16, hi as u16, index));
+                    let _ = covered.push((lo as u16, hi as u16, index as u16));
                 }
             }
         }
@@ -1216,11 +1225,12 @@ impl<const N: usize> RowWalk<N> {
         self.spans = covered;
         self.by_start.clear();
         for position in 0..self.spans.len() {
-            // One entry per span: the push cannot fail.
-            let _ = self.by_start.push(position);
+            // One entry per span, fewer than 2^16 (one per sphere): the
+            // push cannot fail, nor the position wrap.
+            let _ = self.by_start.push(position as u16);
         }
         let spans_now = &self.spans;
-        let start_of = |p: usize| spans_now.get(p).map_or(0, |&(lo, _, _)| lo);
+        let start_of = |p: u16| spans_now.get(usize::from(p)).map_or(0, |&(lo, _, _)| lo);
         // Insertion sort, stable: a row holds a few spans.
         for k in 1..self.by_start.len() {
             for j in (1..=k).rev() {
@@ -1297,7 +1307,9 @@ impl<const N: usize> RowWalk<N> {
         let mut kept = 0;
         for k in 0..self.cover.len() {
             let Some(&p) = self.cover.get(k) else { break };
-            let hi = row_spans.get(p).map_or(0, |&(_, hi, _)| u32::from(hi));
+            let hi = row_spans
+                .get(usize::from(p))
+                .map_or(0, |&(_, hi, _)| u32::from(hi));
             if col <= hi {
                 // hi < 16384: no overflow.
                 end = end.min(hi + 1);
@@ -1309,7 +1321,7 @@ impl<const N: usize> RowWalk<N> {
         }
         self.cover.truncate(kept);
         while let Some(&position) = self.by_start.get(self.started) {
-            let Some(&(lo, hi, _)) = row_spans.get(position) else {
+            let Some(&(lo, hi, _)) = row_spans.get(usize::from(position)) else {
                 break; // by_start holds positions in spans only
             };
             if u32::from(lo) > col {
@@ -1338,7 +1350,11 @@ impl<const N: usize> RowWalk<N> {
         let mut all_disjoint = true;
         let row_spans = &self.spans;
         // Positions in `spans` only: the sentinel never shows.
-        let index_at = |p: usize| row_spans.get(p).map_or(usize::MAX, |&(_, _, index)| index);
+        let index_at = |p: u16| {
+            row_spans
+                .get(usize::from(p))
+                .map_or(usize::MAX, |&(_, _, index)| usize::from(index))
+        };
         for (k, &px) in self.cover.iter().enumerate() {
             let x = index_at(px);
             for &py in self.cover.get(k + 1..).unwrap_or_default() {
@@ -1384,12 +1400,14 @@ impl<const N: usize> RowWalk<N> {
 
 /// The spheres of the spans at the positions `cover` in `spans`.
 fn covering<'a>(
-    cover: &'a [usize],
-    spans: &'a [(u16, u16, usize)],
+    cover: &'a [u16],
+    spans: &'a [(u16, u16, u16)],
 ) -> impl Iterator<Item = usize> + 'a {
-    cover
-        .iter()
-        .filter_map(|&p| spans.get(p).map(|&(_, _, index)| index))
+    cover.iter().filter_map(|&p| {
+        spans
+            .get(usize::from(p))
+            .map(|&(_, _, index)| usize::from(index))
+    })
 }
 
 /// The nearest of the spheres `cover` (all covering the pixel), by the
@@ -1877,6 +1895,18 @@ mod tests {
         // Too many spheres for the capacity.
         let full = Some(SpanRefusal::CapacityExceeded);
         assert_eq!(refusal(&inp, &[([0.0, 0.0, 3.0], 1.0); 2]), full);
+        // More spheres than a walk's 16-bit indices hold, whatever the
+        // capacity (in a thread with room for so large a scene).
+        let many = std::thread::Builder::new()
+            .stack_size(1 << 28)
+            .spawn(|| {
+                let spheres = (0..65537).map(|k| ([f64::from(k) / 256.0, 0.0, 3.0], 0.25));
+                Spans::<65540>::new(&input(8, 8), spheres).err()
+            })
+            .unwrap()
+            .join()
+            .unwrap();
+        assert_eq!(many, full);
         // Every reason reads as a sentence for `--explain`.
         let sphere = SpanRefusal::EyeInSphere { sphere: 2 }.to_string();
         assert_eq!(sphere, "the eye is on or inside sphere 2");
