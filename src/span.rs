@@ -220,20 +220,53 @@ fn balls_disjoint(x: &SpanSphere, y: &SpanSphere) -> bool {
 }
 
 /// [`Spans::apart`]: each sphere's disjoint partners among the first 64.
+///
+/// Balls whose extents along x do not overlap are disjoint, so only the
+/// pairs that overlap there are tested: the spheres sorted by the low end
+/// of their extent, each is tested against the following ones until one
+/// starts past its high end.
 fn apart_masks<const N: usize>(spheres: &[SpanSphere]) -> Vec<u64, N> {
+    // Offsets and radii within ±2^32 and 2^31: the ends within ±2^33.
+    let low = |i: u16| {
+        spheres
+            .get(usize::from(i))
+            .map_or(i64::MAX, |s| i64::from(s.offset[0]) - i64::from(s.radius))
+    };
+    let high = |i: u16| {
+        spheres
+            .get(usize::from(i))
+            .map_or(i64::MIN, |s| i64::from(s.offset[0]) + i64::from(s.radius))
+    };
+    let mut order: Vec<u16, N> = Vec::new();
     let mut masks: Vec<u64, N> = Vec::new();
-    for (i, x) in spheres.iter().enumerate() {
-        // One mask per sphere, within the same capacity: the push cannot fail.
-        let _ = masks.push(0);
-        // Each pair once, `k < i`: disjointness is symmetric (and no ball
-        // is disjoint from itself).
-        for (k, y) in spheres.iter().enumerate().take(i.min(64)) {
-            if balls_disjoint(x, y) {
-                if let Some(mask) = masks.get_mut(i) {
-                    *mask |= 1 << k;
-                }
-                if let Some(mask) = masks.get_mut(k).filter(|_| i < 64) {
-                    *mask |= 1 << i;
+    // The first 64 spheres' bits: every pair disjoint until a test says not.
+    let all = u64::MAX >> 64usize.saturating_sub(spheres.len()).min(63);
+    let all = if spheres.is_empty() { 0 } else { all };
+    for i in 0..spheres.len() {
+        // One entry per sphere, fewer than 2^16 (`decide` refuses more),
+        // within the same capacity: the pushes cannot fail.
+        let _ = order.push(i as u16);
+        // No ball is disjoint from itself.
+        let _ = masks.push(all & !1u64.checked_shl(i as u32).unwrap_or(0));
+    }
+    sort_by_key(&mut order, &low);
+    for (position, &i) in order.iter().enumerate() {
+        for &k in order.get(position + 1..).unwrap_or_default() {
+            if low(k) > high(i) {
+                break; // and so for every later one
+            }
+            let (Some(x), Some(y)) = (spheres.get(usize::from(i)), spheres.get(usize::from(k)))
+            else {
+                continue;
+            };
+            if !balls_disjoint(x, y) {
+                for (a, b) in [(i, k), (k, i)] {
+                    if let (Some(mask), Some(bit)) = (
+                        masks.get_mut(usize::from(a)),
+                        1u64.checked_shl(u32::from(b)),
+                    ) {
+                        *mask &= !bit;
+                    }
                 }
             }
         }
@@ -287,6 +320,24 @@ fn first_row(lo: u32, hi: u32, guess: u32, test: &mut dyn FnMut(u32) -> bool) ->
         }
     }
     below
+}
+
+/// Sorts `items` by `key`, stably, by insertion: for the few spans of a row
+/// and the spheres of a scene, and without a panic path.
+// One copy for both (a `dyn` key), for flash.
+#[inline(never)]
+fn sort_by_key(items: &mut [u16], key: &dyn Fn(u16) -> i64) {
+    for k in 1..items.len() {
+        for j in (1..=k).rev() {
+            let Some([a, b]) = items.get_mut(j - 1..=j) else {
+                break;
+            };
+            if key(*a) <= key(*b) {
+                break;
+            }
+            core::mem::swap(a, b);
+        }
+    }
 }
 
 /// The sign of `x`: −1, 0 or 1.
@@ -1230,19 +1281,11 @@ impl<const N: usize> RowWalk<N> {
             let _ = self.by_start.push(position as u16);
         }
         let spans_now = &self.spans;
-        let start_of = |p: u16| spans_now.get(usize::from(p)).map_or(0, |&(lo, _, _)| lo);
-        // Insertion sort, stable: a row holds a few spans.
-        for k in 1..self.by_start.len() {
-            for j in (1..=k).rev() {
-                let Some([a, b]) = self.by_start.get_mut(j - 1..=j) else {
-                    break;
-                };
-                if start_of(*a) <= start_of(*b) {
-                    break;
-                }
-                core::mem::swap(a, b);
-            }
-        }
+        sort_by_key(&mut self.by_start, &|p| {
+            spans_now
+                .get(usize::from(p))
+                .map_or(0, |&(lo, _, _)| i64::from(lo))
+        });
         self.started = 0;
         self.cover.clear();
         self.run_end = left;
