@@ -1122,19 +1122,16 @@ const HINT_STEPS: u32 = 4;
 
 impl RowQuad {
     /// The row's covered columns `lo..=hi`, found by walking from `hint`'s
-    /// ends, or `None` if `hint`'s middle is not covered or an end is more
-    /// than [`HINT_STEPS`] columns away. The covered columns are one
-    /// interval (see the module docs), so with the middle `mid` covered,
-    /// `lo` is the first covered column of `0..=mid` and `hi` the last of
-    /// `mid..cols`, and on each side the test changes value once.
+    /// ends, or `None` if an end is more than [`HINT_STEPS`] columns away.
+    /// Each walk stops at a covered column whose outer neighbour is not
+    /// covered (or is off the row); the covered columns are one interval
+    /// (see the module docs), so two such columns are its two ends.
     fn span_from_hint(&self, (lo, hi): (u32, u32), cols: u32) -> Option<(u32, u32)> {
         let hi = hi.min(cols - 1);
         let lo = lo.min(hi);
-        let mid = lo + (hi - lo) / 2;
-        if !self.hits(mid) {
-            return None;
-        }
-        let settle = |mut j: u32, toward_mid: fn(u32) -> u32, away: fn(u32) -> Option<u32>| {
+        // Every column tested is in the row: the bounds of `Spans::decide`
+        // hold there only.
+        let settle = |mut j: u32, inward: fn(u32) -> Option<u32>, away: fn(u32) -> Option<u32>| {
             if self.hits(j) {
                 for _ in 0..HINT_STEPS {
                     match away(j).filter(|&k| k < cols && self.hits(k)) {
@@ -1145,7 +1142,7 @@ impl RowQuad {
                 None
             } else {
                 for _ in 0..HINT_STEPS {
-                    j = toward_mid(j);
+                    j = inward(j).filter(|&k| k < cols)?;
                     if self.hits(j) {
                         return Some(j);
                     }
@@ -1153,8 +1150,8 @@ impl RowQuad {
                 None
             }
         };
-        let lo = settle(lo, |j| j + 1, |j| j.checked_sub(1))?;
-        let hi = settle(hi, |j| j - 1, |j| Some(j + 1))?;
+        let lo = settle(lo, |j| Some(j + 1), |j| j.checked_sub(1))?;
+        let hi = settle(hi, |j| j.checked_sub(1), |j| Some(j + 1))?;
         Some((lo, hi))
     }
 
