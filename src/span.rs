@@ -625,8 +625,10 @@ impl<const N: usize> Spans<N> {
     /// the row is hit. Exact (no rounding): where the rows' quadratic
     /// `α` is negative and `R(row)` (see [`Spans::row_power`], a quadratic
     /// in the row) is strictly concave, the rows with `R ≥ 0` are one
-    /// interval, found by binary search; otherwise every row. An empty
-    /// interval has `first > last`.
+    /// interval, found by exact sign tests of `R` that start where an f64
+    /// estimate of its roots puts the ends ([`first_row`]), so the estimate
+    /// decides how many tests, never the rows; otherwise every row. An
+    /// empty interval has `first > last`.
     // Once per sphere and draw: kept out of line, for flash.
     #[inline(never)]
     fn row_range(&self, s: &SpanSphere, terms: SphereTerms) -> (u32, u32) {
