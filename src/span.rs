@@ -1512,6 +1512,7 @@ mod tests {
             ([3.0, 0.0, 0.5], 1.0),   // partly beside the eye: a half-line
             ([0.0, 0.0, -4.0], 1.0),  // behind the eye
             ([0.0, 40.0, 0.0], 39.0), // nearly tangent to the plane of rows
+            ([0.0, 0.5, 3.0], 0.5),   // tangent to the middle row of an odd grid
         ];
         for (w, h) in [(1, 1), (7, 5), (64, 48), (33, 128)] {
             let inp = input(w, h);
@@ -1634,14 +1635,19 @@ mod tests {
             ([0.0, -3.0, 3.0], 0.5),  // below it
             ([0.5, 0.5, 7.0], 0.0625),
             ([0.0, 0.0, -4.0], 1.0), // behind the eye
+            // Tangent to the plane y = 0 through the eye, from above and
+            // below: the middle row of an odd grid has R = 0 exactly.
+            ([0.0, 0.5, 3.0], 0.5),
+            ([0.25, -0.25, 4.0], 0.25),
         ];
         for k in 0..24 {
             // Small spheres stepped across the grid's top edge.
             let y = 0.75 + f64::from(k) / 32.0;
             spheres.push(([0.0, y, 3.0], 0.5));
         }
-        // Concave ranges at the first row, at the last, and empty ones.
-        let mut edges = [0; 3];
+        // Concave ranges at the first row, at the last, empty ones, and
+        // ends where R = 0.
+        let mut edges = [0; 4];
         for (w, h) in [(3, 3), (7, 5), (33, 128), (64, 48), (16, 1000)] {
             let s = Spans::<40>::new(&input(w, h), spheres.iter().copied()).unwrap();
             for (index, sphere) in s.spheres.iter().enumerate() {
@@ -1661,6 +1667,8 @@ mod tests {
                     edges[0] += usize::from(got.0 == 0);
                     edges[1] += usize::from(got.1 == h - 1);
                     edges[2] += usize::from(got.0 > got.1);
+                    let tangent = |row| row < h && r(row).signum() == 0;
+                    edges[3] += usize::from(tangent(got.0) || tangent(got.1));
                     // One interval.
                     assert_eq!(
                         rows.len() as u32,
