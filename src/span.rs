@@ -83,7 +83,9 @@ pub enum SpanRefusal {
     ProductsTooLarge,
     /// The grid has no rows or no columns.
     EmptyGrid,
-    /// More spheres than the capacity.
+    /// More spheres than the capacity, or than the span path's 65 536 (a
+    /// row's walk keeps sphere indices in 16 bits, for a microcontroller's
+    /// stack).
     CapacityExceeded,
 }
 
@@ -201,27 +203,141 @@ fn gcd(mut a: u32, mut b: u32) -> u32 {
 }
 
 /// Whether two spheres are disjoint balls.
+// Kept out of line, for flash: the masks' loop would unroll it.
+#[inline(never)]
 fn balls_disjoint(x: &SpanSphere, y: &SpanSphere) -> bool {
     let gap = sub3(wide(x.offset), wide(y.offset));
-    let reach = i128::from(x.radius) + i128::from(y.radius);
+    // Radii within 2^31, gaps within ±2^33: i64 holds both.
+    let reach = i64::from(x.radius) + i64::from(y.radius);
+    // Apart along one axis by more than the radii: then the squares' sum
+    // is larger too, and most pairs of a scene are decided here.
+    if gap.iter().any(|&g| g.abs() > reach) {
+        return true;
+    }
+    let reach = i128::from(reach);
     // Offsets within ±2^32: squares below 2^67.
     dot(gap, gap) > reach * reach
 }
 
 /// [`Spans::apart`]: each sphere's disjoint partners among the first 64.
+///
+/// Balls whose extents along x do not overlap are disjoint, so only the
+/// pairs that overlap there are tested: the spheres sorted by the low end
+/// of their extent, each is tested against the following ones until one
+/// starts past its high end.
 fn apart_masks<const N: usize>(spheres: &[SpanSphere]) -> Vec<u64, N> {
-    let mut masks = Vec::new();
-    for x in spheres {
-        let mask = spheres
-            .iter()
-            .take(64)
-            .enumerate()
-            .filter(|(_, y)| balls_disjoint(x, y))
-            .fold(0u64, |m, (k, _)| m | (1 << k));
-        // One mask per sphere, within the same capacity: the push cannot fail.
-        let _ = masks.push(mask);
+    // Offsets and radii within ±2^32 and 2^31: the ends within ±2^33.
+    let low = |i: u16| {
+        spheres
+            .get(usize::from(i))
+            .map_or(i64::MAX, |s| i64::from(s.offset[0]) - i64::from(s.radius))
+    };
+    let high = |i: u16| {
+        spheres
+            .get(usize::from(i))
+            .map_or(i64::MIN, |s| i64::from(s.offset[0]) + i64::from(s.radius))
+    };
+    let mut order: Vec<u16, N> = Vec::new();
+    let mut masks: Vec<u64, N> = Vec::new();
+    // The first 64 spheres' bits: every pair disjoint until a test says not.
+    let all = u64::MAX >> 64usize.saturating_sub(spheres.len()).min(63);
+    let all = if spheres.is_empty() { 0 } else { all };
+    for i in 0..spheres.len() {
+        // One entry per sphere, fewer than 2^16 (`decide` refuses more),
+        // within the same capacity: the pushes cannot fail.
+        let _ = order.push(i as u16);
+        // No ball is disjoint from itself.
+        let _ = masks.push(all & !1u64.checked_shl(i as u32).unwrap_or(0));
+    }
+    sort_by_key(&mut order, &low);
+    for (position, &i) in order.iter().enumerate() {
+        for &k in order.get(position + 1..).unwrap_or_default() {
+            if low(k) > high(i) {
+                break; // and so for every later one
+            }
+            let (Some(x), Some(y)) = (spheres.get(usize::from(i)), spheres.get(usize::from(k)))
+            else {
+                continue;
+            };
+            if !balls_disjoint(x, y) {
+                for (a, b) in [(i, k), (k, i)] {
+                    if let (Some(mask), Some(bit)) = (
+                        masks.get_mut(usize::from(a)),
+                        1u64.checked_shl(u32::from(b)),
+                    ) {
+                        *mask &= !bit;
+                    }
+                }
+            }
+        }
     }
     masks
+}
+
+/// The first `i` in `lo..=hi` (`lo ≤ hi < 2^31`) where `test` holds, or
+/// `hi + 1` if none: `test` is false, then true. It gallops from `guess`
+/// (clamped into the range), then bisects, so a guess that is right costs
+/// two tests and one that is `d` rows off about `2·log₂ d`.
+// One copy for every search (a `dyn` test), for flash.
+#[inline(never)]
+fn first_row(lo: u32, hi: u32, guess: u32, test: &mut dyn FnMut(u32) -> bool) -> u32 {
+    // `test` is false below `below` (or below == lo) and true from
+    // `from` on (or from == hi + 1).
+    // `max` then `min`, not `clamp`: `clamp` has a panic path.
+    let guess = guess.max(lo).min(hi);
+    let (mut below, mut from) = (lo, hi + 1);
+    let mut step = 1;
+    if test(guess) {
+        from = guess;
+        while from > lo {
+            let probe = from.saturating_sub(step).max(lo);
+            if test(probe) {
+                from = probe;
+                step = step.saturating_mul(2);
+            } else {
+                below = probe + 1;
+                break;
+            }
+        }
+    } else {
+        below = guess + 1;
+        while below <= hi {
+            let probe = (below - 1).saturating_add(step).min(hi);
+            if test(probe) {
+                from = probe;
+                break;
+            }
+            below = probe + 1;
+            step = step.saturating_mul(2);
+        }
+    }
+    while below < from {
+        let mid = below + (from - below) / 2;
+        if test(mid) {
+            from = mid;
+        } else {
+            below = mid + 1;
+        }
+    }
+    below
+}
+
+/// Sorts `items` by `key`, stably, by insertion: for the few spans of a row
+/// and the spheres of a scene, and without a panic path.
+// One copy for both (a `dyn` key), for flash.
+#[inline(never)]
+fn sort_by_key(items: &mut [u16], key: &dyn Fn(u16) -> i64) {
+    for k in 1..items.len() {
+        for j in (1..=k).rev() {
+            let Some([a, b]) = items.get_mut(j - 1..=j) else {
+                break;
+            };
+            if key(*a) <= key(*b) {
+                break;
+            }
+            core::mem::swap(a, b);
+        }
+    }
 }
 
 /// The sign of `x`: −1, 0 or 1.
@@ -313,6 +429,9 @@ impl<const N: usize> Spans<N> {
             c_max = c_max.max(sphere.power);
             out.push(sphere)
                 .map_err(|_| SpanRefusal::CapacityExceeded)?;
+            if index > usize::from(u16::MAX) {
+                return Err(SpanRefusal::CapacityExceeded);
+            }
         }
 
         // The bounds in f64: every value below is a product of at most
@@ -446,7 +565,7 @@ impl<const N: usize> Spans<N> {
                 let _ = cover.push(index);
             }
         }
-        nearest(self, &cover, row, col)
+        nearest(self, cover.iter().copied(), row, col)
     }
 
     /// `C` of sphere `index` (the largest value for no such sphere).
@@ -506,8 +625,10 @@ impl<const N: usize> Spans<N> {
     /// the row is hit. Exact (no rounding): where the rows' quadratic
     /// `α` is negative and `R(row)` (see [`Spans::row_power`], a quadratic
     /// in the row) is strictly concave, the rows with `R ≥ 0` are one
-    /// interval, found by binary search; otherwise every row. An empty
-    /// interval has `first > last`.
+    /// interval, found by exact sign tests of `R` that start where an f64
+    /// estimate of its roots puts the ends ([`first_row`]), so the estimate
+    /// decides how many tests, never the rows; otherwise every row. An
+    /// empty interval has `first > last`.
     // Once per sphere and draw: kept out of line, for flash.
     #[inline(never)]
     fn row_range(&self, s: &SpanSphere, terms: SphereTerms) -> (u32, u32) {
@@ -523,42 +644,52 @@ impl<const N: usize> Spans<N> {
         if r2.minus(r1).minus(r1.minus(r0)).is_non_negative() {
             return every;
         }
-        // Strictly concave: R rises to its peak row, then falls.
-        let (mut lo, mut hi) = (0, rows - 1);
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if r(mid + 1) > r(mid) {
-                lo = mid + 1;
-            } else {
-                hi = mid;
+        // Strictly concave: R rises to its peak row, then falls. Its roots
+        // and peak, estimated in f64 from the three exact values, only
+        // tell each search where to start; the exact tests decide.
+        let (d1, d2) = (
+            r1.minus(r0).to_f64(),
+            r2.minus(r1).minus(r1.minus(r0)).to_f64(),
+        );
+        // R(i) = r0 + d1·i + d2·i(i − 1)/2 = qa·i² + qb·i + r0, qa < 0.
+        let (qa, qb) = (d2 / 2.0, d1 - d2 / 2.0);
+        let disc = qb * qb - 4.0 * qa * r0.to_f64();
+        let root = libm::sqrt(disc.max(0.0));
+        // An f64 cast saturates (NaN to 0); the searches clamp.
+        let row_at = |x: f64| x as u32;
+        let last_row = rows - 1;
+        let top = -qb / (2.0 * qa);
+        // A row with R ≥ 0: the estimated peak's, or else the exact peak
+        // (the first i with R(i + 1) ≤ R(i), as the differences fall
+        // strictly, or the last row), or none.
+        let near_top = row_at(libm::round(top)).min(last_row);
+        let inside = if r(near_top).is_non_negative() {
+            near_top
+        } else {
+            let peak = first_row(0, last_row, row_at(libm::ceil(top - 0.5)), &mut |i| {
+                i >= last_row || r(i + 1) <= r(i)
+            });
+            if !r(peak).is_non_negative() {
+                return (1, 0);
             }
-        }
-        let peak = lo;
-        if !r(peak).is_non_negative() {
-            return (1, 0);
-        }
-        // The first row with R ≥ 0 in 0..=peak, where R rises.
-        let (mut lo, mut hi) = (0, peak);
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if r(mid).is_non_negative() {
-                hi = mid;
-            } else {
-                lo = mid + 1;
-            }
-        }
-        let first = lo;
-        // The last row with R ≥ 0 in peak..rows, where R falls.
-        let (mut lo, mut hi) = (peak, rows - 1);
-        while lo < hi {
-            let mid = lo + (hi - lo).div_ceil(2);
-            if r(mid).is_non_negative() {
-                lo = mid;
-            } else {
-                hi = mid - 1;
-            }
-        }
-        (first, lo)
+            peak
+        };
+        // The rows with R ≥ 0 are one interval around `inside`: its first
+        // row in 0..=inside, where R ≥ 0 turns true, and the first row
+        // after it, where R < 0 turns true (qa < 0, so the smaller root is
+        // (−qb + root)/(2qa)).
+        let first = first_row(
+            0,
+            inside,
+            row_at(libm::ceil((-qb + root) / (2.0 * qa))),
+            &mut |i| r(i).is_non_negative(),
+        );
+        let after_guess = row_at(libm::floor((-qb - root) / (2.0 * qa))).saturating_add(1);
+        let after = first_row(inside, last_row, after_guess, &mut |i| {
+            !r(i).is_non_negative()
+        });
+        // `after` > inside, since R(inside) ≥ 0.
+        (first, after - 1)
     }
 
     /// Every sphere's [`Spans::row_range`].
@@ -907,6 +1038,11 @@ impl Wide {
         }
     }
 
+    /// The value in f64, rounded (twice at most: `hi·2^128` is exact).
+    fn to_f64(self) -> f64 {
+        self.hi as f64 * crate::real::pow2_f64(128) + self.lo as f64
+    }
+
     const fn is_non_negative(self) -> bool {
         self.hi >= 0
     }
@@ -946,12 +1082,14 @@ struct SphereTerms {
 }
 
 impl<const N: usize> RowRanges<N> {
-    /// Sphere `index`'s terms if it can cover a column of `row`.
-    fn admits(&self, index: usize, row: u32) -> Option<SphereTerms> {
+    /// The spheres that can cover a column of `row`, by index, with their
+    /// terms: one pass over the ranges, as a row asks for all of them.
+    fn admitted(&self, row: u32) -> impl Iterator<Item = (usize, SphereTerms)> + '_ {
         self.0
-            .get(index)
-            .filter(|r| u32::from(r.first) <= row && row <= u32::from(r.last))
-            .map(|r| r.terms)
+            .iter()
+            .enumerate()
+            .filter(move |(_, r)| u32::from(r.first) <= row && row <= u32::from(r.last))
+            .map(|(index, r)| (index, r.terms))
     }
 }
 
@@ -986,19 +1124,16 @@ const HINT_STEPS: u32 = 4;
 
 impl RowQuad {
     /// The row's covered columns `lo..=hi`, found by walking from `hint`'s
-    /// ends, or `None` if `hint`'s middle is not covered or an end is more
-    /// than [`HINT_STEPS`] columns away. The covered columns are one
-    /// interval (see the module docs), so with the middle `mid` covered,
-    /// `lo` is the first covered column of `0..=mid` and `hi` the last of
-    /// `mid..cols`, and on each side the test changes value once.
+    /// ends, or `None` if an end is more than [`HINT_STEPS`] columns away.
+    /// Each walk stops at a covered column whose outer neighbour is not
+    /// covered (or is off the row); the covered columns are one interval
+    /// (see the module docs), so two such columns are its two ends.
     fn span_from_hint(&self, (lo, hi): (u32, u32), cols: u32) -> Option<(u32, u32)> {
         let hi = hi.min(cols - 1);
         let lo = lo.min(hi);
-        let mid = lo + (hi - lo) / 2;
-        if !self.hits(mid) {
-            return None;
-        }
-        let settle = |mut j: u32, toward_mid: fn(u32) -> u32, away: fn(u32) -> Option<u32>| {
+        // Every column tested is in the row: the bounds of `Spans::decide`
+        // hold there only.
+        let settle = |mut j: u32, inward: fn(u32) -> Option<u32>, away: fn(u32) -> Option<u32>| {
             if self.hits(j) {
                 for _ in 0..HINT_STEPS {
                     match away(j).filter(|&k| k < cols && self.hits(k)) {
@@ -1009,7 +1144,7 @@ impl RowQuad {
                 None
             } else {
                 for _ in 0..HINT_STEPS {
-                    j = toward_mid(j);
+                    j = inward(j).filter(|&k| k < cols)?;
                     if self.hits(j) {
                         return Some(j);
                     }
@@ -1017,8 +1152,8 @@ impl RowQuad {
                 None
             }
         };
-        let lo = settle(lo, |j| j + 1, |j| j.checked_sub(1))?;
-        let hi = settle(hi, |j| j - 1, |j| Some(j + 1))?;
+        let lo = settle(lo, |j| Some(j + 1), |j| j.checked_sub(1))?;
+        let hi = settle(hi, |j| j.checked_sub(1), |j| Some(j + 1))?;
         Some((lo, hi))
     }
 
@@ -1049,10 +1184,17 @@ enum Run {
 pub(crate) struct RowWalk<const N: usize> {
     row: u32,
     /// The columns `lo..=hi` each sphere covers (only spheres that cover
-    /// some column of the area).
-    spans: Vec<(u16, u16, usize), N>,
-    /// The spheres covering the current run, in index order.
-    cover: Vec<usize, N>,
+    /// some column of the area), in index order: the next row finds its
+    /// hints in step with its own loop over the spheres.
+    spans: Vec<(u16, u16, u16), N>,
+    /// The positions in `spans` by increasing `lo`: the order in which a
+    /// walk along the row meets the spans' starts.
+    by_start: Vec<u16, N>,
+    /// How many of `by_start` the walk has met.
+    started: usize,
+    /// The spans covering the current run, as positions in `spans` (so in
+    /// index order).
+    cover: Vec<u16, N>,
     /// The first column after the current run.
     run_end: u32,
     run: Run,
@@ -1069,6 +1211,8 @@ impl<const N: usize> RowWalk<N> {
         Self {
             row: u32::MAX,
             spans: Vec::new(),
+            by_start: Vec::new(),
+            started: 0,
             cover: Vec::new(),
             run_end: 0,
             run: Run::Shows(None),
@@ -1107,26 +1251,41 @@ impl<const N: usize> RowWalk<N> {
         let hinted = self.row.checked_add(1) == Some(row);
         let mut covered = Vec::new();
         let start = spans.row_start(row);
-        for index in 0..spans.len() {
-            let Some(terms) = ranges.admits(index, row) else {
-                continue;
-            };
-            let hint = self
-                .spans
-                .iter()
-                .filter(|_| hinted)
-                .find(|&&(_, _, i)| i == index)
+        // The previous row's spans are in index order, as this loop is:
+        // each sphere's hint is the next of them, found in step.
+        let mut previous = self.spans.iter().filter(|_| hinted).peekable();
+        for (index, terms) in ranges.admitted(row) {
+            while previous
+                .next_if(|&&(_, _, i)| usize::from(i) < index)
+                .is_some()
+            {}
+            let hint = previous
+                .next_if(|&&(_, _, i)| usize::from(i) == index)
                 .map(|&(lo, hi, _)| (u32::from(lo), u32::from(hi)));
             if let Some((lo, hi)) = spans.span_in(index, terms, &start, hint) {
-                // Columns < 16384 fit u16; one entry per sphere, so the push
+                // Columns < 16384 fit u16, and so do indices (`decide`
+                // refuses more spheres); one entry per sphere, so the push
                 // cannot fail.
                 if hi >= left && lo < right {
-                    let _ = covered.push((lo as u16, hi as u16, index));
+                    let _ = covered.push((lo as u16, hi as u16, index as u16));
                 }
             }
         }
         self.row = row;
         self.spans = covered;
+        self.by_start.clear();
+        for position in 0..self.spans.len() {
+            // One entry per span, fewer than 2^16 (one per sphere): the
+            // push cannot fail, nor the position wrap.
+            let _ = self.by_start.push(position as u16);
+        }
+        let spans_now = &self.spans;
+        sort_by_key(&mut self.by_start, &|p| {
+            spans_now
+                .get(usize::from(p))
+                .map_or(0, |&(lo, _, _)| i64::from(lo))
+        });
+        self.started = 0;
         self.cover.clear();
         self.run_end = left;
         self.run = Run::Shows(None);
@@ -1160,10 +1319,12 @@ impl<const N: usize> RowWalk<N> {
         }
         match self.run {
             Run::Shows(visible) => visible,
-            Run::Resolve { stepped: false } => nearest(spans, &self.cover, self.row, col),
+            Run::Resolve { stepped: false } => {
+                nearest(spans, covering(&self.cover, &self.spans), self.row, col)
+            }
             Run::Resolve { stepped: true } => {
                 let pairs = &self.pairs;
-                self.cover.iter().copied().reduce(|best, next| {
+                covering(&self.cover, &self.spans).reduce(|best, next| {
                     let (x, y) = (best.min(next), best.max(next));
                     let x_nearer = match pairs.iter().find(|p| p.x == x && p.y == y) {
                         Some(p) => p.now.x_nearer(p.dc, true),
@@ -1179,24 +1340,67 @@ impl<const N: usize> RowWalk<N> {
     // Once per row or run: kept out of line, for flash.
     #[inline(never)]
     fn start_run(&mut self, spans: &Spans<N>, col: u32) {
-        self.cover.clear();
+        // Columns come in increasing order, so the cover changes only where
+        // spans end or start: those that ended before `col` leave, those
+        // that start by `col` join, in index order.
+        let row_spans = &self.spans;
+        // The run ends where the next span starts or a covering one ends.
         let mut end = self.right;
-        for &(lo, hi, index) in &self.spans {
-            let (lo, hi) = (u32::from(lo), u32::from(hi));
-            if lo <= col && col <= hi {
-                let _ = self.cover.push(index);
+        let mut kept = 0;
+        for k in 0..self.cover.len() {
+            let Some(&p) = self.cover.get(k) else { break };
+            let hi = row_spans
+                .get(usize::from(p))
+                .map_or(0, |&(_, hi, _)| u32::from(hi));
+            if col <= hi {
+                // hi < 16384: no overflow.
                 end = end.min(hi + 1);
-            } else if lo > col {
-                end = end.min(lo);
+                if let Some(slot) = self.cover.get_mut(kept) {
+                    *slot = p;
+                }
+                kept += 1;
             }
+        }
+        self.cover.truncate(kept);
+        while let Some(&position) = self.by_start.get(self.started) {
+            let Some(&(lo, hi, _)) = row_spans.get(usize::from(position)) else {
+                break; // by_start holds positions in spans only
+            };
+            if u32::from(lo) > col {
+                end = end.min(u32::from(lo));
+                break;
+            }
+            if col <= u32::from(hi) {
+                end = end.min(u32::from(hi) + 1);
+                // One entry per span: the push cannot fail.
+                let _ = self.cover.push(position);
+                for j in (1..self.cover.len()).rev() {
+                    let Some([a, b]) = self.cover.get_mut(j - 1..=j) else {
+                        break;
+                    };
+                    if *a < *b {
+                        break;
+                    }
+                    core::mem::swap(a, b);
+                }
+            }
+            self.started += 1;
         }
         self.run_end = end;
         self.pairs.clear();
-        let cover = &self.cover;
         let mut stepped = end - col >= 3;
         let mut all_disjoint = true;
-        for (k, &x) in cover.iter().enumerate() {
-            for &y in cover.get(k + 1..).unwrap_or_default() {
+        let row_spans = &self.spans;
+        // Positions in `spans` only: the sentinel never shows.
+        let index_at = |p: u16| {
+            row_spans
+                .get(usize::from(p))
+                .map_or(usize::MAX, |&(_, _, index)| usize::from(index))
+        };
+        for (k, &px) in self.cover.iter().enumerate() {
+            let x = index_at(px);
+            for &py in self.cover.get(k + 1..).unwrap_or_default() {
+                let y = index_at(py);
                 if spans.disjoint(x, y) {
                     continue;
                 }
@@ -1224,11 +1428,28 @@ impl<const N: usize> RowWalk<N> {
         }
         self.run = if all_disjoint {
             // Pairwise disjoint: the smallest power is in front everywhere.
-            Run::Shows(cover.iter().copied().min_by_key(|&i| (spans.power(i), i)))
+            Run::Shows(
+                self.cover
+                    .iter()
+                    .map(|&p| index_at(p))
+                    .min_by_key(|&i| (spans.power(i), i)),
+            )
         } else {
             Run::Resolve { stepped }
         };
     }
+}
+
+/// The spheres of the spans at the positions `cover` in `spans`.
+fn covering<'a>(
+    cover: &'a [u16],
+    spans: &'a [(u16, u16, u16)],
+) -> impl Iterator<Item = usize> + 'a {
+    cover.iter().filter_map(|&p| {
+        spans
+            .get(usize::from(p))
+            .map(|&(_, _, index)| usize::from(index))
+    })
 }
 
 /// The nearest of the spheres `cover` (all covering the pixel), by the
@@ -1236,11 +1457,11 @@ impl<const N: usize> RowWalk<N> {
 #[inline(never)]
 pub(crate) fn nearest<const N: usize>(
     spans: &Spans<N>,
-    cover: &[usize],
+    cover: impl Iterator<Item = usize>,
     row: u32,
     col: u32,
 ) -> Option<usize> {
-    cover.iter().copied().reduce(|best, next| {
+    cover.reduce(|best, next| {
         if spans.in_front(next, best, row, col) {
             next
         } else {
@@ -1291,6 +1512,7 @@ mod tests {
             ([3.0, 0.0, 0.5], 1.0),   // partly beside the eye: a half-line
             ([0.0, 0.0, -4.0], 1.0),  // behind the eye
             ([0.0, 40.0, 0.0], 39.0), // nearly tangent to the plane of rows
+            ([0.0, 0.5, 3.0], 0.5),   // tangent to the middle row of an odd grid
         ];
         for (w, h) in [(1, 1), (7, 5), (64, 48), (33, 128)] {
             let inp = input(w, h);
@@ -1360,6 +1582,105 @@ mod tests {
     }
 
     #[test]
+    fn first_row_finds_the_switch_from_any_guess() {
+        for lo in 0..4 {
+            for hi in lo..lo + 12 {
+                for switch in lo..=hi + 1 {
+                    for guess in (0..hi + 6).chain([u32::MAX]) {
+                        let mut asked = std::vec::Vec::new();
+                        let found = first_row(lo, hi, guess, &mut |i| {
+                            asked.push(i);
+                            i >= switch
+                        });
+                        assert_eq!(found, switch, "{lo}..={hi} guess {guess}");
+                        // Only rows of the range are tested.
+                        assert!(asked.iter().all(|&i| lo <= i && i <= hi), "{asked:?}");
+                    }
+                }
+            }
+        }
+        // A right guess costs two tests; a far one a few more, not a walk.
+        let mut tests = 0;
+        assert_eq!(
+            first_row(0, 4095, 1000, &mut |i| {
+                tests += 1;
+                i >= 1000
+            }),
+            1000
+        );
+        assert_eq!(tests, 2);
+        tests = 0;
+        assert_eq!(
+            first_row(0, 4095, 0, &mut |i| {
+                tests += 1;
+                i >= 3000
+            }),
+            3000
+        );
+        assert!(tests <= 26, "{tests}");
+    }
+
+    #[test]
+    fn row_ranges_are_the_rows_of_a_real_root() {
+        // Where R is strictly concave the range is exactly the rows with
+        // R ≥ 0, as every row's exact R gives it: spheres across the grid,
+        // touching its first and last rows, above and below it (no row),
+        // tiny, and one whose rim passes between two rows.
+        let mut spheres = std::vec![
+            ([0.0, 0.0, 3.0], 1.0),
+            ([0.0, 0.875, 3.0], 0.25),
+            ([0.25, -1.0, 3.0], 0.5), // cut by the last row's ray
+            ([-0.5, 1.0, 3.0], 0.5),  // cut by the first row's ray
+            ([0.0, 3.0, 3.0], 0.5),   // above the grid
+            ([0.0, -3.0, 3.0], 0.5),  // below it
+            ([0.5, 0.5, 7.0], 0.0625),
+            ([0.0, 0.0, -4.0], 1.0), // behind the eye
+            // Tangent to the plane y = 0 through the eye, from above and
+            // below: the middle row of an odd grid has R = 0 exactly.
+            ([0.0, 0.5, 3.0], 0.5),
+            ([0.25, -0.25, 4.0], 0.25),
+        ];
+        for k in 0..24 {
+            // Small spheres stepped across the grid's top edge.
+            let y = 0.75 + f64::from(k) / 32.0;
+            spheres.push(([0.0, y, 3.0], 0.5));
+        }
+        // Concave ranges at the first row, at the last, empty ones, and
+        // ends where R = 0.
+        let mut edges = [0; 4];
+        for (w, h) in [(3, 3), (7, 5), (33, 128), (64, 48), (16, 1000)] {
+            let s = Spans::<40>::new(&input(w, h), spheres.iter().copied()).unwrap();
+            for (index, sphere) in s.spheres.iter().enumerate() {
+                let terms = s.sphere_terms(sphere);
+                let got = s.row_range(sphere, terms);
+                let r = |row| s.row_power(sphere, terms, row);
+                let concave =
+                    terms.alpha < 0 && !r(2).minus(r(1)).minus(r(1).minus(r(0))).is_non_negative();
+                let rows: std::vec::Vec<u32> = (0..h).filter(|&i| r(i).is_non_negative()).collect();
+                let expected = match (concave, rows.first(), rows.last()) {
+                    (false, _, _) => (0, h - 1),
+                    (true, Some(&first), Some(&last)) => (first, last),
+                    (true, _, _) => (1, 0),
+                };
+                assert_eq!(got, expected, "{w}x{h} sphere {index}");
+                if concave {
+                    edges[0] += usize::from(got.0 == 0);
+                    edges[1] += usize::from(got.1 == h - 1);
+                    edges[2] += usize::from(got.0 > got.1);
+                    let tangent = |row| row < h && r(row).signum() == 0;
+                    edges[3] += usize::from(tangent(got.0) || tangent(got.1));
+                    // One interval.
+                    assert_eq!(
+                        rows.len() as u32,
+                        (expected.1 + 1).saturating_sub(expected.0)
+                    );
+                }
+            }
+        }
+        assert!(edges.iter().all(|&n| n > 0), "{edges:?}");
+    }
+
+    #[test]
     fn disjoint_pairs_are_decided_once_as_directly() {
         let spheres = [
             ([0.0, 0.0, 3.0], 1.0),
@@ -1376,6 +1697,33 @@ mod tests {
             }
         }
         assert!(!s.disjoint(0, 3) && s.disjoint(0, 4) && !s.disjoint(0, 2));
+        // Past the masks' 64 spheres, and pairs apart along one axis by
+        // more, exactly or less than the radii (the quick test's edge).
+        let many: std::vec::Vec<([f64; 3], f64)> = (0..70u32)
+            .map(|k| {
+                // Multiples of 1/16: exact in the format and in f64.
+                let at = |v: u32| f64::from(v) / 16.0;
+                let (x, y) = (at(k * 7 % 32) - 1.0, at(k * 5 % 24) - 0.75);
+                ([x, y, 3.0 + at(2 * k)], 0.25 + at(k % 3))
+            })
+            .chain([
+                ([0.0, 0.0, 20.0], 0.5),
+                ([1.0, 0.0, 20.0], 0.5),
+                ([1.0, 0.5, 20.0], 0.5),
+            ])
+            .collect();
+        let s = Spans::<80>::new(&input(8, 8), many.iter().copied()).unwrap();
+        for a in 0..s.len() {
+            for b in 0..s.len() {
+                let direct = balls_disjoint(&s.spheres[a], &s.spheres[b]);
+                assert_eq!(s.disjoint(a, b), direct, "{a} {b}");
+                let d = |k: usize| many[a].0[k] - many[b].0[k];
+                let exact = d(0) * d(0) + d(1) * d(1) + d(2) * d(2);
+                let reach = many[a].1 + many[b].1;
+                assert_eq!(direct, exact > reach * reach, "{a} {b}");
+            }
+        }
+        assert!(!s.disjoint(70, 71) && s.disjoint(70, 72));
     }
 
     #[test]
@@ -1498,6 +1846,34 @@ mod tests {
                         );
                     }
                 }
+                // Answered run by run, as a draw asks: every column of a
+                // run shows its answer, and a run ends only where the
+                // covering spheres change (or the area does).
+                let cover = |row, col| {
+                    (0..s.len())
+                        .filter(|&i| s.covers(i, row, col))
+                        .collect::<std::vec::Vec<_>>()
+                };
+                for row in 0..h {
+                    walk.next_row(&s, &ranges, row, left, right);
+                    let mut col = left;
+                    while col < right {
+                        let (shown, length) = walk.visible_run(&s, col);
+                        for c in col..col + length {
+                            assert_eq!(shown, s.trace(row, c), "{w}x{h} ({row}, {c})");
+                        }
+                        let end = walk.run_end;
+                        assert!(end > col && end <= right, "{w}x{h} ({row}, {col})");
+                        if end < right {
+                            assert_ne!(
+                                cover(row, end - 1),
+                                cover(row, end),
+                                "{w}x{h} ({row}, {end})"
+                            );
+                        }
+                        col += length;
+                    }
+                }
             }
         }
     }
@@ -1569,6 +1945,18 @@ mod tests {
         // Too many spheres for the capacity.
         let full = Some(SpanRefusal::CapacityExceeded);
         assert_eq!(refusal(&inp, &[([0.0, 0.0, 3.0], 1.0); 2]), full);
+        // More spheres than a walk's 16-bit indices hold, whatever the
+        // capacity (in a thread with room for so large a scene).
+        let many = std::thread::Builder::new()
+            .stack_size(1 << 28)
+            .spawn(|| {
+                let spheres = (0..65537).map(|k| ([f64::from(k) / 256.0, 0.0, 3.0], 0.25));
+                Spans::<65540>::new(&input(8, 8), spheres).err()
+            })
+            .unwrap()
+            .join()
+            .unwrap();
+        assert_eq!(many, full);
         // Every reason reads as a sentence for `--explain`.
         let sphere = SpanRefusal::EyeInSphere { sphere: 2 }.to_string();
         assert_eq!(sphere, "the eye is on or inside sphere 2");
