@@ -799,28 +799,23 @@ impl<const N: usize> Spans<N> {
         // bound (`clamp` keeps NaN, `max`/`min` do not).
         let lo_guess = below.max(0.0).min(f64::from(inside)) as u32;
         let hi_guess = above.min(f64::from(cols - 1)).max(f64::from(inside)) as u32;
-        let mut lo = lo_guess;
-        if hit(lo) {
-            while lo > 0 && hit(lo - 1) {
-                lo -= 1;
+        // Each end walked from its guess to the last covered column, by
+        // forward differences; a walk towards `inside` ends there at the
+        // latest (`None` cannot happen: `inside` is covered).
+        let walk = |guess: u32, away_up: bool| {
+            let mut at = quad.column(guess);
+            if at.hits() {
+                while let Some(next) = quad.step(at, away_up, cols).filter(Column::hits) {
+                    at = next;
+                }
+            } else {
+                while !at.hits() {
+                    at = quad.step(at, !away_up, cols)?;
+                }
             }
-        } else {
-            // Ends at `inside` at the latest.
-            while !hit(lo) {
-                lo += 1;
-            }
-        }
-        let mut hi = hi_guess;
-        if hit(hi) {
-            while hi + 1 < cols && hit(hi + 1) {
-                hi += 1;
-            }
-        } else {
-            while !hit(hi) {
-                hi -= 1;
-            }
-        }
-        Some((lo, hi))
+            Some(at.j)
+        };
+        Some((walk(lo_guess, false)?, walk(hi_guess, true)?))
     }
 
     /// Whether spheres `a` and `b` (by index) are disjoint balls: then the
@@ -1133,35 +1128,92 @@ impl RowQuad {
         let lo = lo.min(hi);
         // Every column tested is in the row: the bounds of `Spans::decide`
         // hold there only.
-        let settle = |mut j: u32, inward: fn(u32) -> Option<u32>, away: fn(u32) -> Option<u32>| {
-            if self.hits(j) {
+        let settle = |j: u32, away_up: bool| {
+            let mut at = self.column(j);
+            if at.hits() {
                 for _ in 0..HINT_STEPS {
-                    match away(j).filter(|&k| k < cols && self.hits(k)) {
-                        Some(k) => j = k,
-                        None => return Some(j),
+                    match self.step(at, away_up, cols).filter(Column::hits) {
+                        Some(next) => at = next,
+                        None => return Some(at.j),
                     }
                 }
                 None
             } else {
                 for _ in 0..HINT_STEPS {
-                    j = inward(j).filter(|&k| k < cols)?;
-                    if self.hits(j) {
-                        return Some(j);
+                    at = self.step(at, !away_up, cols)?;
+                    if at.hits() {
+                        return Some(at.j);
                     }
                 }
                 None
             }
         };
-        let lo = settle(lo, |j| Some(j + 1), |j| j.checked_sub(1))?;
-        let hi = settle(hi, |j| j.checked_sub(1), |j| Some(j + 1))?;
+        let lo = settle(lo, false)?;
+        let hi = settle(hi, true)?;
         Some((lo, hi))
     }
 
-    /// Whether column `j` of the row is hit.
+    /// The hit test at column `j` of the row (`j < cols`), with what steps
+    /// it to a neighbour.
+    // Once per walk: kept out of line, for flash.
     #[inline(never)]
+    fn column(&self, j: u32) -> Column {
+        let k = i128::from(j);
+        Column {
+            j,
+            a: self.a0 + k * self.a1,
+            disc: (self.alpha * k + 2 * self.beta) * k + self.gamma,
+            // α(2j + 1) + 2β: |α|(2j + 1) ≤ 3|α|j² + |α| and 2|β| keep it
+            // below 20·LIMIT for every column of the row (see `RowQuad`).
+            rise: self.alpha * (2 * k + 1) + 2 * self.beta,
+        }
+    }
+
+    /// `at` moved one column up (`j + 1`) or down, by forward differences
+    /// (additions only, exactly); `None` past either end of the row.
+    fn step(&self, at: Column, up: bool, cols: u32) -> Option<Column> {
+        if up {
+            (at.j + 1 < cols).then(|| Column {
+                j: at.j + 1,
+                a: at.a + self.a1,
+                disc: at.disc + at.rise,
+                rise: at.rise + 2 * self.alpha,
+            })
+        } else {
+            (at.j > 0).then(|| {
+                let rise = at.rise - 2 * self.alpha;
+                Column {
+                    j: at.j - 1,
+                    a: at.a - self.a1,
+                    disc: at.disc - rise,
+                    rise,
+                }
+            })
+        }
+    }
+
+    /// Whether column `j` of the row is hit.
     fn hits(&self, j: u32) -> bool {
-        let j = i128::from(j);
-        self.a0 + j * self.a1 > 0 && (self.alpha * j + 2 * self.beta) * j + self.gamma >= 0
+        self.column(j).hits()
+    }
+}
+
+/// One column's hit test on a row: `a(j)`, `disc(j)` and the step
+/// `disc(j + 1) − disc(j)`, so that a walk along the row pays additions
+/// (three 128-bit sums a column), not the products of a fresh test (about
+/// a dozen 64-bit multiplications each on a Cortex-M0).
+#[derive(Debug, Clone, Copy)]
+struct Column {
+    j: u32,
+    a: i128,
+    disc: i128,
+    rise: i128,
+}
+
+impl Column {
+    /// Whether the column is hit: in front of the eye and `disc ≥ 0`.
+    fn hits(&self) -> bool {
+        self.a > 0 && self.disc >= 0
     }
 }
 
