@@ -306,10 +306,11 @@ macro_rules! impl_float {
 /// Maps ±inf to the largest finite value, keeps everything else.
 #[inline]
 fn clamp_float<F: Into<f64> + Copy + PartialOrd + FloatMax>(x: F) -> F {
-    // One comparison for the finite values every render computes (the
-    // per-pixel path's are at most a few W), where testing both ends took
-    // two: on a Cortex-M4F the clamps were half of an f32 pixel's work.
-    if x.magnitude() <= F::MAX_FINITE {
+    // One integer comparison for the finite values every render computes
+    // (the per-pixel path's are at most a few W), where testing both ends
+    // took two float ones: on a Cortex-M4F the clamps were half of an f32
+    // pixel's work, and a Cortex-M0 compares floats in software.
+    if x.is_finite_by_bits() {
         x
     } else if x > F::MAX_FINITE {
         F::MAX_FINITE
@@ -323,16 +324,18 @@ fn clamp_float<F: Into<f64> + Copy + PartialOrd + FloatMax>(x: F) -> F {
 trait FloatMax {
     const MAX_FINITE: Self;
     const MIN_FINITE: Self;
-    /// `|x|`, a sign-bit clear.
-    fn magnitude(self) -> Self;
+    /// Whether `x` is finite, from its bits: with the sign cleared, the
+    /// bit patterns of non-negative floats are ordered as their values,
+    /// and ∞ and NaN lie above `MAX`'s.
+    fn is_finite_by_bits(self) -> bool;
 }
 
 impl FloatMax for f32 {
     const MAX_FINITE: Self = f32::MAX;
     const MIN_FINITE: Self = f32::MIN;
     #[inline]
-    fn magnitude(self) -> Self {
-        f32::from_bits(self.to_bits() & !(1 << 31))
+    fn is_finite_by_bits(self) -> bool {
+        self.to_bits() & !(1 << 31) <= f32::MAX.to_bits()
     }
 }
 
@@ -340,8 +343,8 @@ impl FloatMax for f64 {
     const MAX_FINITE: Self = f64::MAX;
     const MIN_FINITE: Self = f64::MIN;
     #[inline]
-    fn magnitude(self) -> Self {
-        f64::from_bits(self.to_bits() & !(1 << 63))
+    fn is_finite_by_bits(self) -> bool {
+        self.to_bits() & !(1 << 63) <= f64::MAX.to_bits()
     }
 }
 
@@ -832,6 +835,41 @@ fn scaled_lt_raw<R: RawInt>(a: R, ea: i32, b: R, eb: i32) -> bool {
 mod tests {
     use super::*;
     use fixed::types::{I0F16, I8F8, I16F0, I16F16, I32F32};
+
+    #[test]
+    fn finite_by_bits_is_is_finite() {
+        for x in [
+            0.0f32,
+            -0.0,
+            1.0,
+            -1.0,
+            f32::MIN_POSITIVE,
+            1e-45,
+            -1e-45,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+        ] {
+            assert_eq!(x.is_finite_by_bits(), x.is_finite(), "{x}");
+            assert_eq!(
+                f64::from(x).is_finite_by_bits(),
+                f64::from(x).is_finite(),
+                "{x}"
+            );
+            // The clamp: ±∞ to the largest finite value, the rest kept.
+            let clamped = clamp_float(x);
+            assert!(clamped.is_finite() || x.is_nan(), "{x}");
+            if x.is_finite() {
+                assert_eq!(clamped.to_bits(), x.to_bits());
+            }
+        }
+        assert_eq!(clamp_float(f32::INFINITY), f32::MAX);
+        assert_eq!(clamp_float(f64::NEG_INFINITY), f64::MIN);
+        assert!(clamp_float(f32::NAN).is_nan());
+    }
 
     #[test]
     fn float_root_is_the_integer_root() {
