@@ -321,7 +321,7 @@ fn clamp_float<F: Into<f64> + Copy + PartialOrd + FloatMax>(x: F) -> F {
     }
 }
 
-trait FloatMax {
+trait FloatMax: Copy {
     const MAX_FINITE: Self;
     const MIN_FINITE: Self;
     /// Whether `x` is finite, from its bits: with the sign cleared, the
