@@ -590,7 +590,7 @@ macro_rules! impl_wide {
                 // `den > 0` at every call site; `checked_` keeps the
                 // no-panic proof independent of that argument. For
                 // `den > 0` the Euclidean quotient is the floor.
-                match div_rem(self, den) {
+                match self.div_rem(den) {
                     Some((q, r)) if r < 0 => q - 1,
                     Some((q, _)) => q,
                     None => 0,
@@ -598,7 +598,7 @@ macro_rules! impl_wide {
             }
             #[inline]
             fn checked_quotient(self, den: Self) -> Option<Self> {
-                div_rem(self, den).map(|(q, _)| q)
+                self.div_rem(den).map(|(q, _)| q)
             }
             #[inline]
             fn from_u32(x: u32) -> Self {
@@ -712,11 +712,6 @@ impl DivRem for i64 {
         }
         Some((self.checked_div(den)?, self.checked_rem(den)?))
     }
-}
-
-#[inline]
-fn div_rem<W: DivRem>(num: W, den: W) -> Option<(W, W)> {
-    num.div_rem(den)
 }
 
 /// `num / den` and `num % den` truncated (as `checked_div`, `checked_rem`),
@@ -975,7 +970,7 @@ mod tests {
                     "{n} / {d}"
                 ),
             }
-            assert_eq!(div_rem(n, d), exact, "{n} / {d}");
+            assert_eq!(n.div_rem(d), exact, "{n} / {d}");
         }
         assert!(narrow > 100_000);
     }
