@@ -724,7 +724,11 @@ fn div_rem_narrow(num: i64, den: i64) -> Option<(i64, i64)> {
     if d == 0 || (n >> 32) >= u64::from(d) {
         return None;
     }
-    let (q, r) = div_u64_by_u32(n, d);
+    let (q, r) = match (u32::try_from(n), core::num::NonZeroU32::new(d)) {
+        // One 32-bit division when the numerator fits too (16-bit formats).
+        (Ok(n), Some(d)) => (n / d, n % d),
+        _ => div_u64_by_u32(n, d),
+    };
     let (q, r) = (i64::from(q), i64::from(r));
     // Truncation: the quotient takes the sign of num·den, the remainder
     // the sign of num.
