@@ -132,6 +132,16 @@ impl Drop for Scratch {
     }
 }
 
+/// Fails the test unless `output` exited 0, showing its stderr.
+fn assert_succeeded(output: &Output) {
+    assert!(
+        output.status.success(),
+        "exit {:?}; stderr {}",
+        output.status.code(),
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
 fn run(dir: &Path, args: &[&str]) -> Output {
     Command::new(render_binary())
         .args(args)
@@ -485,11 +495,7 @@ fn value_not_fitting_the_format() {
     let dir = Scratch::new("fit-auto");
     dir.write("scene.toml", &far);
     let output = run(&dir.0, &["scene.toml", "--out", "far.ppm"]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    assert_succeeded(&output);
     assert!(dir.0.join("far.ppm").exists());
 }
 
@@ -580,7 +586,7 @@ fn size_overrides_the_resolution() {
     dir.write("scene.toml", BASE);
     let output = run(&dir.0, &["scene.toml", "--size", "5x3", "--out", "a.ppm"]);
     let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(output.status.success(), "{:?}", output);
+    assert_succeeded(&output);
     assert!(stdout.contains(" 5x3 rendered"), "{stdout:?}");
     let (w, h, _) = read_ppm(&std::fs::read(dir.0.join("a.ppm")).unwrap());
     assert_eq!((w, h), (5, 3));
@@ -590,7 +596,7 @@ fn size_overrides_the_resolution() {
         &edit("width = 8\nheight = 6", "width = 5\nheight = 3"),
     );
     let output = run(&dir.0, &["five.toml", "--out", "b.ppm"]);
-    assert!(output.status.success(), "{:?}", output);
+    assert_succeeded(&output);
     assert_eq!(
         std::fs::read(dir.0.join("a.ppm")).unwrap(),
         std::fs::read(dir.0.join("b.ppm")).unwrap()
@@ -733,7 +739,7 @@ fn non_utf8_arguments() {
         .current_dir(&dir.0)
         .output()
         .unwrap();
-    assert!(output.status.success(), "{output:?}");
+    assert_succeeded(&output);
     assert!(dir.0.join(out).exists());
 }
 
@@ -800,18 +806,10 @@ fn writes_ppm_and_png_of_the_same_image() {
             "--checksum",
         ],
     );
-    assert!(
-        ppm.status.success(),
-        "{}",
-        String::from_utf8_lossy(&ppm.stderr)
-    );
+    assert_succeeded(&ppm);
     assert!(ppm.stderr.is_empty());
     let png = run(&dir.0, &[&scene, "--format", "f64", "--out", "bench.png"]);
-    assert!(
-        png.status.success(),
-        "{}",
-        String::from_utf8_lossy(&png.stderr)
-    );
+    assert_succeeded(&png);
     assert_eq!(
         dir.listing(),
         ["bench.png", "bench.ppm"],
@@ -863,11 +861,7 @@ fn checksum_line_matches_the_written_image() {
                 "--checksum",
             ],
         );
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        assert_succeeded(&output);
         let stdout = String::from_utf8(output.stdout).unwrap();
         let last = stdout.lines().last().unwrap();
         let (_, _, rgb) = read_ppm(&std::fs::read(dir.0.join(&out)).unwrap());
@@ -898,11 +892,7 @@ fn default_output_is_render_png_and_overwrites() {
     let dir = Scratch::new("default");
     dir.write("render.png", "stale");
     let output = run(&dir.0, &[&scene_path("tiny.toml")]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    assert_succeeded(&output);
     assert_eq!(dir.listing(), ["render.png"]);
     let (w, h, rgb) = read_png(&dir.0.join("render.png"));
     assert_eq!((w, h, rgb.len()), (1, 1, 3));
@@ -923,11 +913,7 @@ fn compare_and_explain_report() {
             "--explain",
         ],
     );
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    assert_succeeded(&output);
     let stdout = String::from_utf8(output.stdout).unwrap();
     assert!(stdout.starts_with("format auto -> "), "{stdout}");
     // Every cheaper candidate has a verdict: i0f16 is the very first.
@@ -997,11 +983,7 @@ fn lit_bench_shows_the_shadow_of_sphere_2_on_sphere_0() {
             "--explain",
         ],
     );
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    assert_succeeded(&output);
     let stdout = String::from_utf8(output.stdout).unwrap();
     assert!(stdout.contains("f64 128x128 rendered in "), "{stdout}");
     let (w, h, rgb) = read_ppm(&std::fs::read(dir.0.join("lit.ppm")).unwrap());
