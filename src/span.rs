@@ -137,6 +137,8 @@ pub(crate) struct Spans<const N: usize> {
     /// `k < 64`; [`Spans::disjoint`] decides the rest directly). Decided
     /// once here, because every run through two spheres asks.
     apart: Vec<u64, N>,
+    /// The depth test's arithmetic for this scene.
+    pair_width: PairWidth,
 }
 
 /// The plain values a [`Spans`] is built from: the scene's values in
@@ -188,6 +190,11 @@ fn dot(a: [i64; 3], b: [i64; 3]) -> i128 {
 /// a library call.)
 fn dot64(a: [i64; 3], b: [i64; 3]) -> i64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The exact product of two `i64`s: one signed 64×64 → 128-bit multiply.
+fn wmul(a: i64, b: i64) -> i128 {
+    i128::from(a) * i128::from(b)
 }
 
 /// A sphere's offset as a vector of the directions' type.
@@ -462,8 +469,16 @@ impl<const N: usize> Spans<N> {
         if !fits_i64 || !fits_wide || !bounds.iter().all(|&b| b < limit) {
             return Err(SpanRefusal::ProductsTooLarge);
         }
+        // P's terms are within p_bound (see PairTerms::at), so below 2^126
+        // they and P fit i128.
+        let pair_width = if p_bound < crate::real::pow2_f64(126) {
+            PairWidth::I128
+        } else {
+            PairWidth::Wide
+        };
         Ok(Self {
             size: input.size,
+            pair_width,
             origin,
             across,
             down,
@@ -854,9 +869,20 @@ impl<const N: usize> Spans<N> {
         if self.disjoint(a, b) {
             return (x.power, a) < (y.power, b);
         }
-        let terms = PairTerms::at(self.direction(row, col), x, y);
+        let terms = PairTerms::at(self.direction(row, col), x, y, self.pair_width);
         terms.x_nearer(i128::from(x.power) - i128::from(y.power), a < b)
     }
+}
+
+/// The arithmetic the depth test's `P` needs in a scene: decided once in
+/// [`Spans::decide`] from its bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum PairWidth {
+    /// `P` and its terms stay below `2^126`: `i128` products (the 16-bit
+    /// formats on the bench scene).
+    I128,
+    /// `P` needs up to `2^WIDE_LIMIT_EXP`: 256-bit products ([`Wide`]).
+    Wide,
 }
 
 /// The exact quantities of the depth test of sphere `x` against `y` on one
@@ -879,26 +905,37 @@ struct PairTerms {
 impl PairTerms {
     // Once per row or run: kept out of line, for flash.
     #[inline(never)]
-    fn at(d: [i64; 3], x: &SpanSphere, y: &SpanSphere) -> Self {
-        // Every product below is bounded in `Spans::decide` (P, M, Q < LIMIT).
-        let big_a = i128::from(dot64(d, d));
-        let (ax, ay) = (
-            i128::from(dot64(d, wide(x.offset))),
-            i128::from(dot64(d, wide(y.offset))),
-        );
-        let cx = i128::from(x.power);
-        let da = ax - ay;
-        let dc = cx - i128::from(y.power);
-        // |A| < 2^61 and |a_x|, |ΔC|, |Δa|, C_x < 2^63 (the i64 bounds of
-        // `Spans::decide`): each pair product below is under 2^126, and P
-        // under 2^WIDE_LIMIT_EXP.
-        let cross = Wide::product(ax * dc, da).minus(Wide::product(cx * da, da));
-        let four_cross = cross.plus(cross).plus(cross.plus(cross));
+    fn at(d: [i64; 3], x: &SpanSphere, y: &SpanSphere, width: PairWidth) -> Self {
+        // Every product below is bounded in `Spans::decide`: a_x, a_y and
+        // A below 2^62 (2·a_max and 4·A_max under 2^63), C_x, C_y in
+        // (0, 2^63).
+        let big_a = dot64(d, d);
+        let (ax, ay) = (dot64(d, wide(x.offset)), dot64(d, wide(y.offset)));
+        let cx = x.power;
+        // |Δa| ≤ 2·a_max and |ΔC| < C_max: both fit i64, so every product
+        // of two of these is one signed 64×64-bit multiply (a library call
+        // fewer per product on a Cortex-M0 than an i128 one).
+        let (da, dc) = (ax - ay, cx - y.power);
+        // P = ΔC·(ΔC·A) − 4·Δa·(a_x·ΔC − C_x·Δa), the same polynomial as
+        // A·ΔC² − 4·a_x·ΔC·Δa + 4·C_x·Δa² with two products fewer.
+        // |ΔC·A| ≤ 2·ac < 2^122 and |a_x·ΔC − C_x·Δa| ≤ 4·a_max·C_max < 2^127;
+        // the two terms of P are within its bound, `p_bound` in `decide`.
+        let dc_a = wmul(dc, big_a);
+        let cross = wmul(ax, dc) - wmul(cx, da);
+        let p = match width {
+            // p_bound < 2^126: both terms and their difference fit i128.
+            PairWidth::I128 => Wide::from(i128::from(dc) * dc_a - 4 * (i128::from(da) * cross)),
+            PairWidth::Wide => {
+                let da_cross = Wide::product_i64(da, cross);
+                let two = da_cross.plus(da_cross);
+                Wide::product_i64(dc, dc_a).minus(two.plus(two))
+            }
+        };
         Self {
-            p: Wide::product(big_a * dc, dc).minus(four_cross),
-            m: dc * big_a - 2 * da * ax,
-            q: ax * ax - big_a * cx - da * da,
-            da,
+            p,
+            m: dc_a - 2 * wmul(da, ax),
+            q: wmul(ax, ax) - wmul(big_a, cx) - wmul(da, da),
+            da: i128::from(da),
         }
     }
 
@@ -977,6 +1014,16 @@ struct Wide {
     lo: u128,
 }
 
+impl From<i128> for Wide {
+    /// The value, sign-extended into 256 bits.
+    fn from(v: i128) -> Self {
+        Self {
+            hi: if v < 0 { -1 } else { 0 },
+            lo: v as u128,
+        }
+    }
+}
+
 impl Wide {
     /// `a·b`, exactly (`|a·b| < 2^254`).
     fn product(a: i128, b: i128) -> Self {
@@ -992,6 +1039,24 @@ impl Wide {
             .wrapping_add(mid1 >> 64)
             .wrapping_add(mid2 >> 64)
             .wrapping_add(u128::from(carry1) + u128::from(carry2));
+        let magnitude = Self { hi: hi as i128, lo };
+        if (a < 0) != (b < 0) {
+            magnitude.negated()
+        } else {
+            magnitude
+        }
+    }
+
+    /// `a·b`, exactly, for a factor of 64 bits: two 64×64-bit partial
+    /// products instead of [`Wide::product`]'s four.
+    fn product_i64(a: i64, b: i128) -> Self {
+        let (x, y) = (u128::from(a.unsigned_abs()), b.unsigned_abs());
+        let (y1, y0) = (y >> 64, y & u128::from(u64::MAX));
+        // x < 2^64 and y0 < 2^64: low < 2^128; y1 ≤ 2^63: mid < 2^127.
+        let (low, mid) = (x * y0, x * y1);
+        let (lo, carry) = low.overflowing_add(mid << 64);
+        // The high half is below 2^63 + 1: no wrap.
+        let hi = (mid >> 64) + u128::from(carry);
         let magnitude = Self { hi: hi as i128, lo };
         if (a < 0) != (b < 0) {
             magnitude.negated()
@@ -1463,7 +1528,9 @@ impl<const N: usize> RowWalk<N> {
                     };
                     // Three columns of the run: the terms and their first
                     // and second differences, exactly.
-                    let at = |j: u32| PairTerms::at(spans.direction(self.row, j), sx, sy);
+                    let at = |j: u32| {
+                        PairTerms::at(spans.direction(self.row, j), sx, sy, spans.pair_width)
+                    };
                     let (t0, t1, t2) = (at(col), at(col + 1), at(col + 2));
                     let step = t1.minus(t0);
                     let pair = SteppedPair {
@@ -1776,6 +1843,80 @@ mod tests {
             }
         }
         assert!(!s.disjoint(70, 71) && s.disjoint(70, 72));
+    }
+
+    #[test]
+    fn narrow_wide_products_are_the_wide_products() {
+        let a_values = [0i64, 1, -1, 7, -12_345, i64::MAX, i64::MIN + 1, i64::MIN];
+        let b_values = [
+            0i128,
+            1,
+            -1,
+            3,
+            i128::from(u64::MAX),
+            -i128::from(u64::MAX) - 1,
+            i128::MAX,
+            i128::MIN + 1,
+            i128::MIN,
+        ];
+        for a in a_values {
+            for b in b_values {
+                // Both sides exact: 2^63·2^127 = 2^190 < 2^254.
+                assert_eq!(
+                    Wide::product_i64(a, b),
+                    Wide::product(i128::from(a), b),
+                    "{a}·{b}"
+                );
+            }
+        }
+        for v in [0, 1, -1, i128::MAX, i128::MIN] {
+            assert_eq!(Wide::from(v), Wide::product(v, 1), "{v}");
+        }
+    }
+
+    #[test]
+    fn pair_terms_in_i128_are_the_wide_terms_up_to_the_bound() {
+        // Directions, offsets and powers from small to where the depth
+        // test's bound (`p_bound` of `Spans::decide`, from these values)
+        // reaches 2^126: there, and only there, `decide` takes i128.
+        let mut checked = [0usize; 2];
+        for d_exp in [0u32, 8, 16, 22, 26, 30] {
+            for f_exp in [0u32, 10, 20, 30] {
+                for c_exp in [0u32, 20, 40, 60, 62] {
+                    let d = [1i64 << d_exp, -(3 << d_exp) / 2, (1 << d_exp) - 1];
+                    let offset = |s: i64| {
+                        let f = (1i64 << f_exp) - 1;
+                        [f, s * (f / 3), -(f / 2)].map(|c| c as i32)
+                    };
+                    let power = |k: i64| ((1i64 << c_exp) - 1 - k).max(1);
+                    let x = SpanSphere {
+                        offset: offset(1),
+                        radius: 1,
+                        power: power(0),
+                    };
+                    let y = SpanSphere {
+                        offset: offset(-1),
+                        radius: 1,
+                        power: power(1 << c_exp.saturating_sub(1)),
+                    };
+                    let (a_max, big_a, c) = (
+                        3.0 * 2f64.powi(d_exp as i32 + f_exp as i32 + 1),
+                        3.0 * 2f64.powi(2 * d_exp as i32 + 2),
+                        2f64.powi(c_exp as i32),
+                    );
+                    let bound = 4.0 * big_a * c * c + 32.0 * a_max * a_max * c;
+                    let wide = PairTerms::at(d, &x, &y, PairWidth::Wide);
+                    if bound < 2f64.powi(126) {
+                        checked[0] += 1;
+                        assert_eq!(PairTerms::at(d, &x, &y, PairWidth::I128), wide);
+                    } else {
+                        checked[1] += 1;
+                    }
+                }
+            }
+        }
+        // Both sides of the threshold were reached.
+        assert!(checked[0] > 20 && checked[1] > 20, "{checked:?}");
     }
 
     #[test]
