@@ -1317,8 +1317,14 @@ pub(crate) struct RowWalk<const N: usize> {
     run: Run,
     /// The first column after the area.
     right: u32,
-    /// The intersecting pairs of a stepped run, at the current column.
+    /// The intersecting pairs of a stepped run, at the current column:
+    /// the first `live_pairs`. The rest are pairs of earlier runs, kept for
+    /// their second differences, which are the same on every ray of the
+    /// frame (see [`SteppedPair::curve`]; a walk serves one [`Spans`]): a
+    /// run through a pair met before evaluates its terms twice instead of
+    /// three times.
     pairs: Vec<SteppedPair, STEPPED_PAIRS>,
+    live_pairs: usize,
 }
 
 impl<const N: usize> RowWalk<N> {
@@ -1335,6 +1341,7 @@ impl<const N: usize> RowWalk<N> {
             run: Run::Shows(None),
             right: 0,
             pairs: Vec::new(),
+            live_pairs: 0,
         }
     }
 
@@ -1407,7 +1414,7 @@ impl<const N: usize> RowWalk<N> {
         self.run_end = left;
         self.run = Run::Shows(None);
         self.right = right;
-        self.pairs.clear();
+        self.live_pairs = 0;
     }
 
     /// The sphere visible at column `col` (columns in increasing order),
@@ -1428,7 +1435,7 @@ impl<const N: usize> RowWalk<N> {
         if col >= self.run_end {
             self.start_run(spans, col);
         } else if let Run::Resolve { stepped: true } = self.run {
-            for pair in &mut self.pairs {
+            for pair in self.pairs.iter_mut().take(self.live_pairs) {
                 // Within the run, so every value stays below LIMIT.
                 pair.now = pair.now.plus(pair.step);
                 pair.step = pair.step.plus(pair.curve);
@@ -1440,7 +1447,7 @@ impl<const N: usize> RowWalk<N> {
                 nearest(spans, covering(&self.cover, &self.spans), self.row, col)
             }
             Run::Resolve { stepped: true } => {
-                let pairs = &self.pairs;
+                let pairs = self.pairs.get(..self.live_pairs).unwrap_or_default();
                 covering(&self.cover, &self.spans).reduce(|best, next| {
                     let (x, y) = (best.min(next), best.max(next));
                     let x_nearer = match pairs.iter().find(|p| p.x == x && p.y == y) {
@@ -1504,7 +1511,7 @@ impl<const N: usize> RowWalk<N> {
             self.started += 1;
         }
         self.run_end = end;
-        self.pairs.clear();
+        self.live_pairs = 0;
         let mut stepped = end - col >= 3;
         let mut all_disjoint = true;
         let row_spans = &self.spans;
@@ -1526,22 +1533,34 @@ impl<const N: usize> RowWalk<N> {
                     let (Some(sx), Some(sy)) = (spans.spheres.get(x), spans.spheres.get(y)) else {
                         continue; // cover holds indices of spheres only
                     };
-                    // Three columns of the run: the terms and their first
-                    // and second differences, exactly.
+                    // The terms and their first difference at the run's
+                    // start, exactly; the second difference from an earlier
+                    // run through the pair, or from a third column.
                     let at = |j: u32| {
                         PairTerms::at(spans.direction(self.row, j), sx, sy, spans.pair_width)
                     };
-                    let (t0, t1, t2) = (at(col), at(col + 1), at(col + 2));
+                    let (t0, t1) = (at(col), at(col + 1));
                     let step = t1.minus(t0);
+                    let live = self.live_pairs;
+                    let cached = self
+                        .pairs
+                        .iter()
+                        .skip(live)
+                        .position(|p| p.x == x && p.y == y)
+                        .map(|i| live + i);
+                    let curve = match cached.and_then(|i| self.pairs.get(i)) {
+                        Some(pair) => pair.curve,
+                        None => at(col + 2).minus(t1).minus(step),
+                    };
                     let pair = SteppedPair {
                         x,
                         y,
                         dc: i128::from(sx.power) - i128::from(sy.power),
                         now: t0,
                         step,
-                        curve: t2.minus(t1).minus(step),
+                        curve,
                     };
-                    stepped = self.pairs.push(pair).is_ok();
+                    stepped = make_live(&mut self.pairs, &mut self.live_pairs, pair, cached);
                 }
             }
         }
@@ -1557,6 +1576,42 @@ impl<const N: usize> RowWalk<N> {
             Run::Resolve { stepped }
         };
     }
+}
+
+/// Makes `pair` the next live one of `pairs` (the first `live` are the
+/// current run's): in the slot `cached` that an earlier run left it in,
+/// else in a free slot, else over an earlier run's pair. `false` if the run
+/// has more intersecting pairs than are stepped.
+fn make_live(
+    pairs: &mut Vec<SteppedPair, STEPPED_PAIRS>,
+    live: &mut usize,
+    pair: SteppedPair,
+    cached: Option<usize>,
+) -> bool {
+    let next = *live;
+    if next >= STEPPED_PAIRS {
+        return false;
+    }
+    let slot = match cached {
+        Some(i) => i,
+        None if pairs.len() < STEPPED_PAIRS => {
+            // Below the capacity: the push cannot fail.
+            let _ = pairs.push(pair);
+            pairs.len() - 1
+        }
+        // Full, and fewer than the capacity live: an earlier run's pair
+        // gives way.
+        None => next,
+    };
+    // Slots below `next` are live, so `slot ≥ next`: move it to `next`.
+    if let Some([first, .., last]) = pairs.get_mut(next..=slot) {
+        core::mem::swap(first, last);
+    }
+    if let Some(entry) = pairs.get_mut(next) {
+        *entry = pair;
+    }
+    *live = next + 1;
+    true
 }
 
 /// The spheres of the spans at the positions `cover` in `spans`.
