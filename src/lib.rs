@@ -67,6 +67,7 @@ mod error;
 mod format;
 mod image;
 mod light;
+mod product;
 mod real;
 mod reference;
 mod render;

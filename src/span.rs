@@ -44,6 +44,7 @@ use embedded_graphics_core::geometry::Size;
 use heapless::Vec;
 
 use crate::format::Format;
+use crate::product::{mul_i64, mul_i128_i64, mul_u64, wide_mul};
 use crate::real::Real;
 use crate::scene::Scene;
 use crate::validate::rounded;
@@ -189,12 +190,7 @@ fn dot(a: [i64; 3], b: [i64; 3]) -> i128 {
 /// (A 64-bit product is a few instructions on a Cortex-M0, a 128-bit one
 /// a library call.)
 fn dot64(a: [i64; 3], b: [i64; 3]) -> i64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// The exact product of two `i64`s: one signed 64×64 → 128-bit multiply.
-fn wmul(a: i64, b: i64) -> i128 {
-    i128::from(a) * i128::from(b)
+    mul_i64(a[0], b[0]) + mul_i64(a[1], b[1]) + mul_i64(a[2], b[2])
 }
 
 /// A sphere's offset as a vector of the directions' type.
@@ -920,11 +916,11 @@ impl PairTerms {
         // A·ΔC² − 4·a_x·ΔC·Δa + 4·C_x·Δa² with two products fewer.
         // |ΔC·A| ≤ 2·ac < 2^122 and |a_x·ΔC − C_x·Δa| ≤ 4·a_max·C_max < 2^127;
         // the two terms of P are within its bound, `p_bound` in `decide`.
-        let dc_a = wmul(dc, big_a);
-        let cross = wmul(ax, dc) - wmul(cx, da);
+        let dc_a = wide_mul(dc, big_a);
+        let cross = wide_mul(ax, dc) - wide_mul(cx, da);
         let p = match width {
             // p_bound < 2^126: both terms and their difference fit i128.
-            PairWidth::I128 => Wide::from(i128::from(dc) * dc_a - 4 * (i128::from(da) * cross)),
+            PairWidth::I128 => Wide::from(mul_i128_i64(dc_a, dc) - 4 * mul_i128_i64(cross, da)),
             PairWidth::Wide => {
                 let da_cross = Wide::product_i64(da, cross);
                 let two = da_cross.plus(da_cross);
@@ -933,8 +929,8 @@ impl PairTerms {
         };
         Self {
             p,
-            m: dc_a - 2 * wmul(da, ax),
-            q: wmul(ax, ax) - wmul(big_a, cx) - wmul(da, da),
+            m: dc_a - 2 * wide_mul(da, ax),
+            q: wide_mul(ax, ax) - wide_mul(big_a, cx) - wide_mul(da, da),
             da: i128::from(da),
         }
     }
@@ -1028,10 +1024,15 @@ impl Wide {
     /// `a·b`, exactly (`|a·b| < 2^254`).
     fn product(a: i128, b: i128) -> Self {
         let (x, y) = (a.unsigned_abs(), b.unsigned_abs());
-        let half = |v: u128| (v >> 64, v & u128::from(u64::MAX));
+        let half = |v: u128| ((v >> 64) as u64, v as u64);
         let ((x1, x0), (y1, y0)) = (half(x), half(y));
         // Four 64×64-bit partial products, each below 2^128.
-        let (low, mid1, mid2, high) = (x0 * y0, x0 * y1, x1 * y0, x1 * y1);
+        let (low, mid1, mid2, high) = (
+            mul_u64(x0, y0),
+            mul_u64(x0, y1),
+            mul_u64(x1, y0),
+            mul_u64(x1, y1),
+        );
         let (lo, carry1) = low.overflowing_add(mid1 << 64);
         let (lo, carry2) = lo.overflowing_add(mid2 << 64);
         // |a|, |b| ≤ 2^127, so the high half stays below 2^126: no wrap.
@@ -1050,10 +1051,10 @@ impl Wide {
     /// `a·b`, exactly, for a factor of 64 bits: two 64×64-bit partial
     /// products instead of [`Wide::product`]'s four.
     fn product_i64(a: i64, b: i128) -> Self {
-        let (x, y) = (u128::from(a.unsigned_abs()), b.unsigned_abs());
-        let (y1, y0) = (y >> 64, y & u128::from(u64::MAX));
-        // x < 2^64 and y0 < 2^64: low < 2^128; y1 ≤ 2^63: mid < 2^127.
-        let (low, mid) = (x * y0, x * y1);
+        let (x, y) = (a.unsigned_abs(), b.unsigned_abs());
+        let (y1, y0) = ((y >> 64) as u64, y as u64);
+        // x, y0 < 2^64: low < 2^128; y1 ≤ 2^63: mid < 2^127.
+        let (low, mid) = (mul_u64(x, y0), mul_u64(x, y1));
         let (lo, carry) = low.overflowing_add(mid << 64);
         // The high half is below 2^63 + 1: no wrap.
         let hi = (mid >> 64) + u128::from(carry);
