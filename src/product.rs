@@ -51,6 +51,28 @@ pub(crate) fn mul_u64(a: u64, b: u64) -> u128 {
     }
 }
 
+/// `a·b`, exactly: the product of two `i32`s always fits `i64`.
+#[inline]
+pub(crate) fn wide_mul_i32(a: i32, b: i32) -> i64 {
+    if FROM_HALVES {
+        wide_mul_i32_from_halves(a, b)
+    } else {
+        i64::from(a) * i64::from(b)
+    }
+}
+
+/// [`wide_mul_i32`] from 16-bit halves.
+#[inline]
+const fn wide_mul_i32_from_halves(a: i32, b: i32) -> i64 {
+    // |a|, |b| ≤ 2^31: the magnitude is at most 2^62.
+    let magnitude = mul32_from_halves(a.unsigned_abs(), b.unsigned_abs()) as i64;
+    if (a < 0) != (b < 0) {
+        -magnitude
+    } else {
+        magnitude
+    }
+}
+
 /// `a·b`, exactly: the product of two `i64`s always fits `i128`.
 #[inline]
 pub(crate) fn wide_mul(a: i64, b: i64) -> i128 {
@@ -161,11 +183,15 @@ mod tests {
         for m in edges() {
             signed.extend([m as i64, (m as i64).wrapping_neg()]);
         }
-        signed.extend([i64::MIN, i64::MAX]);
+        signed.extend([i64::MIN, i64::MAX, i32::MIN.into(), i32::MAX.into()]);
         for &a in &signed {
             for &b in &signed {
                 let exact = i128::from(a) * i128::from(b);
                 assert_eq!(wide_mul_from_halves(a, b), exact, "{a}·{b}");
+                let (a32, b32) = (a as i32, b as i32);
+                let exact32 = i64::from(a32) * i64::from(b32);
+                assert_eq!(wide_mul_i32_from_halves(a32, b32), exact32, "{a32}·{b32}");
+                assert_eq!(wide_mul_i32(a32, b32), exact32);
                 assert_eq!(wide_mul(a, b), exact);
                 if let Ok(fits) = i64::try_from(exact) {
                     assert_eq!(mul_i64_from_halves(a, b), fits, "{a}·{b}");

@@ -411,13 +411,13 @@ macro_rules! impl_fixed {
             }
 
             fn saturating_mul_nearest(self, rhs: Self) -> Self {
-                let product = <$Wide>::from(self.to_bits()) * <$Wide>::from(rhs.to_bits());
+                let product = self.to_bits().wide_product(rhs.to_bits());
                 Self::from_bits(saturate_raw(round_shr(product, Self::FRAC_NBITS as i32)))
             }
 
             fn checked_mul_div(self, num: Self, den: Self) -> Option<Self> {
                 let den = <$Wide>::from(den.to_bits());
-                let product = <$Wide>::from(self.to_bits()) * <$Wide>::from(num.to_bits());
+                let product = self.to_bits().wide_product(num.to_bits());
                 // Raw units: (a·2^F)(b·2^F)/(c·2^F) = (ab/c)·2^F.
                 let quotient = product.checked_quotient(den)?;
                 <$Raw>::try_from(quotient).ok().map(Self::from_bits)
@@ -471,7 +471,7 @@ macro_rules! impl_fixed {
                 // A square of a raw value is below 2^(2·bits − 2): it fits
                 // $Wide. The sum saturates, which keeps the comparison with
                 // r² exact (a saturated sum exceeds every square).
-                let sq = |x: Self| <$Wide>::from(x.to_bits()) * <$Wide>::from(x.to_bits());
+                let sq = |x: Self| x.to_bits().wide_product(x.to_bits());
                 let sum = sq(p[0]).saturating_add(sq(p[1])).saturating_add(sq(p[2]));
                 // Both terms are ≥ 0: the difference cannot overflow.
                 let diff = sq(self) - sum;
@@ -492,8 +492,8 @@ macro_rules! impl_fixed {
             }
 
             fn product_lt(self, rhs: Self, a: Self, b: Self) -> bool {
-                let wide = |x: Self| <$Wide>::from(x.to_bits());
-                wide(self) * wide(rhs) < wide(a) * wide(b)
+                let product = |x: Self, y: Self| x.to_bits().wide_product(y.to_bits());
+                product(self, rhs) < product(a, b)
             }
 
             fn unit_fraction_q16(self) -> u32 {
@@ -523,6 +523,40 @@ macro_rules! impl_fixed {
 impl_fixed!(FixedI16, LeEqU16, 16, i16, i64);
 impl_fixed!(FixedI32, LeEqU32, 32, i32, i64);
 impl_fixed!(FixedI64, LeEqU64, 64, i64, i128);
+
+/// The exact product of two raw values in the double-width type the
+/// fixed-point methods compute in (`i64` for 16- and 32-bit formats,
+/// `i128` for 64-bit), by [`crate::product`]'s multiplies: one `muls` for
+/// 16 bits, and on a Cortex-M0 no library call for 32 or 64.
+trait WideProduct: Sized {
+    type Wide;
+    fn wide_product(self, rhs: Self) -> Self::Wide;
+}
+
+impl WideProduct for i16 {
+    type Wide = i64;
+    #[inline]
+    fn wide_product(self, rhs: Self) -> i64 {
+        // |a·b| ≤ 2^30: a 32-bit multiply.
+        i64::from(i32::from(self) * i32::from(rhs))
+    }
+}
+
+impl WideProduct for i32 {
+    type Wide = i64;
+    #[inline]
+    fn wide_product(self, rhs: Self) -> i64 {
+        crate::product::wide_mul_i32(self, rhs)
+    }
+}
+
+impl WideProduct for i64 {
+    type Wide = i128;
+    #[inline]
+    fn wide_product(self, rhs: Self) -> i128 {
+        crate::product::wide_mul(self, rhs)
+    }
+}
 
 /// Integer operations on the raw representation, shared by all widths.
 trait RawInt: Copy + Ord + TryFrom<i128> + Into<i128> {
