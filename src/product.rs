@@ -111,11 +111,17 @@ pub(crate) fn mul_i64(a: i64, b: i64) -> i64 {
 /// two 32-bit ones. They are the product when it fits `i64`.
 #[inline]
 const fn mul_i64_from_halves(a: i64, b: i64) -> i64 {
-    let (a, b) = (a as u64, b as u64);
+    mul64_low_from_halves(a as u64, b as u64) as i64
+}
+
+/// `a·b` modulo `2^64`, from one 32 × 32 → 64-bit partial product and
+/// two 32-bit ones (the high words' product only moves bits past 64).
+#[inline]
+const fn mul64_low_from_halves(a: u64, b: u64) -> u64 {
     let (a0, a1) = (a as u32, (a >> 32) as u32);
     let (b0, b1) = (b as u32, (b >> 32) as u32);
     let cross = a0.wrapping_mul(b1).wrapping_add(a1.wrapping_mul(b0));
-    mul32_from_halves(a0, b0).wrapping_add((cross as u64) << 32) as i64
+    mul32_from_halves(a0, b0).wrapping_add((cross as u64) << 32)
 }
 
 /// `a·b` for a product that the caller has bounded to `i128`.
@@ -136,7 +142,7 @@ pub(crate) fn mul_i128_i64(a: i128, b: i64) -> i128 {
 const fn mul_i128_i64_from_halves(a: i128, b: i64) -> i128 {
     let (x, y) = (a.unsigned_abs(), b.unsigned_abs());
     let (x0, x1) = (x as u64, (x >> 64) as u64);
-    let high = x1.wrapping_mul(y);
+    let high = mul64_low_from_halves(x1, y);
     let magnitude = mul64_from_halves(x0, y).wrapping_add((high as u128) << 64) as i128;
     // A magnitude of 2^127 is i128::MIN, its own wrapping negation.
     if (a < 0) != (b < 0) {
@@ -173,6 +179,7 @@ mod tests {
                 assert_eq!(mul64_from_halves(a, b), exact, "{a}·{b}");
                 let (a32, b32) = (a as u32, b as u32);
                 assert_eq!(mul32_from_halves(a32, b32), u64::from(a32) * u64::from(b32));
+                assert_eq!(mul64_low_from_halves(a, b), a.wrapping_mul(b));
             }
         }
     }

@@ -182,7 +182,7 @@ fn sub3(a: [i64; 3], b: [i64; 3]) -> [i64; 3] {
 /// The exact dot product. Callers keep each vector within the bounds
 /// checked in [`Spans::decide`], so the sum stays far inside `i128`.
 fn dot(a: [i64; 3], b: [i64; 3]) -> i128 {
-    (0..3).map(|k| i128::from(a[k]) * i128::from(b[k])).sum()
+    (0..3).map(|k| wide_mul(a[k], b[k])).sum()
 }
 
 /// The exact dot product of two directions or a direction and an offset,
@@ -543,18 +543,18 @@ impl<const N: usize> Spans<N> {
     /// The direction `D(row, col)`; within ±`d_max` inside the grid.
     fn direction(&self, row: u32, col: u32) -> [i64; 3] {
         let (i, j) = (i64::from(row), i64::from(col));
-        [0, 1, 2].map(|k| self.origin[k] + j * self.across[k] + i * self.down[k])
+        [0, 1, 2].map(|k| self.origin[k] + mul_i64(j, self.across[k]) + mul_i64(i, self.down[k]))
     }
 
     /// The exact hit test of sphere `s` on ray `d`.
     fn hits(s: &SpanSphere, d: [i64; 3]) -> bool {
         // |a| ≤ a_max < 2^63, A ≤ 3·d_max² < 2^63: both fit i64, and
         // a² − A·C stays below LIMIT.
-        let a = i128::from(dot64(d, wide(s.offset)));
+        let a = dot64(d, wide(s.offset));
         if a <= 0 {
             return false;
         }
-        a * a >= i128::from(dot64(d, d)) * i128::from(s.power)
+        wide_mul(a, a) >= wide_mul(dot64(d, d), s.power)
     }
 
     /// Whether sphere `index` covers pixel (`row`, `col`) of the grid.
@@ -603,23 +603,20 @@ impl<const N: usize> Spans<N> {
     /// Sphere `s`'s row-independent terms.
     fn sphere_terms(&self, s: &SpanSphere) -> SphereTerms {
         let a1 = dot64(self.across, wide(s.offset));
-        let c = i128::from(s.power);
-        let alpha =
-            i128::from(a1) * i128::from(a1) - c * i128::from(dot64(self.across, self.across));
+        let alpha = wide_mul(a1, a1) - wide_mul(s.power, dot64(self.across, self.across));
         SphereTerms { a1, alpha }
     }
 
     /// Sphere `s`'s hit test along a row as a quadratic in the column,
     /// from the row's shared terms and the sphere's own (`a1`, `α`).
     fn row_quad(s: &SpanSphere, terms: SphereTerms, row: &RowStart) -> RowQuad {
-        let a0 = i128::from(dot64(row.start, wide(s.offset)));
-        let (a1, c) = (i128::from(terms.a1), i128::from(s.power));
+        let a0 = dot64(row.start, wide(s.offset));
         RowQuad {
-            a0,
-            a1,
+            a0: i128::from(a0),
+            a1: i128::from(terms.a1),
             alpha: terms.alpha,
-            beta: a0 * a1 - c * i128::from(row.along),
-            gamma: a0 * a0 - c * i128::from(row.square),
+            beta: wide_mul(a0, terms.a1) - wide_mul(s.power, row.along),
+            gamma: wide_mul(a0, a0) - wide_mul(s.power, row.square),
         }
     }
 
@@ -1224,14 +1221,14 @@ impl RowQuad {
     // Once per walk: kept out of line, for flash.
     #[inline(never)]
     fn column(&self, j: u32) -> Column {
-        let k = i128::from(j);
+        let k = i64::from(j);
         Column {
             j,
-            a: self.a0 + k * self.a1,
-            disc: (self.alpha * k + 2 * self.beta) * k + self.gamma,
+            a: self.a0 + mul_i128_i64(self.a1, k),
+            disc: mul_i128_i64(mul_i128_i64(self.alpha, k) + 2 * self.beta, k) + self.gamma,
             // α(2j + 1) + 2β: |α|(2j + 1) ≤ 3|α|j² + |α| and 2|β| keep it
             // below 20·LIMIT for every column of the row (see `RowQuad`).
-            rise: self.alpha * (2 * k + 1) + 2 * self.beta,
+            rise: mul_i128_i64(self.alpha, 2 * k + 1) + 2 * self.beta,
         }
     }
 
