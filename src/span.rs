@@ -182,7 +182,7 @@ fn sub3(a: [i64; 3], b: [i64; 3]) -> [i64; 3] {
 /// The exact dot product. Callers keep each vector within the bounds
 /// checked in [`Spans::decide`], so the sum stays far inside `i128`.
 fn dot(a: [i64; 3], b: [i64; 3]) -> i128 {
-    (0..3).map(|k| wide_mul(a[k], b[k])).sum()
+    wide_mul(a[0], b[0]) + wide_mul(a[1], b[1]) + wide_mul(a[2], b[2])
 }
 
 /// The exact dot product of two directions or a direction and an offset,
@@ -543,7 +543,15 @@ impl<const N: usize> Spans<N> {
     /// The direction `D(row, col)`; within ±`d_max` inside the grid.
     fn direction(&self, row: u32, col: u32) -> [i64; 3] {
         let (i, j) = (i64::from(row), i64::from(col));
-        [0, 1, 2].map(|k| self.origin[k] + mul_i64(j, self.across[k]) + mul_i64(i, self.down[k]))
+        // Constant indices: no bounds check survives however the closure
+        // is inlined (the panic-free proof).
+        let at = |k: [i64; 3]| k[0] + mul_i64(j, k[1]) + mul_i64(i, k[2]);
+        let (o, a, d) = (self.origin, self.across, self.down);
+        [
+            at([o[0], a[0], d[0]]),
+            at([o[1], a[1], d[1]]),
+            at([o[2], a[2], d[2]]),
+        ]
     }
 
     /// The exact hit test of sphere `s` on ray `d`.
