@@ -802,19 +802,7 @@ impl<const N: usize> Spans<N> {
         // Each end walked from its guess to the last covered column, by
         // forward differences; a walk towards `inside` ends there at the
         // latest (`None` cannot happen: `inside` is covered).
-        let walk = |guess: u32, away_up: bool| {
-            let mut at = quad.column(guess);
-            if at.hits() {
-                while let Some(next) = quad.step(at, away_up, cols).filter(Column::hits) {
-                    at = next;
-                }
-            } else {
-                while !at.hits() {
-                    at = quad.step(at, !away_up, cols)?;
-                }
-            }
-            Some(at.j)
-        };
+        let walk = |guess: u32, up: bool| quad.end_from(guess, up, cols, u32::MAX);
         Some((walk(lo_guess, false)?, walk(hi_guess, true)?))
     }
 
@@ -1126,94 +1114,65 @@ impl RowQuad {
     fn span_from_hint(&self, (lo, hi): (u32, u32), cols: u32) -> Option<(u32, u32)> {
         let hi = hi.min(cols - 1);
         let lo = lo.min(hi);
-        // Every column tested is in the row: the bounds of `Spans::decide`
-        // hold there only.
-        let settle = |j: u32, away_up: bool| {
-            let mut at = self.column(j);
-            if at.hits() {
-                for _ in 0..HINT_STEPS {
-                    match self.step(at, away_up, cols).filter(Column::hits) {
-                        Some(next) => at = next,
-                        None => return Some(at.j),
-                    }
-                }
-                None
-            } else {
-                for _ in 0..HINT_STEPS {
-                    at = self.step(at, !away_up, cols)?;
-                    if at.hits() {
-                        return Some(at.j);
-                    }
-                }
-                None
-            }
-        };
-        let lo = settle(lo, false)?;
-        let hi = settle(hi, true)?;
+        let lo = self.end_from(lo, false, cols, HINT_STEPS)?;
+        let hi = self.end_from(hi, true, cols, HINT_STEPS)?;
         Some((lo, hi))
     }
 
-    /// The hit test at column `j` of the row (`j < cols`), with what steps
-    /// it to a neighbour.
-    // Once per walk: kept out of line, for flash.
+    /// The span's end on the side `up` (towards higher columns) or down,
+    /// walked from column `j < cols` by forward differences in at most
+    /// `steps` columns: from a covered `j` away from the span to its last
+    /// covered column, from an uncovered one towards the span to its first
+    /// covered column. `None` if the walk needs more steps, or leaves the
+    /// row uncovered. Every column tested is in the row, where the bounds
+    /// of `Spans::decide` hold.
+    // Twice per span: kept out of line, for flash.
     #[inline(never)]
-    fn column(&self, j: u32) -> Column {
+    fn end_from(&self, j: u32, up: bool, cols: u32, steps: u32) -> Option<u32> {
         let k = i128::from(j);
-        Column {
-            j,
-            a: self.a0 + k * self.a1,
-            disc: (self.alpha * k + 2 * self.beta) * k + self.gamma,
-            // α(2j + 1) + 2β: |α|(2j + 1) ≤ 3|α|j² + |α| and 2|β| keep it
-            // below 20·LIMIT for every column of the row (see `RowQuad`).
-            rise: self.alpha * (2 * k + 1) + 2 * self.beta,
-        }
-    }
-
-    /// `at` moved one column up (`j + 1`) or down, by forward differences
-    /// (additions only, exactly); `None` past either end of the row.
-    fn step(&self, at: Column, up: bool, cols: u32) -> Option<Column> {
-        if up {
-            (at.j + 1 < cols).then(|| Column {
-                j: at.j + 1,
-                a: at.a + self.a1,
-                disc: at.disc + at.rise,
-                rise: at.rise + 2 * self.alpha,
-            })
+        let alpha_k = self.alpha * k;
+        let mut a = self.a0 + k * self.a1;
+        let mut disc = (alpha_k + 2 * self.beta) * k + self.gamma;
+        let inside = a > 0 && disc >= 0;
+        // The walk's direction: away from the span from inside it, towards
+        // it from outside.
+        let walk_up = inside == up;
+        // disc(j ± 1) − disc(j) = ±2(αj + β) + α: |α|(2j + 1) and 2|β|
+        // keep it below 20·LIMIT for every column of the row (see
+        // `RowQuad`), and each step adds 2α, to the next column's.
+        let slope = 2 * (alpha_k + self.beta);
+        let (mut rise, a_step) = if walk_up {
+            (slope + self.alpha, self.a1)
         } else {
-            (at.j > 0).then(|| {
-                let rise = at.rise - 2 * self.alpha;
-                Column {
-                    j: at.j - 1,
-                    a: at.a - self.a1,
-                    disc: at.disc - rise,
-                    rise,
-                }
-            })
+            (self.alpha - slope, -self.a1)
+        };
+        let mut at = j;
+        for _ in 0..steps {
+            let next = if walk_up {
+                Some(at + 1).filter(|&n| n < cols)
+            } else {
+                at.checked_sub(1)
+            };
+            // Off the row: a covered edge column is the span's end.
+            let Some(next) = next else {
+                return inside.then_some(at);
+            };
+            a += a_step;
+            disc += rise;
+            rise += 2 * self.alpha;
+            if (a > 0 && disc >= 0) != inside {
+                return Some(if inside { at } else { next });
+            }
+            at = next;
         }
+        None
     }
 
-    /// Whether column `j` of the row is hit.
+    /// Whether column `j` of the row is hit: in front of the eye and
+    /// `disc ≥ 0` (Horner, within `9·LIMIT`).
     fn hits(&self, j: u32) -> bool {
-        self.column(j).hits()
-    }
-}
-
-/// One column's hit test on a row: `a(j)`, `disc(j)` and the step
-/// `disc(j + 1) − disc(j)`, so that a walk along the row pays additions
-/// (three 128-bit sums a column), not the products of a fresh test (about
-/// a dozen 64-bit multiplications each on a Cortex-M0).
-#[derive(Debug, Clone, Copy)]
-struct Column {
-    j: u32,
-    a: i128,
-    disc: i128,
-    rise: i128,
-}
-
-impl Column {
-    /// Whether the column is hit: in front of the eye and `disc ≥ 0`.
-    fn hits(&self) -> bool {
-        self.a > 0 && self.disc >= 0
+        let k = i128::from(j);
+        self.a0 + k * self.a1 > 0 && (self.alpha * k + 2 * self.beta) * k + self.gamma >= 0
     }
 }
 
@@ -1326,17 +1285,26 @@ impl<const N: usize> RowWalk<N> {
         self.row = row;
         self.spans = covered;
         self.by_start.clear();
-        for position in 0..self.spans.len() {
+        let spans_now = &self.spans;
+        for (position, &(lo, _, _)) in spans_now.iter().enumerate() {
             // One entry per span, fewer than 2^16 (one per sphere): the
             // push cannot fail, nor the position wrap.
             let _ = self.by_start.push(position as u16);
+            // Inserted after every earlier span that starts no later: a
+            // stable order by `lo`, and rows hold a few spans.
+            for j in (1..self.by_start.len()).rev() {
+                let Some([a, b]) = self.by_start.get_mut(j - 1..=j) else {
+                    break;
+                };
+                if spans_now
+                    .get(usize::from(*a))
+                    .is_none_or(|&(l, _, _)| l <= lo)
+                {
+                    break;
+                }
+                core::mem::swap(a, b);
+            }
         }
-        let spans_now = &self.spans;
-        sort_by_key(&mut self.by_start, &|p| {
-            spans_now
-                .get(usize::from(p))
-                .map_or(0, |&(lo, _, _)| i64::from(lo))
-        });
         self.started = 0;
         self.cover.clear();
         self.run_end = left;
