@@ -238,6 +238,7 @@ fn apart_masks<const N: usize>(spheres: &[SpanSphere]) -> Vec<u64, N> {
             .map_or(i64::MIN, |s| i64::from(s.offset[0]) + i64::from(s.radius))
     };
     let mut order: Vec<u16, N> = Vec::new();
+    let mut lows: Vec<i64, N> = Vec::new();
     let mut masks: Vec<u64, N> = Vec::new();
     // The first 64 spheres' bits: every pair disjoint until a test says not.
     let all = u64::MAX >> 64usize.saturating_sub(spheres.len()).min(63);
@@ -246,10 +247,11 @@ fn apart_masks<const N: usize>(spheres: &[SpanSphere]) -> Vec<u64, N> {
         // One entry per sphere, fewer than 2^16 (`decide` refuses more),
         // within the same capacity: the pushes cannot fail.
         let _ = order.push(i as u16);
+        let _ = lows.push(low(i as u16));
         // No ball is disjoint from itself.
         let _ = masks.push(all & !1u64.checked_shl(i as u32).unwrap_or(0));
     }
-    sort_by_key(&mut order, &low);
+    sort_by_key(&mut order, &lows);
     for (position, &i) in order.iter().enumerate() {
         for &k in order.get(position + 1..).unwrap_or_default() {
             if low(k) > high(i) {
@@ -322,20 +324,30 @@ fn first_row(lo: u32, hi: u32, guess: u32, test: &mut dyn FnMut(u32) -> bool) ->
     below
 }
 
-/// Sorts `items` by `key`, stably, by insertion: for the few spans of a row
-/// and the spheres of a scene, and without a panic path.
-// One copy for both (a `dyn` key), for flash.
+/// Sorts `items`, indices into `keys`, by their keys, stably, by
+/// insertion: for the spheres of a scene, and without a panic path (an
+/// index without a key sorts last). The keys are looked up, not computed,
+/// so that each comparison is a load.
+// One copy for every sort, for flash.
 #[inline(never)]
-fn sort_by_key(items: &mut [u16], key: &dyn Fn(u16) -> i64) {
+fn sort_by_key(items: &mut [u16], keys: &[i64]) {
+    let key = |i: u16| keys.get(usize::from(i)).copied().unwrap_or(i64::MAX);
     for k in 1..items.len() {
-        for j in (1..=k).rev() {
-            let Some([a, b]) = items.get_mut(j - 1..=j) else {
-                break;
-            };
-            if key(*a) <= key(*b) {
+        let Some(&item) = items.get(k) else { break };
+        let item_key = key(item);
+        // Shift every earlier item with a larger key up by one.
+        let mut j = k;
+        while let Some(&before) = j.checked_sub(1).and_then(|b| items.get(b)) {
+            if key(before) <= item_key {
                 break;
             }
-            core::mem::swap(a, b);
+            if let Some(slot) = items.get_mut(j) {
+                *slot = before;
+            }
+            j -= 1;
+        }
+        if let Some(slot) = items.get_mut(j) {
+            *slot = item;
         }
     }
 }
@@ -694,18 +706,29 @@ impl<const N: usize> Spans<N> {
 
     /// Every sphere's [`Spans::row_range`].
     pub(crate) fn row_ranges(&self) -> RowRanges<N> {
-        let mut ranges = Vec::new();
-        for s in &self.spheres {
+        let mut spheres = Vec::new();
+        let mut by_first = Vec::new();
+        for (index, s) in self.spheres.iter().enumerate() {
             let terms = self.sphere_terms(s);
             let (first, last) = self.row_range(s, terms);
-            // Rows < 16384 fit u16; one entry per sphere: the push cannot fail.
-            let _ = ranges.push(SphereRows {
+            // Rows < 16384 fit u16, and indices do (`decide` refuses more
+            // spheres); one entry per sphere: the pushes cannot fail.
+            let _ = spheres.push(SphereRows {
                 first: first.min(u32::from(u16::MAX)) as u16,
                 last: last as u16,
                 terms,
             });
+            if first <= last {
+                let _ = by_first.push(index as u16);
+            }
         }
-        RowRanges(ranges)
+        let mut firsts: Vec<i64, N> = Vec::new();
+        for r in &spheres {
+            // One entry per sphere: the push cannot fail.
+            let _ = firsts.push(i64::from(r.first));
+        }
+        sort_by_key(&mut by_first, &firsts);
+        RowRanges { spheres, by_first }
     }
 
     /// The columns `lo..=hi` that sphere `index` covers in `row`, exactly.
@@ -1044,7 +1067,13 @@ impl Wide {
 /// computes them once, and a row then skips every sphere outside its range
 /// without an exact test.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub(crate) struct RowRanges<const N: usize>(Vec<SphereRows, N>);
+pub(crate) struct RowRanges<const N: usize> {
+    /// Each sphere's rows and terms, by index.
+    spheres: Vec<SphereRows, N>,
+    /// The spheres with some row, by increasing first row: a walk down the
+    /// rows admits them in this order.
+    by_first: Vec<u16, N>,
+}
 
 /// What a draw keeps of one sphere for its rows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -1065,14 +1094,15 @@ struct SphereTerms {
 }
 
 impl<const N: usize> RowRanges<N> {
-    /// The spheres that can cover a column of `row`, by index, with their
-    /// terms: one pass over the ranges, as a row asks for all of them.
-    fn admitted(&self, row: u32) -> impl Iterator<Item = (usize, SphereTerms)> + '_ {
-        self.0
-            .iter()
-            .enumerate()
-            .filter(move |(_, r)| u32::from(r.first) <= row && row <= u32::from(r.last))
-            .map(|(index, r)| (index, r.terms))
+    /// Sphere `index`'s rows and terms.
+    fn get(&self, index: u16) -> Option<&SphereRows> {
+        self.spheres.get(usize::from(index))
+    }
+
+    /// Whether sphere `index` can cover a column of `row`.
+    fn admits(&self, index: u16, row: u32) -> bool {
+        self.get(index)
+            .is_some_and(|r| u32::from(r.first) <= row && row <= u32::from(r.last))
     }
 }
 
@@ -1213,6 +1243,12 @@ pub(crate) struct RowWalk<const N: usize> {
     right: u32,
     /// The intersecting pairs of a stepped run, at the current column.
     pairs: Vec<SteppedPair, STEPPED_PAIRS>,
+    /// The spheres that `row`'s range admits, in index order, kept from
+    /// row to row: those whose range ends leave, those whose range starts
+    /// join.
+    active: Vec<u16, N>,
+    /// How many of [`RowRanges::by_first`] start by `row`.
+    admitted: usize,
 }
 
 impl<const N: usize> RowWalk<N> {
@@ -1229,6 +1265,8 @@ impl<const N: usize> RowWalk<N> {
             run: Run::Shows(None),
             right: 0,
             pairs: Vec::new(),
+            active: Vec::new(),
+            admitted: 0,
         }
     }
 
@@ -1248,7 +1286,8 @@ impl<const N: usize> RowWalk<N> {
 
     /// Moves the walk to `row`, in place (a walk is the larger part of a
     /// draw's stack, so it is never copied). The spans of the row it held,
-    /// if that was `row − 1`, are the hints ([`Spans::span_in`]).
+    /// if that was `row − 1`, are the hints ([`Spans::span_in`]). Every
+    /// row of a walk takes the same `ranges`.
     // Once per row: kept out of line, for flash.
     #[inline(never)]
     pub(crate) fn next_row(
@@ -1260,12 +1299,17 @@ impl<const N: usize> RowWalk<N> {
         right: u32,
     ) {
         let hinted = self.row.checked_add(1) == Some(row);
+        self.admit(ranges, row, hinted);
         let mut covered = Vec::new();
         let start = spans.row_start(row);
         // The previous row's spans are in index order, as this loop is:
         // each sphere's hint is the next of them, found in step.
         let mut previous = self.spans.iter().filter(|_| hinted).peekable();
-        for (index, terms) in ranges.admitted(row) {
+        for &active in &self.active {
+            let Some(terms) = ranges.get(active).map(|r| r.terms) else {
+                continue; // active holds indices of spheres only
+            };
+            let index = usize::from(active);
             while previous
                 .next_if(|&&(_, _, i)| usize::from(i) < index)
                 .is_some()
@@ -1311,6 +1355,49 @@ impl<const N: usize> RowWalk<N> {
         self.run = Run::Shows(None);
         self.right = right;
         self.pairs.clear();
+    }
+
+    /// Sets `active` and `admitted` for `row`: from those of `row − 1`
+    /// (`next`), or from every sphere's range.
+    fn admit(&mut self, ranges: &RowRanges<N>, row: u32, next: bool) {
+        if !next {
+            self.active.clear();
+            for index in 0..ranges.spheres.len() {
+                // Fewer than 2^16 spheres (`decide`): no index wraps.
+                let index = index as u16;
+                if ranges.admits(index, row) {
+                    // One entry per sphere: the push cannot fail.
+                    let _ = self.active.push(index);
+                }
+            }
+            self.admitted = ranges
+                .by_first
+                .iter()
+                .take_while(|&&i| ranges.get(i).is_some_and(|r| u32::from(r.first) <= row))
+                .count();
+            return;
+        }
+        self.active.retain(|&i| ranges.admits(i, row));
+        while let Some(&index) = ranges.by_first.get(self.admitted) {
+            if !ranges.get(index).is_some_and(|r| u32::from(r.first) <= row) {
+                break;
+            }
+            self.admitted += 1;
+            // A range that starts at `row` (the earlier ones were admitted
+            // by `row − 1`), inserted in index order; one entry per
+            // sphere: the push cannot fail.
+            if ranges.admits(index, row) && self.active.push(index).is_ok() {
+                for j in (1..self.active.len()).rev() {
+                    let Some([a, b]) = self.active.get_mut(j - 1..=j) else {
+                        break;
+                    };
+                    if *a < *b {
+                        break;
+                    }
+                    core::mem::swap(a, b);
+                }
+            }
+        }
     }
 
     /// The sphere visible at column `col` (columns in increasing order),
