@@ -650,19 +650,28 @@ impl<const N: usize> Spans<N> {
         if rows < 3 || terms.alpha >= 0 {
             return every;
         }
-        let r = |row: u32| self.row_power(s, terms, row);
-        let (r0, r1, r2) = (r(0), r(1), r(2));
+        let exact = |row: u32| self.row_power(s, terms, row);
+        let (r0, r1, r2) = (exact(0), exact(1), exact(2));
         // 2·(R's leading coefficient); |R| < 2^249, so no step overflows.
-        if r2.minus(r1).minus(r1.minus(r0)).is_non_negative() {
+        let (d1, d2) = (r1.minus(r0), r2.minus(r1).minus(r1.minus(r0)));
+        if d2.is_non_negative() {
             return every;
         }
+        // R(i) = r0 + i·d1 + (i(i − 1)/2)·d2 exactly, as R is a quadratic
+        // in the row: the terms can pass 2^256, but every step is a ring
+        // operation mod 2^256 and R(i) of a row of the grid lies within
+        // ±2^249, so the wrapped sum is R(i) itself. Two short products
+        // instead of a row's quadratic and two full ones.
+        let r = |row: u32| {
+            let (i, before) = (u64::from(row), u64::from(row.saturating_sub(1)));
+            // i·(i − 1)/2 < 2^63.
+            r0.plus(d1.wrapping_times(i))
+                .plus(d2.wrapping_times(i * before / 2))
+        };
         // Strictly concave: R rises to its peak row, then falls. Its roots
         // and peak, estimated in f64 from the three exact values, only
         // tell each search where to start; the exact tests decide.
-        let (d1, d2) = (
-            r1.minus(r0).to_f64(),
-            r2.minus(r1).minus(r1.minus(r0)).to_f64(),
-        );
+        let (d1, d2) = (d1.to_f64(), d2.to_f64());
         // R(i) = r0 + d1·i + d2·i(i − 1)/2 = qa·i² + qb·i + r0, qa < 0.
         let (qa, qb) = (d2 / 2.0, d1 - d2 / 2.0);
         let disc = qb * qb - 4.0 * qa * r0.to_f64();
@@ -1042,6 +1051,22 @@ impl Wide {
                 .wrapping_add(i128::from(carry)),
             lo,
         }
+    }
+
+    /// `self·k` mod 2^256 (two's complement): exact when the product lies
+    /// within ±2^255, and a term of an exact sum mod 2^256 otherwise.
+    fn wrapping_times(self, k: u64) -> Self {
+        let k = u128::from(k);
+        let (lo0, lo1) = (self.lo & u128::from(u64::MAX), self.lo >> 64);
+        // Each partial product of a 64-bit half and k is below 2^128.
+        let (low, mid) = (lo0 * k, lo1 * k);
+        let (lo, carry) = low.overflowing_add(mid << 64);
+        let hi = self
+            .hi
+            .wrapping_mul(k as i128)
+            .wrapping_add((mid >> 64) as i128)
+            .wrapping_add(i128::from(carry));
+        Self { hi, lo }
     }
 
     /// The value in f64, rounded (twice at most: `hi·2^128` is exact).
@@ -1875,6 +1900,30 @@ mod tests {
             Wide::product(0, m).signum(),
         ];
         assert_eq!(signs, [1, -1, 0]);
+        // Short products mod 2^256: exact where the product fits (every
+        // product of an i128 and a u64 does), and wrapped sums that land in
+        // range exact too.
+        let ks = [0u64, 1, 2, 3, 1 << 63, u64::MAX];
+        for a in small.into_iter().chain([m, -m, i128::MIN + 1]) {
+            for k in ks {
+                let w = Wide::product(a, 1).wrapping_times(k);
+                let expected = Wide::product(a, 1)
+                    .wrapping_times(k / 2)
+                    .plus(Wide::product(a, 1).wrapping_times(k - k / 2));
+                assert_eq!(w, expected, "{a}·{k}");
+                if let Ok(k) = i128::try_from(k) {
+                    assert_eq!(w, Wide::product(a, k), "{a}·{k}");
+                }
+            }
+        }
+        // (2^254 − 2^128 + 1)·4 wraps past 2^256; minus its own triple
+        // (also wrapped), it is the square again.
+        let big = square.wrapping_times(4).minus(square.wrapping_times(3));
+        assert_eq!(big, square);
+        assert_eq!(
+            square.negated().wrapping_times(2),
+            square.plus(square).negated()
+        );
         // A carry out of the low half.
         let carry = Wide {
             hi: 0,
