@@ -1404,7 +1404,7 @@ impl<const N: usize> RowWalk<N> {
         }
         self.active.retain(|&i| ranges.admits(i, row));
         while let Some(&index) = ranges.by_first.get(self.admitted) {
-            if !ranges.get(index).is_some_and(|r| u32::from(r.first) <= row) {
+            if ranges.get(index).is_none_or(|r| u32::from(r.first) > row) {
                 break;
             }
             self.admitted += 1;
