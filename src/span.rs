@@ -1911,9 +1911,7 @@ mod tests {
                     .wrapping_times(k / 2)
                     .plus(Wide::product(a, 1).wrapping_times(k - k / 2));
                 assert_eq!(w, expected, "{a}·{k}");
-                if let Ok(k) = i128::try_from(k) {
-                    assert_eq!(w, Wide::product(a, k), "{a}·{k}");
-                }
+                assert_eq!(w, Wide::product(a, i128::from(k)), "{a}·{k}");
             }
         }
         // (2^254 − 2^128 + 1)·4 wraps past 2^256; minus its own triple
