@@ -613,14 +613,15 @@ impl<const N: usize> Spans<N> {
     /// Sphere `s`'s hit test along a row as a quadratic in the column,
     /// from the row's shared terms and the sphere's own (`a1`, `α`).
     fn row_quad(s: &SpanSphere, terms: SphereTerms, row: &RowStart) -> RowQuad {
-        let a0 = i128::from(dot64(row.start, wide(s.offset)));
-        let (a1, c) = (i128::from(terms.a1), i128::from(s.power));
+        let a0 = dot64(row.start, wide(s.offset));
+        let (a1, c) = (terms.a1, i128::from(s.power));
+        let (wide0, wide1) = (i128::from(a0), i128::from(a1));
         RowQuad {
             a0,
             a1,
             alpha: terms.alpha,
-            beta: a0 * a1 - c * i128::from(row.along),
-            gamma: a0 * a0 - c * i128::from(row.square),
+            beta: wide0 * wide1 - c * i128::from(row.along),
+            gamma: wide0 * wide0 - c * i128::from(row.square),
         }
     }
 
@@ -1148,8 +1149,10 @@ struct RowStart {
 /// within the row), and the Horner form of `hits` stays within `9·LIMIT`.
 #[derive(Debug, Clone, Copy)]
 struct RowQuad {
-    a0: i128,
-    a1: i128,
+    /// `a(0)` and `a1`: `|a(j)| ≤ a_max` in the row and `|j·a1| ≤ 2·a_max`,
+    /// below 2^63 (`Spans::decide`), so `a` is stepped in i64.
+    a0: i64,
+    a1: i64,
     alpha: i128,
     beta: i128,
     gamma: i128,
@@ -1186,7 +1189,7 @@ impl RowQuad {
     fn end_from(&self, j: u32, up: bool, cols: u32, steps: u32) -> Option<u32> {
         let k = i128::from(j);
         let alpha_k = self.alpha * k;
-        let mut a = self.a0 + k * self.a1;
+        let mut a = self.a0 + i64::from(j) * self.a1;
         let mut disc = (alpha_k + 2 * self.beta) * k + self.gamma;
         let inside = a > 0 && disc >= 0;
         // The walk's direction: away from the span from inside it, towards
@@ -1227,7 +1230,8 @@ impl RowQuad {
     /// `disc ≥ 0` (Horner, within `9·LIMIT`).
     fn hits(&self, j: u32) -> bool {
         let k = i128::from(j);
-        self.a0 + k * self.a1 > 0 && (self.alpha * k + 2 * self.beta) * k + self.gamma >= 0
+        self.a0 + i64::from(j) * self.a1 > 0
+            && (self.alpha * k + 2 * self.beta) * k + self.gamma >= 0
     }
 }
 
@@ -1239,6 +1243,26 @@ enum Run {
     /// Two or more spheres, some intersecting: a depth test per pixel,
     /// stepped (the pairs in `RowWalk::pairs`) or direct.
     Resolve { stepped: bool },
+}
+
+/// A sphere of a walk's row, with its span there (`lo > hi`: none), the
+/// next row's hint.
+#[derive(Debug, Clone, Copy)]
+struct Active {
+    index: u16,
+    lo: u16,
+    hi: u16,
+}
+
+impl Active {
+    /// Sphere `index`, with no span yet.
+    const fn new(index: u16) -> Self {
+        Self {
+            index,
+            lo: 1,
+            hi: 0,
+        }
+    }
 }
 
 /// One row of a render on the span path: the spans of every sphere in the
@@ -1269,9 +1293,9 @@ pub(crate) struct RowWalk<const N: usize> {
     /// The intersecting pairs of a stepped run, at the current column.
     pairs: Vec<SteppedPair, STEPPED_PAIRS>,
     /// The spheres that `row`'s range admits, in index order, kept from
-    /// row to row: those whose range ends leave, those whose range starts
-    /// join.
-    active: Vec<u16, N>,
+    /// row to row (those whose range ends leave, those whose range starts
+    /// join), each with its span in `row`: the next row's hint.
+    active: Vec<Active, N>,
     /// How many of [`RowRanges::by_first`] start by `row`.
     admitted: usize,
 }
@@ -1325,34 +1349,26 @@ impl<const N: usize> RowWalk<N> {
     ) {
         let hinted = self.row.checked_add(1) == Some(row);
         self.admit(ranges, row, hinted);
-        let mut covered = Vec::new();
         let start = spans.row_start(row);
-        // The previous row's spans are in index order, as this loop is:
-        // each sphere's hint is the next of them, found in step.
-        let mut previous = self.spans.iter().filter(|_| hinted).peekable();
-        for &active in &self.active {
-            let Some(terms) = ranges.get(active).map(|r| r.terms) else {
+        self.spans.clear();
+        for active in &mut self.active {
+            let Some(terms) = ranges.get(active.index).map(|r| r.terms) else {
                 continue; // active holds indices of spheres only
             };
-            let index = usize::from(active);
-            while previous
-                .next_if(|&&(_, _, i)| usize::from(i) < index)
-                .is_some()
-            {}
-            let hint = previous
-                .next_if(|&&(_, _, i)| usize::from(i) == index)
-                .map(|&(lo, hi, _)| (u32::from(lo), u32::from(hi)));
-            if let Some((lo, hi)) = spans.span_in(index, terms, &start, hint) {
-                // Columns < 16384 fit u16, and so do indices (`decide`
-                // refuses more spheres); one entry per sphere, so the push
-                // cannot fail.
+            let index = usize::from(active.index);
+            let hint =
+                (active.lo <= active.hi).then(|| (u32::from(active.lo), u32::from(active.hi)));
+            let found = spans.span_in(index, terms, &start, hint);
+            // Columns < 16384 fit u16; no span is the empty hint (1, 0).
+            (active.lo, active.hi) = found.map_or((1, 0), |(lo, hi)| (lo as u16, hi as u16));
+            if let Some((lo, hi)) = found {
+                // One entry per sphere, so the push cannot fail.
                 if hi >= left && lo < right {
-                    let _ = covered.push((lo as u16, hi as u16, index as u16));
+                    let _ = self.spans.push((active.lo, active.hi, active.index));
                 }
             }
         }
         self.row = row;
-        self.spans = covered;
         self.by_start.clear();
         let spans_now = &self.spans;
         for (position, &(lo, _, _)) in spans_now.iter().enumerate() {
@@ -1392,7 +1408,7 @@ impl<const N: usize> RowWalk<N> {
                 let index = index as u16;
                 if ranges.admits(index, row) {
                     // One entry per sphere: the push cannot fail.
-                    let _ = self.active.push(index);
+                    let _ = self.active.push(Active::new(index));
                 }
             }
             self.admitted = ranges
@@ -1402,7 +1418,7 @@ impl<const N: usize> RowWalk<N> {
                 .count();
             return;
         }
-        self.active.retain(|&i| ranges.admits(i, row));
+        self.active.retain(|a| ranges.admits(a.index, row));
         while let Some(&index) = ranges.by_first.get(self.admitted) {
             if ranges.get(index).is_none_or(|r| u32::from(r.first) > row) {
                 break;
@@ -1411,12 +1427,12 @@ impl<const N: usize> RowWalk<N> {
             // A range that starts at `row` (the earlier ones were admitted
             // by `row − 1`), inserted in index order; one entry per
             // sphere: the push cannot fail.
-            if ranges.admits(index, row) && self.active.push(index).is_ok() {
+            if ranges.admits(index, row) && self.active.push(Active::new(index)).is_ok() {
                 for j in (1..self.active.len()).rev() {
                     let Some([a, b]) = self.active.get_mut(j - 1..=j) else {
                         break;
                     };
-                    if *a < *b {
+                    if a.index < b.index {
                         break;
                     }
                     core::mem::swap(a, b);
