@@ -1485,9 +1485,64 @@ impl<const N: usize> RowWalk<N> {
         }
     }
 
+    /// Starts the most common runs without the general bookkeeping of
+    /// [`RowWalk::start_run`], and says whether it did: nothing covers
+    /// `col` from before, and the next span either starts after `col` (a
+    /// run of the background up to it) or covers `col` and ends before the
+    /// span after it starts (a run of its sphere alone). The run, cover
+    /// and position are those `start_run` would set.
+    fn start_alone(&mut self, col: u32) -> bool {
+        let row_spans = &self.spans;
+        let span = |k: usize| {
+            self.by_start
+                .get(k)
+                .and_then(|&p| row_spans.get(usize::from(p)).map(|&s| (p, s)))
+        };
+        let carried = match self.cover.as_slice() {
+            [] => false,
+            [p] => row_spans
+                .get(usize::from(*p))
+                .is_none_or(|&(_, hi, _)| u32::from(hi) >= col),
+            _ => true,
+        };
+        if carried {
+            return false;
+        }
+        let (end, shown) = match span(self.started) {
+            None => (self.right, None),
+            Some((_, (lo, _, _))) if u32::from(lo) > col => (u32::from(lo).min(self.right), None),
+            Some((p, (_, hi, index))) => {
+                let following =
+                    span(self.started + 1).map_or(u32::MAX, |(_, (lo, _, _))| u32::from(lo));
+                if u32::from(hi) < col || following <= u32::from(hi) {
+                    return false;
+                }
+                self.cover.clear();
+                // Capacity N ≥ 1, as a span exists: the push cannot fail.
+                let _ = self.cover.push(p);
+                self.started += 1;
+                // hi < 16384: no overflow.
+                (
+                    (u32::from(hi) + 1).min(self.right),
+                    Some(usize::from(index)),
+                )
+            }
+        };
+        if shown.is_none() {
+            self.cover.clear();
+        }
+        self.run_end = end;
+        self.run = Run::Shows(shown);
+        self.pairs.clear();
+        true
+    }
+
     // Once per row or run: kept out of line, for flash.
     #[inline(never)]
     fn start_run(&mut self, spans: &Spans<N>, col: u32) {
+        if self.start_alone(col) {
+            return;
+        }
         // Columns come in increasing order, so the cover changes only where
         // spans end or start: those that ended before `col` leave, those
         // that start by `col` join, in index order.
