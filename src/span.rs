@@ -237,8 +237,8 @@ fn apart_masks<const N: usize>(spheres: &[SpanSphere]) -> Vec<u64, N> {
             .get(usize::from(i))
             .map_or(i64::MIN, |s| i64::from(s.offset[0]) + i64::from(s.radius))
     };
-    let mut order: Vec<u16, N> = Vec::new();
-    let mut lows: Vec<i64, N> = Vec::new();
+    // The spheres by the low end of their extent, keyed: within ±2^33.
+    let mut order: Vec<i64, N> = Vec::new();
     let mut masks: Vec<u64, N> = Vec::new();
     // The first 64 spheres' bits: every pair disjoint until a test says not.
     let all = u64::MAX >> 64usize.saturating_sub(spheres.len()).min(63);
@@ -246,15 +246,17 @@ fn apart_masks<const N: usize>(spheres: &[SpanSphere]) -> Vec<u64, N> {
     for i in 0..spheres.len() {
         // One entry per sphere, fewer than 2^16 (`decide` refuses more),
         // within the same capacity: the pushes cannot fail.
-        let _ = order.push(i as u16);
-        let _ = lows.push(low(i as u16));
+        let _ = order.push(keyed(low(i as u16), i as u16));
         // No ball is disjoint from itself.
         let _ = masks.push(all & !1u64.checked_shl(i as u32).unwrap_or(0));
     }
-    sort_by_key(&mut order, &lows);
+    sort_keys(&mut order);
     for (position, &i) in order.iter().enumerate() {
+        let (i, high_i) = (index_of(i), high(index_of(i)));
         for &k in order.get(position + 1..).unwrap_or_default() {
-            if low(k) > high(i) {
+            // The key's high bits are the low end.
+            let (low_k, k) = (k >> 16, index_of(k));
+            if low_k > high_i {
                 break; // and so for every later one
             }
             let (Some(x), Some(y)) = (spheres.get(usize::from(i)), spheres.get(usize::from(k)))
@@ -324,32 +326,41 @@ fn first_row(lo: u32, hi: u32, guess: u32, test: &mut dyn FnMut(u32) -> bool) ->
     below
 }
 
-/// Sorts `items`, indices into `keys`, by their keys, stably, by
-/// insertion: for the spheres of a scene, and without a panic path (an
-/// index without a key sorts last). The keys are looked up, not computed,
-/// so that each comparison is a load.
+/// Sorts `keys` by insertion: for the spheres of a scene, and without a
+/// panic path. Callers pack an index into each key's low 16 bits
+/// ([`keyed`]), so that equal keys keep index order and the sort needs no
+/// lookups.
 // One copy for every sort, for flash.
 #[inline(never)]
-fn sort_by_key(items: &mut [u16], keys: &[i64]) {
-    let key = |i: u16| keys.get(usize::from(i)).copied().unwrap_or(i64::MAX);
-    for k in 1..items.len() {
-        let Some(&item) = items.get(k) else { break };
-        let item_key = key(item);
-        // Shift every earlier item with a larger key up by one.
+fn sort_keys(keys: &mut [i64]) {
+    for k in 1..keys.len() {
+        let Some(&key) = keys.get(k) else { break };
+        // Shift every earlier key that is larger up by one.
         let mut j = k;
-        while let Some(&before) = j.checked_sub(1).and_then(|b| items.get(b)) {
-            if key(before) <= item_key {
+        while let Some(&before) = j.checked_sub(1).and_then(|b| keys.get(b)) {
+            if before <= key {
                 break;
             }
-            if let Some(slot) = items.get_mut(j) {
+            if let Some(slot) = keys.get_mut(j) {
                 *slot = before;
             }
             j -= 1;
         }
-        if let Some(slot) = items.get_mut(j) {
-            *slot = item;
+        if let Some(slot) = keys.get_mut(j) {
+            *slot = key;
         }
     }
+}
+
+/// `key` (within ±2^46) with `index` in its low 16 bits: ordered by key,
+/// then index. [`index_of`] takes the index back.
+const fn keyed(key: i64, index: u16) -> i64 {
+    (key << 16) | index as i64
+}
+
+/// The index of a [`keyed`] key.
+const fn index_of(key: i64) -> u16 {
+    (key & 0xFFFF) as u16
 }
 
 /// The sign of `x`: −1, 0 or 1.
@@ -732,12 +743,17 @@ impl<const N: usize> Spans<N> {
                 let _ = by_first.push(index as u16);
             }
         }
-        let mut firsts: Vec<i64, N> = Vec::new();
-        for r in &spheres {
+        // Rows below 2^16, keyed.
+        let mut keys: Vec<i64, N> = Vec::new();
+        for &index in &by_first {
+            let first = spheres.get(usize::from(index)).map_or(0, |r| r.first);
             // One entry per sphere: the push cannot fail.
-            let _ = firsts.push(i64::from(r.first));
+            let _ = keys.push(keyed(i64::from(first), index));
         }
-        sort_by_key(&mut by_first, &firsts);
+        sort_keys(&mut keys);
+        for (slot, &key) in by_first.iter_mut().zip(&keys) {
+            *slot = index_of(key);
+        }
         RowRanges { spheres, by_first }
     }
 
@@ -1927,6 +1943,28 @@ mod tests {
             }
         }
         assert!(!s.disjoint(70, 71) && s.disjoint(70, 72));
+    }
+
+    #[test]
+    fn keyed_sorts_order_by_key_then_index() {
+        let edge = (1i64 << 46) - 1;
+        let pairs = [
+            (3, 7),
+            (-edge, 2),
+            (edge, 0),
+            (3, 1),
+            (-1, 65535),
+            (0, 0),
+            (-1, 0),
+        ];
+        let mut keys: std::vec::Vec<i64> = pairs.iter().map(|&(k, i)| keyed(k, i)).collect();
+        sort_keys(&mut keys);
+        let mut expected = pairs.to_vec();
+        expected.sort();
+        let back: std::vec::Vec<(i64, u16)> =
+            keys.iter().map(|&k| (k >> 16, index_of(k))).collect();
+        assert_eq!(back, expected);
+        sort_keys(&mut []);
     }
 
     #[test]
