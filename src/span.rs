@@ -781,8 +781,9 @@ impl<const N: usize> Spans<N> {
     /// each end has moved by at most [`HINT_STEPS`] columns, the exact
     /// tests alone settle the span; otherwise the estimate decides where
     /// they start. Either way the result is exact.
-    // Once per row: kept out of line, for flash.
-    #[inline(never)]
+    // Once per sphere and row, inlined into the row's loop; the estimate
+    // is kept out of line, for flash.
+    #[inline(always)]
     fn span_in(
         &self,
         index: usize,
@@ -796,6 +797,13 @@ impl<const N: usize> Spans<N> {
         if let Some(found) = hint.and_then(|hint| quad.span_from_hint(hint, cols)) {
             return Some(found);
         }
+        Self::span_estimated(&quad, cols)
+    }
+
+    /// [`Spans::span_in`] without a hint (or with one too far off): from
+    /// the estimate of the quadratic's roots.
+    #[inline(never)]
+    fn span_estimated(quad: &RowQuad, cols: u32) -> Option<(u32, u32)> {
         let (alpha, beta, gamma) = (quad.alpha, quad.beta, quad.gamma);
         let hit = |j: u32| quad.hits(j);
         let (fa, fb, fg) = (alpha as f64, beta as f64, gamma as f64);
@@ -851,7 +859,7 @@ impl<const N: usize> Spans<N> {
         // Each end walked from its guess to the last covered column, by
         // forward differences; a walk towards `inside` ends there at the
         // latest (`None` cannot happen: `inside` is covered).
-        let walk = |guess: u32, up: bool| quad.end_from(guess, up, cols, u32::MAX);
+        let walk = |guess: u32, up: bool| quad.end_walk(guess, up, cols);
         Some((walk(lo_guess, false)?, walk(hi_guess, true)?))
     }
 
@@ -1185,6 +1193,9 @@ impl RowQuad {
     /// Each walk stops at a covered column whose outer neighbour is not
     /// covered (or is off the row); the covered columns are one interval
     /// (see the module docs), so two such columns are its two ends.
+    // Once per hinted span, inlined into `span_in`: the quadratic stays
+    // in registers.
+    #[inline(always)]
     fn span_from_hint(&self, (lo, hi): (u32, u32), cols: u32) -> Option<(u32, u32)> {
         let hi = hi.min(cols - 1);
         let lo = lo.min(hi);
@@ -1200,8 +1211,9 @@ impl RowQuad {
     /// covered column. `None` if the walk needs more steps, or leaves the
     /// row uncovered. Every column tested is in the row, where the bounds
     /// of `Spans::decide` hold.
-    // Twice per span: kept out of line, for flash.
-    #[inline(never)]
+    // Twice per hinted span: inlined into `span_from_hint`, where the two
+    // ends then share one call and the quadratic's loads.
+    #[inline(always)]
     fn end_from(&self, j: u32, up: bool, cols: u32, steps: u32) -> Option<u32> {
         let k = i128::from(j);
         let alpha_k = self.alpha * k;
@@ -1240,6 +1252,14 @@ impl RowQuad {
             at = next;
         }
         None
+    }
+
+    /// [`RowQuad::end_from`] with no limit on the steps: for the estimate's
+    /// guesses.
+    // Twice per unhinted span: kept out of line, for flash.
+    #[inline(never)]
+    fn end_walk(&self, j: u32, up: bool, cols: u32) -> Option<u32> {
+        self.end_from(j, up, cols, u32::MAX)
     }
 
     /// Whether column `j` of the row is hit: in front of the eye and
