@@ -326,28 +326,33 @@ fn first_row(lo: u32, hi: u32, guess: u32, test: &mut dyn FnMut(u32) -> bool) ->
     below
 }
 
-/// Sorts `keys` by insertion: for the spheres of a scene, and without a
-/// panic path. Callers pack an index into each key's low 16 bits
-/// ([`keyed`]), so that equal keys keep index order and the sort needs no
-/// lookups.
+/// Sorts `keys`, without a panic path: a Shell sort (Ciura's gaps), so
+/// that a scene's spheres in no particular order cost about `n^1.3`
+/// comparisons rather than insertion's `n²/4`. Not stable; callers pack an
+/// index into each key's low 16 bits ([`keyed`]), which makes the keys
+/// distinct and the order unique.
 // One copy for every sort, for flash.
 #[inline(never)]
 fn sort_keys(keys: &mut [i64]) {
-    for k in 1..keys.len() {
-        let Some(&key) = keys.get(k) else { break };
-        // Shift every earlier key that is larger up by one.
-        let mut j = k;
-        while let Some(&before) = j.checked_sub(1).and_then(|b| keys.get(b)) {
-            if before <= key {
-                break;
+    for gap in [701, 301, 132, 57, 23, 10, 4, 1] {
+        // Each pass an insertion sort of the keys `gap` apart; the last
+        // (gap 1) a plain one, so the order is complete for any length.
+        for k in gap..keys.len() {
+            let Some(&key) = keys.get(k) else { break };
+            // Shift every earlier key of the chain that is larger up by one.
+            let mut j = k;
+            while let Some(&before) = j.checked_sub(gap).and_then(|b| keys.get(b)) {
+                if before <= key {
+                    break;
+                }
+                if let Some(slot) = keys.get_mut(j) {
+                    *slot = before;
+                }
+                j -= gap;
             }
             if let Some(slot) = keys.get_mut(j) {
-                *slot = before;
+                *slot = key;
             }
-            j -= 1;
-        }
-        if let Some(slot) = keys.get_mut(j) {
-            *slot = key;
         }
     }
 }
@@ -1979,6 +1984,15 @@ mod tests {
         ];
         let mut keys: std::vec::Vec<i64> = pairs.iter().map(|&(k, i)| keyed(k, i)).collect();
         sort_keys(&mut keys);
+        // Longer than the first gaps, in reverse, and shuffled.
+        let mut long: std::vec::Vec<i64> = (0..2000)
+            .rev()
+            .map(|k| keyed(k % 37 - 18, k as u16))
+            .collect();
+        let mut sorted = long.clone();
+        sorted.sort();
+        sort_keys(&mut long);
+        assert_eq!(long, sorted);
         let mut expected = pairs.to_vec();
         expected.sort();
         let back: std::vec::Vec<(i64, u16)> =
