@@ -335,24 +335,30 @@ fn first_row(lo: u32, hi: u32, guess: u32, test: &mut dyn FnMut(u32) -> bool) ->
 #[inline(never)]
 fn sort_keys(keys: &mut [i64]) {
     for gap in [701, 301, 132, 57, 23, 10, 4, 1] {
-        // Each pass an insertion sort of the keys `gap` apart; the last
-        // (gap 1) a plain one, so the order is complete for any length.
-        for k in gap..keys.len() {
-            let Some(&key) = keys.get(k) else { break };
-            // Shift every earlier key of the chain that is larger up by one.
-            let mut j = k;
-            while let Some(&before) = j.checked_sub(gap).and_then(|b| keys.get(b)) {
-                if before <= key {
-                    break;
-                }
-                if let Some(slot) = keys.get_mut(j) {
-                    *slot = before;
-                }
-                j -= gap;
+        sort_pass(keys, gap);
+    }
+}
+
+/// One pass of [`sort_keys`]: an insertion sort of the keys `gap` apart
+/// (with gap 1 a plain one, so the order is complete for any length).
+// One copy for the eight gaps, for flash.
+#[inline(never)]
+fn sort_pass(keys: &mut [i64], gap: usize) {
+    for k in gap..keys.len() {
+        let Some(&key) = keys.get(k) else { break };
+        // Shift every earlier key of the chain that is larger up by one.
+        let mut j = k;
+        while let Some(&before) = j.checked_sub(gap).and_then(|b| keys.get(b)) {
+            if before <= key {
+                break;
             }
             if let Some(slot) = keys.get_mut(j) {
-                *slot = key;
+                *slot = before;
             }
+            j -= gap;
+        }
+        if let Some(slot) = keys.get_mut(j) {
+            *slot = key;
         }
     }
 }
@@ -679,12 +685,7 @@ impl<const N: usize> Spans<N> {
         // operation mod 2^256 and R(i) of a row of the grid lies within
         // ±2^249, so the wrapped sum is R(i) itself. Two short products
         // instead of a row's quadratic and two full ones.
-        let r = |row: u32| {
-            let (i, before) = (u64::from(row), u64::from(row.saturating_sub(1)));
-            // i·(i − 1)/2 < 2^63.
-            r0.plus(d1.wrapping_times(i))
-                .plus(d2.wrapping_times(i * before / 2))
-        };
+        let r = |row: u32| Wide::quadratic_at(r0, d1, d2, row);
         // Strictly concave: R rises to its peak row, then falls. Its roots
         // and peak, estimated in f64 from the three exact values, only
         // tell each search where to start; the exact tests decide.
@@ -1081,6 +1082,20 @@ impl Wide {
                 .wrapping_add(i128::from(carry)),
             lo,
         }
+    }
+
+    /// `r0 + i·d1 + (i(i − 1)/2)·d2` mod 2^256, at `i = row`: a quadratic
+    /// from its value and first two differences at 0 (exact where the
+    /// value lies within ±2^255, see [`Spans::row_range`]).
+    // Each row test of a row range. On a microcontroller one copy, for
+    // flash (inlined into each search it costs 4 KB on a Cortex-M0); a
+    // host inlines it, for the setup's time.
+    #[cfg_attr(not(target_pointer_width = "64"), inline(never))]
+    fn quadratic_at(r0: Self, d1: Self, d2: Self, row: u32) -> Self {
+        let (i, before) = (u64::from(row), u64::from(row.saturating_sub(1)));
+        // i·(i − 1)/2 < 2^63.
+        r0.plus(d1.wrapping_times(i))
+            .plus(d2.wrapping_times(i * before / 2))
     }
 
     /// `self·k` mod 2^256 (two's complement): exact when the product lies
