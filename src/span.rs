@@ -191,6 +191,7 @@ fn dot64(a: [i64; 3], b: [i64; 3]) -> i64 {
 }
 
 /// A sphere's offset as a vector of the directions' type.
+#[inline(always)]
 fn wide(v: [i32; 3]) -> [i64; 3] {
     v.map(i64::from)
 }
