@@ -51,6 +51,25 @@ pub(crate) fn mul_u64(a: u64, b: u64) -> u128 {
     }
 }
 
+/// `a·b` modulo `2^128` (a two's-complement `i128` reinterpreted times
+/// `b` wraps the same way).
+#[inline]
+pub(crate) fn wrapping_mul_u128_u64(a: u128, b: u64) -> u128 {
+    if FROM_HALVES {
+        wrapping_mul_u128_u64_from_halves(a, b)
+    } else {
+        a.wrapping_mul(u128::from(b))
+    }
+}
+
+/// [`wrapping_mul_u128_u64`] from 16-bit halves: one 64 × 64 → 128-bit
+/// product and one to 64 bits (the high word's counts only modulo `2^64`).
+#[inline]
+const fn wrapping_mul_u128_u64_from_halves(a: u128, b: u64) -> u128 {
+    let (a0, a1) = (a as u64, (a >> 64) as u64);
+    mul64_from_halves(a0, b).wrapping_add((mul64_low_from_halves(a1, b) as u128) << 64)
+}
+
 /// `a·b`, exactly: the product of two `i32`s always fits `i64`.
 #[inline]
 pub(crate) fn wide_mul_i32(a: i32, b: i32) -> i64 {
@@ -221,6 +240,16 @@ mod tests {
         assert_eq!(mul_i128_i64_from_halves(i128::MIN, 1), i128::MIN);
         for (a, b) in [(u64::MAX, u64::MAX), (1 << 63, 1 << 63), (0, u64::MAX)] {
             assert_eq!(mul_u64(a, b), u128::from(a) * u128::from(b));
+        }
+        for a in edges() {
+            for high in [0, 1, a, u64::MAX] {
+                let wide = (u128::from(high) << 64) | u128::from(a);
+                for b in edges() {
+                    let expected = wide.wrapping_mul(u128::from(b));
+                    assert_eq!(wrapping_mul_u128_u64_from_halves(wide, b), expected);
+                    assert_eq!(wrapping_mul_u128_u64(wide, b), expected);
+                }
+            }
         }
     }
 }

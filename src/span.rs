@@ -44,7 +44,7 @@ use embedded_graphics_core::geometry::Size;
 use heapless::Vec;
 
 use crate::format::Format;
-use crate::product::{mul_i64, mul_i128_i64, mul_u64, wide_mul};
+use crate::product::{mul_i64, mul_i128_i64, mul_u64, wide_mul, wrapping_mul_u128_u64};
 use crate::real::Real;
 use crate::scene::Scene;
 use crate::validate::rounded;
@@ -194,6 +194,7 @@ fn dot64(a: [i64; 3], b: [i64; 3]) -> i64 {
 }
 
 /// A sphere's offset as a vector of the directions' type.
+#[inline(always)]
 fn wide(v: [i32; 3]) -> [i64; 3] {
     v.map(i64::from)
 }
@@ -240,7 +241,8 @@ fn apart_masks<const N: usize>(spheres: &[SpanSphere]) -> Vec<u64, N> {
             .get(usize::from(i))
             .map_or(i64::MIN, |s| i64::from(s.offset[0]) + i64::from(s.radius))
     };
-    let mut order: Vec<u16, N> = Vec::new();
+    // The spheres by the low end of their extent, keyed: within ±2^33.
+    let mut order: Vec<i64, N> = Vec::new();
     let mut masks: Vec<u64, N> = Vec::new();
     // The first 64 spheres' bits: every pair disjoint until a test says not.
     let all = u64::MAX >> 64usize.saturating_sub(spheres.len()).min(63);
@@ -248,14 +250,17 @@ fn apart_masks<const N: usize>(spheres: &[SpanSphere]) -> Vec<u64, N> {
     for i in 0..spheres.len() {
         // One entry per sphere, fewer than 2^16 (`decide` refuses more),
         // within the same capacity: the pushes cannot fail.
-        let _ = order.push(i as u16);
+        let _ = order.push(keyed(low(i as u16), i as u16));
         // No ball is disjoint from itself.
         let _ = masks.push(all & !1u64.checked_shl(i as u32).unwrap_or(0));
     }
-    sort_by_key(&mut order, &low);
+    sort_keys(&mut order);
     for (position, &i) in order.iter().enumerate() {
+        let (i, high_i) = (index_of(i), high(index_of(i)));
         for &k in order.get(position + 1..).unwrap_or_default() {
-            if low(k) > high(i) {
+            // The key's high bits are the low end.
+            let (low_k, k) = (k >> 16, index_of(k));
+            if low_k > high_i {
                 break; // and so for every later one
             }
             let (Some(x), Some(y)) = (spheres.get(usize::from(i)), spheres.get(usize::from(k)))
@@ -325,22 +330,52 @@ fn first_row(lo: u32, hi: u32, guess: u32, test: &mut dyn FnMut(u32) -> bool) ->
     below
 }
 
-/// Sorts `items` by `key`, stably, by insertion: for the few spans of a row
-/// and the spheres of a scene, and without a panic path.
-// One copy for both (a `dyn` key), for flash.
+/// Sorts `keys`, without a panic path: a Shell sort (Ciura's gaps), so
+/// that a scene's spheres in no particular order cost about `n^1.3`
+/// comparisons rather than insertion's `n²/4`. Not stable; callers pack an
+/// index into each key's low 16 bits ([`keyed`]), which makes the keys
+/// distinct and the order unique.
+// One copy for every sort, for flash.
 #[inline(never)]
-fn sort_by_key(items: &mut [u16], key: &dyn Fn(u16) -> i64) {
-    for k in 1..items.len() {
-        for j in (1..=k).rev() {
-            let Some([a, b]) = items.get_mut(j - 1..=j) else {
-                break;
-            };
-            if key(*a) <= key(*b) {
+fn sort_keys(keys: &mut [i64]) {
+    for gap in [701, 301, 132, 57, 23, 10, 4, 1] {
+        sort_pass(keys, gap);
+    }
+}
+
+/// One pass of [`sort_keys`]: an insertion sort of the keys `gap` apart
+/// (with gap 1 a plain one, so the order is complete for any length).
+// One copy for the eight gaps, for flash.
+#[inline(never)]
+fn sort_pass(keys: &mut [i64], gap: usize) {
+    for k in gap..keys.len() {
+        let Some(&key) = keys.get(k) else { break };
+        // Shift every earlier key of the chain that is larger up by one.
+        let mut j = k;
+        while let Some(&before) = j.checked_sub(gap).and_then(|b| keys.get(b)) {
+            if before <= key {
                 break;
             }
-            core::mem::swap(a, b);
+            if let Some(slot) = keys.get_mut(j) {
+                *slot = before;
+            }
+            j -= gap;
+        }
+        if let Some(slot) = keys.get_mut(j) {
+            *slot = key;
         }
     }
+}
+
+/// `key` (within ±2^46) with `index` in its low 16 bits: ordered by key,
+/// then index. [`index_of`] takes the index back.
+const fn keyed(key: i64, index: u16) -> i64 {
+    (key << 16) | index as i64
+}
+
+/// The index of a [`keyed`] key.
+const fn index_of(key: i64) -> u16 {
+    (key & 0xFFFF) as u16
 }
 
 /// The sign of `x`: −1, 0 or 1.
@@ -620,8 +655,8 @@ impl<const N: usize> Spans<N> {
     fn row_quad(s: &SpanSphere, terms: SphereTerms, row: &RowStart) -> RowQuad {
         let a0 = dot64(row.start, wide(s.offset));
         RowQuad {
-            a0: i128::from(a0),
-            a1: i128::from(terms.a1),
+            a0,
+            a1: terms.a1,
             alpha: terms.alpha,
             beta: wide_mul(a0, terms.a1) - wide_mul(s.power, row.along),
             gamma: wide_mul(a0, a0) - wide_mul(s.power, row.square),
@@ -654,19 +689,23 @@ impl<const N: usize> Spans<N> {
         if rows < 3 || terms.alpha >= 0 {
             return every;
         }
-        let r = |row: u32| self.row_power(s, terms, row);
-        let (r0, r1, r2) = (r(0), r(1), r(2));
+        let exact = |row: u32| self.row_power(s, terms, row);
+        let (r0, r1, r2) = (exact(0), exact(1), exact(2));
         // 2·(R's leading coefficient); |R| < 2^249, so no step overflows.
-        if r2.minus(r1).minus(r1.minus(r0)).is_non_negative() {
+        let (d1, d2) = (r1.minus(r0), r2.minus(r1).minus(r1.minus(r0)));
+        if d2.is_non_negative() {
             return every;
         }
+        // R(i) = r0 + i·d1 + (i(i − 1)/2)·d2 exactly, as R is a quadratic
+        // in the row: the terms can pass 2^256, but every step is a ring
+        // operation mod 2^256 and R(i) of a row of the grid lies within
+        // ±2^249, so the wrapped sum is R(i) itself. Two short products
+        // instead of a row's quadratic and two full ones.
+        let r = |row: u32| Wide::quadratic_at(r0, d1, d2, row);
         // Strictly concave: R rises to its peak row, then falls. Its roots
         // and peak, estimated in f64 from the three exact values, only
         // tell each search where to start; the exact tests decide.
-        let (d1, d2) = (
-            r1.minus(r0).to_f64(),
-            r2.minus(r1).minus(r1.minus(r0)).to_f64(),
-        );
+        let (d1, d2) = (d1.to_f64(), d2.to_f64());
         // R(i) = r0 + d1·i + d2·i(i − 1)/2 = qa·i² + qb·i + r0, qa < 0.
         let (qa, qb) = (d2 / 2.0, d1 - d2 / 2.0);
         let disc = qb * qb - 4.0 * qa * r0.to_f64();
@@ -710,18 +749,34 @@ impl<const N: usize> Spans<N> {
 
     /// Every sphere's [`Spans::row_range`].
     pub(crate) fn row_ranges(&self) -> RowRanges<N> {
-        let mut ranges = Vec::new();
-        for s in &self.spheres {
+        let mut spheres = Vec::new();
+        let mut by_first = Vec::new();
+        for (index, s) in self.spheres.iter().enumerate() {
             let terms = self.sphere_terms(s);
             let (first, last) = self.row_range(s, terms);
-            // Rows < 16384 fit u16; one entry per sphere: the push cannot fail.
-            let _ = ranges.push(SphereRows {
+            // Rows < 16384 fit u16, and indices do (`decide` refuses more
+            // spheres); one entry per sphere: the pushes cannot fail.
+            let _ = spheres.push(SphereRows {
                 first: first.min(u32::from(u16::MAX)) as u16,
                 last: last as u16,
                 terms,
             });
+            if first <= last {
+                let _ = by_first.push(index as u16);
+            }
         }
-        RowRanges(ranges)
+        // Rows below 2^16, keyed.
+        let mut keys: Vec<i64, N> = Vec::new();
+        for &index in &by_first {
+            let first = spheres.get(usize::from(index)).map_or(0, |r| r.first);
+            // One entry per sphere: the push cannot fail.
+            let _ = keys.push(keyed(i64::from(first), index));
+        }
+        sort_keys(&mut keys);
+        for (slot, &key) in by_first.iter_mut().zip(&keys) {
+            *slot = index_of(key);
+        }
+        RowRanges { spheres, by_first }
     }
 
     /// The columns `lo..=hi` that sphere `index` covers in `row`, exactly.
@@ -748,8 +803,9 @@ impl<const N: usize> Spans<N> {
     /// each end has moved by at most [`HINT_STEPS`] columns, the exact
     /// tests alone settle the span; otherwise the estimate decides where
     /// they start. Either way the result is exact.
-    // Once per row: kept out of line, for flash.
-    #[inline(never)]
+    // Once per sphere and row, inlined into the row's loop; the estimate
+    // is kept out of line, for flash.
+    #[inline(always)]
     fn span_in(
         &self,
         index: usize,
@@ -763,6 +819,13 @@ impl<const N: usize> Spans<N> {
         if let Some(found) = hint.and_then(|hint| quad.span_from_hint(hint, cols)) {
             return Some(found);
         }
+        Self::span_estimated(&quad, cols)
+    }
+
+    /// [`Spans::span_in`] without a hint (or with one too far off): from
+    /// the estimate of the quadratic's roots.
+    #[inline(never)]
+    fn span_estimated(quad: &RowQuad, cols: u32) -> Option<(u32, u32)> {
         let (alpha, beta, gamma) = (quad.alpha, quad.beta, quad.gamma);
         let hit = |j: u32| quad.hits(j);
         let (fa, fb, fg) = (alpha as f64, beta as f64, gamma as f64);
@@ -818,19 +881,7 @@ impl<const N: usize> Spans<N> {
         // Each end walked from its guess to the last covered column, by
         // forward differences; a walk towards `inside` ends there at the
         // latest (`None` cannot happen: `inside` is covered).
-        let walk = |guess: u32, away_up: bool| {
-            let mut at = quad.column(guess);
-            if at.hits() {
-                while let Some(next) = quad.step(at, away_up, cols).filter(Column::hits) {
-                    at = next;
-                }
-            } else {
-                while !at.hits() {
-                    at = quad.step(at, !away_up, cols)?;
-                }
-            }
-            Some(at.j)
-        };
+        let walk = |guess: u32, up: bool| quad.end_walk(guess, up, cols);
         Some((walk(lo_guess, false)?, walk(hi_guess, true)?))
     }
 
@@ -1104,6 +1155,34 @@ impl Wide {
         }
     }
 
+    /// `r0 + i·d1 + (i(i − 1)/2)·d2` mod 2^256, at `i = row`: a quadratic
+    /// from its value and first two differences at 0 (exact where the
+    /// value lies within ±2^255, see [`Spans::row_range`]).
+    // Each row test of a row range. On a microcontroller one copy, for
+    // flash (inlined into each search it costs 4 KB on a Cortex-M0); a
+    // host inlines it, for the setup's time.
+    #[cfg_attr(not(target_pointer_width = "64"), inline(never))]
+    fn quadratic_at(r0: Self, d1: Self, d2: Self, row: u32) -> Self {
+        // row < 16384 (MAX_RESOLUTION): row·(row − 1) < 2^28 fits u32.
+        let pairs = row * row.saturating_sub(1) / 2;
+        r0.plus(d1.wrapping_times(u64::from(row)))
+            .plus(d2.wrapping_times(u64::from(pairs)))
+    }
+
+    /// `self·k` mod 2^256 (two's complement): exact when the product lies
+    /// within ±2^255, and a term of an exact sum mod 2^256 otherwise.
+    fn wrapping_times(self, k: u64) -> Self {
+        let (lo0, lo1) = (self.lo as u64, (self.lo >> 64) as u64);
+        // Each partial product of a 64-bit half and k is below 2^128.
+        let (low, mid) = (mul_u64(lo0, k), mul_u64(lo1, k));
+        let (lo, carry) = low.overflowing_add(mid << 64);
+        // hi·k mod 2^128, in two's complement.
+        let hi = (wrapping_mul_u128_u64(self.hi as u128, k) as i128)
+            .wrapping_add((mid >> 64) as i128)
+            .wrapping_add(i128::from(carry));
+        Self { hi, lo }
+    }
+
     /// The value in f64, rounded (twice at most: `hi·2^128` is exact).
     fn to_f64(self) -> f64 {
         self.hi as f64 * crate::real::pow2_f64(128) + self.lo as f64
@@ -1127,7 +1206,13 @@ impl Wide {
 /// computes them once, and a row then skips every sphere outside its range
 /// without an exact test.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub(crate) struct RowRanges<const N: usize>(Vec<SphereRows, N>);
+pub(crate) struct RowRanges<const N: usize> {
+    /// Each sphere's rows and terms, by index.
+    spheres: Vec<SphereRows, N>,
+    /// The spheres with some row, by increasing first row: a walk down the
+    /// rows admits them in this order.
+    by_first: Vec<u16, N>,
+}
 
 /// What a draw keeps of one sphere for its rows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -1148,14 +1233,15 @@ struct SphereTerms {
 }
 
 impl<const N: usize> RowRanges<N> {
-    /// The spheres that can cover a column of `row`, by index, with their
-    /// terms: one pass over the ranges, as a row asks for all of them.
-    fn admitted(&self, row: u32) -> impl Iterator<Item = (usize, SphereTerms)> + '_ {
-        self.0
-            .iter()
-            .enumerate()
-            .filter(move |(_, r)| u32::from(r.first) <= row && row <= u32::from(r.last))
-            .map(|(index, r)| (index, r.terms))
+    /// Sphere `index`'s rows and terms.
+    fn get(&self, index: u16) -> Option<&SphereRows> {
+        self.spheres.get(usize::from(index))
+    }
+
+    /// Whether sphere `index` can cover a column of `row`.
+    fn admits(&self, index: u16, row: u32) -> bool {
+        self.get(index)
+            .is_some_and(|r| u32::from(r.first) <= row && row <= u32::from(r.last))
     }
 }
 
@@ -1176,8 +1262,10 @@ struct RowStart {
 /// within the row), and the Horner form of `hits` stays within `9·LIMIT`.
 #[derive(Debug, Clone, Copy)]
 struct RowQuad {
-    a0: i128,
-    a1: i128,
+    /// `a(0)` and `a1`: `|a(j)| ≤ a_max` in the row and `|j·a1| ≤ 2·a_max`,
+    /// below 2^63 (`Spans::decide`), so `a` is stepped in i64.
+    a0: i64,
+    a1: i64,
     alpha: i128,
     beta: i128,
     gamma: i128,
@@ -1194,97 +1282,81 @@ impl RowQuad {
     /// Each walk stops at a covered column whose outer neighbour is not
     /// covered (or is off the row); the covered columns are one interval
     /// (see the module docs), so two such columns are its two ends.
+    // Once per hinted span, inlined into `span_in`: the quadratic stays
+    // in registers.
+    #[inline(always)]
     fn span_from_hint(&self, (lo, hi): (u32, u32), cols: u32) -> Option<(u32, u32)> {
         let hi = hi.min(cols - 1);
         let lo = lo.min(hi);
-        // Every column tested is in the row: the bounds of `Spans::decide`
-        // hold there only.
-        let settle = |j: u32, away_up: bool| {
-            let mut at = self.column(j);
-            if at.hits() {
-                for _ in 0..HINT_STEPS {
-                    match self.step(at, away_up, cols).filter(Column::hits) {
-                        Some(next) => at = next,
-                        None => return Some(at.j),
-                    }
-                }
-                None
-            } else {
-                for _ in 0..HINT_STEPS {
-                    at = self.step(at, !away_up, cols)?;
-                    if at.hits() {
-                        return Some(at.j);
-                    }
-                }
-                None
-            }
-        };
-        let lo = settle(lo, false)?;
-        let hi = settle(hi, true)?;
+        let lo = self.end_from(lo, false, cols, HINT_STEPS)?;
+        let hi = self.end_from(hi, true, cols, HINT_STEPS)?;
         Some((lo, hi))
     }
 
-    /// The hit test at column `j` of the row (`j < cols`), with what steps
-    /// it to a neighbour.
-    // Once per walk: kept out of line, for flash.
-    #[inline(never)]
-    fn column(&self, j: u32) -> Column {
+    /// The span's end on the side `up` (towards higher columns) or down,
+    /// walked from column `j < cols` by forward differences in at most
+    /// `steps` columns: from a covered `j` away from the span to its last
+    /// covered column, from an uncovered one towards the span to its first
+    /// covered column. `None` if the walk needs more steps, or leaves the
+    /// row uncovered. Every column tested is in the row, where the bounds
+    /// of `Spans::decide` hold.
+    // Twice per hinted span: inlined into `span_from_hint`, where the two
+    // ends then share one call and the quadratic's loads.
+    #[inline(always)]
+    fn end_from(&self, j: u32, up: bool, cols: u32, steps: u32) -> Option<u32> {
         let k = i64::from(j);
-        Column {
-            j,
-            a: self.a0 + mul_i128_i64(self.a1, k),
-            disc: mul_i128_i64(mul_i128_i64(self.alpha, k) + 2 * self.beta, k) + self.gamma,
-            // α(2j + 1) + 2β: |α|(2j + 1) ≤ 3|α|j² + |α| and 2|β| keep it
-            // below 20·LIMIT for every column of the row (see `RowQuad`).
-            rise: mul_i128_i64(self.alpha, 2 * k + 1) + 2 * self.beta,
-        }
-    }
-
-    /// `at` moved one column up (`j + 1`) or down, by forward differences
-    /// (additions only, exactly); `None` past either end of the row.
-    fn step(&self, at: Column, up: bool, cols: u32) -> Option<Column> {
-        if up {
-            (at.j + 1 < cols).then(|| Column {
-                j: at.j + 1,
-                a: at.a + self.a1,
-                disc: at.disc + at.rise,
-                rise: at.rise + 2 * self.alpha,
-            })
+        let alpha_k = mul_i128_i64(self.alpha, k);
+        let mut a = self.a0 + mul_i64(k, self.a1);
+        let mut disc = mul_i128_i64(alpha_k + 2 * self.beta, k) + self.gamma;
+        let inside = a > 0 && disc >= 0;
+        // The walk's direction: away from the span from inside it, towards
+        // it from outside.
+        let walk_up = inside == up;
+        // disc(j ± 1) − disc(j) = ±2(αj + β) + α: |α|(2j + 1) and 2|β|
+        // keep it below 20·LIMIT for every column of the row (see
+        // `RowQuad`), and each step adds 2α, to the next column's.
+        let slope = 2 * (alpha_k + self.beta);
+        let (mut rise, a_step) = if walk_up {
+            (slope + self.alpha, self.a1)
         } else {
-            (at.j > 0).then(|| {
-                let rise = at.rise - 2 * self.alpha;
-                Column {
-                    j: at.j - 1,
-                    a: at.a - self.a1,
-                    disc: at.disc - rise,
-                    rise,
-                }
-            })
+            (self.alpha - slope, -self.a1)
+        };
+        let mut at = j;
+        for _ in 0..steps {
+            let next = if walk_up {
+                Some(at + 1).filter(|&n| n < cols)
+            } else {
+                at.checked_sub(1)
+            };
+            // Off the row: a covered edge column is the span's end.
+            let Some(next) = next else {
+                return inside.then_some(at);
+            };
+            a += a_step;
+            disc += rise;
+            rise += 2 * self.alpha;
+            if (a > 0 && disc >= 0) != inside {
+                return Some(if inside { at } else { next });
+            }
+            at = next;
         }
+        None
     }
 
-    /// Whether column `j` of the row is hit.
+    /// [`RowQuad::end_from`] with no limit on the steps: for the estimate's
+    /// guesses.
+    // Twice per unhinted span: kept out of line, for flash.
+    #[inline(never)]
+    fn end_walk(&self, j: u32, up: bool, cols: u32) -> Option<u32> {
+        self.end_from(j, up, cols, u32::MAX)
+    }
+
+    /// Whether column `j` of the row is hit: in front of the eye and
+    /// `disc ≥ 0` (Horner, within `9·LIMIT`).
     fn hits(&self, j: u32) -> bool {
-        self.column(j).hits()
-    }
-}
-
-/// One column's hit test on a row: `a(j)`, `disc(j)` and the step
-/// `disc(j + 1) − disc(j)`, so that a walk along the row pays additions
-/// (three 128-bit sums a column), not the products of a fresh test (about
-/// a dozen 64-bit multiplications each on a Cortex-M0).
-#[derive(Debug, Clone, Copy)]
-struct Column {
-    j: u32,
-    a: i128,
-    disc: i128,
-    rise: i128,
-}
-
-impl Column {
-    /// Whether the column is hit: in front of the eye and `disc ≥ 0`.
-    fn hits(&self) -> bool {
-        self.a > 0 && self.disc >= 0
+        let k = i128::from(j);
+        self.a0 + i64::from(j) * self.a1 > 0
+            && (self.alpha * k + 2 * self.beta) * k + self.gamma >= 0
     }
 }
 
@@ -1296,6 +1368,26 @@ enum Run {
     /// Two or more spheres, some intersecting: a depth test per pixel,
     /// stepped (the pairs in `RowWalk::pairs`) or direct.
     Resolve { stepped: bool },
+}
+
+/// A sphere of a walk's row, with its span there (`lo > hi`: none), the
+/// next row's hint.
+#[derive(Debug, Clone, Copy)]
+struct Active {
+    index: u16,
+    lo: u16,
+    hi: u16,
+}
+
+impl Active {
+    /// Sphere `index`, with no span yet.
+    const fn new(index: u16) -> Self {
+        Self {
+            index,
+            lo: 1,
+            hi: 0,
+        }
+    }
 }
 
 /// One row of a render on the span path: the spans of every sphere in the
@@ -1331,6 +1423,12 @@ pub(crate) struct RowWalk<const N: usize> {
     /// three times.
     pairs: Vec<SteppedPair, STEPPED_PAIRS>,
     live_pairs: usize,
+    /// The spheres that `row`'s range admits, in index order, kept from
+    /// row to row (those whose range ends leave, those whose range starts
+    /// join), each with its span in `row`: the next row's hint.
+    active: Vec<Active, N>,
+    /// How many of [`RowRanges::by_first`] start by `row`.
+    admitted: usize,
 }
 
 impl<const N: usize> RowWalk<N> {
@@ -1348,6 +1446,8 @@ impl<const N: usize> RowWalk<N> {
             right: 0,
             pairs: Vec::new(),
             live_pairs: 0,
+            active: Vec::new(),
+            admitted: 0,
         }
     }
 
@@ -1367,7 +1467,8 @@ impl<const N: usize> RowWalk<N> {
 
     /// Moves the walk to `row`, in place (a walk is the larger part of a
     /// draw's stack, so it is never copied). The spans of the row it held,
-    /// if that was `row − 1`, are the hints ([`Spans::span_in`]).
+    /// if that was `row − 1`, are the hints ([`Spans::span_in`]). Every
+    /// row of a walk takes the same `ranges`.
     // Once per row: kept out of line, for flash.
     #[inline(never)]
     pub(crate) fn next_row(
@@ -1379,48 +1480,97 @@ impl<const N: usize> RowWalk<N> {
         right: u32,
     ) {
         let hinted = self.row.checked_add(1) == Some(row);
-        let mut covered = Vec::new();
+        self.admit(ranges, row, hinted);
         let start = spans.row_start(row);
-        // The previous row's spans are in index order, as this loop is:
-        // each sphere's hint is the next of them, found in step.
-        let mut previous = self.spans.iter().filter(|_| hinted).peekable();
-        for (index, terms) in ranges.admitted(row) {
-            while previous
-                .next_if(|&&(_, _, i)| usize::from(i) < index)
-                .is_some()
-            {}
-            let hint = previous
-                .next_if(|&&(_, _, i)| usize::from(i) == index)
-                .map(|&(lo, hi, _)| (u32::from(lo), u32::from(hi)));
-            if let Some((lo, hi)) = spans.span_in(index, terms, &start, hint) {
-                // Columns < 16384 fit u16, and so do indices (`decide`
-                // refuses more spheres); one entry per sphere, so the push
-                // cannot fail.
+        self.spans.clear();
+        for active in &mut self.active {
+            let Some(terms) = ranges.get(active.index).map(|r| r.terms) else {
+                continue; // active holds indices of spheres only
+            };
+            let index = usize::from(active.index);
+            let hint =
+                (active.lo <= active.hi).then(|| (u32::from(active.lo), u32::from(active.hi)));
+            let found = spans.span_in(index, terms, &start, hint);
+            // Columns < 16384 fit u16; no span is the empty hint (1, 0).
+            (active.lo, active.hi) = found.map_or((1, 0), |(lo, hi)| (lo as u16, hi as u16));
+            if let Some((lo, hi)) = found {
+                // One entry per sphere, so the push cannot fail.
                 if hi >= left && lo < right {
-                    let _ = covered.push((lo as u16, hi as u16, index as u16));
+                    let _ = self.spans.push((active.lo, active.hi, active.index));
                 }
             }
         }
         self.row = row;
-        self.spans = covered;
         self.by_start.clear();
-        for position in 0..self.spans.len() {
+        let spans_now = &self.spans;
+        for (position, &(lo, _, _)) in spans_now.iter().enumerate() {
             // One entry per span, fewer than 2^16 (one per sphere): the
             // push cannot fail, nor the position wrap.
             let _ = self.by_start.push(position as u16);
+            // Inserted after every earlier span that starts no later: a
+            // stable order by `lo`, and rows hold a few spans.
+            for j in (1..self.by_start.len()).rev() {
+                let Some([a, b]) = self.by_start.get_mut(j - 1..=j) else {
+                    break;
+                };
+                if spans_now
+                    .get(usize::from(*a))
+                    .is_none_or(|&(l, _, _)| l <= lo)
+                {
+                    break;
+                }
+                core::mem::swap(a, b);
+            }
         }
-        let spans_now = &self.spans;
-        sort_by_key(&mut self.by_start, &|p| {
-            spans_now
-                .get(usize::from(p))
-                .map_or(0, |&(lo, _, _)| i64::from(lo))
-        });
         self.started = 0;
         self.cover.clear();
         self.run_end = left;
         self.run = Run::Shows(None);
         self.right = right;
         self.live_pairs = 0;
+    }
+
+    /// Sets `active` and `admitted` for `row`: from those of `row − 1`
+    /// (`next`), or from every sphere's range.
+    fn admit(&mut self, ranges: &RowRanges<N>, row: u32, next: bool) {
+        if !next {
+            self.active.clear();
+            for index in 0..ranges.spheres.len() {
+                // Fewer than 2^16 spheres (`decide`): no index wraps.
+                let index = index as u16;
+                if ranges.admits(index, row) {
+                    // One entry per sphere: the push cannot fail.
+                    let _ = self.active.push(Active::new(index));
+                }
+            }
+            self.admitted = ranges
+                .by_first
+                .iter()
+                .take_while(|&&i| ranges.get(i).is_some_and(|r| u32::from(r.first) <= row))
+                .count();
+            return;
+        }
+        self.active.retain(|a| ranges.admits(a.index, row));
+        while let Some(&index) = ranges.by_first.get(self.admitted) {
+            if ranges.get(index).is_none_or(|r| u32::from(r.first) > row) {
+                break;
+            }
+            self.admitted += 1;
+            // A range that starts at `row` (the earlier ones were admitted
+            // by `row − 1`), inserted in index order; one entry per
+            // sphere: the push cannot fail.
+            if ranges.admits(index, row) && self.active.push(Active::new(index)).is_ok() {
+                for j in (1..self.active.len()).rev() {
+                    let Some([a, b]) = self.active.get_mut(j - 1..=j) else {
+                        break;
+                    };
+                    if a.index < b.index {
+                        break;
+                    }
+                    core::mem::swap(a, b);
+                }
+            }
+        }
     }
 
     /// The sphere visible at column `col` (columns in increasing order),
@@ -1467,9 +1617,65 @@ impl<const N: usize> RowWalk<N> {
         }
     }
 
+    /// Starts the most common runs without the general bookkeeping of
+    /// [`RowWalk::start_run`], and says whether it did: nothing covers
+    /// `col` from before, and the next span either starts after `col` (a
+    /// run of the background up to it) or covers `col` and ends before the
+    /// span after it starts (a run of its sphere alone). The run, cover
+    /// and position are those `start_run` would set.
+    fn start_alone(&mut self, col: u32) -> bool {
+        let row_spans = &self.spans;
+        let span = |k: usize| {
+            self.by_start
+                .get(k)
+                .and_then(|&p| row_spans.get(usize::from(p)).map(|&s| (p, s)))
+        };
+        let carried = match self.cover.as_slice() {
+            [] => false,
+            [p] => row_spans
+                .get(usize::from(*p))
+                .is_none_or(|&(_, hi, _)| u32::from(hi) >= col),
+            _ => true,
+        };
+        if carried {
+            return false;
+        }
+        let (end, shown) = match span(self.started) {
+            None => (self.right, None),
+            Some((_, (lo, _, _))) if u32::from(lo) > col => (u32::from(lo).min(self.right), None),
+            Some((p, (_, hi, index))) => {
+                let following =
+                    span(self.started + 1).map_or(u32::MAX, |(_, (lo, _, _))| u32::from(lo));
+                if u32::from(hi) < col || following <= u32::from(hi) {
+                    return false;
+                }
+                self.cover.clear();
+                // Capacity N ≥ 1, as a span exists: the push cannot fail.
+                let _ = self.cover.push(p);
+                self.started += 1;
+                // hi < 16384: no overflow.
+                (
+                    (u32::from(hi) + 1).min(self.right),
+                    Some(usize::from(index)),
+                )
+            }
+        };
+        if shown.is_none() {
+            self.cover.clear();
+        }
+        self.run_end = end;
+        self.run = Run::Shows(shown);
+        // The earlier runs' pairs stay, for their second differences.
+        self.live_pairs = 0;
+        true
+    }
+
     // Once per row or run: kept out of line, for flash.
     #[inline(never)]
     fn start_run(&mut self, spans: &Spans<N>, col: u32) {
+        if self.start_alone(col) {
+            return;
+        }
         // Columns come in increasing order, so the cover changes only where
         // spans end or start: those that ended before `col` leave, those
         // that start by `col` join, in index order.
@@ -1981,6 +2187,37 @@ mod tests {
     }
 
     #[test]
+    fn keyed_sorts_order_by_key_then_index() {
+        let edge = (1i64 << 46) - 1;
+        let pairs = [
+            (3, 7),
+            (-edge, 2),
+            (edge, 0),
+            (3, 1),
+            (-1, 65535),
+            (0, 0),
+            (-1, 0),
+        ];
+        let mut keys: std::vec::Vec<i64> = pairs.iter().map(|&(k, i)| keyed(k, i)).collect();
+        sort_keys(&mut keys);
+        // Longer than the first gaps, in reverse, and shuffled.
+        let mut long: std::vec::Vec<i64> = (0..2000)
+            .rev()
+            .map(|k| keyed(k % 37 - 18, k as u16))
+            .collect();
+        let mut sorted = long.clone();
+        sorted.sort();
+        sort_keys(&mut long);
+        assert_eq!(long, sorted);
+        let mut expected = pairs.to_vec();
+        expected.sort();
+        let back: std::vec::Vec<(i64, u16)> =
+            keys.iter().map(|&k| (k >> 16, index_of(k))).collect();
+        assert_eq!(back, expected);
+        sort_keys(&mut []);
+    }
+
+    #[test]
     fn wide_products_are_exact() {
         let small = [
             0i128,
@@ -2022,6 +2259,28 @@ mod tests {
             Wide::product(0, m).signum(),
         ];
         assert_eq!(signs, [1, -1, 0]);
+        // Short products mod 2^256: exact where the product fits (every
+        // product of an i128 and a u64 does), and wrapped sums that land in
+        // range exact too.
+        let ks = [0u64, 1, 2, 3, 1 << 63, u64::MAX];
+        for a in small.into_iter().chain([m, -m, i128::MIN + 1]) {
+            for k in ks {
+                let w = Wide::product(a, 1).wrapping_times(k);
+                let expected = Wide::product(a, 1)
+                    .wrapping_times(k / 2)
+                    .plus(Wide::product(a, 1).wrapping_times(k - k / 2));
+                assert_eq!(w, expected, "{a}·{k}");
+                assert_eq!(w, Wide::product(a, i128::from(k)), "{a}·{k}");
+            }
+        }
+        // (2^254 − 2^128 + 1)·4 wraps past 2^256; minus its own triple
+        // (also wrapped), it is the square again.
+        let big = square.wrapping_times(4).minus(square.wrapping_times(3));
+        assert_eq!(big, square);
+        assert_eq!(
+            square.negated().wrapping_times(2),
+            square.plus(square).negated()
+        );
         // A carry out of the low half.
         let carry = Wide {
             hi: 0,
