@@ -30,8 +30,9 @@ const fn mul32_from_halves(a: u32, b: u32) -> u64 {
 }
 
 /// `a·b` of two 64-bit magnitudes, exactly, from four 32 × 32 → 64-bit
-/// partial products.
-#[inline]
+/// partial products. One copy on ARMv6-M, called (about 70 instructions
+/// and a call, where inlining it at every product cost 7 KB of flash).
+#[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline(never))]
 const fn mul64_from_halves(a: u64, b: u64) -> u128 {
     let (a0, a1) = (a as u32, (a >> 32) as u32);
     let (b0, b1) = (b as u32, (b >> 32) as u32);

@@ -187,8 +187,9 @@ fn dot(a: [i64; 3], b: [i64; 3]) -> i128 {
 
 /// The exact dot product of two directions or a direction and an offset,
 /// in `i64`: [`Spans::decide`] keeps `a`, `A` and the row sums below `2^63`.
-/// (A 64-bit product is a few instructions on a Cortex-M0, a 128-bit one
-/// a library call.)
+// One copy on ARMv6-M, whose products from halves are long inline (flash
+// within its budget, at no measurable cost in instructions).
+#[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline(never))]
 fn dot64(a: [i64; 3], b: [i64; 3]) -> i64 {
     mul_i64(a[0], b[0]) + mul_i64(a[1], b[1]) + mul_i64(a[2], b[2])
 }
@@ -922,7 +923,8 @@ impl<const N: usize> Spans<N> {
             return (x.power, a) < (y.power, b);
         }
         let terms = PairTerms::at(self.direction(row, col), x, y, self.pair_width);
-        terms.x_nearer(i128::from(x.power) - i128::from(y.power), a < b)
+        // Both powers in (0, 2^63): the difference fits i64.
+        terms.x_nearer(x.power - y.power, a < b)
     }
 }
 
@@ -1002,6 +1004,16 @@ impl PairTerms {
         }
     }
 
+    /// One step of a quadratic term's first difference by its second.
+    fn plus_curve(self, curve: PairCurve) -> Self {
+        Self {
+            p: self.p.plus(curve.p),
+            m: self.m + curve.m,
+            q: self.q + curve.q,
+            da: self.da,
+        }
+    }
+
     fn minus(self, other: Self) -> Self {
         Self {
             p: self.p.minus(other.p),
@@ -1013,10 +1025,10 @@ impl PairTerms {
 
     /// Whether `x`'s near root is smaller than `y`'s (`dc = C_x − C_y`),
     /// or equal and `x_first`.
-    fn x_nearer(self, dc: i128, x_first: bool) -> bool {
+    fn x_nearer(self, dc: i64, x_first: bool) -> bool {
         let Self { p, m, q, da } = self;
         let outside_y = if da == 0 {
-            -sign(dc)
+            -(dc.signum() as i32)
         } else {
             let past_mid = sign(m) * sign(da);
             let t1_minus_th = match p.signum() {
@@ -1041,14 +1053,36 @@ impl PairTerms {
 /// test stepped along the row: two additions per term and pixel.
 #[derive(Debug, Clone, Copy)]
 struct SteppedPair {
-    /// The lower index `x` and the higher `y`.
-    x: usize,
-    y: usize,
-    dc: i128,
+    /// The lower index `x` and the higher `y` (below 2^16: `decide`
+    /// refuses more spheres).
+    x: u16,
+    y: u16,
+    /// `C_x − C_y`: both powers in (0, 2^63), so it fits i64.
+    dc: i64,
     now: PairTerms,
     step: PairTerms,
-    /// The second difference: constant for a quadratic.
-    curve: PairTerms,
+    /// The second difference: constant for a quadratic, and 0 for the
+    /// linear `Δa`, which it leaves out (a smaller walk on the stack).
+    curve: PairCurve,
+}
+
+/// The second difference of [`PairTerms`]' quadratic terms along a row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct PairCurve {
+    p: Wide,
+    m: i128,
+    q: i128,
+}
+
+impl From<PairTerms> for PairCurve {
+    /// The quadratic terms of a second difference (its `Δa` is 0).
+    fn from(t: PairTerms) -> Self {
+        Self {
+            p: t.p,
+            m: t.m,
+            q: t.q,
+        }
+    }
 }
 
 /// Pairs a run steps; a run with more intersecting pairs tests each pixel
@@ -1594,7 +1628,7 @@ impl<const N: usize> RowWalk<N> {
             for pair in self.pairs.iter_mut().take(self.live_pairs) {
                 // Within the run, so every value stays below LIMIT.
                 pair.now = pair.now.plus(pair.step);
-                pair.step = pair.step.plus(pair.curve);
+                pair.step = pair.step.plus_curve(pair.curve);
             }
         }
         match self.run {
@@ -1606,7 +1640,8 @@ impl<const N: usize> RowWalk<N> {
                 let pairs = self.pairs.get(..self.live_pairs).unwrap_or_default();
                 covering(&self.cover, &self.spans).reduce(|best, next| {
                     let (x, y) = (best.min(next), best.max(next));
-                    let x_nearer = match pairs.iter().find(|p| p.x == x && p.y == y) {
+                    let stepped = |p: &&SteppedPair| usize::from(p.x) == x && usize::from(p.y) == y;
+                    let x_nearer = match pairs.iter().find(stepped) {
                         Some(p) => p.now.x_nearer(p.dc, true),
                         // Disjoint: the smaller power is in front.
                         None => spans.power(x) <= spans.power(y),
@@ -1758,16 +1793,17 @@ impl<const N: usize> RowWalk<N> {
                         .pairs
                         .iter()
                         .skip(live)
-                        .position(|p| p.x == x && p.y == y)
+                        .position(|p| usize::from(p.x) == x && usize::from(p.y) == y)
                         .map(|i| live + i);
                     let curve = match cached.and_then(|i| self.pairs.get(i)) {
                         Some(pair) => pair.curve,
-                        None => at(col + 2).minus(t1).minus(step),
+                        None => at(col + 2).minus(t1).minus(step).into(),
                     };
                     let pair = SteppedPair {
-                        x,
-                        y,
-                        dc: i128::from(sx.power) - i128::from(sy.power),
+                        // Sphere indices are below 2^16 (see `SteppedPair`).
+                        x: x as u16,
+                        y: y as u16,
+                        dc: sx.power - sy.power,
                         now: t0,
                         step,
                         curve,
