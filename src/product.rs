@@ -17,6 +17,17 @@
 /// Whether this core multiplies from 16-bit halves (ARMv6-M).
 const FROM_HALVES: bool = cfg!(all(target_arch = "arm", not(target_has_atomic = "32")));
 
+/// `$item` kept out of line where products are formed from halves (the
+/// same condition as [`FROM_HALVES`]), whose code is long to inline at
+/// every call, and left to the optimizer elsewhere.
+macro_rules! outlined_where_products_are_long {
+    ($item:item) => {
+        #[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline(never))]
+        $item
+    };
+}
+pub(crate) use outlined_where_products_are_long;
+
 /// `a·b`, exactly, from 16-bit halves: four 16 × 16 → 32-bit products.
 #[inline]
 const fn mul32_from_halves(a: u32, b: u32) -> u64 {
@@ -29,17 +40,19 @@ const fn mul32_from_halves(a: u32, b: u32) -> u64 {
     (((high as u64) << 32) | low as u64) + (middle << 16)
 }
 
-/// `a·b` of two 64-bit magnitudes, exactly, from four 32 × 32 → 64-bit
-/// partial products. One copy on ARMv6-M, called (about 70 instructions
-/// and a call, where inlining it at every product cost 7 KB of flash).
-#[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline(never))]
-const fn mul64_from_halves(a: u64, b: u64) -> u128 {
-    let (a0, a1) = (a as u32, (a >> 32) as u32);
-    let (b0, b1) = (b as u32, (b >> 32) as u32);
-    let (low, high) = (mul32_from_halves(a0, b0), mul32_from_halves(a1, b1));
-    // Each middle product is below 2^64, their sum below 2^65.
-    let middle = mul32_from_halves(a0, b1) as u128 + mul32_from_halves(a1, b0) as u128;
-    (((high as u128) << 64) | low as u128) + (middle << 32)
+outlined_where_products_are_long! {
+    /// `a·b` of two 64-bit magnitudes, exactly, from four 32 × 32 → 64-bit
+    /// partial products. One copy on ARMv6-M, called (about 70
+    /// instructions and a call, where inlining it at every product cost
+    /// 7 KB of flash).
+    const fn mul64_from_halves(a: u64, b: u64) -> u128 {
+        let (a0, a1) = (a as u32, (a >> 32) as u32);
+        let (b0, b1) = (b as u32, (b >> 32) as u32);
+        let (low, high) = (mul32_from_halves(a0, b0), mul32_from_halves(a1, b1));
+        // Each middle product is below 2^64, their sum below 2^65.
+        let middle = mul32_from_halves(a0, b1) as u128 + mul32_from_halves(a1, b0) as u128;
+        (((high as u128) << 64) | low as u128) + (middle << 32)
+    }
 }
 
 /// The product of two 64-bit magnitudes, exactly (below `2^128`).

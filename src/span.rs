@@ -44,7 +44,10 @@ use embedded_graphics_core::geometry::Size;
 use heapless::Vec;
 
 use crate::format::Format;
-use crate::product::{mul_i64, mul_i128_i64, mul_u64, wide_mul, wrapping_mul_u128_u64};
+use crate::product::{
+    mul_i64, mul_i128_i64, mul_u64, outlined_where_products_are_long, wide_mul,
+    wrapping_mul_u128_u64,
+};
 use crate::real::Real;
 use crate::scene::Scene;
 use crate::validate::rounded;
@@ -185,13 +188,15 @@ fn dot(a: [i64; 3], b: [i64; 3]) -> i128 {
     wide_mul(a[0], b[0]) + wide_mul(a[1], b[1]) + wide_mul(a[2], b[2])
 }
 
-/// The exact dot product of two directions or a direction and an offset,
-/// in `i64`: [`Spans::decide`] keeps `a`, `A` and the row sums below `2^63`.
-// One copy on ARMv6-M, whose products from halves are long inline (flash
-// within its budget, at no measurable cost in instructions).
-#[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline(never))]
-fn dot64(a: [i64; 3], b: [i64; 3]) -> i64 {
-    mul_i64(a[0], b[0]) + mul_i64(a[1], b[1]) + mul_i64(a[2], b[2])
+outlined_where_products_are_long! {
+    /// The exact dot product of two directions or a direction and an
+    /// offset, in `i64`: [`Spans::decide`] keeps `a`, `A` and the row sums
+    /// below `2^63`. One copy on ARMv6-M, whose products from halves are
+    /// long inline (flash within its budget, at no measurable cost in
+    /// instructions).
+    fn dot64(a: [i64; 3], b: [i64; 3]) -> i64 {
+        mul_i64(a[0], b[0]) + mul_i64(a[1], b[1]) + mul_i64(a[2], b[2])
+    }
 }
 
 /// A sphere's offset as a vector of the directions' type.
