@@ -321,6 +321,7 @@ fn run(options: Options) -> Result<(), String> {
             .find(|r| r.path == "scenes/bench.toml" && r.firmware_scene),
         reports.iter().find(|r| r.path == "scenes/lit-bench.toml"),
         &reports,
+        &curves,
         &process,
     );
     println!("{targets_md}");

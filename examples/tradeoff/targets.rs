@@ -10,7 +10,9 @@
 //! - host, whole process: `render --format auto` of the bench scene at
 //!   2048×2048 writing a PPM, at least 4× faster than the `textbook`
 //!   example (the straightforward f64 loop) doing the same, with the I/O
-//!   floor (the same process writing an empty scene's frame) beside it.
+//!   floor (the same process writing an empty scene's frame) beside it;
+//! - host, the report's sphere sweep: `auto` at its most spheres (64) at
+//!   most twice its cost at one sphere.
 //!
 //! And those of issue 13, on the lit bench (`scenes/lit-bench.toml`):
 //!
@@ -28,6 +30,11 @@ use std::process::Command;
 use std::time::Instant;
 
 use crate::SceneReport;
+use crate::scaling::{Axis, Curve, Series};
+
+/// Issue 10's scaling target: `auto` at the sweep's most spheres costs at
+/// most this many times what it costs at the fewest.
+const SWEEP_LIMIT: f64 = 2.0;
 
 /// The host target's frame size.
 pub const PROCESS_SIZE: u32 = 2048;
@@ -252,6 +259,7 @@ pub fn markdown(
     bench: Option<&SceneReport>,
     lit: Option<&SceneReport>,
     reports: &[SceneReport],
+    curves: &[Curve],
     process: &Result<ProcessTiming, String>,
 ) -> String {
     let mut md = String::from(
@@ -283,6 +291,7 @@ pub fn markdown(
             }
         }
     }
+    md.push_str(&sweep_row(curves));
     match process {
         Ok(t) => md.push_str(&process_row("bench", t.runs, t.auto_ms, t.textbook_ms, 4.0)),
         Err(e) => md.push_str(&format!(
@@ -326,6 +335,30 @@ pub fn markdown(
     md
 }
 
+/// The sphere sweep's row: `auto`'s ns/px at the most spheres against the
+/// fewest, from the scaling curve of the same run.
+fn sweep_row(curves: &[Curve]) -> String {
+    let auto = curves
+        .iter()
+        .find(|c| c.axis == Axis::Spheres && c.series == Series::Auto);
+    match auto.and_then(|c| Some((c.points.first()?, c.points.last()?))) {
+        Some((few, most)) => {
+            let ratio = most.ns_per_pixel / few.ns_per_pixel;
+            format!(
+                "| host ns/px, sphere sweep (Scaling) | auto at {} spheres: {:.2} | auto at {}: {:.2} | {ratio:.2}× | ≤ {SWEEP_LIMIT}× | {} |\n",
+                most.x,
+                most.ns_per_pixel,
+                few.x,
+                few.ns_per_pixel,
+                verdict(ratio <= SWEEP_LIMIT)
+            )
+        }
+        None => format!(
+            "| host ns/px, sphere sweep (Scaling) | auto: not measured | | | ≤ {SWEEP_LIMIT}× | |\n"
+        ),
+    }
+}
+
 /// Where the process timing writes its scene and frame.
 pub fn work_dir(root: &Path) -> PathBuf {
     root.join("target/tradeoff-process")
@@ -355,6 +388,37 @@ mod tests {
             slower.contains("| 2.50× slower | > 1× | **not met** |"),
             "{slower}"
         );
+    }
+
+    #[test]
+    fn the_sweep_row_is_the_last_point_over_the_first() {
+        let point = |x: f64, ns_per_pixel: f64| crate::scaling::Point {
+            x,
+            ns_per_pixel,
+            format: None,
+            coverage: 0.0,
+        };
+        let curve = |series, last| Curve {
+            axis: Axis::Spheres,
+            series,
+            points: vec![point(1.0, 4.0), point(8.0, 5.0), point(64.0, last)],
+            exponent: 0.0,
+            flags: vec![],
+            affine: None,
+        };
+        let met = sweep_row(&[curve(Series::Auto, 7.6)]);
+        assert_eq!(
+            met,
+            "| host ns/px, sphere sweep (Scaling) | auto at 64 spheres: 7.60 | auto at 1: 4.00 | 1.90× | ≤ 2× | met |\n"
+        );
+        let not_met = sweep_row(&[curve(Series::Auto, 9.0)]);
+        assert!(
+            not_met.ends_with("| 2.25× | ≤ 2× | **not met** |\n"),
+            "{not_met}"
+        );
+        // Another series' curve is not auto's.
+        let other = sweep_row(&[curve(Series::Format(fixray::Format::F32), 4.0)]);
+        assert!(other.contains("not measured"), "{other}");
     }
 
     #[test]
