@@ -951,6 +951,35 @@ mod tests {
     }
 
     #[test]
+    fn wide_products_are_the_widened_products() {
+        // Every width's extremes: the largest magnitudes each can form.
+        for (a, b) in [
+            (i16::MIN, i16::MIN),
+            (i16::MIN, i16::MAX),
+            (i16::MAX, -1),
+            (0, 7),
+        ] {
+            assert_eq!(a.wide_product(b), i64::from(a) * i64::from(b), "{a}·{b}");
+        }
+        for (a, b) in [
+            (i32::MIN, i32::MIN),
+            (i32::MIN, i32::MAX),
+            (i32::MAX, -1),
+            (-3, 5),
+        ] {
+            assert_eq!(a.wide_product(b), i64::from(a) * i64::from(b), "{a}·{b}");
+        }
+        for (a, b) in [
+            (i64::MIN, i64::MIN),
+            (i64::MIN, i64::MAX),
+            (i64::MAX, -1),
+            (-3, 5),
+        ] {
+            assert_eq!(a.wide_product(b), i128::from(a) * i128::from(b), "{a}·{b}");
+        }
+    }
+
+    #[test]
     fn narrow_division_is_the_64_bit_division() {
         let mut seed = 0x9e37_79b9_7f4a_7c15u64;
         let mut next = || {

@@ -26,10 +26,11 @@
 //!
 //! The rays of one row lie in a plane through the eye; the rays that hit a
 //! sphere form a convex cone; so the columns a sphere covers in a row are
-//! one interval. [`Spans::span`] finds it from a floating-point estimate of
-//! the quadratic's roots, then checks and moves each end with the exact
-//! test, so the estimate only decides how fast, never what. A pixel then
-//! costs nothing for a sphere that does not cover it.
+//! one interval. [`Spans::span_in`] finds it from the previous row's span
+//! or, without one, from a floating-point estimate of the quadratic's
+//! roots, then checks and moves each end with the exact test, so the hint
+//! only decides how fast, never what. A pixel then costs nothing for a
+//! sphere that does not cover it.
 //!
 //! # Depth order
 //!
