@@ -1,13 +1,15 @@
-//! Exact integer products for the span path, in the form each core
-//! multiplies fastest.
+//! Exact integer products for the span path and the fixed-point formats,
+//! in the form each core multiplies fastest.
 //!
 //! A Cortex-M0 (ARMv6-M, Thumb-1) multiplies 32 × 32 → 32 bits and nothing
 //! wider. Rust lowers every wider product to calls of `__aeabi_lmul`, one
 //! per 32 × 32 → 64-bit partial product and about 40 instructions each
 //! (compiler-builtins' routine forms the 64-bit product of the two low
 //! words from 16-bit halves). On that core these functions form each
-//! partial product inline from 16-bit halves instead, four `muls` and no
-//! call; every other core, which has a long multiply, uses Rust's `*`.
+//! partial product from 16-bit halves instead, four `muls`: inline for a
+//! 32-bit factor, and for 64-bit factors in one out-of-line routine that
+//! forms all four partial products in one call. Every other core, which
+//! has a long multiply, uses Rust's `*`.
 //!
 //! Stable Rust has no `cfg` for the Thumb-1 instruction set, so the core
 //! is recognized by what ARMv6-M also lacks: 32-bit atomic
