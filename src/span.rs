@@ -1072,6 +1072,13 @@ struct SteppedPair {
     curve: PairCurve,
 }
 
+impl SteppedPair {
+    /// Whether this is the pair of spheres `x < y`.
+    fn is(&self, x: usize, y: usize) -> bool {
+        usize::from(self.x) == x && usize::from(self.y) == y
+    }
+}
+
 /// The second difference of [`PairTerms`]' quadratic terms along a row.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct PairCurve {
@@ -1646,8 +1653,7 @@ impl<const N: usize> RowWalk<N> {
                 let pairs = self.pairs.get(..self.live_pairs).unwrap_or_default();
                 covering(&self.cover, &self.spans).reduce(|best, next| {
                     let (x, y) = (best.min(next), best.max(next));
-                    let stepped = |p: &&SteppedPair| usize::from(p.x) == x && usize::from(p.y) == y;
-                    let x_nearer = match pairs.iter().find(stepped) {
+                    let x_nearer = match pairs.iter().find(|p| p.is(x, y)) {
                         Some(p) => p.now.x_nearer(p.dc, true),
                         // Disjoint: the smaller power is in front.
                         None => spans.power(x) <= spans.power(y),
@@ -1799,7 +1805,7 @@ impl<const N: usize> RowWalk<N> {
                         .pairs
                         .iter()
                         .skip(live)
-                        .position(|p| usize::from(p.x) == x && usize::from(p.y) == y)
+                        .position(|p| p.is(x, y))
                         .map(|i| live + i);
                     let curve = match cached.and_then(|i| self.pairs.get(i)) {
                         Some(pair) => pair.curve,
