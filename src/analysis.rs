@@ -292,7 +292,7 @@ impl Analysis {
 
     /// The analysis of `scene` in `format` when the renderer takes `path`
     /// (which [`Analysis::new`] and [`Prepared::new`] decide).
-    fn on_path<T: Real, const N: usize, const L: usize>(
+    pub(crate) fn on_path<T: Real, const N: usize, const L: usize>(
         scene: &Scene<T, N, L>,
         format: Format,
         path: RenderPath,

@@ -141,8 +141,9 @@ impl<C: Copy, const N: usize> Palette<C, N> {
 /// A scene prepared for rendering: eye-relative, rescaled geometry and
 /// quantized colours, ready to trace any pixel.
 ///
-/// Preparing costs `O(N)`; tracing a pixel costs `O(N)` and no memory:
-/// frames stream straight to the display.
+/// Preparing costs `O(N)` (and, on the per-pixel path, the analysis that
+/// bounds each sphere's footprint); tracing a pixel costs `O(N)` at most
+/// and no memory: frames stream straight to the display.
 ///
 /// ```
 /// use embedded_graphics::mock_display::MockDisplay;
@@ -211,7 +212,14 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
         }
         let path = match Spans::for_scene(scene, S::FORMAT) {
             Ok(spans) => Path::Spans(spans),
-            Err(reason) => Path::PerPixel(PerPixel::new(scene), reason),
+            Err(reason) => {
+                // The format's hit test errs only within the analysis'
+                // silhouette bound of a silhouette: beyond it, a sphere's
+                // footprint can skip the test ([`per_pixel::Footprint`]).
+                let path = RenderPath::PerPixel { reason };
+                let bound = crate::Analysis::on_path(scene, S::FORMAT, path).silhouette_bound;
+                Path::PerPixel(PerPixel::new(scene, Some(bound)), reason)
+            }
         };
         Self {
             size: scene.camera().size(),

@@ -29,6 +29,14 @@
 //! exactly in a double-width type ([`crate::Real::checked_root_of_squares_diff`]):
 //! rounding `r²` to the format would cost a small, far sphere (small `r`
 //! after scaling) its precision.
+//!
+//! # Footprints
+//!
+//! The analysis bounds how far (in pixels) the format's hit test can put a
+//! silhouette from the exact one. Each sphere's [`Footprint`] is its exact
+//! silhouette's bounding box widened by that bound and one pixel, so a
+//! pixel tests only the spheres whose footprint holds it, with the same
+//! result as testing all of them; a pixel in none needs no ray.
 
 use embedded_graphics_core::geometry::Size;
 use embedded_graphics_core::primitives::Rectangle;
@@ -50,6 +58,146 @@ struct PreparedSphere<S> {
     radius: S,
     /// The sphere's scale exponent `k`: `|q − e| + r ≤ W·2^k`.
     exp: i32,
+    /// The pixels whose rays can hit it in the format's arithmetic; the
+    /// hit test is skipped everywhere else.
+    footprint: Footprint,
+}
+
+/// A rectangle of pixels, rows `top..bottom` and columns `left..right`,
+/// outside which the format's hit test reports no hit on a sphere: the
+/// exact silhouette's bounding box, widened by the analysis' silhouette
+/// bound and one pixel. Skipping a sphere outside it changes no pixel, so
+/// a pixel pays for the spheres whose box holds it, not for the scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct Footprint {
+    top: u32,
+    bottom: u32,
+    left: u32,
+    right: u32,
+}
+
+impl Footprint {
+    /// Every pixel of a grid of `size`: no culling.
+    const fn all(size: Size) -> Self {
+        Self {
+            top: 0,
+            bottom: size.height,
+            left: 0,
+            right: size.width,
+        }
+    }
+
+    /// Whether the pixel (`row`, `col`) lies inside.
+    #[inline]
+    fn contains(&self, row: u32, col: u32) -> bool {
+        self.top <= row && row < self.bottom && self.left <= col && col < self.right
+    }
+
+    /// The footprint of the sphere at `center` of radius `radius`, seen
+    /// from `eye` through the view plane `[tl, tr, bl]` (all in f64, from
+    /// the format's values) on a grid of `size`, widened by `margin`
+    /// pixels each way: every pixel whose sample lies within `margin`
+    /// pixels (Chebyshev, the analysis' unit) of the exact hit set.
+    /// [`Footprint::all`] wherever that set is not a bounded ellipse (the
+    /// eye inside or on the sphere, the sphere reaching the eye's plane)
+    /// or its box is ill-conditioned.
+    ///
+    /// With `D(x, y) = O + x·A + y·B` the ray through plane coordinates
+    /// `x, y ∈ [0, 1]`, `f̂` the unit vector to the centre and `s = r/|f|`,
+    /// the ray meets the sphere's cone iff
+    /// `Q(x, y) = s²·|D|² − |D − (D·f̂)f̂|² ≥ 0`. Both terms are of the size
+    /// of `s²|D|²` near the silhouette, so `Q` is formed without the
+    /// cancellation of `(D·f)² − |D|²(|f|² − r²)`, and every vector is first
+    /// scaled to magnitude 1, so no square overflows f64 at any range.
+    /// The box's sides are the roots of the discriminants of `Q` in `y`
+    /// (for the columns) and in `x` (for the rows).
+    fn of_sphere(
+        size: Size,
+        eye: Vec3<f64>,
+        [tl, tr, bl]: [Vec3<f64>; 3],
+        center: Vec3<f64>,
+        radius: f64,
+        margin: f64,
+    ) -> Self {
+        let all = Self::all(size);
+        let to_center = center.minus(eye);
+        let reach = to_center.max_abs();
+        let (origin, across, down) = (tl.minus(eye), tr.minus(tl), bl.minus(tl));
+        let view = origin.max_abs().max(across.max_abs()).max(down.max_abs());
+        if !(reach > 0.0 && reach.is_finite() && view > 0.0 && view.is_finite()) {
+            return all;
+        }
+        let distance = to_center.scale(1.0 / reach).length();
+        let sine = (radius / reach) / distance;
+        // The eye inside, on or within rounding of the sphere: no cone.
+        if !(sine < 1.0 - 1e-9 && margin.is_finite()) {
+            return all;
+        }
+        let axis = to_center.scale(1.0 / (reach * distance));
+        let s2 = sine * sine;
+        let [o, a, b] = [origin, across, down].map(|v| v.scale(1.0 / view));
+        let perp = |v: Vec3<f64>| v.minus(axis.scale(v.dot(axis)));
+        let [po, pa, pb] = [o, a, b].map(perp);
+        // Q = qxx·x² + 2qxy·xy + qyy·y² + 2qx·x + 2qy·y + q0, each
+        // coefficient with the size of its two terms (for the guards).
+        let term = |u: Vec3<f64>, v: Vec3<f64>, pu: Vec3<f64>, pv: Vec3<f64>| {
+            (
+                s2 * u.dot(v) - pu.dot(pv),
+                s2 * libm::fabs(u.dot(v)) + libm::fabs(pu.dot(pv)),
+            )
+        };
+        let ((qxx, size_xx), (qyy, size_yy)) = (term(a, a, pa, pa), term(b, b, pb, pb));
+        let (qxy, _) = term(a, b, pa, pb);
+        let ((qx, _), (qy, _), (q0, _)) =
+            (term(o, a, po, pa), term(o, b, po, pb), term(o, o, po, po));
+        // A bounded ellipse iff the quadratic part is negative definite.
+        // Near a parabola (a coefficient or the determinant small against
+        // its terms) rounding could move the sides by much: every pixel.
+        let det = qxx * qyy - qxy * qxy;
+        let clear = |q: f64, size: f64| q < -1e-6 * size;
+        if !(clear(qxx, size_xx) && clear(qyy, size_yy) && det > 1e-3 * qxx * qyy) {
+            return all;
+        }
+        // The extent in one coordinate: where the discriminant of Q in the
+        // other, −det·t² + 2·c1·t + c0, is ≥ 0, i.e. `mid ± half`.
+        let extent = |p1: f64, p0: f64, pp: f64, pc: f64| {
+            let c1 = qxy * p1 - pp * p0;
+            let c0 = p1 * p1 - pp * pc;
+            let half = libm::sqrt((c1 * c1 + det * c0).max(0.0)) / det;
+            (c1 / det, half)
+        };
+        let (x_mid, x_half) = extent(qy, qx, qyy, q0);
+        let (y_mid, y_half) = extent(qx, qy, qxx, q0);
+        let span = |mid: f64, half: f64, cells: u32| -> Option<(u32, u32)> {
+            // Slack for the rounding of this f64 computation, which the
+            // guards above keep to relative errors far below 1e-6.
+            let half = half * (1.0 + 1e-6) + 1e-6 * libm::fabs(mid);
+            let cells_f = f64::from(cells);
+            // Sample j is at (j + ½)/cells: the cells whose sample lies
+            // within `margin` cells of [mid − half, mid + half].
+            let first = libm::ceil((mid - half) * cells_f - 0.5 - margin);
+            let last = libm::floor((mid + half) * cells_f - 0.5 + margin);
+            if !(first.is_finite() && last.is_finite()) {
+                return None;
+            }
+            let first = first.clamp(0.0, cells_f);
+            let end = (last + 1.0).clamp(first, cells_f);
+            // Both in [0, cells], cells ≤ u32::MAX: the casts are exact.
+            Some((first as u32, end as u32))
+        };
+        match (
+            span(x_mid, x_half, size.width),
+            span(y_mid, y_half, size.height),
+        ) {
+            (Some((left, right)), Some((top, bottom))) => Self {
+                top,
+                bottom,
+                left,
+                right,
+            },
+            _ => all,
+        }
+    }
 }
 
 /// A hit, in the sphere's scale.
@@ -89,8 +237,12 @@ pub(crate) fn fit_shift(magnitude: f64, work_exp: i32) -> i32 {
 }
 
 impl<S: Real, const N: usize> PerPixel<S, N> {
-    pub(super) fn new<const L: usize>(scene: &Scene<S, N, L>) -> Self {
+    /// Prepares `scene`'s spheres; with `margin` (the analysis'
+    /// silhouette bound of the scene in its own format, in pixels), each
+    /// with its [`Footprint`], else with every pixel.
+    pub(super) fn new<const L: usize>(scene: &Scene<S, N, L>, margin: Option<f64>) -> Self {
         let camera = scene.camera();
+        let size = camera.size();
         let eye = camera.eye();
         let [tl, tr, br, bl] = camera.view_plane();
         // Every sample lies in the parallelogram, so the farthest corner
@@ -106,10 +258,23 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
             let center = sphere.center();
             let extent = center.to_f64().minus(e).length() + sphere.radius().to_f64();
             let exp = fit_shift(extent, S::WORK_EXP);
+            let footprint = match margin {
+                // One pixel more than the bound: the box's own rounding.
+                Some(bound) => Footprint::of_sphere(
+                    size,
+                    e,
+                    [tl, tr, bl].map(Vec3::to_f64),
+                    center.to_f64(),
+                    sphere.radius().to_f64(),
+                    bound + 1.0,
+                ),
+                None => Footprint::all(size),
+            };
             let prepared = PreparedSphere {
                 offset: center.saturating_scaled_diff(eye, exp),
                 radius: sphere.radius().saturating_scale_down(exp),
                 exp,
+                footprint,
             };
             // Same capacity as the scene: this push cannot fail.
             let _ = spheres.push(prepared);
@@ -122,22 +287,18 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         }
     }
 
-    /// The ray direction through the centre of cell (`row`, `col`),
-    /// normalized to length `W`; `None` if it rounds to zero.
-    pub(super) fn direction(&self, size: Size, row: u32, col: u32) -> Option<Vec3<S>> {
-        self.direction_in_row(size, self.row_term(size, row), col)
-    }
-
-    /// The part of [`PerPixel::direction`] that depends on the row alone,
-    /// `(BL − TL)·(2i + 1)/(2·rows)`, for a row's pixels to share.
+    /// The part of [`PerPixel::direction_in_row`] that depends on the row
+    /// alone, `(BL − TL)·(2i + 1)/(2·rows)`, for a row's pixels to share.
     pub(super) fn row_term(&self, size: Size, row: u32) -> Vec3<S> {
         // (2i + 1)/(2·rows) ≤ 1, so the term cannot exceed its edge vector.
         self.down
             .map(|c| c.saturating_mul_ratio(2 * row + 1, 2 * size.height))
     }
 
-    /// [`PerPixel::direction`] of column `col` in the row of `row_term`:
-    /// the same operations in the same order, so the same value.
+    /// The ray direction through the centre of cell (`row`, `col`), with
+    /// `row_term` the row's [`PerPixel::row_term`], normalized to length
+    /// `W`; `None` if it rounds to zero. Every caller forms it the same
+    /// way, so the tracer and the shading see the same ray.
     pub(super) fn direction_in_row(
         &self,
         size: Size,
@@ -235,9 +396,31 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
 
     /// The sphere visible at (`row`, `col`) of a grid of `size`.
     fn trace(&self, size: Size, row: u32, col: u32) -> Option<usize> {
-        let u = self.direction(size, row, col)?;
+        self.trace_in_row(size, row, col, || self.row_term(size, row))
+    }
+
+    /// [`PerPixel::trace`], with the row's part of the direction from
+    /// `row_term`, asked only where some sphere's footprint holds the
+    /// pixel: elsewhere no hit test can report a hit, so the pixel shows
+    /// the background without a ray. The spheres are tested in order, so
+    /// a tie still goes to the first.
+    fn trace_in_row(
+        &self,
+        size: Size,
+        row: u32,
+        col: u32,
+        row_term: impl FnOnce() -> Vec3<S>,
+    ) -> Option<usize> {
+        let mut candidates = self
+            .spheres
+            .iter()
+            .enumerate()
+            .filter(|(_, sphere)| sphere.footprint.contains(row, col))
+            .peekable();
+        candidates.peek()?;
+        let u = self.direction_in_row(size, row_term(), col)?;
         let mut nearest: Option<(usize, S, i32)> = None;
-        for (index, sphere) in self.spheres.iter().enumerate() {
+        for (index, sphere) in candidates {
             if let Some(tau) = Self::hit(sphere, u) {
                 let closer = match nearest {
                     None => true,
@@ -260,6 +443,8 @@ pub(super) struct PerPixelPixels<'a, S, C, Sh: Shader, const N: usize> {
     palette: Palette<C, N>,
     shader: &'a Sh,
     cursor: Cursor,
+    /// The current row's part of the ray direction, once a pixel needs it.
+    row_term: Option<(u32, Vec3<S>)>,
     /// The current row's shared shading state, once a pixel needs it.
     row: Option<(u32, Sh::Row)>,
 }
@@ -271,7 +456,15 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
 
     fn next(&mut self) -> Option<C> {
         let (row, col, _) = self.cursor.next()?;
-        let visible = self.per_pixel.trace(self.size, row, col);
+        let (per_pixel, size, cached) = (self.per_pixel, self.size, &mut self.row_term);
+        let visible = per_pixel.trace_in_row(size, row, col, || match *cached {
+            Some((at, term)) if at == row => term,
+            _ => {
+                let term = per_pixel.row_term(size, row);
+                *cached = Some((row, term));
+                term
+            }
+        });
         let lit = visible.filter(|&index| self.shader.lights_sphere(index));
         let Some(index) = lit else {
             return Some(self.palette.color(visible));
@@ -307,11 +500,194 @@ impl<S: Real, const N: usize> Tracer<N> for PerPixel<S, N> {
             palette,
             shader,
             cursor: Cursor::new(area),
+            row_term: None,
             row: None,
         }
     }
 
     fn trace(&self, size: Size, row: u32, col: u32) -> Option<usize> {
         PerPixel::trace(self, size, row, col)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::{Path, Renderer};
+    use crate::{Camera, Sphere};
+    use fixed::types::{I16F16, I32F32};
+
+    type Ball = ([f64; 3], f64);
+
+    /// A scene of `balls` seen by a camera whose eye, view plane and
+    /// scale are given: `scale` multiplies every coordinate.
+    fn scene(balls: &[Ball], eye: [f64; 3], skew: f64, scale: f64, size: u32) -> Scene<f64, 8> {
+        let v = |x: f64, y: f64, z: f64| Vec3::new(x * scale, y * scale, z * scale);
+        let corners = [
+            v(-1.0 + skew, 1.0, 0.0),
+            v(1.0 + skew, 1.0, 0.0),
+            v(1.0 - skew, -1.0, 0.0),
+            v(-1.0 - skew, -1.0, 0.0),
+        ];
+        let camera = Camera::new(v(eye[0], eye[1], eye[2]), corners, size, size).unwrap();
+        let mut scene = Scene::new(camera, [1.0; 3], [0.0; 3]).unwrap();
+        for &(c, r) in balls {
+            let _ = scene.push(Sphere::new(v(c[0], c[1], c[2]), r * scale, [0.5; 3]).unwrap());
+        }
+        scene
+    }
+
+    /// The per-pixel renderer's geometry, with its footprints (`None` if
+    /// the scene takes the span path in `S`).
+    fn culled<S: Real>(scene: &Scene<S, 8>) -> Option<PerPixel<S, 8>> {
+        match Renderer::new(scene).path {
+            Path::PerPixel(per_pixel, _) => Some(per_pixel),
+            Path::Spans(_) => None,
+        }
+    }
+
+    /// Every hit the format's test reports, on every sphere (hidden ones
+    /// too), lies inside that sphere's footprint, so the culled trace is
+    /// the full one at every pixel. Returns the pixels that paid a hit
+    /// test with and without footprints.
+    fn footprints_hold<S: Real>(scene: &Scene<f64, 8>) -> (usize, usize) {
+        let Ok(scene) = scene.to_format::<S, 8>() else {
+            return (0, 0);
+        };
+        let Some(culled) = culled(&scene) else {
+            return (0, 0);
+        };
+        let full = PerPixel::new(&scene, None);
+        let size = scene.camera().size();
+        let mut tests = (0, 0);
+        for row in 0..size.height {
+            let term = full.row_term(size, row);
+            for col in 0..size.width {
+                assert_eq!(
+                    culled.trace(size, row, col),
+                    full.trace(size, row, col),
+                    "{} at ({row}, {col})",
+                    S::FORMAT
+                );
+                let Some(u) = full.direction_in_row(size, term, col) else {
+                    continue;
+                };
+                for (sphere, kept) in full.spheres.iter().zip(&culled.spheres) {
+                    tests.1 += 1;
+                    if kept.footprint.contains(row, col) {
+                        tests.0 += 1;
+                    } else {
+                        assert!(
+                            PerPixel::<S, 8>::hit(sphere, u).is_none(),
+                            "{}: a hit at ({row}, {col}) outside {:?}",
+                            S::FORMAT,
+                            kept.footprint
+                        );
+                    }
+                }
+            }
+        }
+        tests
+    }
+
+    fn every_format(scene: &Scene<f64, 8>) -> (usize, usize) {
+        let sums = [
+            footprints_hold::<f64>(scene),
+            footprints_hold::<f32>(scene),
+            footprints_hold::<I32F32>(scene),
+            footprints_hold::<I16F16>(scene),
+        ];
+        sums.iter().fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+    }
+
+    #[test]
+    fn footprints_cull_and_change_no_pixel() {
+        // Six spheres of the bench's kind: most rays test one or none.
+        let balls = [
+            ([0.0, 0.0, 3.0], 0.8),
+            ([-1.5, 1.0, 5.0], 0.6),
+            ([1.6, -1.2, 4.0], 0.7),
+            ([0.4, 1.8, 6.0], 0.5),
+            ([-1.0, -1.5, 2.5], 0.4),
+            ([2.0, 1.5, 7.0], 1.0),
+        ];
+        let (tested, all) = every_format(&scene(&balls, [0.0, 0.0, -1.0], 0.0, 1.0, 32));
+        assert!(all > 0 && tested * 3 < all, "{tested} of {all} tests kept");
+    }
+
+    #[test]
+    fn footprints_at_the_edges_of_the_cone() {
+        let eye = [0.0, 0.0, -1.0];
+        let cases: [&[Ball]; 7] = [
+            // The sphere reaching the eye's plane: a parabola or hyperbola
+            // on the view plane, every pixel.
+            &[([0.0, 0.0, -1.0], 1.5)],
+            &[([3.0, 0.0, -1.0], 2.9)],
+            // The eye on, and just off, the surface.
+            &[([0.0, 0.0, 1.0], 2.0)],
+            &[([0.0, 0.0, 1.0], 1.999_999)],
+            // Behind the eye: the cone's other nappe crosses the plane.
+            &[([0.2, 0.1, -6.0], 1.0)],
+            // Off the frame, and a sub-pixel sphere far away.
+            &[([9.0, 9.0, 3.0], 1.0), ([0.013, -0.021, 900.0], 0.05)],
+            // Tangent to the centre column, grazing the frame's edge.
+            &[([0.5, 0.0, 3.0], 0.5), ([4.0, 0.0, 3.0], 2.0)],
+        ];
+        for balls in cases {
+            every_format(&scene(balls, eye, 0.0, 1.0, 24));
+            every_format(&scene(balls, eye, 0.4, 1.0, 24));
+        }
+    }
+
+    #[test]
+    fn footprints_at_the_extremes_of_f64() {
+        // Squares of these coordinates overflow or underflow f64 (and the
+        // analysis gives no bound there, so no renderer culls): the box
+        // scales every vector to magnitude 1 first, so it is the same box
+        // at every scale.
+        let size = Size::new(64, 48);
+        let at = |scale: f64| {
+            let v = |x: f64, y: f64, z: f64| Vec3::new(x * scale, y * scale, z * scale);
+            let view = [v(-1.2, 1.0, 0.0), v(0.8, 1.0, 0.0), v(-0.8, -1.0, 0.0)];
+            let eye = v(0.1, 0.0, -1.0);
+            Footprint::of_sphere(size, eye, view, v(0.3, -0.2, 4.0), scale, 1.0)
+        };
+        let unit = at(1.0);
+        assert!(
+            unit.right - unit.left < 32 && unit.bottom - unit.top < 24 && unit.left > 0,
+            "{unit:?}"
+        );
+        for scale in [
+            1e-300,
+            0.5f64.powi(1000),
+            1e-150,
+            1e150,
+            2.0f64.powi(1000),
+            1e300,
+        ] {
+            assert_eq!(at(scale), unit, "at scale {scale}");
+        }
+        // Infinite or NaN inputs keep every pixel.
+        assert_eq!(at(f64::INFINITY), Footprint::all(size));
+        assert_eq!(at(f64::NAN), Footprint::all(size));
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+
+        /// Random spheres, anywhere around a moved and skewed camera.
+        #[test]
+        fn footprints_never_drop_a_hit(
+            balls in proptest::collection::vec(
+                ((-4.0..4.0f64, -4.0..4.0f64, -6.0..12.0f64), 0.01..3.0f64),
+                1..=6,
+            ),
+            eye in (-0.5..0.5f64, -0.5..0.5f64, -3.0..-0.2f64),
+            skew in -0.6..0.6f64,
+        ) {
+            let balls: std::vec::Vec<Ball> =
+                balls.iter().map(|&((x, y, z), r)| ([x, y, z], r)).collect();
+            every_format(&scene(&balls, [eye.0, eye.1, eye.2], skew, 1.0, 20));
+        }
     }
 }

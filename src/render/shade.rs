@@ -118,7 +118,8 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
         if L == 0 || !scene.is_lit() {
             return lighting;
         }
-        let eye = PerPixel::new(scene);
+        // The normal's geometry only: no pixel is traced with it.
+        let eye = PerPixel::new(scene, None);
         let w = pow2_f64(S::WORK_EXP);
         let spheres = scene.spheres();
         let ia = scene.ambient();
