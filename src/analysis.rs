@@ -267,6 +267,40 @@ struct SphereError {
     depth: f64,
 }
 
+/// The rounding of an input into the format, exactly: nothing when the
+/// scene is already in it, or for a value it represents (the lecture
+/// camera).
+#[derive(Debug, Clone, Copy)]
+struct InputRounding {
+    format: Format,
+    rounds: bool,
+}
+
+impl InputRounding {
+    /// The rounding of `scene`'s values into `format`.
+    fn new<T: Real, const N: usize, const L: usize>(_: &Scene<T, N, L>, format: Format) -> Self {
+        Self {
+            format,
+            rounds: T::FORMAT != format,
+        }
+    }
+
+    /// How far `x` moves.
+    fn of(self, x: f64) -> f64 {
+        if self.rounds {
+            libm::fabs(self.format.round(x) - x)
+        } else {
+            0.0
+        }
+    }
+
+    /// How far `v` moves, as a length.
+    fn of_vector(self, v: Vec3<f64>) -> f64 {
+        let (x, y, z) = (self.of(v.x), self.of(v.y), self.of(v.z));
+        libm::sqrt(x * x + y * y + z * z)
+    }
+}
+
 impl Analysis {
     /// Analyses `scene` (in any format) for rendering in `format`.
     ///
@@ -299,8 +333,52 @@ impl Analysis {
     ) -> Self {
         #[cfg(test)]
         count::ANALYSES.with(|n| n.set(n.get() + 1));
-        let input_rounding = T::FORMAT != format;
         let refusal = scene.check_format(format).err();
+        let silhouette_bound = Self::silhouette_bound(scene, format, path);
+        let color_bound = if scene.is_lit() {
+            // Lit pixels are shaded in the format's arithmetic on either
+            // path: the per-pixel path's roundings apply.
+            let camera = scene.camera();
+            let view = View::new(camera);
+            let moved = InputRounding::new(scene, format);
+            let moved3 = |v: Vec3<f64>| moved.of_vector(v);
+            let shading = Rounding::new(format);
+            let (shading_ray, _) = ray_error(&shading, &view, camera, format, moved3);
+            color_error(
+                scene,
+                format,
+                &shading,
+                &view,
+                shading_ray,
+                |x| moved.of(x),
+                moved3,
+            )
+        } else {
+            0.0
+        };
+        Self {
+            format,
+            refusal,
+            silhouette_bound,
+            path,
+            color_bound: if color_bound.is_nan() {
+                f64::INFINITY
+            } else {
+                color_bound
+            },
+        }
+    }
+
+    /// [`Analysis::silhouette_bound`] of `scene` in `format` on `path`,
+    /// alone: what the per-pixel renderer needs for its footprints.
+    // Out of line: the analysis and the per-pixel renderer both ask it,
+    // and one copy is most of the analysis' flash on a microcontroller.
+    #[inline(never)]
+    pub(crate) fn silhouette_bound<T: Real, const N: usize, const L: usize>(
+        scene: &Scene<T, N, L>,
+        format: Format,
+        path: RenderPath,
+    ) -> f64 {
         let camera = scene.camera();
         let view = View::new(camera);
         let rd = match path {
@@ -308,18 +386,9 @@ impl Analysis {
             RenderPath::PerPixel { .. } => Rounding::new(format),
         };
         let w = rd.w;
-        // The rounding of an input into the format, exactly: a scene whose
-        // values are representable (the lecture camera) pays nothing.
-        let moved = |x: f64| {
-            if input_rounding {
-                libm::fabs(format.round(x) - x)
-            } else {
-                0.0
-            }
-        };
-        let moved3 = |v: Vec3<f64>| {
-            libm::sqrt(moved(v.x) * moved(v.x) + moved(v.y) * moved(v.y) + moved(v.z) * moved(v.z))
-        };
+        let rounding = InputRounding::new(scene, format);
+        let moved = |x: f64| rounding.of(x);
+        let moved3 = |v: Vec3<f64>| rounding.of_vector(v);
         let sqrt3 = libm::sqrt(3.0);
 
         let eye_rounding = moved3(view.eye);
@@ -376,29 +445,10 @@ impl Analysis {
             }
         }
         let silhouette_bound = SAFETY * (ray_angle + worst) / view.pixel_angle;
-        let color_bound = if scene.is_lit() {
-            // Lit pixels are shaded in the format's arithmetic on either
-            // path: the per-pixel path's roundings apply.
-            let shading = Rounding::new(format);
-            let (shading_ray, _) = ray_error(&shading, &view, camera, format, moved3);
-            color_error(scene, format, &shading, &view, shading_ray, moved, moved3)
+        if silhouette_bound.is_nan() {
+            f64::INFINITY
         } else {
-            0.0
-        };
-        Self {
-            format,
-            refusal,
-            silhouette_bound: if silhouette_bound.is_nan() {
-                f64::INFINITY
-            } else {
-                silhouette_bound
-            },
-            path,
-            color_bound: if color_bound.is_nan() {
-                f64::INFINITY
-            } else {
-                color_bound
-            },
+            silhouette_bound
         }
     }
 

@@ -212,14 +212,7 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
         }
         let path = match Spans::for_scene(scene, S::FORMAT) {
             Ok(spans) => Path::Spans(spans),
-            Err(reason) => {
-                // The format's hit test errs only within the analysis'
-                // silhouette bound of a silhouette: beyond it, a sphere's
-                // footprint can skip the test ([`per_pixel::Footprint`]).
-                let path = RenderPath::PerPixel { reason };
-                let bound = crate::Analysis::on_path(scene, S::FORMAT, path).silhouette_bound;
-                Path::PerPixel(PerPixel::new(scene, Some(bound)), reason)
-            }
+            Err(reason) => Self::per_pixel(scene, reason),
         };
         Self {
             size: scene.camera().size(),
@@ -230,6 +223,20 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
             path,
             lighting: Lighting::new(scene),
         }
+    }
+
+    /// The per-pixel path of `scene`, which the span path refuses for
+    /// `reason`. The format's hit test errs only within the analysis'
+    /// silhouette bound of a silhouette: beyond it, a sphere's footprint
+    /// skips the test ([`per_pixel::Footprint`]). Out of line, so that the
+    /// analysis' stack is not part of a span-path renderer's setup.
+    #[inline(never)]
+    fn per_pixel(scene: &Scene<S, N, L>, reason: SpanRefusal) -> Path<S, N> {
+        let path = RenderPath::PerPixel { reason };
+        let bound = crate::Analysis::silhouette_bound(scene, S::FORMAT, path);
+        let mut per_pixel = PerPixel::new(scene);
+        per_pixel.cull(scene, bound);
+        Path::PerPixel(per_pixel, reason)
     }
 
     /// Which path renders the pixels.

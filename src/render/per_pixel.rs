@@ -70,27 +70,32 @@ struct PreparedSphere<S> {
 /// a pixel pays for the spheres whose box holds it, not for the scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) struct Footprint {
-    top: u32,
-    bottom: u32,
-    left: u32,
-    right: u32,
+    // u16: a grid is at most `MAX_RESOLUTION` = 2^14 cells a side, and the
+    // renderer holds one footprint a sphere, twice in a lit scene.
+    top: u16,
+    bottom: u16,
+    left: u16,
+    right: u16,
 }
 
 impl Footprint {
     /// Every pixel of a grid of `size`: no culling.
-    const fn all(size: Size) -> Self {
+    fn all(size: Size) -> Self {
+        let cells = |n: u32| u16::try_from(n).unwrap_or(u16::MAX);
         Self {
             top: 0,
-            bottom: size.height,
+            bottom: cells(size.height),
             left: 0,
-            right: size.width,
+            right: cells(size.width),
         }
     }
 
     /// Whether the pixel (`row`, `col`) lies inside.
     #[inline]
     fn contains(&self, row: u32, col: u32) -> bool {
-        self.top <= row && row < self.bottom && self.left <= col && col < self.right
+        let (top, bottom) = (u32::from(self.top), u32::from(self.bottom));
+        let (left, right) = (u32::from(self.left), u32::from(self.right));
+        top <= row && row < bottom && left <= col && col < right
     }
 
     /// The footprint of the sphere at `center` of radius `radius`, seen
@@ -111,6 +116,9 @@ impl Footprint {
     /// scaled to magnitude 1, so no square overflows f64 at any range.
     /// The box's sides are the roots of the discriminants of `Q` in `y`
     /// (for the columns) and in `x` (for the rows).
+    // Out of line: its f64 temporaries stay off the stack of the caller,
+    // which holds the renderer being built (a lit setup on a 16 KiB part).
+    #[inline(never)]
     fn of_sphere(
         size: Size,
         eye: Vec3<f64>,
@@ -168,7 +176,7 @@ impl Footprint {
         };
         let (x_mid, x_half) = extent(qy, qx, qyy, q0);
         let (y_mid, y_half) = extent(qx, qy, qxx, q0);
-        let span = |mid: f64, half: f64, cells: u32| -> Option<(u32, u32)> {
+        let span = |mid: f64, half: f64, cells: u32| -> Option<(u16, u16)> {
             // Slack for the rounding of this f64 computation, which the
             // guards above keep to relative errors far below 1e-6.
             let half = half * (1.0 + 1e-6) + 1e-6 * libm::fabs(mid);
@@ -182,8 +190,9 @@ impl Footprint {
             }
             let first = first.clamp(0.0, cells_f);
             let end = (last + 1.0).clamp(first, cells_f);
-            // Both in [0, cells], cells ≤ u32::MAX: the casts are exact.
-            Some((first as u32, end as u32))
+            // Whole numbers in [0, cells], cells ≤ MAX_RESOLUTION < 2^16:
+            // the casts are exact.
+            Some((first as u16, end as u16))
         };
         match (
             span(x_mid, x_half, size.width),
@@ -237,10 +246,9 @@ pub(crate) fn fit_shift(magnitude: f64, work_exp: i32) -> i32 {
 }
 
 impl<S: Real, const N: usize> PerPixel<S, N> {
-    /// Prepares `scene`'s spheres; with `margin` (the analysis'
-    /// silhouette bound of the scene in its own format, in pixels), each
-    /// with its [`Footprint`], else with every pixel.
-    pub(super) fn new<const L: usize>(scene: &Scene<S, N, L>, margin: Option<f64>) -> Self {
+    /// Prepares `scene`'s spheres, each with every pixel as its footprint
+    /// until [`PerPixel::cull`].
+    pub(super) fn new<const L: usize>(scene: &Scene<S, N, L>) -> Self {
         let camera = scene.camera();
         let size = camera.size();
         let eye = camera.eye();
@@ -258,23 +266,11 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
             let center = sphere.center();
             let extent = center.to_f64().minus(e).length() + sphere.radius().to_f64();
             let exp = fit_shift(extent, S::WORK_EXP);
-            let footprint = match margin {
-                // One pixel more than the bound: the box's own rounding.
-                Some(bound) => Footprint::of_sphere(
-                    size,
-                    e,
-                    [tl, tr, bl].map(Vec3::to_f64),
-                    center.to_f64(),
-                    sphere.radius().to_f64(),
-                    bound + 1.0,
-                ),
-                None => Footprint::all(size),
-            };
             let prepared = PreparedSphere {
                 offset: center.saturating_scaled_diff(eye, exp),
                 radius: sphere.radius().saturating_scale_down(exp),
                 exp,
-                footprint,
+                footprint: Footprint::all(size),
             };
             // Same capacity as the scene: this push cannot fail.
             let _ = spheres.push(prepared);
@@ -284,6 +280,29 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
             across: tr.saturating_scaled_diff(tl, view_exp),
             down: bl.saturating_scaled_diff(tl, view_exp),
             spheres,
+        }
+    }
+
+    /// Gives each sphere of `scene` (the one this was prepared from) its
+    /// [`Footprint`] for `bound`, the analysis' silhouette bound of the
+    /// scene in its own format, in pixels. A pass of its own, after
+    /// [`PerPixel::new`], so that its f64 work is never on the stack with
+    /// the spheres being prepared.
+    #[inline(never)]
+    pub(super) fn cull<const L: usize>(&mut self, scene: &Scene<S, N, L>, bound: f64) {
+        let camera = scene.camera();
+        let eye = camera.eye().to_f64();
+        let [tl, tr, _, bl] = camera.view_plane().map(Vec3::to_f64);
+        for (prepared, sphere) in self.spheres.iter_mut().zip(scene.spheres()) {
+            prepared.footprint = Footprint::of_sphere(
+                camera.size(),
+                eye,
+                [tl, tr, bl],
+                sphere.center().to_f64(),
+                sphere.radius().to_f64(),
+                // One pixel more than the bound: the box's own rounding.
+                bound + 1.0,
+            );
         }
     }
 
@@ -557,7 +576,7 @@ mod tests {
         let Some(culled) = culled(&scene) else {
             return (0, 0);
         };
-        let full = PerPixel::new(&scene, None);
+        let full = PerPixel::new(&scene);
         let size = scene.camera().size();
         let mut tests = (0, 0);
         for row in 0..size.height {

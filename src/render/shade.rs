@@ -119,7 +119,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             return lighting;
         }
         // The normal's geometry only: no pixel is traced with it.
-        let eye = PerPixel::new(scene, None);
+        let eye = PerPixel::new(scene);
         let w = pow2_f64(S::WORK_EXP);
         let spheres = scene.spheres();
         let ia = scene.ambient();
