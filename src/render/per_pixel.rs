@@ -188,8 +188,9 @@ impl Footprint {
             if !(first.is_finite() && last.is_finite()) {
                 return None;
             }
-            let first = first.clamp(0.0, cells_f);
-            let end = (last + 1.0).clamp(first, cells_f);
+            // `max`/`min`, not `clamp`, which asserts its bounds' order.
+            let first = first.max(0.0).min(cells_f);
+            let end = (last + 1.0).max(first).min(cells_f);
             // Whole numbers in [0, cells], cells ≤ MAX_RESOLUTION < 2^16:
             // the casts are exact.
             Some((first as u16, end as u16))
