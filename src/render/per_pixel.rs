@@ -116,8 +116,8 @@ impl Footprint {
     /// scaled to magnitude 1, so no square overflows f64 at any range.
     /// The box's sides are the roots of the discriminants of `Q` in `y`
     /// (for the columns) and in `x` (for the rows).
-    // Out of line: its f64 temporaries stay off the stack of the caller,
-    // which holds the renderer being built (a lit setup on a 16 KiB part).
+    // Out of line: its f64 temporaries stay off the stack of the setup
+    // that calls it (a lit setup on a 16 KiB part has little to spare).
     #[inline(never)]
     fn of_sphere(
         size: Size,
