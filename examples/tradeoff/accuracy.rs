@@ -62,15 +62,18 @@ impl ReferenceImage {
                 }
             }
         }
-        let silhouette = edges(width, height, |i| index.get(i).copied().flatten());
+        // The reference's own definitions, so that the report's marks and
+        // the tests' (`tests/lights.rs`) are one rule.
+        let every_pixel = |mark: &dyn Fn(u32, u32) -> bool| -> Vec<bool> {
+            (0..height)
+                .flat_map(|row| (0..width).map(move |col| (row, col)))
+                .map(|(row, col)| mark(row, col))
+                .collect()
+        };
+        let silhouette = every_pixel(&|row, col| reference.is_silhouette(row, col));
         let (edge, lit_values) = if lit {
             // A sphere and the lights it sees: a change of either is an edge.
-            let key = |i: usize| {
-                let sphere = index.get(i).copied().flatten();
-                let mask = lighting.get(i).copied().flatten().map(|(mask, _)| mask);
-                (sphere, mask)
-            };
-            let edge = edges(width, height, key);
+            let edge = every_pixel(&|row, col| reference.is_edge(row, col));
             let values = lighting
                 .iter()
                 .zip(&edge)
@@ -197,26 +200,6 @@ pub fn lit_error(
         }
     }
     (error.pixels > 0).then_some(error)
-}
-
-/// Per pixel of a `width × height` frame, row-major: whether one of its
-/// eight neighbours inside the frame has another `key`.
-fn edges<K: PartialEq>(width: u32, height: u32, key: impl Fn(usize) -> K) -> Vec<bool> {
-    let (w, h) = (i64::from(width), i64::from(height));
-    let mut out = Vec::with_capacity((width * height) as usize);
-    for row in 0..h {
-        for col in 0..w {
-            let here = key((row * w + col) as usize);
-            let edge = (-1..=1)
-                .flat_map(|dr| (-1..=1).map(move |dc| (dr, dc)))
-                .filter(|&d| d != (0, 0))
-                .map(|(dr, dc)| (row + dr, col + dc))
-                .filter(|&(r, c)| r >= 0 && c >= 0 && r < h && c < w)
-                .any(|(r, c)| key((r * w + c) as usize) != here);
-            out.push(edge);
-        }
-    }
-    out
 }
 
 /// A format's accuracy: the metrics from `fixray::Comparison`, the marks
@@ -351,15 +334,5 @@ mod tests {
         assert_eq!((e.max_channel_error, e.max_excess), (0, 0.0));
         assert_eq!(lit_error(&[None, None], [Rgb888::BLACK; 2]), None);
         assert_eq!(lit_error(&[], [Rgb888::BLACK]), None);
-    }
-
-    #[test]
-    fn edges_compare_the_eight_neighbours_inside() {
-        // 3×2, one odd pixel in the top-left corner: it and its three
-        // neighbours are edges, the far column is not.
-        let keys = [1, 0, 0, 0, 0, 0];
-        let e = edges(3, 2, |i| keys[i]);
-        assert_eq!(e, [true, true, false, true, true, false]);
-        assert_eq!(edges(2, 1, |_| 7), [false, false]);
     }
 }
