@@ -44,7 +44,7 @@ LIT_BASELINES=(lit_f32 lit_f64)
 # how far the `auto` build is from that. Each budget can be overridden from
 # the environment, e.g. BUDGET_RENDER_RAM=800 to see the check fail.
 BUDGET_RENDER_RAM=${BUDGET_RENDER_RAM:-3700}
-BUDGET_PEAK_RAM=${BUDGET_PEAK_RAM:-4400}
+BUDGET_PEAK_RAM=${BUDGET_PEAK_RAM:-4000}
 BUDGET_FLASH=${BUDGET_FLASH:-88000}
 # Issue 10's targets for the `auto` bench firmware, reported, not enforced.
 TARGET_FLASH=32768

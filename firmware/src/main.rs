@@ -51,6 +51,9 @@ enum Failure {
     Refused(SceneError),
     /// The hashing target saw a pixel out of row-major order.
     Order(OutOfOrder),
+    /// The measured setup left no renderer (its closure always runs, so
+    /// this is never reported).
+    NoSetup,
 }
 
 /// What a render produced.
@@ -187,12 +190,17 @@ fn main() -> ! {
 /// the frame renders.
 #[inline(never)]
 fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> {
-    let (prepared, setup) = counter.measure(|| prepare(&BENCH));
+    // Written in place by the measured closure: returned through
+    // `measure`'s tuple, the renderer would be copied twice on this stack
+    // (6.7 KB of it for the lit i32f32 build, on a 16 KiB part).
+    let mut prepared = None;
+    let ((), setup) = counter.measure(|| prepared = Some(prepare(&BENCH)));
     let setup_stack = painted.peak();
     // Borrowed, not moved: a move would copy the renderer on the stack.
     let (renderer, bounds) = match &prepared {
-        Ok((renderer, bound)) => (renderer, *bound),
-        Err(failure) => return Err(*failure),
+        Some(Ok((renderer, bound))) => (renderer, *bound),
+        Some(Err(failure)) => return Err(*failure),
+        None => return Err(Failure::NoSetup),
     };
     // Paint again: the draw's own peak, the prepared renderer held here.
     let repainted = stack::paint();
@@ -403,6 +411,7 @@ fn report_failure(failure: &Failure) {
         Failure::Scene(_) => "error: the bench scene does not convert to ",
         Failure::Refused(_) => "error: the analysis refuses ",
         Failure::Order(_) => "error: pixels out of row-major order in ",
+        Failure::NoSetup => "error: no setup ran for ",
     };
     line.str(what).str(FORMAT_NAME);
     match failure {
@@ -417,6 +426,7 @@ fn report_failure(failure: &Failure) {
                 .dec(e.at.y.max(0) as u64)
                 .str(")");
         }
+        Failure::NoSetup => {}
     }
     line.print();
 }
