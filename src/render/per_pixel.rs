@@ -154,7 +154,7 @@ impl Footprint {
                 s2 * libm::fabs(u.dot(v)) + libm::fabs(pu.dot(pv)),
             )
         };
-        let ((qxx, size_xx), (qyy, size_yy)) = (term(a, a, pa, pa), term(b, b, pb, pb));
+        let ((qxx, magnitude_xx), (qyy, magnitude_yy)) = (term(a, a, pa, pa), term(b, b, pb, pb));
         let (qxy, _) = term(a, b, pa, pb);
         let ((qx, _), (qy, _), (q0, _)) =
             (term(o, a, po, pa), term(o, b, po, pb), term(o, o, po, po));
@@ -162,8 +162,8 @@ impl Footprint {
         // Near a parabola (a coefficient or the determinant small against
         // its terms) rounding could move the sides by much: every pixel.
         let det = qxx * qyy - qxy * qxy;
-        let clear = |q: f64, size: f64| q < -1e-6 * size;
-        if !(clear(qxx, size_xx) && clear(qyy, size_yy) && det > 1e-3 * qxx * qyy) {
+        let clear = |q: f64, magnitude: f64| q < -1e-6 * magnitude;
+        if !(clear(qxx, magnitude_xx) && clear(qyy, magnitude_yy) && det > 1e-3 * qxx * qyy) {
             return all;
         }
         // The extent in one coordinate: where the discriminant of Q in the
