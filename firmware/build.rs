@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use std::fs;
 use std::path::PathBuf;
 
-use fixray::{Format, Scene, auto_format};
+use fixray::{Analysis, Format, FormatVisitor, Real, RenderPath, Scene, auto_format, with_format};
 
 /// Sphere capacity of the firmware's scene: the RAM budget is stated for
 /// eight spheres.
@@ -85,6 +85,8 @@ fn main() -> Result<(), String> {
     }
 
     let format = selected_format(&scene)?;
+    let analysis = with_format(format, BuildAnalysis(&scene))?;
+    check_build_path(&analysis, scene_file)?;
     let mut code = String::new();
     let w = |code: &mut String, s: String| code.push_str(&s);
     w(
@@ -122,10 +124,63 @@ fn main() -> Result<(), String> {
              /// The scene file compiled in.\npub const SCENE_FILE: &str = \"{scene_file}\";\n"
         ),
     );
+    bounds_constant(&mut code, &analysis);
     scene_constant(&mut code, "BENCH", scene_file, &scene);
     animation_constant(&mut code, &scene);
     fs::write(out.join("bench_scene.rs"), code).map_err(|e| e.to_string())?;
     write_oled_scene(&manifest, &out)
+}
+
+/// The analysis the firmware would make of the bench scene at run time,
+/// made here instead (its scene and format are fixed at build time): the
+/// scene converted into the format as the firmware converts it
+/// (`Scene::to_format` is `SceneData::to_scene`'s conversion), analysed in
+/// that format. A refusal is the build's error.
+struct BuildAnalysis<'a, const N: usize, const L: usize>(&'a Scene<f64, N, L>);
+
+impl<const N: usize, const L: usize> FormatVisitor for BuildAnalysis<'_, N, L> {
+    type Output = Result<Analysis, String>;
+
+    fn visit<S: Real>(self) -> Self::Output {
+        let converted = self
+            .0
+            .to_format::<S, CAPACITY>()
+            .map_err(|e| format!("the bench scene does not convert to {}: {e}", S::FORMAT))?;
+        let analysis = Analysis::new(&converted, S::FORMAT);
+        match analysis.refusal {
+            Some(refusal) => Err(format!("the analysis refuses {}: {refusal}", S::FORMAT)),
+            None => Ok(analysis),
+        }
+    }
+}
+
+/// Without the feature `per-pixel` the firmware links only the span path
+/// (`Renderer::try_spans`): the build fails, naming the reason, if that
+/// path refuses the scene in the format, rather than the firmware at run
+/// time.
+fn check_build_path(analysis: &Analysis, scene_file: &str) -> Result<(), String> {
+    let per_pixel = env::var_os("CARGO_FEATURE_PER_PIXEL").is_some();
+    match analysis.path {
+        RenderPath::PerPixel { reason } if !per_pixel => Err(format!(
+            "the span path refuses {scene_file} in {} ({reason}): enable the feature `per-pixel`",
+            analysis.format
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Appends `BUILD_BOUNDS`: the build's analysis' silhouette and colour
+/// bounds in millionths (`as` saturates: an unbounded one prints as
+/// `u64::MAX`).
+fn bounds_constant(code: &mut String, analysis: &Analysis) {
+    let _ = writeln!(
+        code,
+        "/// The bench scene's bounds in [`Num`]'s format, analysed by build.rs, in millionths:
+         /// silhouette (pixels) and colour (channel levels of lit pixels).
+         pub const BUILD_BOUNDS: [u64; 2] = [{}, {}];",
+        (analysis.silhouette_bound * 1e6) as u64,
+        (analysis.color_bound * 1e6) as u64
+    );
 }
 
 /// The baseline feature enabled, if any.

@@ -91,7 +91,9 @@
 use crate::error::SceneError;
 use crate::format::Format;
 use crate::real::{Real, pow2_f64};
-use crate::render::{RenderPath, Renderer, fit_shift, light_reach};
+#[cfg(feature = "per-pixel")]
+use crate::render::Renderer;
+use crate::render::{RenderPath, fit_shift, light_reach};
 use crate::scene::Scene;
 use crate::span::Spans;
 use crate::vector::Vec3;
@@ -641,12 +643,14 @@ fn color_error<T: Real, const N: usize, const L: usize>(
 /// display.assert_pattern(&["KKKK", "KRRK", "KRRK", "KKKK"]);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
+#[cfg(feature = "per-pixel")]
 #[derive(Debug, Clone)]
 pub struct Prepared<S, const N: usize, const L: usize = 0> {
     analysis: Analysis,
     renderer: Renderer<S, N, L>,
 }
 
+#[cfg(feature = "per-pixel")]
 impl<S: Real, const N: usize, const L: usize> Prepared<S, N, L> {
     /// Converts `scene` into `S` ([`Scene::to_format`]), prepares its
     /// renderer ([`Renderer::new`], which decides the path and builds the

@@ -79,8 +79,10 @@ mod sphere;
 mod validate;
 mod vector;
 
+#[cfg(feature = "per-pixel")]
+pub use analysis::Prepared;
 pub use analysis::{
-    Analysis, CANDIDATE_FORMATS, Prepared, auto_format, auto_format_with, smallest_accepting_format,
+    Analysis, CANDIDATE_FORMATS, auto_format, auto_format_with, smallest_accepting_format,
 };
 pub use camera::{Camera, MAX_RESOLUTION};
 pub use checksum::FrameChecksum;

@@ -53,7 +53,10 @@ fn render(tally: &Tally) -> Option<()> {
         .into_buffered_graphics_mode();
     display.init().ok()?;
     let scene = OLED.to_scene::<I16F16, 8, 0>().ok()?;
-    Renderer::new(&scene).draw_dithered(&mut display).ok()?;
+    Renderer::try_spans(&scene)
+        .ok()?
+        .draw_dithered(&mut display)
+        .ok()?;
     display.flush().ok()
 }
 

@@ -43,7 +43,7 @@ fn render(tally: &Tally) -> Option<()> {
         .ok()?;
     let scene = BENCH.to_scene::<I16F16, 8, 0>().ok()?;
     // Streams 128×128 Rgb565 pixels into the panel's window: no frame buffer.
-    Renderer::new(&scene).draw(&mut display).ok()
+    Renderer::try_spans(&scene).ok()?.draw(&mut display).ok()
 }
 
 #[panic_handler]

@@ -27,12 +27,16 @@ use cortex_m_rt::exception;
 #[cfg(not(feature = "frame-only"))]
 use cortex_m_semihosting::debug;
 use embedded_graphics_core::geometry::Size;
-use fixray::{Analysis, Real, Renderer, Scene, SceneError};
+#[cfg(not(feature = "per-pixel"))]
+use fixray::SpanRefusal;
+#[cfg(feature = "animated")]
+use fixray::{Analysis, Real};
+use fixray::{Renderer, Scene, SceneError};
 use fixray_firmware::hash::{HashTarget, OutOfOrder};
 #[cfg(not(feature = "frame-only"))]
 use fixray_firmware::icount::{self, Counter};
 use fixray_firmware::report::Line;
-use fixray_firmware::{BENCH, CAPACITY, FORMAT_NAME, LIGHTS, Num, SceneData};
+use fixray_firmware::{BENCH, BUILD_BOUNDS, CAPACITY, FORMAT_NAME, LIGHTS, Num, SceneData};
 #[cfg(not(feature = "frame-only"))]
 use fixray_firmware::{CORE_CLOCK_HZ, MACHINE, SCENE_FILE, stack};
 
@@ -47,12 +51,20 @@ const CALIBRATION_ITERATIONS: [u32; 2] = [12_345, 1_000_000];
 enum Failure {
     /// The scene does not convert to, or validate in, the format.
     Scene(SceneError),
-    /// The analysis refuses the format for this scene.
+    /// The analysis refuses the format for this scene (the animated
+    /// bench's; the bench's own refusal fails the build).
+    #[cfg(feature = "animated")]
     Refused(SceneError),
+    /// The span path refuses the scene, in a build that links no other
+    /// (build.rs refuses to build the bench so; the animated bench's
+    /// moving spheres could still hit it).
+    #[cfg(not(feature = "per-pixel"))]
+    NotOnSpans(SpanRefusal),
     /// The hashing target saw a pixel out of row-major order.
     Order(OutOfOrder),
     /// The measured setup left no renderer (its closure always runs, so
     /// this is never reported).
+    #[cfg(not(feature = "frame-only"))]
     NoSetup,
 }
 
@@ -65,7 +77,8 @@ struct Frame {
 }
 
 /// The analysis' bounds, in millionths (`as` saturates and maps NaN to 0:
-/// a huge bound prints as u64::MAX).
+/// a huge bound prints as u64::MAX): the build's for the bench
+/// ([`BUILT`]), the run's for the animated bench.
 #[derive(Clone, Copy)]
 // A frame-only build computes them (the setup a user pays) but prints none.
 #[cfg_attr(feature = "frame-only", allow(dead_code))]
@@ -76,6 +89,13 @@ struct Bounds {
     /// for an unlit scene).
     color: u64,
 }
+
+/// The bench's bounds: its scene and format are fixed at build time, so
+/// build.rs analysed it there (and fails the build on a refusal).
+const BUILT: Bounds = Bounds {
+    silhouette: BUILD_BOUNDS[0],
+    color: BUILD_BOUNDS[1],
+};
 
 #[cfg(not(feature = "frame-only"))]
 #[exception]
@@ -89,7 +109,8 @@ struct Measured {
     frame: Frame,
     /// Instructions of the draw (every pixel).
     instructions: u64,
-    /// Instructions of validation, analysis and preparation.
+    /// Instructions of validation and preparation (the analysis ran at
+    /// build time).
     setup: u64,
     /// Peak stack bytes, from the top of the stack, during setup and
     /// during the draw.
@@ -133,7 +154,7 @@ fn main() -> ! {
 fn frame() -> Result<(u32, u32), Failure> {
     #[cfg(not(baseline))]
     {
-        let (renderer, _) = prepare(&BENCH)?;
+        let (renderer, _) = prepare_bench()?;
         draw(&renderer)
     }
     #[cfg(baseline)]
@@ -194,7 +215,7 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
     // `measure`'s tuple, the renderer would be copied twice on this stack
     // (6.7 KB of it for the lit i32f32 build, on a 16 KiB part).
     let mut prepared = None;
-    let ((), setup) = counter.measure(|| prepared = Some(prepare(&BENCH)));
+    let ((), setup) = counter.measure(|| prepared = Some(prepare_bench()));
     let setup_stack = painted.peak();
     // Borrowed, not moved: a move would copy the renderer on the stack.
     let (renderer, bounds) = match &prepared {
@@ -234,14 +255,24 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
     })
 }
 
-/// Scene validation, analysis and preparation: everything before the
-/// pixels. Each step is a function of its own, so that their temporaries
-/// share stack rather than add up.
+/// The bench's setup, everything before the pixels: validation and
+/// preparation. Its analysis ran at build time ([`BUILT`]), since nothing
+/// at run time changes the scene or the format. Each step is a function of
+/// its own, so that their temporaries share stack rather than add up.
+#[inline(never)]
+fn prepare_bench() -> Result<(Renderer<Num, CAPACITY, LIGHTS>, Bounds), Failure> {
+    let scene = validate(&BENCH)?;
+    Ok((prepare_renderer(&scene)?, BUILT))
+}
+
+/// A changing scene's setup (the animated bench's steps): validation,
+/// analysis and preparation, all at run time.
+#[cfg(feature = "animated")]
 #[inline(never)]
 fn prepare(data: &SceneData) -> Result<(Renderer<Num, CAPACITY, LIGHTS>, Bounds), Failure> {
     let scene = validate(data)?;
     let bound = analyse(&scene)?;
-    Ok((prepare_renderer(&scene), bound))
+    Ok((prepare_renderer(&scene)?, bound))
 }
 
 /// The bench scene in the render's format, validated (with room for the
@@ -254,6 +285,7 @@ fn validate(data: &SceneData) -> Result<Scene<Num, CAPACITY, LIGHTS>, Failure> {
 
 /// The analysis: refuses a format the scene does not fit, else gives its
 /// silhouette and colour bounds.
+#[cfg(feature = "animated")]
 #[inline(never)]
 fn analyse(scene: &Scene<Num, CAPACITY, LIGHTS>) -> Result<Bounds, Failure> {
     let analysis = Analysis::new(scene, Num::FORMAT);
@@ -266,10 +298,17 @@ fn analyse(scene: &Scene<Num, CAPACITY, LIGHTS>) -> Result<Bounds, Failure> {
     }
 }
 
-/// The eye-relative, rescaled scene.
+/// The eye-relative, rescaled scene, on the span path (a build without
+/// the feature `per-pixel` links no other) or on the path the library
+/// picks.
 #[inline(never)]
-fn prepare_renderer(scene: &Scene<Num, CAPACITY, LIGHTS>) -> Renderer<Num, CAPACITY, LIGHTS> {
-    Renderer::new(scene)
+fn prepare_renderer(
+    scene: &Scene<Num, CAPACITY, LIGHTS>,
+) -> Result<Renderer<Num, CAPACITY, LIGHTS>, Failure> {
+    #[cfg(not(feature = "per-pixel"))]
+    return Renderer::try_spans(scene).map_err(Failure::NotOnSpans);
+    #[cfg(feature = "per-pixel")]
+    Ok(Renderer::new(scene))
 }
 
 /// The render: every pixel, streamed to the hash.
@@ -407,28 +446,49 @@ fn report(m: &Measured, calibration: [u64; 2]) {
 #[inline(never)]
 fn report_failure(failure: &Failure) {
     let mut line = Line::new();
-    let what = match failure {
-        Failure::Scene(_) => "error: the bench scene does not convert to ",
-        Failure::Refused(_) => "error: the analysis refuses ",
-        Failure::Order(_) => "error: pixels out of row-major order in ",
-        Failure::NoSetup => "error: no setup ran for ",
+    let (what, kind) = match failure {
+        Failure::Scene(e) => (
+            "error: the bench scene does not convert to ",
+            Some(error_kind(e)),
+        ),
+        #[cfg(feature = "animated")]
+        Failure::Refused(e) => ("error: the analysis refuses ", Some(error_kind(e))),
+        #[cfg(not(feature = "per-pixel"))]
+        Failure::NotOnSpans(reason) => (
+            "error: the span path refuses the scene in ",
+            Some(refusal_kind(reason)),
+        ),
+        Failure::Order(_) => ("error: pixels out of row-major order in ", None),
+        #[cfg(not(feature = "frame-only"))]
+        Failure::NoSetup => ("error: no setup ran for ", None),
     };
     line.str(what).str(FORMAT_NAME);
-    match failure {
-        Failure::Scene(e) | Failure::Refused(e) => {
-            line.str(": ").str(error_kind(e));
-        }
-        Failure::Order(e) => {
-            // Coordinates of a frame of at most 16384² are non-negative.
-            line.str(": pixel (")
-                .dec(e.at.x.max(0) as u64)
-                .str(", ")
-                .dec(e.at.y.max(0) as u64)
-                .str(")");
-        }
-        Failure::NoSetup => {}
+    if let Some(kind) = kind {
+        line.str(": ").str(kind);
+    }
+    if let Failure::Order(e) = failure {
+        // Coordinates of a frame of at most 16384² are non-negative.
+        line.str(": pixel (")
+            .dec(e.at.x.max(0) as u64)
+            .str(", ")
+            .dec(e.at.y.max(0) as u64)
+            .str(")");
     }
     line.print();
+}
+
+/// Why the span path refuses a scene, in a few words (the library's
+/// `Display` writes through `core::fmt`, which the firmware keeps out).
+#[cfg(not(feature = "per-pixel"))]
+fn refusal_kind(reason: &SpanRefusal) -> &'static str {
+    match reason {
+        SpanRefusal::NotNarrowFixedPoint => "not fixed point of at most 32 bits",
+        SpanRefusal::OffGrid => "a value is off the format's grid",
+        SpanRefusal::EyeInSphere { .. } => "the eye is on or inside a sphere",
+        SpanRefusal::ProductsTooLarge => "the exact products could overflow",
+        SpanRefusal::EmptyGrid => "the grid is empty",
+        SpanRefusal::CapacityExceeded => "too many spheres",
+    }
 }
 
 /// The kind of a scene error. The library's `Display` gives the field and

@@ -144,10 +144,7 @@ fn main() -> ! {
 ))]
 #[inline(never)]
 fn frame(display: &mut Display) -> Result<(), &'static str> {
-    let scene = OLED
-        .to_scene::<OledNum, CAPACITY, 0>()
-        .map_err(scene_error)?;
-    let Ok(()) = Renderer::new(&scene).draw(display);
+    let Ok(()) = renderer()?.draw(display);
     Ok(())
 }
 
@@ -203,10 +200,7 @@ type Display = Ssd0323<fixray_firmware::lm3s6965::Ssi0, fixray_firmware::lm3s696
 #[cfg(not(any(feature = "textbook_f32", feature = "frame-only")))]
 #[inline(never)]
 fn draw(counter: &Counter, display: &mut Display) -> Result<u64, &'static str> {
-    let scene = OLED
-        .to_scene::<OledNum, CAPACITY, 0>()
-        .map_err(scene_error)?;
-    let renderer = Renderer::new(&scene);
+    let renderer = renderer()?;
     let (drawn, instructions) = counter.measure(|| renderer.draw(display));
     let Ok(()) = drawn;
     Ok(instructions)
@@ -225,6 +219,16 @@ fn draw(counter: &Counter, display: &mut Display) -> Result<u64, &'static str> {
 
 /// The kind of scene error, without `core::fmt`'s float code.
 #[cfg(not(feature = "blank-frame"))]
+/// The setup: scenes/oled.toml validated in [`OledNum`] and prepared on
+/// the span path, the only one this firmware links.
+#[cfg(not(any(feature = "textbook_f32", feature = "blank-frame")))]
+fn renderer() -> Result<Renderer<OledNum, CAPACITY, 0>, &'static str> {
+    let scene = OLED
+        .to_scene::<OledNum, CAPACITY, 0>()
+        .map_err(scene_error)?;
+    Renderer::try_spans(&scene).map_err(|_| "the span path refuses scenes/oled.toml in the format")
+}
+
 fn scene_error(e: fixray::SceneError) -> &'static str {
     match e {
         fixray::SceneError::DoesNotFit { .. } => "a scene value does not fit the format",

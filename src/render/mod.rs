@@ -24,6 +24,9 @@ use crate::real::Real;
 use crate::scene::Scene;
 use crate::span::{SpanRefusal, Spans};
 
+// Without the feature `per-pixel`, lit scenes still use its rays for the
+// normal at a hit (`shade`), but nothing traces or culls with it.
+#[cfg_attr(not(feature = "per-pixel"), allow(dead_code))]
 mod per_pixel;
 mod shade;
 mod spans;
@@ -198,22 +201,77 @@ pub enum RenderPath {
 #[derive(Debug, Clone)]
 enum Path<S, const N: usize> {
     Spans(Spans<N>),
-    PerPixel(PerPixel<S, N>, SpanRefusal),
+    // Without the feature `per-pixel`, never made (see `PerPixelBuilt`).
+    #[cfg_attr(not(feature = "per-pixel"), allow(dead_code))]
+    PerPixel(PerPixel<S, N>, SpanRefusal, PerPixelBuilt),
+}
+
+/// What the per-pixel variants ([`Path`], [`Colors`]) hold besides their
+/// state: nothing with the feature `per-pixel`, and without it a field
+/// with no values, so that no such variant can exist. Each arm on one
+/// starts with [`PerPixelBuilt::reached`], which tells the compiler so: it
+/// drops the arm, and links none of the path's code, with no `cfg` at
+/// each match.
+#[derive(Debug, Clone, Copy)]
+struct PerPixelBuilt(#[cfg(not(feature = "per-pixel"))] core::convert::Infallible);
+
+impl PerPixelBuilt {
+    /// Nothing with the feature `per-pixel`. Without it there is no value
+    /// to call it on, so a call is unreachable, and so is the code after
+    /// it (the compiler does not infer that from the variant alone).
+    #[inline(always)]
+    fn reached(&self) {
+        #[cfg(not(feature = "per-pixel"))]
+        match self.0 {}
+    }
 }
 
 impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
     /// Prepares `scene` for rendering, on the span path where it applies
-    /// ([`RenderPath`]), with its lights where it is lit.
+    /// ([`RenderPath`]), else on the per-pixel path, with its lights where
+    /// it is lit. Needs the feature `per-pixel` (a default one); without
+    /// it, [`Renderer::try_spans`] is the constructor.
+    #[cfg(feature = "per-pixel")]
     pub fn new(scene: &Scene<S, N, L>) -> Self {
+        let path = match Spans::for_scene(scene, S::FORMAT) {
+            Ok(spans) => Path::Spans(spans),
+            Err(reason) => Self::per_pixel(scene, reason),
+        };
+        Self::on_path(scene, path)
+    }
+
+    /// Prepares `scene` on the span path, or returns why that path refuses
+    /// it: the constructor of a build without the feature `per-pixel`,
+    /// which then links none of the per-pixel path (a firmware whose scene
+    /// and format are fixed at build time knows that the span path takes
+    /// them). Where it succeeds, the renderer is the one
+    /// [`Renderer::new`] makes.
+    ///
+    /// ```
+    /// use fixed::types::{I16F16, I32F32};
+    /// use fixray::{Camera, RenderPath, Renderer, Scene, SpanRefusal, Sphere, Vec3};
+    ///
+    /// let mut scene = Scene::<f64, 2>::new(Camera::lecture(4, 4)?, [1.0; 3], [0.0; 3])?;
+    /// scene.push(Sphere::new(Vec3::new(0.0, 0.0, 3.0), 2.0, [1.0, 0.0, 0.0])?)?;
+    /// let narrow = scene.to_format::<I16F16, 2>()?;
+    /// assert_eq!(Renderer::try_spans(&narrow)?.path(), RenderPath::Spans);
+    /// // 64-bit fixed point is beyond the span path's integers.
+    /// let wide = scene.to_format::<I32F32, 2>()?;
+    /// assert_eq!(Renderer::try_spans(&wide).err(), Some(SpanRefusal::NotNarrowFixedPoint));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn try_spans(scene: &Scene<S, N, L>) -> Result<Self, SpanRefusal> {
+        let spans = Spans::for_scene(scene, S::FORMAT)?;
+        Ok(Self::on_path(scene, Path::Spans(spans)))
+    }
+
+    /// The renderer of `scene` on `path`: its palette and its lights.
+    fn on_path(scene: &Scene<S, N, L>, path: Path<S, N>) -> Self {
         let mut colors = Vec::new();
         for sphere in scene.spheres() {
             // Same capacity as the scene: this push cannot fail.
             let _ = colors.push(shade(scene.ambient(), sphere.ambient()));
         }
-        let path = match Spans::for_scene(scene, S::FORMAT) {
-            Ok(spans) => Path::Spans(spans),
-            Err(reason) => Self::per_pixel(scene, reason),
-        };
         Self {
             size: scene.camera().size(),
             palette: Palette {
@@ -230,20 +288,21 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
     /// silhouette bound of a silhouette: beyond it, a sphere's footprint
     /// skips the test ([`per_pixel::Footprint`]). Out of line, so that the
     /// analysis' stack is not part of a span-path renderer's setup.
+    #[cfg(feature = "per-pixel")]
     #[inline(never)]
     fn per_pixel(scene: &Scene<S, N, L>, reason: SpanRefusal) -> Path<S, N> {
         let path = RenderPath::PerPixel { reason };
         let bound = crate::Analysis::silhouette_bound(scene, S::FORMAT, path);
         let mut per_pixel = PerPixel::new(scene);
         per_pixel.cull(scene, bound);
-        Path::PerPixel(per_pixel, reason)
+        Path::PerPixel(per_pixel, reason, PerPixelBuilt())
     }
 
     /// Which path renders the pixels.
     pub const fn path(&self) -> RenderPath {
         match self.path {
             Path::Spans(_) => RenderPath::Spans,
-            Path::PerPixel(_, reason) => RenderPath::PerPixel { reason },
+            Path::PerPixel(_, reason, _) => RenderPath::PerPixel { reason },
         }
     }
 
@@ -261,7 +320,10 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
         }
         match &self.path {
             Path::Spans(spans) => Tracer::trace(spans, self.size, row, col),
-            Path::PerPixel(per_pixel, _) => Tracer::trace(per_pixel, self.size, row, col),
+            Path::PerPixel(per_pixel, _, built) => {
+                built.reached();
+                Tracer::trace(per_pixel, self.size, row, col)
+            }
         }
     }
 
@@ -300,8 +362,12 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
             Path::Spans(spans) => {
                 Colors::Spans(spans.pixels(self.size, palette, lighting, &clipped))
             }
-            Path::PerPixel(per_pixel, _) => {
-                Colors::PerPixel(per_pixel.pixels(self.size, palette, lighting, &clipped))
+            Path::PerPixel(per_pixel, _, built) => {
+                built.reached();
+                Colors::PerPixel(
+                    per_pixel.pixels(self.size, palette, lighting, &clipped),
+                    *built,
+                )
             }
         }
     }
@@ -334,7 +400,10 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
         let clipped = self.clip(area);
         match &self.path {
             Path::Spans(spans) => self.fill(target, &clipped, spans),
-            Path::PerPixel(per_pixel, _) => self.fill(target, &clipped, per_pixel),
+            Path::PerPixel(per_pixel, _, built) => {
+                built.reached();
+                self.fill(target, &clipped, per_pixel)
+            }
         }
     }
 
@@ -410,7 +479,10 @@ impl Cursor {
 #[allow(clippy::large_enum_variant)]
 enum Colors<'a, S: Real + 'a, const N: usize, const L: usize> {
     Spans(<Spans<N> as Tracer<N>>::Pixels<'a, Rgb888, Lighting<S, N, L>>),
-    PerPixel(<PerPixel<S, N> as Tracer<N>>::Pixels<'a, Rgb888, Lighting<S, N, L>>),
+    PerPixel(
+        <PerPixel<S, N> as Tracer<N>>::Pixels<'a, Rgb888, Lighting<S, N, L>>,
+        PerPixelBuilt,
+    ),
 }
 
 impl<S: Real, const N: usize, const L: usize> Iterator for Colors<'_, S, N, L> {
@@ -419,7 +491,10 @@ impl<S: Real, const N: usize, const L: usize> Iterator for Colors<'_, S, N, L> {
     fn next(&mut self) -> Option<Rgb888> {
         match self {
             Self::Spans(colors) => colors.next(),
-            Self::PerPixel(colors) => colors.next(),
+            Self::PerPixel(colors, built) => {
+                built.reached();
+                colors.next()
+            }
         }
     }
 }
@@ -485,6 +560,36 @@ mod tests {
         pattern(&scene::<I16F16>(6, 6, &spheres)).assert_pattern(&expected);
         pattern(&scene::<I32F32>(6, 6, &spheres)).assert_pattern(&expected);
         pattern(&scene::<I8F8>(6, 6, &spheres)).assert_pattern(&expected);
+    }
+
+    /// `try_spans` is `new` where the span path takes the scene (the same
+    /// frame, pixel for pixel), and where it refuses, the reason `new`'s
+    /// per-pixel renderer reports: one decision, `Spans::for_scene`.
+    #[test]
+    fn try_spans_is_new_on_the_span_path_and_names_its_refusal() {
+        let spheres = [([0.5, 0.0, 3.0], 1.0, RED), ([-0.5, 0.0, 2.0], 1.0, GREEN)];
+        let narrow = scene::<I16F16>(9, 7, &spheres);
+        let spans = Renderer::try_spans(&narrow).unwrap();
+        assert_eq!(spans.path(), RenderPath::Spans);
+        let all = Rectangle::new(Point::zero(), Size::new(9, 7));
+        assert!(spans.colors(&all).eq(Renderer::new(&narrow).colors(&all)));
+        assert!(spans.colors(&all).any(|c| c != Rgb888::BLACK));
+        let inside = scene::<I16F16>(4, 4, &[([0.0, 0.0, -1.0], 0.5, RED)]);
+        for refused in [
+            (
+                Renderer::try_spans(&inside).err(),
+                Renderer::new(&inside).path(),
+            ),
+            (
+                Renderer::try_spans(&scene::<f32>(4, 4, &spheres)).err(),
+                Renderer::new(&scene::<f32>(4, 4, &spheres)).path(),
+            ),
+        ] {
+            let (Some(reason), RenderPath::PerPixel { reason: expected }) = refused else {
+                panic!("expected a refusal and a per-pixel renderer, got {refused:?}");
+            };
+            assert_eq!(reason, expected);
+        }
     }
 
     #[test]

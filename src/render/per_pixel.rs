@@ -561,7 +561,7 @@ mod tests {
     /// the scene takes the span path in `S`).
     fn culled<S: Real>(scene: &Scene<S, 8>) -> Option<PerPixel<S, 8>> {
         match Renderer::new(scene).path {
-            Path::PerPixel(per_pixel, _) => Some(per_pixel),
+            Path::PerPixel(per_pixel, ..) => Some(per_pixel),
             Path::Spans(_) => None,
         }
     }
