@@ -259,8 +259,10 @@ echo "== panic-free link proof (thumbv6m, release)"
 cd "$FW"
 for format in "${FORMATS[@]}"; do
     # Links only if no panic path survives in validation, analysis, render
-    # and reporting: the panic handler calls an undefined symbol.
-    if ! cargo build --quiet --release --target thumbv6m-none-eabi --features "$format,panic-proof" --bin bench 2>"$OUT/proof-$format.err"; then
+    # and reporting: the panic handler calls an undefined symbol. With
+    # `animated`, whose steps analyse at run time: the bench itself takes
+    # its analysis from build.rs and links none.
+    if ! cargo build --quiet --release --target thumbv6m-none-eabi --features "$format,animated,panic-proof" --bin bench 2>"$OUT/proof-$format.err"; then
         cat "$OUT/proof-$format.err" >&2
         grep -q 'undefined symbol: fixray_panic_path_is_reachable' "$OUT/proof-$format.err" &&
             fail "panic-proof build for $format: a panic path is reachable"
@@ -274,7 +276,7 @@ for format in "${FORMATS[@]}"; do
     echo "panic-free: $format"
 done
 for format in "${LIT_FORMATS[@]}"; do
-    if ! cargo build --quiet --release --target thumbv6m-none-eabi --features "lit,$format,panic-proof" --bin bench 2>"$OUT/proof-lit-$format.err"; then
+    if ! cargo build --quiet --release --target thumbv6m-none-eabi --features "lit,$format,animated,panic-proof" --bin bench 2>"$OUT/proof-lit-$format.err"; then
         cat "$OUT/proof-lit-$format.err" >&2
         grep -q 'undefined symbol: fixray_panic_path_is_reachable' "$OUT/proof-lit-$format.err" &&
             fail "panic-proof lit build for $format: a panic path is reachable"

@@ -36,7 +36,9 @@ use fixray_firmware::hash::{HashTarget, OutOfOrder};
 #[cfg(not(feature = "frame-only"))]
 use fixray_firmware::icount::{self, Counter};
 use fixray_firmware::report::Line;
-use fixray_firmware::{BENCH, BUILD_BOUNDS, CAPACITY, FORMAT_NAME, LIGHTS, Num, SceneData};
+#[cfg(not(feature = "frame-only"))]
+use fixray_firmware::BUILD_BOUNDS;
+use fixray_firmware::{BENCH, CAPACITY, FORMAT_NAME, LIGHTS, Num, SceneData};
 #[cfg(not(feature = "frame-only"))]
 use fixray_firmware::{CORE_CLOCK_HZ, MACHINE, SCENE_FILE, stack};
 
@@ -73,29 +75,7 @@ enum Failure {
 struct Frame {
     checksum: u32,
     pixels: u32,
-    bounds: Bounds,
 }
-
-/// The analysis' bounds, in millionths (`as` saturates and maps NaN to 0:
-/// a huge bound prints as u64::MAX): the build's for the bench
-/// ([`BUILT`]), the run's for the animated bench.
-#[derive(Clone, Copy)]
-// A frame-only build computes them (the setup a user pays) but prints none.
-#[cfg_attr(feature = "frame-only", allow(dead_code))]
-struct Bounds {
-    /// Silhouette error, in millionths of a pixel.
-    silhouette: u64,
-    /// Colour error of lit pixels, in millionths of a channel level (0
-    /// for an unlit scene).
-    color: u64,
-}
-
-/// The bench's bounds: its scene and format are fixed at build time, so
-/// build.rs analysed it there (and fails the build on a refusal).
-const BUILT: Bounds = Bounds {
-    silhouette: BUILD_BOUNDS[0],
-    color: BUILD_BOUNDS[1],
-};
 
 #[cfg(not(feature = "frame-only"))]
 #[exception]
@@ -154,7 +134,7 @@ fn main() -> ! {
 fn frame() -> Result<(u32, u32), Failure> {
     #[cfg(not(baseline))]
     {
-        let (renderer, _) = prepare_bench()?;
+        let renderer = prepare_bench()?;
         draw(&renderer)
     }
     #[cfg(baseline)]
@@ -218,8 +198,8 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
     let ((), setup) = counter.measure(|| prepared = Some(prepare_bench()));
     let setup_stack = painted.peak();
     // Borrowed, not moved: a move would copy the renderer on the stack.
-    let (renderer, bounds) = match &prepared {
-        Some(Ok((renderer, bound))) => (renderer, *bound),
+    let renderer = match &prepared {
+        Some(Ok(renderer)) => renderer,
         Some(Err(failure)) => return Err(*failure),
         None => return Err(Failure::NoSetup),
     };
@@ -241,11 +221,7 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
     let draw_stack = repainted.peak_below_paint();
     let (checksum, pixels) = drawn?;
     Ok(Measured {
-        frame: Frame {
-            checksum,
-            pixels,
-            bounds,
-        },
+        frame: Frame { checksum, pixels },
         instructions,
         setup,
         setup_stack,
@@ -256,23 +232,25 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
 }
 
 /// The bench's setup, everything before the pixels: validation and
-/// preparation. Its analysis ran at build time ([`BUILT`]), since nothing
-/// at run time changes the scene or the format. Each step is a function of
-/// its own, so that their temporaries share stack rather than add up.
+/// preparation. Its analysis ran at build time ([`BUILD_BOUNDS`]), since
+/// nothing at run time changes the scene or the format. Each step is a
+/// function of its own, so that their temporaries share stack rather than
+/// add up, and each returns the renderer's `Result` type as it is, so that
+/// the renderer is written once, in the caller's place.
 #[inline(never)]
-fn prepare_bench() -> Result<(Renderer<Num, CAPACITY, LIGHTS>, Bounds), Failure> {
+fn prepare_bench() -> Result<Renderer<Num, CAPACITY, LIGHTS>, Failure> {
     let scene = validate(&BENCH)?;
-    Ok((prepare_renderer(&scene)?, BUILT))
+    prepare_renderer(&scene)
 }
 
 /// A changing scene's setup (the animated bench's steps): validation,
 /// analysis and preparation, all at run time.
 #[cfg(feature = "animated")]
 #[inline(never)]
-fn prepare(data: &SceneData) -> Result<(Renderer<Num, CAPACITY, LIGHTS>, Bounds), Failure> {
+fn prepare(data: &SceneData) -> Result<Renderer<Num, CAPACITY, LIGHTS>, Failure> {
     let scene = validate(data)?;
-    let bound = analyse(&scene)?;
-    Ok((prepare_renderer(&scene)?, bound))
+    analyse(&scene)?;
+    prepare_renderer(&scene)
 }
 
 /// The bench scene in the render's format, validated (with room for the
@@ -283,18 +261,14 @@ fn validate(data: &SceneData) -> Result<Scene<Num, CAPACITY, LIGHTS>, Failure> {
         .map_err(Failure::Scene)
 }
 
-/// The analysis: refuses a format the scene does not fit, else gives its
-/// silhouette and colour bounds.
+/// The analysis: refuses a format the scene does not fit. (Its bounds are
+/// the bench's business: the animated bench reports only its cost.)
 #[cfg(feature = "animated")]
 #[inline(never)]
-fn analyse(scene: &Scene<Num, CAPACITY, LIGHTS>) -> Result<Bounds, Failure> {
-    let analysis = Analysis::new(scene, Num::FORMAT);
-    match analysis.refusal {
+fn analyse(scene: &Scene<Num, CAPACITY, LIGHTS>) -> Result<(), Failure> {
+    match Analysis::new(scene, Num::FORMAT).refusal {
         Some(refusal) => Err(Failure::Refused(refusal)),
-        None => Ok(Bounds {
-            silhouette: (analysis.silhouette_bound * 1e6) as u64,
-            color: (analysis.color_bound * 1e6) as u64,
-        }),
+        None => Ok(()),
     }
 }
 
@@ -363,7 +337,7 @@ fn animate(counter: &Counter) -> Result<Animated, Failure> {
     };
     for data in &fixray_firmware::BENCH_ANIMATION {
         let (prepared, setup) = counter.measure(|| prepare(data));
-        let (renderer, _) = prepared?;
+        let renderer = prepared?;
         let (drawn, frame) = counter.measure(|| draw(&renderer));
         animated.checksum = drawn?.0;
         animated.setup += setup;
@@ -429,9 +403,9 @@ fn report(m: &Measured, calibration: [u64; 2]) {
         .str(" scene=")
         .str(SCENE_FILE);
     line.str(" silhouette_bound=")
-        .fixed_point(m.frame.bounds.silhouette, 6)
+        .fixed_point(BUILD_BOUNDS[0], 6)
         .str(" color_bound=")
-        .fixed_point(m.frame.bounds.color, 6)
+        .fixed_point(BUILD_BOUNDS[1], 6)
         .print();
     for (n, measured) in CALIBRATION_ITERATIONS.iter().zip(calibration) {
         line.str("calibration_expected=")
