@@ -32,12 +32,12 @@ use fixray::SpanRefusal;
 #[cfg(feature = "animated")]
 use fixray::{Analysis, Real};
 use fixray::{Renderer, Scene, SceneError};
+#[cfg(not(feature = "frame-only"))]
+use fixray_firmware::BUILD_BOUNDS;
 use fixray_firmware::hash::{HashTarget, OutOfOrder};
 #[cfg(not(feature = "frame-only"))]
 use fixray_firmware::icount::{self, Counter};
 use fixray_firmware::report::Line;
-#[cfg(not(feature = "frame-only"))]
-use fixray_firmware::BUILD_BOUNDS;
 use fixray_firmware::{BENCH, CAPACITY, FORMAT_NAME, LIGHTS, Num, SceneData};
 #[cfg(not(feature = "frame-only"))]
 use fixray_firmware::{CORE_CLOCK_HZ, MACHINE, SCENE_FILE, stack};
