@@ -381,6 +381,16 @@ impl Analysis {
         format: Format,
         path: RenderPath,
     ) -> f64 {
+        let rounding = InputRounding::new(scene, format);
+        if path == RenderPath::Spans && !rounding.rounds {
+            // The span path draws the exact image of the scene's values,
+            // and a scene already in the format has no input rounding: no
+            // silhouette can move. Every term below would be 0, but their
+            // f64 work is most of a soft-float setup's analysis (and where
+            // an eye lies within f64 rounding of a surface, which the span
+            // path's exact test puts outside, they would say infinity).
+            return 0.0;
+        }
         let camera = scene.camera();
         let view = View::new(camera);
         let rd = match path {
@@ -388,7 +398,6 @@ impl Analysis {
             RenderPath::PerPixel { .. } => Rounding::new(format),
         };
         let w = rd.w;
-        let rounding = InputRounding::new(scene, format);
         let moved = |x: f64| rounding.of(x);
         let moved3 = |v: Vec3<f64>| rounding.of_vector(v);
         let sqrt3 = libm::sqrt(3.0);
@@ -911,6 +920,30 @@ mod tests {
             depth: 0.0,
         };
         assert_eq!(silhouette_angle(2.0, 2.0, on_surface), f64::INFINITY);
+    }
+
+    /// On the span path a scene already in the format has no silhouette
+    /// error, which `silhouette_bound` returns without its f64 terms; the
+    /// whole computation gives the same 0 for the same values taken as
+    /// f64, which then round into the format by nothing.
+    #[test]
+    fn span_path_in_its_own_format_has_no_silhouette_error() {
+        fn check<S: Real>() {
+            let converted = two_spheres().to_format::<S, 4>().unwrap();
+            let as_f64 = converted.to_format::<f64, 4>().unwrap();
+            let own = Analysis::new(&converted, S::FORMAT);
+            let whole = Analysis::new(&as_f64, S::FORMAT);
+            assert_eq!(own.path, RenderPath::Spans, "{}", S::FORMAT);
+            assert_eq!(whole.path, RenderPath::Spans, "{}", S::FORMAT);
+            assert_eq!(own.silhouette_bound, 0.0, "{}", S::FORMAT);
+            assert_eq!(whole.silhouette_bound, 0.0, "{}", S::FORMAT);
+            // The given f64 values do round: a positive bound.
+            let given = Analysis::new(&two_spheres(), S::FORMAT);
+            assert!(given.silhouette_bound > 0.0, "{}", S::FORMAT);
+        }
+        check::<fixed::types::I5F11>();
+        check::<fixed::types::I16F16>();
+        check::<fixed::types::I12F20>();
     }
 
     #[test]
