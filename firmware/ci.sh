@@ -37,15 +37,16 @@ LIT_BASELINES=(lit_f32 lit_f64)
 #   path, whose row walk (a row's spans and up to three stepped 256-bit
 #   depth tests) takes about 3.1 KiB of stack;
 # - PEAK_RAM: static RAM + the firmware's peak stack (the draw's, now);
-# - FLASH: .text + .rodata of the whole bench firmware (both render paths,
-#   the span path's i128/i256 code, the soft-float f64 analysis and the
-#   per-pixel path's footprints, about 6.5 KB, linked though unused here).
+# - FLASH: .text + .rodata of the whole bench firmware: the span path only
+#   (its i128/i256 code), the f64 validation and the report, with the
+#   analysis made by build.rs and no per-pixel path (the feature
+#   `per-pixel` is off in the span-path formats).
 # Issue 10 asks for 32 KB of flash and 2 KiB of stack; the last step prints
 # how far the `auto` build is from that. Each budget can be overridden from
 # the environment, e.g. BUDGET_RENDER_RAM=800 to see the check fail.
-BUDGET_RENDER_RAM=${BUDGET_RENDER_RAM:-3700}
-BUDGET_PEAK_RAM=${BUDGET_PEAK_RAM:-4000}
-BUDGET_FLASH=${BUDGET_FLASH:-88000}
+BUDGET_RENDER_RAM=${BUDGET_RENDER_RAM:-3650}
+BUDGET_PEAK_RAM=${BUDGET_PEAK_RAM:-3900}
+BUDGET_FLASH=${BUDGET_FLASH:-60000}
 # Issue 10's targets for the `auto` bench firmware, reported, not enforced.
 TARGET_FLASH=32768
 TARGET_STACK=2048
