@@ -17,7 +17,10 @@
 //! - [`Renderer`] prepares a scene and draws it, whole or a sub-rectangle:
 //!   on the exact integer span path ([`RenderPath::Spans`]) where the
 //!   format and scene allow, else per pixel (eye-relative, rescaled per
-//!   sphere so that no step can overflow).
+//!   sphere so that no step can overflow). The per-pixel path is the
+//!   default feature `per-pixel`; without it, [`Renderer::try_spans`]
+//!   builds on the span path or names why it cannot, and a firmware links
+//!   none of the per-pixel path.
 //! - [`Reference`] is an independent, plain f64 implementation, and
 //!   [`Comparison`] measures a render against it.
 //! - [`Analysis`] bounds a format's silhouette error for a scene before

@@ -315,7 +315,7 @@ pub fn write(
     );
     let _ = writeln!(
         md,
-        "- *B/sphere*: renderer state per sphere (baselines and reference: the f64 `Sphere` they trace from); *stack*: the firmware's measured peak (`stack=`: setup with validation and analysis, or the render, whichever is deeper; the CSV also has the render's alone)."
+        "- *B/sphere*: renderer state per sphere (baselines and reference: the f64 `Sphere` they trace from); *stack*: the firmware's measured peak (`stack=`: setup, that is validation and preparation, the bench's analysis having run at build time, or the render, whichever is deeper; the CSV also has the render's alone)."
     );
     let _ = writeln!(
         md,
