@@ -175,8 +175,8 @@ fn check_build_path(analysis: &Analysis, scene_file: &str) -> Result<(), String>
 fn bounds_constant(code: &mut String, analysis: &Analysis) {
     let _ = writeln!(
         code,
-        "/// The bench scene's bounds in [`Num`]'s format, analysed by build.rs, in millionths:
-         /// silhouette (pixels) and colour (channel levels of lit pixels).
+        "/// The bench scene's bounds in [`Num`]'s format, analysed by build.rs, in millionths:\n\
+         /// silhouette (pixels) and colour (channel levels of lit pixels).\n\
          pub const BUILD_BOUNDS: [u64; 2] = [{}, {}];",
         (analysis.silhouette_bound * 1e6) as u64,
         (analysis.color_bound * 1e6) as u64

@@ -217,8 +217,6 @@ fn draw(counter: &Counter, display: &mut Display) -> Result<u64, &'static str> {
     Ok(instructions)
 }
 
-/// The kind of scene error, without `core::fmt`'s float code.
-#[cfg(not(feature = "blank-frame"))]
 /// The setup: scenes/oled.toml validated in [`OledNum`] and prepared on
 /// the span path, the only one this firmware links.
 #[cfg(not(any(feature = "textbook_f32", feature = "blank-frame")))]
@@ -229,6 +227,8 @@ fn renderer() -> Result<Renderer<OledNum, CAPACITY, 0>, &'static str> {
     Renderer::try_spans(&scene).map_err(|_| "the span path refuses scenes/oled.toml in the format")
 }
 
+/// The kind of scene error, without `core::fmt`'s float code.
+#[cfg(not(feature = "blank-frame"))]
 fn scene_error(e: fixray::SceneError) -> &'static str {
     match e {
         fixray::SceneError::DoesNotFit { .. } => "a scene value does not fit the format",
