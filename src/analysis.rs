@@ -1020,6 +1020,7 @@ mod tests {
     /// `Prepared` analyses once and builds the integer scene once, in the
     /// renderer, whose path the analysis takes: the analysis of the same
     /// candidate that `auto` made.
+    #[cfg(feature = "per-pixel")]
     #[test]
     fn prepared_builds_the_integer_scene_once() {
         use fixed::types::I16F16;

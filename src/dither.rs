@@ -106,14 +106,16 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Camera, Renderer, Scene, Sphere, Vec3};
+    use crate::render::test_renderer;
+    use crate::{Camera, Scene, Sphere, Vec3};
     use embedded_graphics::image::Image;
     use embedded_graphics::mock_display::MockDisplay;
     use embedded_graphics::prelude::*;
     use embedded_graphics::primitives::PrimitiveStyle;
+    use fixed::types::I16F16;
 
     /// An empty scene of one grey, `width`×`height`.
-    fn grey(width: u32, height: u32, level: f64) -> Scene<f32, 1> {
+    fn grey(width: u32, height: u32, level: f64) -> Scene<I16F16, 1> {
         Scene::new(
             Camera::lecture(width, height).unwrap(),
             [1.0; 3],
@@ -142,13 +144,13 @@ mod tests {
         ] {
             let scene = grey(4, 4, level);
             let mut display = MockDisplay::<BinaryColor>::new();
-            Renderer::new(&scene)
+            test_renderer(&scene)
                 .draw(&mut Dithered::new(&mut display))
                 .unwrap();
             display.assert_pattern(&pattern);
         }
         let scene = grey(8, 8, 0.5);
-        let renderer = Renderer::new(&scene);
+        let renderer = test_renderer(&scene);
         let mut display = MockDisplay::<BinaryColor>::new();
         renderer.draw(&mut Dithered::new(&mut display)).unwrap();
         assert_dithered(&display, renderer.background());
@@ -157,7 +159,7 @@ mod tests {
     #[test]
     fn pattern_is_absolute_at_any_offset() {
         let scene = grey(5, 3, 0.3);
-        let renderer = Renderer::new(&scene);
+        let renderer = test_renderer(&scene);
         // Offsets that are not multiples of 4: the pattern must follow the
         // panel, not the image.
         let mut display = MockDisplay::<BinaryColor>::new();
@@ -174,11 +176,12 @@ mod tests {
     #[test]
     fn bands_match_the_whole_frame() {
         let mut scene =
-            Scene::<f32, 1>::new(Camera::lecture(8, 8).unwrap(), [1.0; 3], [0.2; 3]).unwrap();
+            Scene::<f64, 1>::new(Camera::lecture(8, 8).unwrap(), [1.0; 3], [0.2; 3]).unwrap();
         scene
             .push(Sphere::new(Vec3::new(0.0, 0.0, 3.0), 1.5, [0.6, 0.6, 0.6]).unwrap())
             .unwrap();
-        let renderer = Renderer::new(&scene);
+        let scene = scene.to_format::<I16F16, 1>().unwrap();
+        let renderer = test_renderer(&scene);
         let mut whole = MockDisplay::<BinaryColor>::new();
         renderer.draw(&mut Dithered::new(&mut whole)).unwrap();
         let mut banded = MockDisplay::<BinaryColor>::new();

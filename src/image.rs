@@ -80,6 +80,7 @@ impl<S: Real, const N: usize> ImageDrawable for Renderer<S, N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::test_renderer;
     use crate::{Camera, Scene, Sphere, Vec3};
     use embedded_graphics::image::{Image, ImageDrawableExt};
     use embedded_graphics::mock_display::MockDisplay;
@@ -105,7 +106,7 @@ mod tests {
     #[test]
     fn image_at_an_offset() {
         let scene = scene();
-        let renderer = Renderer::new(&scene);
+        let renderer = test_renderer(&scene);
         assert_eq!(renderer.bounding_box().size, Size::new(8, 6));
         let mut display = MockDisplay::<Rgb888>::new();
         Image::new(&renderer, Point::new(3, 2))
@@ -126,7 +127,7 @@ mod tests {
     #[test]
     fn colour_converted_to_rgb565() {
         let scene = scene();
-        let renderer = Renderer::new(&scene);
+        let renderer = test_renderer(&scene);
         let mut display = MockDisplay::<Rgb565>::new();
         Image::new(&renderer, Point::new(1, 0))
             .draw(&mut display.color_converted())
@@ -144,7 +145,7 @@ mod tests {
     #[test]
     fn sub_image_crops() {
         let scene = scene();
-        let renderer = Renderer::new(&scene);
+        let renderer = test_renderer(&scene);
         let crop = renderer.sub_image(&Rectangle::new(Point::new(4, 1), Size::new(3, 4)));
         let mut display = MockDisplay::<Rgb888>::new();
         Image::new(&crop, Point::new(1, 0))
@@ -159,7 +160,7 @@ mod tests {
     #[test]
     fn sub_image_past_the_frame_is_clipped() {
         let scene = scene();
-        let renderer = Renderer::new(&scene);
+        let renderer = test_renderer(&scene);
         // embedded-graphics clips a crop to the image: one column left of
         // the frame and two past its right edge leaves columns 0..=1.
         let crop = renderer.sub_image(&Rectangle::new(Point::new(-1, 2), Size::new(3, 2)));

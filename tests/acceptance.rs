@@ -4,11 +4,13 @@
 //! about values that really are invalid after rounding; colours are not
 //! values of the geometry's format.
 
+mod common;
+
 use embedded_graphics_core::pixelcolor::{Rgb888, RgbColor};
 use fixed::types::{I1F15, I8F8, I16F0, I32F0, I64F0};
 use fixray::{
-    Analysis, Camera, Field, Format, FormatVisitor, Real, Reference, Renderer, Scene, SceneError,
-    Sphere, Vec3, auto_format, load_scene, with_format,
+    Analysis, Camera, Field, Format, FormatVisitor, Real, Reference, Scene, SceneError, Sphere,
+    Vec3, auto_format, load_scene, with_format,
 };
 
 const N: usize = 8;
@@ -48,16 +50,21 @@ struct Render<'a>(&'a Scene64);
 type Image = Vec<(Option<usize>, Rgb888)>;
 
 impl FormatVisitor for Render<'_> {
-    type Output = Result<Image, SceneError>;
+    /// `None`: a span-only build, whose span path refuses the scene.
+    type Output = Result<Option<Image>, SceneError>;
 
     fn visit<S: Real>(self) -> Self::Output {
         let converted = self.0.to_format::<S, N>()?;
-        let r = Renderer::new(&converted);
+        let Ok(r) = common::renderer(&converted) else {
+            return Ok(None);
+        };
         let (w, h) = (self.0.camera().width(), self.0.camera().height());
-        Ok((0..h)
-            .flat_map(|row| (0..w).map(move |col| (row, col)))
-            .map(|(row, col)| (r.trace(row, col), r.color(row, col)))
-            .collect())
+        Ok(Some(
+            (0..h)
+                .flat_map(|row| (0..w).map(move |col| (row, col)))
+                .map(|(row, col)| (r.trace(row, col), r.color(row, col)))
+                .collect(),
+        ))
     }
 }
 
@@ -71,9 +78,9 @@ fn renders_as_the_reference(name: &str, scene: &Scene64, format: Format) -> usiz
     assert_eq!(analysis.refusal, None, "{name} in {format}");
     let image = with_format(format, Render(scene))
         .unwrap_or_else(|e| panic!("{name}: the analysis accepts {format}, the conversion: {e}"));
-    if analysis.silhouette_bound >= 1.0 {
+    let Some(image) = image.filter(|_| analysis.silhouette_bound < 1.0) else {
         return 0;
-    }
+    };
     let reference = Reference::new(scene);
     let (w, h) = (scene.camera().width(), scene.camera().height());
     let mut interior = 0;
@@ -115,7 +122,7 @@ fn bench_renders_in_i16f0() {
     assert_eq!(converted.camera().eye().z, I16F0::from_num(-1));
     // Renders (coarsely: the radii 0.6 and 0.8 round to 1) without a panic.
     let mut seen = 0;
-    let r = Renderer::new(&converted);
+    let r = common::renderer(&converted).expect("the span path");
     for row in 0..128 {
         for col in 0..128 {
             seen += usize::from(r.trace(row, col).is_some());
@@ -144,7 +151,7 @@ fn large_integer_scene_renders_under_auto_in_its_own_colours() {
     let i32f0 = I32F0::FORMAT;
     assert!(renders_as_the_reference("large integer scene", &s, i32f0) > 100);
     let converted = s.to_format::<I32F0, N>().expect("i32f0");
-    let r = Renderer::new(&converted);
+    let r = common::renderer(&converted).expect("the span path");
     assert_eq!(r.sphere_color(1), Rgb888::new(184, 107, 15));
     let reference = Reference::new(&s);
     assert_eq!(r.sphere_color(0), reference.color_of(Some(0)));
@@ -253,7 +260,9 @@ fn no_format_refuses_or_changes_a_colour() {
     assert_eq!(converted.ambient(), [1.0; 3]);
     assert_eq!(converted.spheres()[0].ambient(), s.spheres()[0].ambient());
     assert_eq!(
-        Renderer::new(&converted).sphere_color(0),
+        common::renderer(&converted)
+            .expect("the span path")
+            .sphere_color(0),
         Reference::new(&s).color_of(Some(0))
     );
 }

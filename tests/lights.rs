@@ -1,8 +1,10 @@
 //! Lights: every format against the f64 reference on lit scenes.
 
+mod common;
+
 use embedded_graphics::pixelcolor::RgbColor;
 use fixed::types::{I8F8, I12F20, I16F16, I32F32};
-use fixray::{Analysis, Camera, Format, Real, Reference, Renderer, Scene, Sphere, Vec3};
+use fixray::{Analysis, Camera, Format, Real, Reference, Scene, Sphere, Vec3};
 
 type Lit = Scene<f64, 8, 4>;
 
@@ -50,7 +52,10 @@ fn check_bound<S: Real, const L: usize>(scene: &Scene<f64, 8, L>) -> (f64, f64, 
         );
         return (f64::INFINITY, 0.0, 0);
     };
-    let render = Renderer::new(&converted);
+    // A span-only build renders only what the span path takes.
+    let Ok(render) = common::renderer(&converted) else {
+        return (f64::INFINITY, 0.0, 0);
+    };
     let size = scene.camera().size();
     let (mut worst, mut checked) = (0.0f64, 0u64);
     for row in 0..size.height {
@@ -154,7 +159,7 @@ fn light_at_the_surface() {
         &[([0.0, 0.0, 3.0], 1.0), ([0.0, 0.0, 8.0], 4.0)],
     );
     let reference = Reference::new(&scene);
-    let render = Renderer::new(&scene.to_format::<I16F16, 8>().unwrap());
+    let render = common::renderer(&scene.to_format::<I16F16, 8>().unwrap()).expect("the span path");
     let ambient = reference.color_of(Some(0));
     for (row, col) in [(24, 24), (20, 26), (26, 22)] {
         assert_eq!(reference.trace(row, col), Some(0));
@@ -181,7 +186,7 @@ fn light_inside_a_sphere() {
         &[([0.0, 0.0, 3.0], 1.0), ([2.0, 0.0, 6.0], 1.5)],
     );
     let reference = Reference::new(&scene);
-    let render = Renderer::new(&scene.to_format::<I16F16, 8>().unwrap());
+    let render = common::renderer(&scene.to_format::<I16F16, 8>().unwrap()).expect("the span path");
     for row in 0..48 {
         for col in 0..48 {
             if let Some((mask, _)) = reference.lighting(row, col) {
@@ -286,7 +291,9 @@ impl<const L: usize> fixray::FormatVisitor for LitRender<'_, L> {
         let Ok(converted) = self.0.to_format::<S, 8>() else {
             return;
         };
-        let renderer = Renderer::new(&converted);
+        let Ok(renderer) = common::renderer(&converted) else {
+            return;
+        };
         let size = self.0.camera().size();
         for row in 0..size.height {
             for col in 0..size.width {
@@ -383,8 +390,9 @@ fn no_lit_render_panics_on_hostile_scenes() {
         impl fixray::FormatVisitor for Draw<'_> {
             type Output = ();
             fn visit<S: Real>(self) {
-                if let Ok(s) = self.0.to_format::<S, 8>() {
-                    let r = Renderer::new(&s);
+                if let Ok(s) = self.0.to_format::<S, 8>()
+                    && let Ok(r) = common::renderer(&s)
+                {
                     for row in 0..8 {
                         for col in 0..8 {
                             let _ = r.color(row, col);

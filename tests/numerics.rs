@@ -10,9 +10,11 @@
 //! Every render also runs with overflow checks in the debug profile, so an
 //! overflow anywhere in the render path fails the test instead of wrapping.
 
+mod common;
+
 use fixray::{
     Analysis, CANDIDATE_FORMATS, Camera, Comparison, Format, FormatVisitor, Real, Reference,
-    Renderer, SEARCH_RADIUS, Scene, Sphere, Vec3, auto_format, with_format,
+    SEARCH_RADIUS, Scene, Sphere, Vec3, auto_format, with_format,
 };
 
 /// Room for every scene below.
@@ -78,7 +80,8 @@ struct Outcome {
     image: Vec<Option<usize>>,
 }
 
-/// Converts the scene into the visited format (`None` if refused), renders
+/// Converts the scene into the visited format (`None` if refused, or on
+/// a span-only build if the span path refuses it), renders
 /// it and compares it with the reference.
 struct Render<'a>(&'a Scene64);
 
@@ -87,7 +90,8 @@ impl FormatVisitor for Render<'_> {
 
     fn visit<S: Real>(self) -> Self::Output {
         let converted = self.0.to_format::<S, N>().ok()?;
-        let renderer = Renderer::new(&converted);
+        // A span-only build renders only what the span path takes.
+        let renderer = common::renderer(&converted).ok()?;
         let cmp = Comparison::new(&Reference::new(self.0), &renderer);
         let (w, h) = (self.0.camera().width(), self.0.camera().height());
         let image = (0..h)
@@ -161,6 +165,8 @@ fn far_sphere_whose_naive_c_overflows_i16f16() {
     assert!(i16f16.image.contains(&Some(0)) && i16f16.image.contains(&Some(1)));
 }
 
+// The per-pixel path's formats or scenes (a span-only build has none).
+#[cfg(feature = "per-pixel")]
 #[test]
 fn far_spheres_near_a_million_in_i32f32() {
     // C ≈ 1e12 overflows I32F32 (2^31 ≈ 2.1e9) by nearly three orders.
@@ -175,6 +181,8 @@ fn far_spheres_near_a_million_in_i32f32() {
     assert!(i32f32.image.contains(&Some(0)) && i32f32.image.contains(&Some(1)));
 }
 
+// The per-pixel path's formats or scenes (a span-only build has none).
+#[cfg(feature = "per-pixel")]
 #[test]
 fn eye_far_behind_the_view_plane() {
     // Nearly parallel rays: the whole view plane spans 2e-4 rad.
@@ -209,6 +217,8 @@ fn tiny_sphere_just_in_front_of_the_eye() {
     assert!(i16f16.bound < 1.0, "i16f16 bound {}", i16f16.bound);
 }
 
+// The per-pixel path's formats or scenes (a span-only build has none).
+#[cfg(feature = "per-pixel")]
 #[test]
 fn eye_inside_a_sphere() {
     let s = scene(
@@ -243,6 +253,8 @@ fn spheres_wholly_behind_the_eye() {
     }
 }
 
+// The per-pixel path's formats or scenes (a span-only build has none).
+#[cfg(feature = "per-pixel")]
 #[test]
 fn sphere_straddling_the_eyes_plane() {
     // Centre level with the eye (z = −1), to its right: the front half
@@ -374,8 +386,14 @@ fn coordinates_at_the_formats_min_and_max() {
         };
         let s = extreme_scene(format);
         let name = format!("MIN/MAX of {format}");
-        let own =
-            check(&name, &s, format).unwrap_or_else(|| panic!("{format} refuses its extremes"));
+        // A span-only build renders only the formats whose span path
+        // takes the extremes: no overflow there either.
+        let Some(own) = check(&name, &s, format) else {
+            #[cfg(feature = "per-pixel")]
+            panic!("{format} refuses its extremes");
+            #[cfg(not(feature = "per-pixel"))]
+            continue;
+        };
         assert!(
             own.image.contains(&Some(0)),
             "{format}: the far sphere is visible"
@@ -397,6 +415,8 @@ fn coordinates_at_the_formats_min_and_max() {
     }
 }
 
+// The per-pixel path's formats or scenes (a span-only build has none).
+#[cfg(feature = "per-pixel")]
 #[test]
 fn float_extremes_render_like_the_scene_scaled_down() {
     // The renderer is invariant under power-of-two scaling in floating

@@ -10,10 +10,10 @@
 //! `PROPTEST_CASES` overrides the number of cases per format (default 40:
 //! the whole file then runs in well under a minute in debug).
 
+mod common;
+
 use fixed::types::{I5F11, I8F8, I12F20, I16F16, I32F32};
-use fixray::{
-    Analysis, Camera, Comparison, Real, Reference, Renderer, SEARCH_RADIUS, Scene, Sphere, Vec3,
-};
+use fixray::{Analysis, Camera, Comparison, Real, Reference, SEARCH_RADIUS, Scene, Sphere, Vec3};
 use proptest::prelude::*;
 
 const N: usize = 4;
@@ -113,7 +113,10 @@ fn check<S: Real>(scene: &Scene<f64, N>) -> Result<(), TestCaseError> {
     let analysis = Analysis::new(scene, S::FORMAT);
     let bound = analysis.silhouette_bound;
     let reference = Reference::new(scene);
-    let renderer = Renderer::new(&converted);
+    // A span-only build renders only what the span path takes.
+    let Ok(renderer) = common::renderer(&converted) else {
+        return Ok(());
+    };
     // The analysis bounds the path the renderer takes: both must agree.
     prop_assert_eq!(analysis.path, renderer.path(), "{}", S::FORMAT);
     let cmp = Comparison::new(&reference, &renderer);
@@ -252,17 +255,22 @@ struct ConvertAndRender<'a>(&'a Scene<f64, N>);
 type Pixels = Vec<(Option<usize>, embedded_graphics_core::pixelcolor::Rgb888)>;
 
 impl fixray::FormatVisitor for ConvertAndRender<'_> {
-    type Output = Result<Pixels, fixray::SceneError>;
+    /// `None`: a span-only build, whose span path refuses the scene.
+    type Output = Result<Option<Pixels>, fixray::SceneError>;
 
     fn visit<S: Real>(self) -> Self::Output {
         let converted = self.0.to_format::<S, N>()?;
-        let r = Renderer::new(&converted);
+        let Ok(r) = common::renderer(&converted) else {
+            return Ok(None);
+        };
         let cam = self.0.camera();
         let (w, h) = (cam.width(), cam.height());
-        Ok((0..h)
-            .flat_map(|row| (0..w).map(move |col| (row, col)))
-            .map(|(row, col)| (r.trace(row, col), r.color(row, col)))
-            .collect())
+        Ok(Some(
+            (0..h)
+                .flat_map(|row| (0..w).map(move |col| (row, col)))
+                .map(|(row, col)| (r.trace(row, col), r.color(row, col)))
+                .collect(),
+        ))
     }
 }
 
@@ -280,7 +288,8 @@ fn accepted_means_renders(
     let analysis = Analysis::new(scene, format);
     let rendered = fixray::with_format(format, ConvertAndRender(scene));
     let image = match (analysis.refusal, rendered) {
-        (None, Ok(image)) => image,
+        (None, Ok(Some(image))) => image,
+        (None, Ok(None)) => return Ok(()),
         (Some(refusal), Err(e)) => {
             prop_assert_eq!(refusal, e, "{}", format);
             return Ok(());

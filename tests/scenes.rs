@@ -3,10 +3,12 @@
 //! silhouette pixels. Run with `--nocapture` to see the counts.
 #![cfg(feature = "scene-file")]
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use fixray::{
-    Analysis, Comparison, FileScene, Format, FormatVisitor, Light, Real, Reference, Renderer,
+    Analysis, Comparison, FileScene, Format, FormatVisitor, Light, Real, Reference,
     SCENE_FILE_CAPACITY, Sphere, Vec3, auto_format, load_scene, with_format,
 };
 
@@ -43,17 +45,19 @@ fn load(name: &str) -> FileScene {
     load_scene(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Renders the scene in the visited format and compares it.
+/// Renders the scene in the visited format and compares it (`None`: a
+/// span-only build, whose span path refuses the scene).
 struct CompareIn<'a>(&'a FileScene);
 
 impl FormatVisitor for CompareIn<'_> {
-    type Output = Comparison;
-    fn visit<S: Real>(self) -> Comparison {
+    type Output = Option<Comparison>;
+    fn visit<S: Real>(self) -> Option<Comparison> {
         let scene = self
             .0
             .to_format::<S, SCENE_FILE_CAPACITY>()
             .unwrap_or_else(|e| panic!("{}: {e}", S::FORMAT));
-        Comparison::new(&Reference::new(self.0), &Renderer::new(&scene))
+        let renderer = common::renderer(&scene).ok()?;
+        Some(Comparison::new(&Reference::new(self.0), &renderer))
     }
 }
 
@@ -90,7 +94,10 @@ fn every_scene_differs_from_the_reference_only_at_silhouettes() {
                 println!("{name:20} {label:6}            refused: {refusal}");
                 continue;
             }
-            let c = with_format(format, CompareIn(&scene));
+            let Some(c) = with_format(format, CompareIn(&scene)) else {
+                println!("{name:20} {label:6}            not on the span path");
+                continue;
+            };
             println!(
                 "{name:20} {label:6} = {:7} interior {:3}  silhouette {:4}  of {:6}  max channel error {:3}  bound {:.2e} px",
                 format.to_string(),

@@ -499,13 +499,30 @@ impl<S: Real, const N: usize, const L: usize> Iterator for Colors<'_, S, N, L> {
     }
 }
 
+/// The renderer that tests of path-agnostic parts draw with:
+/// [`Renderer::new`], or in a build without the feature `per-pixel` the
+/// span path's, which the test's scene must then take (a refusal fails the
+/// test, naming it).
+#[cfg(test)]
+pub(crate) fn test_renderer<S: Real, const N: usize, const L: usize>(
+    scene: &Scene<S, N, L>,
+) -> Renderer<S, N, L> {
+    #[cfg(feature = "per-pixel")]
+    return Renderer::new(scene);
+    #[cfg(not(feature = "per-pixel"))]
+    Renderer::try_spans(scene)
+        .unwrap_or_else(|refusal| panic!("a span-only build, and the span path refuses: {refusal}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::{Camera, Sphere, Vec3};
     use embedded_graphics::mock_display::MockDisplay;
     use embedded_graphics::pixelcolor::{Gray8, Rgb565, RgbColor};
-    use fixed::types::{I8F8, I16F16, I32F32};
+    #[cfg(feature = "per-pixel")]
+    use fixed::types::I32F32;
+    use fixed::types::{I8F8, I16F16};
 
     fn scene<S: Real>(
         width: u32,
@@ -528,7 +545,7 @@ mod tests {
 
     fn pattern<S: Real>(s: &Scene<S, 8>) -> MockDisplay<Rgb888> {
         let mut display = MockDisplay::new();
-        Renderer::new(s).draw(&mut display).unwrap();
+        test_renderer(s).draw(&mut display).unwrap();
         display
     }
 
@@ -555,16 +572,21 @@ mod tests {
         // the left, red shows right of it.
         let expected = ["KKKKKK", "KKKKKK", "KGGRKK", "KGGRKK", "KKKKKK", "KKKKKK"];
         reference_pattern(&scene::<f64>(6, 6, &spheres)).assert_pattern(&expected);
-        pattern(&scene::<f64>(6, 6, &spheres)).assert_pattern(&expected);
-        pattern(&scene::<f32>(6, 6, &spheres)).assert_pattern(&expected);
         pattern(&scene::<I16F16>(6, 6, &spheres)).assert_pattern(&expected);
-        pattern(&scene::<I32F32>(6, 6, &spheres)).assert_pattern(&expected);
         pattern(&scene::<I8F8>(6, 6, &spheres)).assert_pattern(&expected);
+        // The per-pixel path's formats.
+        #[cfg(feature = "per-pixel")]
+        {
+            pattern(&scene::<f64>(6, 6, &spheres)).assert_pattern(&expected);
+            pattern(&scene::<f32>(6, 6, &spheres)).assert_pattern(&expected);
+            pattern(&scene::<I32F32>(6, 6, &spheres)).assert_pattern(&expected);
+        }
     }
 
     /// `try_spans` is `new` where the span path takes the scene (the same
     /// frame, pixel for pixel), and where it refuses, the reason `new`'s
     /// per-pixel renderer reports: one decision, `Spans::for_scene`.
+    #[cfg(feature = "per-pixel")]
     #[test]
     fn try_spans_is_new_on_the_span_path_and_names_its_refusal() {
         let spheres = [([0.5, 0.0, 3.0], 1.0, RED), ([-0.5, 0.0, 2.0], 1.0, GREEN)];
@@ -595,23 +617,28 @@ mod tests {
     #[test]
     fn identical_spheres_first_wins() {
         let spheres = [([0.0, 0.0, 3.0], 1.0, RED), ([0.0, 0.0, 3.0], 1.0, GREEN)];
-        let r = Renderer::new(&scene::<I16F16>(5, 5, &spheres));
+        let r = test_renderer(&scene::<I16F16>(5, 5, &spheres));
         assert_eq!(r.trace(2, 2), Some(0));
     }
 
     #[test]
     fn sphere_behind_the_eye_is_invisible_and_inside_shows_everywhere() {
-        let behind = Renderer::new(&scene::<I16F16>(4, 4, &[([0.0, 0.0, -5.0], 1.0, RED)]));
+        let behind = test_renderer(&scene::<I16F16>(4, 4, &[([0.0, 0.0, -5.0], 1.0, RED)]));
         assert!((0..4).all(|y| (0..4).all(|x| behind.trace(y, x).is_none())));
-        let inside = Renderer::new(&scene::<I16F16>(4, 4, &[([0.0, 0.0, -1.0], 0.5, RED)]));
-        assert!((0..4).all(|y| (0..4).all(|x| inside.trace(y, x) == Some(0))));
+        // The eye inside a sphere: the per-pixel path's (the span path
+        // refuses it).
+        #[cfg(feature = "per-pixel")]
+        {
+            let inside = Renderer::new(&scene::<I16F16>(4, 4, &[([0.0, 0.0, -1.0], 0.5, RED)]));
+            assert!((0..4).all(|y| (0..4).all(|x| inside.trace(y, x) == Some(0))));
+        }
     }
 
     #[test]
     fn bands_tile_the_frame_without_overdraw() {
         let spheres = [([0.5, 0.0, 3.0], 1.0, RED), ([-0.5, 0.0, 2.0], 1.0, GREEN)];
         let s = scene::<I16F16>(6, 6, &spheres);
-        let r = Renderer::new(&s);
+        let r = test_renderer(&s);
         let mut display = MockDisplay::<Rgb888>::new();
         for band in 0..3 {
             r.draw_area(
@@ -633,16 +660,16 @@ mod tests {
     fn other_colour_types() {
         let s = scene::<I16F16>(3, 3, &[([0.0, 0.0, 3.0], 0.5, RED)]);
         let mut rgb565 = MockDisplay::<Rgb565>::new();
-        Renderer::new(&s).draw(&mut rgb565).unwrap();
+        test_renderer(&s).draw(&mut rgb565).unwrap();
         rgb565.assert_pattern(&["KKK", "KRK", "KKK"]);
         let mut gray = MockDisplay::<Gray8>::new();
-        Renderer::new(&s).draw(&mut gray).unwrap();
+        test_renderer(&s).draw(&mut gray).unwrap();
         assert_eq!(
             gray.get_pixel(Point::new(1, 1)),
             Some(Gray8::from(Rgb888::RED))
         );
         let mut mono = MockDisplay::<BinaryColor>::new();
-        Renderer::new(&scene::<I16F16>(4, 4, &[([0.0, 0.0, 3.0], 3.0, [1.0; 3])]))
+        test_renderer(&scene::<I16F16>(4, 4, &[([0.0, 0.0, 3.0], 3.0, [1.0; 3])]))
             .draw_dithered(&mut mono)
             .unwrap();
         mono.assert_pattern(&["####", "####", "####", "####"]);

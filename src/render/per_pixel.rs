@@ -530,7 +530,7 @@ impl<S: Real, const N: usize> Tracer<N> for PerPixel<S, N> {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "per-pixel"))]
 mod tests {
     use super::*;
     use crate::render::{Path, Renderer};
