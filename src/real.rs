@@ -443,20 +443,15 @@ macro_rules! impl_fixed {
             fn clamped_sqrt(self) -> Self {
                 if self <= Self::ZERO {
                     Self::ZERO
-                } else if $bits < 64 {
+                } else {
                     // √(raw·2^−F)·2^F = √(raw·2^F), floored: the same value
                     // as `fixed`'s bitwise `sqrt` (exact to the last bit,
-                    // rounded down), by the `i64` integer root, which is
+                    // rounded down), by the wide integer root, which is
                     // faster. raw < 2^(bits−1) and F ≤ bits keep raw·2^F
-                    // inside `i64`; the root is below 2^bits and saturates
-                    // only past MAX (as `checked_sqrt` would refuse). An
-                    // `i128` root is slower than `fixed`'s on a 32-bit core:
-                    // 64-bit formats keep `fixed`'s.
+                    // inside $Wide; the root is below 2^bits and saturates
+                    // only past MAX (as `checked_sqrt` would refuse).
                     let scaled = <$Wide>::from(self.to_bits()) << Self::FRAC_NBITS;
                     Self::from_bits(saturate_raw(scaled.floor_sqrt()))
-                } else {
-                    // `None` only when the root exceeds MAX.
-                    self.checked_sqrt().unwrap_or(Self::MAX)
                 }
             }
 
@@ -660,8 +655,58 @@ trait FloorSqrt {
 impl FloorSqrt for i128 {
     #[inline]
     fn floor_sqrt(self) -> Self {
-        self.max(0).isqrt()
+        let x = self.max(0).unsigned_abs();
+        // A 32-bit core takes `isqrt`'s 128-bit steps in many words each
+        // (two fifths of an i32f32 frame on a Cortex-M4F): one Newton step
+        // from the 64-bit root of the top half is the same root, cheaper.
+        // A 64-bit core's `isqrt` is the cheaper there.
+        let root = if cfg!(target_pointer_width = "64") {
+            x.isqrt()
+        } else {
+            u128::from(floor_sqrt_by_newton(x))
+        };
+        // Below 2^64: it fits.
+        root as i128
     }
+}
+
+/// `⌊√x⌋` for `x < 2^127`: below `2^64` by the `i64` root; above, of
+/// `y = x·4^k` normalized into `[2^125, 2^127)`, from `r₀ = ⌊√(y/2^64)⌋·2^32`,
+/// which is below `√y` by at most about `2^32` (`2^−30` of it), and one
+/// Newton step `r₁ = (r₀ + ⌊y/r₀⌋)/2`, which overshoots `√y` by at most
+/// `e²/(2r₀) + 1 < 3` for `r₀ = √y − e` and undershoots it by at most one
+/// (the floors): a few exact steps settle it. `⌊√x⌋ = ⌊⌊√y⌋/2^k⌋`.
+#[cfg_attr(target_pointer_width = "64", allow(dead_code))]
+fn floor_sqrt_by_newton(x: u128) -> u64 {
+    if let Ok(small) = i64::try_from(x) {
+        // Non-negative, and its root below 2^32: the casts keep it.
+        return small.floor_sqrt() as u64;
+    }
+    // x ≥ 2^63 here, and below 2^127 (a non-negative i128): 1 ≤ zeros ≤ 64.
+    let zeros = x.leading_zeros();
+    let shift = (zeros - 1) & !1;
+    let y = x << shift;
+    // y ≥ 2^125, so its top half is at least 2^61 and its root 2^30.5:
+    // r₀ ≥ 2^62, and y < 2^127 keeps ⌊y/r₀⌋ ≤ √y·(1 + 2^−30) < 2^64.
+    let top = (y >> 64) as i64;
+    let r0 = (top.floor_sqrt() as u64) << 32;
+    if r0 == 0 || (y >> 64) >= u128::from(r0) {
+        // Unreachable (above); the library root keeps it exact regardless.
+        return x.isqrt() as u64;
+    }
+    // The quotient is below 2^64 (above), and so the mean of it and r₀.
+    let (quotient, _) = div_u128_by_u64(y, r0);
+    let r1 = ((u128::from(r0) + u128::from(quotient)) / 2) as u64;
+    // r₁ < √y + 3 < 2^63.5 + 3: its square and the next fit u128.
+    let square = |r: u64| u128::from(r) * u128::from(r);
+    let mut root = r1;
+    while square(root) > y {
+        root -= 1;
+    }
+    while square(root + 1) <= y {
+        root += 1;
+    }
+    root >> (shift / 2)
 }
 
 impl FloorSqrt for i64 {
@@ -725,6 +770,17 @@ trait DivRem: Sized {
 impl DivRem for i128 {
     #[inline]
     fn div_rem(self, den: Self) -> Option<(Self, Self)> {
+        // A 32-bit core has no 128-bit divide: LLVM expands `checked_div`
+        // into a bit-by-bit loop, two thirds of an i32f32 frame on a
+        // Cortex-M4F. Every division of the render has a divisor and a
+        // quotient that fit 64 bits, which two 64/32 divisions settle
+        // ([`div_u128_by_u64`]); a 64-bit core's library divides with its
+        // 128/64 instruction.
+        if cfg!(not(target_pointer_width = "64"))
+            && let Some(qr) = div_rem_narrow_128(self, den)
+        {
+            return Some(qr);
+        }
         Some((self.checked_div(den)?, self.checked_rem(den)?))
     }
 }
@@ -737,38 +793,93 @@ impl DivRem for i64 {
         // the render has a divisor and a quotient that fit 32 bits, which
         // two 32-bit divisions settle ([`div_u64_by_u32`]); a 64-bit core
         // divides directly.
-        #[cfg(target_pointer_width = "64")]
-        let narrow = false;
-        #[cfg(not(target_pointer_width = "64"))]
-        let narrow = true;
-        if narrow && let Some(qr) = div_rem_narrow(self, den) {
+        if cfg!(not(target_pointer_width = "64"))
+            && let Some(qr) = div_rem_narrow_64(self, den)
+        {
             return Some(qr);
         }
         Some((self.checked_div(den)?, self.checked_rem(den)?))
     }
 }
 
-/// `num / den` and `num % den` truncated (as `checked_div`, `checked_rem`),
-/// by [`div_u64_by_u32`], when `|den| < 2^32` and the quotient's magnitude
-/// is below `2^32`; `None` otherwise (the caller divides in 64 bits).
-fn div_rem_narrow(num: i64, den: i64) -> Option<(i64, i64)> {
-    let d = u32::try_from(den.unsigned_abs()).ok()?;
-    let n = num.unsigned_abs();
-    // |q| < 2^32 iff |num| < |den|·2^32, iff the high word is below |den|.
-    if d == 0 || (n >> 32) >= u64::from(d) {
-        return None;
-    }
-    let (q, r) = match (u32::try_from(n), core::num::NonZeroU32::new(d)) {
-        // One 32-bit division when the numerator fits too (16-bit formats).
-        (Ok(n), Some(d)) => (n / d, n % d),
-        _ => div_u64_by_u32(n, d),
+/// Defines `$name(num, den)`: `num / den` and `num % den` truncated (as
+/// `checked_div`, `checked_rem`) by the unsigned `$divide`, when `|den|`
+/// fits `$Half` and the quotient's magnitude is below `2^$Half::BITS`;
+/// `None` otherwise (the caller divides at full width).
+macro_rules! narrow_div_rem {
+    ($name:ident, $Int:ty, $Unsigned:ty, $Half:ty, $divide:path) => {
+        fn $name(num: $Int, den: $Int) -> Option<($Int, $Int)> {
+            let d = <$Half>::try_from(den.unsigned_abs()).ok()?;
+            let n = num.unsigned_abs();
+            // |q| < 2^h iff |num| < |den|·2^h, iff the high half is below
+            // |den|.
+            if d == 0 || (n >> <$Half>::BITS) >= <$Unsigned>::from(d) {
+                return None;
+            }
+            let (q, r) = $divide(n, d);
+            let (q, r) = (<$Int>::from(q), <$Int>::from(r));
+            // Truncation: the quotient takes the sign of num·den, the
+            // remainder the sign of num.
+            let q = if (num < 0) != (den < 0) { -q } else { q };
+            let r = if num < 0 { -r } else { r };
+            Some((q, r))
+        }
     };
-    let (q, r) = (i64::from(q), i64::from(r));
-    // Truncation: the quotient takes the sign of num·den, the remainder
-    // the sign of num.
-    let q = if (num < 0) != (den < 0) { -q } else { q };
-    let r = if num < 0 { -r } else { r };
-    Some((q, r))
+}
+narrow_div_rem!(div_rem_narrow_64, i64, u64, u32, div_u64_by_u32);
+narrow_div_rem!(div_rem_narrow_128, i128, u128, u64, div_u128_by_u64);
+
+/// `(n / d, n % d)` for `d > 0` and `n < d·2^64` (so the quotient fits
+/// `u64`), by long division in 32-bit digits ([`div_u64_by_u32`]'s
+/// algorithm a width up): a divisor of one digit takes two narrow
+/// divisions, one of two digits is normalized (its top bit set) and each
+/// quotient digit is estimated from the top digit by [`div_u64_by_u32`] and
+/// corrected by the second, an exact test for a two-digit divisor.
+fn div_u128_by_u64(n: u128, d: u64) -> (u64, u64) {
+    const B: u64 = 1 << 32;
+    if let Ok(d) = u32::try_from(d) {
+        // n < d·2^64 < 2^96, so each partial numerator is below d·2^32.
+        let (high, mid, low) = ((n >> 64) as u64, (n >> 32) as u32, n as u32);
+        let (q1, r1) = div_u64_by_u32((high << 32) | u64::from(mid), d);
+        let (q0, r0) = div_u64_by_u32((u64::from(r1) << 32) | u64::from(low), d);
+        return ((u64::from(q1) << 32) | u64::from(q0), u64::from(r0));
+    }
+    let shift = d.leading_zeros();
+    let v = d << shift;
+    // n < d·2^64 < 2^(128 − shift): the shift keeps every bit.
+    let un = n << shift;
+    let (un64, un10) = ((un >> 64) as u64, un as u64);
+    // d ≥ 2^32 here, so v's top digit is at least 2^31.
+    let (vn1, vn0) = (v >> 32, v & (B - 1));
+    let (un1, un0) = (un10 >> 32, un10 & (B - 1));
+    // One 32-bit digit of the quotient of `top:next` (top < v) by v.
+    let digit = |top: u64, next: u64| {
+        // top < v, so top's high digit is at most vn1; below it the
+        // estimate top / vn1 fits 32 bits, at it the digit is at most
+        // B − 1 and rhat = top − (B − 1)·vn1 < 2^33.
+        let (mut q, mut rhat) = match u32::try_from(vn1) {
+            Ok(vn1_32) if top >> 32 < vn1 => {
+                let (q, r) = div_u64_by_u32(top, vn1_32);
+                (u64::from(q), u64::from(r))
+            }
+            _ => (B - 1, top - (B - 1) * vn1),
+        };
+        // q·v ≤ top:next iff q·vn0 ≤ rhat·B + next: exact for a two-digit
+        // divisor, so the digit is right when the loop stops. q < B keeps
+        // q·vn0 < 2^64, and the test needs rhat < B (otherwise it holds).
+        while rhat < B && q * vn0 > (rhat << 32) + next {
+            q -= 1;
+            rhat += vn1;
+        }
+        // top:next − q·v, modulo 2^64: the true value is below v.
+        let rest = (top << 32)
+            .wrapping_add(next)
+            .wrapping_sub(q.wrapping_mul(v));
+        (q, rest)
+    };
+    let (q1, r1) = digit(un64, un1);
+    let (q0, rest) = digit(r1, un0);
+    ((q1 << 32) | q0, rest >> shift)
 }
 
 /// `(n / d, n % d)` for `d > 0` and `n < d·2^32` (so the quotient fits
@@ -778,6 +889,10 @@ fn div_rem_narrow(num: i64, den: i64) -> Option<(i64, i64)> {
 /// top 16 bits is at most two too large, which the loops correct.
 fn div_u64_by_u32(n: u64, d: u32) -> (u32, u32) {
     const B: u32 = 1 << 16;
+    // One 32-bit division when the numerator fits too (16-bit formats).
+    if let (Ok(n), Some(d)) = (u32::try_from(n), core::num::NonZeroU32::new(d)) {
+        return (n / d, n % d);
+    }
     let shift = d.leading_zeros();
     let v = d << shift;
     // n < d·2^32 < 2^(64 − shift): the shift keeps every bit.
@@ -1025,7 +1140,7 @@ mod tests {
         let mut narrow = 0;
         for (n, d) in pairs {
             let exact = n.checked_div(d).zip(n.checked_rem(d));
-            match div_rem_narrow(n, d) {
+            match div_rem_narrow_64(n, d) {
                 Some(qr) => {
                     narrow += 1;
                     assert_eq!(Some(qr), exact, "{n} / {d}");
@@ -1040,6 +1155,119 @@ mod tests {
             assert_eq!(n.div_rem(d), exact, "{n} / {d}");
         }
         assert!(narrow > 100_000);
+    }
+
+    #[test]
+    fn the_newton_root_is_the_128_bit_integer_root() {
+        let mut seed = 0x1319_8a2e_0370_7344u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut values: std::vec::Vec<u128> = std::vec::Vec::new();
+        // Squares and their neighbours at every width, and the ends.
+        for bits in 0..64u32 {
+            for r in [(1u128 << bits) - 1, 1 << bits, (1 << bits) + 1] {
+                let sq = r * r;
+                values.extend([sq.saturating_sub(1), sq, sq + 1]);
+            }
+        }
+        values.extend([0, 1, u128::from(u64::MAX), i128::MAX as u128]);
+        let r = (i128::MAX as u128).isqrt();
+        values.extend([r * r, r * r - 1, (r - 1) * (r - 1) + 1]);
+        for _ in 0..200_000 {
+            let (a, b) = (next(), next());
+            let x = ((u128::from(a) << 64) | u128::from(b)) >> (1 + a % 127);
+            let root = x.isqrt();
+            values.extend([x, root * root, (root * root).saturating_sub(1)]);
+        }
+        for x in values.into_iter().filter(|&x| x <= i128::MAX as u128) {
+            assert_eq!(u128::from(floor_sqrt_by_newton(x)), x.isqrt(), "{x}");
+        }
+    }
+
+    #[test]
+    fn narrow_128_bit_division_is_the_128_bit_division() {
+        let mut seed = 0x243f_6a88_85a3_08d3u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let edges = [
+            0i128,
+            1,
+            2,
+            0xffff_ffff,
+            0x1_0000_0000,
+            0x8000_0000_0000_0000,
+            0xffff_ffff_ffff_ffff,
+            i128::from(u64::MAX) + 1,
+            i128::MAX,
+            i128::MIN,
+            i128::MIN + 1,
+        ];
+        let mut pairs = std::vec::Vec::new();
+        let mut unsigned = std::vec::Vec::new();
+        for &n in &edges {
+            for &d in &edges {
+                for (n, d) in [(n, d), (n.wrapping_neg(), d), (n, d.wrapping_neg())] {
+                    pairs.push((n, d));
+                    pairs.push((n.wrapping_sub(1), d.wrapping_add(1)));
+                }
+            }
+        }
+        for _ in 0..200_000 {
+            let (a, b, c) = (next(), next(), next());
+            // Every divisor width (one 32-bit digit or two), both signs.
+            let d = i128::from((b >> (b % 64)) as i64);
+            let n = ((i128::from(a) << 64) | i128::from(c)) >> (a % 128);
+            pairs.push((n, d));
+            // A quotient just below and at 2^64 for this divisor.
+            let d63 = i128::from((b >> 1) | 1);
+            pairs.push((d63 * i128::from(u64::MAX) + i128::from(c) % d63, d63));
+            pairs.push((d63 << 64, -d63));
+            // Unsigned: a divisor of 64 bits just above the numerator's top
+            // digits (the estimate's clamp and its correction loop).
+            let top = u128::from(b | (1 << 63));
+            let d = (top + 1).min(u128::from(u64::MAX));
+            unsigned.push(((top << 64) | u128::from(c), d as u64));
+            unsigned.push(((d << 64) - 1 - u128::from(c % 7), d as u64));
+        }
+        for (un, ud) in unsigned {
+            if ud > 0 && (un >> 64) < u128::from(ud) {
+                let quotient = ((un / u128::from(ud)) as u64, (un % u128::from(ud)) as u64);
+                assert_eq!(div_u128_by_u64(un, ud), quotient, "{un} / {ud}");
+            }
+        }
+        let mut narrow = 0;
+        for (n, d) in pairs {
+            let exact = n.checked_div(d).zip(n.checked_rem(d));
+            let (un, ud) = (n.unsigned_abs(), d.unsigned_abs());
+            if let Ok(ud64) = u64::try_from(ud)
+                && ud64 > 0
+                && (un >> 64) < ud
+            {
+                let quotient = ((un / ud) as u64, (un % ud) as u64);
+                assert_eq!(div_u128_by_u64(un, ud64), quotient, "{un} / {ud}");
+            }
+            match div_rem_narrow_128(n, d) {
+                Some(qr) => {
+                    narrow += 1;
+                    assert_eq!(Some(qr), exact, "{n} / {d}");
+                }
+                None => assert!(
+                    d.unsigned_abs() > u128::from(u64::MAX)
+                        || n.checked_div(d).is_none_or(|q| q.unsigned_abs() >= 1 << 64),
+                    "{n} / {d}"
+                ),
+            }
+            assert_eq!(n.div_rem(d), exact, "{n} / {d}");
+        }
+        assert!(narrow > 200_000);
     }
 
     #[test]
@@ -1225,7 +1453,15 @@ mod tests {
         check!(fixed::types::I0F32, [1i32, 2, i32::MAX, i32::MAX - 1]);
         check!(fixed::types::I1F31, [1i32, 2, i32::MAX]);
         check!(I32F32, [1i64, 3, i64::MAX, 1 << 40]);
+        check!(
+            I32F32,
+            (0..20000i64).map(|i| i.wrapping_mul(0x0001_2345_6789_abcd))
+        );
         check!(fixed::types::I0F64, [1i64, i64::MAX]);
+        check!(
+            fixed::types::I0F64,
+            (0..20000i64).map(|i| i.wrapping_mul(0x0007_6543_210f_edcb))
+        );
     }
 
     #[test]
