@@ -652,22 +652,54 @@ trait FloorSqrt {
     fn floor_sqrt(self) -> Self;
 }
 
+/// Whether libm's f64 `sqrt` is the FPU's instruction here (as its own
+/// `select_implementation` decides: SSE2, or AArch64 with NEON). The
+/// integer roots then start from the f64 root; elsewhere (the MCUs' soft
+/// f64) from integer steps. Either way they are exact.
+const HARD_F64_SQRT: bool = cfg!(any(
+    all(target_arch = "aarch64", target_feature = "neon"),
+    target_feature = "sse2"
+));
+
 impl FloorSqrt for i128 {
     #[inline]
     fn floor_sqrt(self) -> Self {
         let x = self.max(0).unsigned_abs();
-        // A 32-bit core takes `isqrt`'s 128-bit steps in many words each
-        // (two fifths of an i32f32 frame on a Cortex-M4F): one Newton step
-        // from the 64-bit root of the top half is the same root, cheaper.
-        // A 64-bit core's `isqrt` is the cheaper there.
-        let root = if cfg!(target_pointer_width = "64") {
-            x.isqrt()
+        // `isqrt`'s 128-bit steps were two fifths of an i32f32 frame on a
+        // Cortex-M4F and on an x86-64 host: one Newton step from the f64
+        // root, or from the 64-bit root of the top half, is the same root.
+        let root = if HARD_F64_SQRT {
+            floor_sqrt_128_by_float(x)
         } else {
-            u128::from(floor_sqrt_by_newton(x))
+            floor_sqrt_by_newton(x)
         };
         // Below 2^64: it fits.
-        root as i128
+        i128::from(root)
     }
+}
+
+/// `⌊√x⌋` for `x < 2^127` from the f64 root `r₀` (within `2^−52` of `√x`,
+/// so `2^11.5` below `2^63.5`) and one Newton step `(r₀ + ⌊x/r₀⌋)/2`, which
+/// is within `e²/(2r₀) + 1 < 2` of `√x`: a step or two settle it.
+#[inline]
+fn floor_sqrt_128_by_float(x: u128) -> u64 {
+    if let Ok(small) = i64::try_from(x) {
+        return small.floor_sqrt() as u64;
+    }
+    // x ≥ 2^63: r₀ ≥ 2^31, and ⌊x/r₀⌋ < 2^64 as r₀ is within 2^−50 of √x.
+    let r0 = libm::sqrt(x as f64) as u64;
+    let Some(quotient) = x.checked_div(u128::from(r0)) else {
+        return x.isqrt() as u64;
+    };
+    let mut root = ((u128::from(r0) + quotient) / 2).min(u128::from(u64::MAX)) as u64;
+    let square = |r: u64| u128::from(r) * u128::from(r);
+    while square(root) > x {
+        root -= 1;
+    }
+    while square(root + 1) <= x {
+        root += 1;
+    }
+    root
 }
 
 /// `⌊√x⌋` for `x < 2^127`: below `2^64` by the `i64` root; above, of
@@ -676,7 +708,6 @@ impl FloorSqrt for i128 {
 /// Newton step `r₁ = (r₀ + ⌊y/r₀⌋)/2`, which overshoots `√y` by at most
 /// `e²/(2r₀) + 1 < 3` for `r₀ = √y − e` and undershoots it by at most one
 /// (the floors): a few exact steps settle it. `⌊√x⌋ = ⌊⌊√y⌋/2^k⌋`.
-#[cfg_attr(target_pointer_width = "64", allow(dead_code))]
 fn floor_sqrt_by_newton(x: u128) -> u64 {
     if let Ok(small) = i64::try_from(x) {
         // Non-negative, and its root below 2^32: the casts keep it.
@@ -713,23 +744,13 @@ impl FloorSqrt for i64 {
     #[inline]
     fn floor_sqrt(self) -> Self {
         let x = self.max(0);
-        // Where libm's `sqrt` is the FPU's instruction (as its own
-        // `select_implementation` decides), the float root corrected by
-        // one step is the integer root at a fraction of the cost of the
-        // bitwise one, which dominated a lit frame on the host. Elsewhere
-        // (the MCUs' soft f64) the integer root is the cheaper.
-        #[cfg(any(
-            all(target_arch = "aarch64", target_feature = "neon"),
-            target_feature = "sse2"
-        ))]
-        {
+        // With the FPU's root, the float root corrected by one step is the
+        // integer root at a fraction of the cost of the bitwise one, which
+        // dominated a lit frame on the host. Elsewhere (the MCUs' soft
+        // f64) the integer root is the cheaper.
+        if HARD_F64_SQRT {
             floor_sqrt_by_float(x)
-        }
-        #[cfg(not(any(
-            all(target_arch = "aarch64", target_feature = "neon"),
-            target_feature = "sse2"
-        )))]
-        {
+        } else {
             x.isqrt()
         }
     }
@@ -739,13 +760,6 @@ impl FloorSqrt for i64 {
 /// each round at `2^−53` relative, so the root is within `2^−20` of `√x <
 /// 2^31.5` and its truncation `r` within one of `⌊√x⌋`; one step settles
 /// it. `r ≤ 2^31.5 + 1`, so `(r + 1)²` fits `u64`.
-#[cfg_attr(
-    not(any(
-        all(target_arch = "aarch64", target_feature = "neon"),
-        target_feature = "sse2"
-    )),
-    allow(dead_code)
-)]
 #[inline]
 fn floor_sqrt_by_float(x: i64) -> i64 {
     let x = x.max(0).unsigned_abs();
@@ -1158,7 +1172,7 @@ mod tests {
     }
 
     #[test]
-    fn the_newton_root_is_the_128_bit_integer_root() {
+    fn both_128_bit_roots_are_the_integer_root() {
         let mut seed = 0x1319_8a2e_0370_7344u64;
         let mut next = || {
             seed ^= seed << 13;
@@ -1185,6 +1199,7 @@ mod tests {
         }
         for x in values.into_iter().filter(|&x| x <= i128::MAX as u128) {
             assert_eq!(u128::from(floor_sqrt_by_newton(x)), x.isqrt(), "{x}");
+            assert_eq!(u128::from(floor_sqrt_128_by_float(x)), x.isqrt(), "{x}");
         }
     }
 
