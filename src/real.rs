@@ -998,6 +998,16 @@ mod tests {
     use super::*;
     use fixed::types::{I0F16, I8F8, I16F0, I16F16, I32F32};
 
+    /// Marsaglia's xorshift64 from `seed`: the tests' reproducible inputs.
+    fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        }
+    }
+
     #[test]
     fn finite_by_bits_is_is_finite() {
         for x in [
@@ -1059,11 +1069,9 @@ mod tests {
             1 << 53,
             (1 << 53) + 1,
         ]);
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = xorshift(0x2545_f491_4f6c_dd1du64);
         for _ in 0..200_000 {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
+            let seed = next();
             let x = (seed >> 1 >> (seed % 63)) as i64;
             values.push(x);
             // Squares and their neighbours at every magnitude.
@@ -1110,13 +1118,7 @@ mod tests {
 
     #[test]
     fn narrow_division_is_the_64_bit_division() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15u64);
         let edges = [
             0i64,
             1,
@@ -1173,13 +1175,7 @@ mod tests {
 
     #[test]
     fn both_128_bit_roots_are_the_integer_root() {
-        let mut seed = 0x1319_8a2e_0370_7344u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = xorshift(0x1319_8a2e_0370_7344u64);
         let mut values: std::vec::Vec<u128> = std::vec::Vec::new();
         // Squares and their neighbours at every width, and the ends.
         for bits in 0..64u32 {
@@ -1205,13 +1201,7 @@ mod tests {
 
     #[test]
     fn narrow_128_bit_division_is_the_128_bit_division() {
-        let mut seed = 0x243f_6a88_85a3_08d3u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = xorshift(0x243f_6a88_85a3_08d3u64);
         let edges = [
             0i128,
             1,
@@ -1252,16 +1242,8 @@ mod tests {
             unsigned.push(((top << 64) | u128::from(c), d as u64));
             unsigned.push(((d << 64) - 1 - u128::from(c % 7), d as u64));
         }
-        for (un, ud) in unsigned {
-            if ud > 0 && (un >> 64) < u128::from(ud) {
-                let quotient = ((un / u128::from(ud)) as u64, (un % u128::from(ud)) as u64);
-                assert_eq!(div_u128_by_u64(un, ud), quotient, "{un} / {ud}");
-            }
-        }
-        let mut narrow = 0;
-        for (n, d) in pairs {
-            let exact = n.checked_div(d).zip(n.checked_rem(d));
-            let (un, ud) = (n.unsigned_abs(), d.unsigned_abs());
+        // The unsigned division, wherever its precondition holds.
+        let check_unsigned = |un: u128, ud: u128| {
             if let Ok(ud64) = u64::try_from(ud)
                 && ud64 > 0
                 && (un >> 64) < ud
@@ -1269,6 +1251,14 @@ mod tests {
                 let quotient = ((un / ud) as u64, (un % ud) as u64);
                 assert_eq!(div_u128_by_u64(un, ud64), quotient, "{un} / {ud}");
             }
+        };
+        for (un, ud) in unsigned {
+            check_unsigned(un, u128::from(ud));
+        }
+        let mut narrow = 0;
+        for (n, d) in pairs {
+            let exact = n.checked_div(d).zip(n.checked_rem(d));
+            check_unsigned(n.unsigned_abs(), d.unsigned_abs());
             match div_rem_narrow_128(n, d) {
                 Some(qr) => {
                     narrow += 1;
@@ -1292,13 +1282,8 @@ mod tests {
             let sq = |x: f32| f64::from(x) * f64::from(x);
             sq(r) - (sq(p[0]) + sq(p[1]) + sq(p[2])) >= 0.0
         };
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 40) as f32 / (1u32 << 24) as f32
-        };
+        let mut bits = xorshift(0x2545_f491_4f6c_dd1du64);
+        let mut next = || (bits() >> 40) as f32 / (1u32 << 24) as f32;
         let mut decided = 0;
         for scale_exp in [-140, -126, -100, -60, -20, -1, 0, 40, 63] {
             let scale = pow2_f64(scale_exp) as f32;
