@@ -45,6 +45,9 @@
 //! - **Depth order of two spheres.** Each computed hit lies within
 //!   `E' = E + δb + η·|f| + δ√` of its sphere, measured along the normal
 //!   (the error of `τ` times `|n·u|`: the `1/√Δ` of the root cancels).
+//!   In `f32` a clear hit takes its root from a `Δ` formed in `f32`, off by
+//!   `δΔ ≤ 5u·r²` (`u = 2^−24`), which adds `δΔ/r` to `E'`; hit or miss is
+//!   still the exact test's.
 //!   Two computed hits can swap only on a ray that meets both shells: the
 //!   band of each sphere within `E'₁ + E'₂` of the other. Its arc length
 //!   from the intersection circle (on either side, or its whole width when
@@ -143,6 +146,11 @@ struct Rounding {
     w: f64,
     /// Half the smallest subnormal (floats): the floor of any rounding.
     tiny: f64,
+    /// How far the hit test's `Δ` can be from the exact one, relative to
+    /// `r²`: `f32` takes a clear hit's root from its own `Δ`
+    /// ([`crate::real::F32_FILTERED_DELTA_ERROR`]); every other format's
+    /// root comes from the exact test's `Δ`, whose error `disc` counts.
+    filtered_delta: f64,
 }
 
 impl Rounding {
@@ -153,22 +161,24 @@ impl Rounding {
         unit: 0.0,
         w: 1.0,
         tiny: 0.0,
+        filtered_delta: 0.0,
     };
 
     fn new(format: Format) -> Self {
         let eps = format.relative_resolution();
         let w = pow2_f64(format.work_exp());
-        let tiny = if format == Format::F32 {
-            pow2_f64(-150)
-        } else {
-            0.0
-        };
+        let f32 = format == Format::F32;
         Self {
             fixed: format.is_fixed(),
             eps,
             unit: eps * w,
             w,
-            tiny,
+            tiny: if f32 { pow2_f64(-150) } else { 0.0 },
+            filtered_delta: if f32 {
+                crate::real::F32_FILTERED_DELTA_ERROR
+            } else {
+                0.0
+            },
         }
     }
 
@@ -428,7 +438,10 @@ impl Analysis {
             let dh = (r_s - libm::sqrt((r_s * r_s - dh2).max(0.0))).max(dh2 / (2.0 * r_s)) + df;
             let input = moved3(q) + moved(r) + eye_rounding;
             let sil = dh / scale + input;
-            let depth = (dh + db + eta * d_s + rd.down(r_s) + rd.add(w)) / scale + input;
+            // A root from a filtered Δ (δΔ ≤ filtered_delta·r²) is off by
+            // at most δΔ/√Δ, and so the hit by δΔ/r along the normal.
+            let filtered = rd.filtered_delta * r_s;
+            let depth = (dh + db + eta * d_s + rd.down(r_s) + rd.add(w) + filtered) / scale + input;
             SphereError { sil, depth }
         });
         // At most N spheres, so no push fails; `collect` into a heapless
@@ -521,8 +534,10 @@ fn ray_error<T: Real>(
 ///
 /// - the direction `u` is off by the angle `δθ` ([`ray_error`]), so
 ///   `δb ≤ 4ε + d·δθ` and `|δp| ≤ 2√3ε + δb + d·δθ`;
-/// - `√Δ` is off by `ε + r·|δp|/√Δ`. A pixel off the silhouette has a
-///   neighbour one pixel angle `θ` farther out that still hits, so
+/// - `√Δ` is off by `ε + r·|δp|/√Δ`, and by `5u·r²/√Δ` more in `f32`,
+///   whose clear hits take the root of a `Δ` formed in `f32`. A pixel off
+///   the silhouette has a neighbour one pixel angle `θ` farther out that
+///   still hits, so
 ///   `r − |p| ≥ d·cos α·θ` (`sin α = r/d`) and `√Δ ≥ √(r·d·cos α·θ)`;
 /// - the hit point `m` is then off by `|δm| = |δp| + δ√Δ + r·δθ + 2ε`, and
 ///   `s = (m·ĥ)/r` by `δs = (|δm| + 1.5ε)/r + (√3 + 2)ε` (the dot's three
@@ -598,7 +613,9 @@ fn color_error<T: Real, const N: usize, const L: usize>(
         let root_min_s = root_min * scale;
         let db = 4.0 * eps + d_s * ray_angle;
         let dp = 2.0 * sqrt3 * eps + db + d_s * ray_angle;
-        let droot = eps + r_s * dp / root_min_s;
+        // The root's rounding, |p|'s error through it, and a filtered
+        // Δ's error (`filtered_delta`·r², over √Δ).
+        let droot = eps + r_s * dp / root_min_s + rd.filtered_delta * r_s * r_s / root_min_s;
         let dm = dp + droot + r_s * ray_angle + 2.0 * eps;
         let input_normal = (moved3(q) + moved(r) + eye_rounding) * (1.0 + r / root_min) / r;
         let dn = (dm + 1.5 * eps) / r_s + input_normal;

@@ -98,7 +98,9 @@ pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
     ///
     /// The squares and their difference are exact (double-width integers
     /// for fixed point; `f64` for `f32`), so hit or miss is decided exactly
-    /// for the rounded inputs. Rounding `r²` and `p·p` to the format instead
+    /// for the rounded inputs. `f32` first decides the clear cases in `f32`
+    /// with a proven margin, and takes a clear hit's root from its own
+    /// `Δ`, within `5·2^−24·r²` of the exact one: the same hit or miss. Rounding `r²` and `p·p` to the format instead
     /// would move a silhouette by `U/r`: a sphere that is small against its
     /// distance, scaled to the working magnitude, would lose all precision.
     fn checked_root_of_squares_diff(self, p: [Self; 3]) -> Option<Self>;
@@ -167,7 +169,7 @@ macro_rules! ldexp {
 }
 
 macro_rules! impl_float {
-    ($float:ty, $name:expr, $step:expr, $sqrt:path, $surely_misses:path) => {
+    ($float:ty, $name:expr, $step:expr, $sqrt:path, $filtered_root:path) => {
         impl Real for $float {
             const FORMAT: Format = $name;
             const ZERO: Self = 0.0;
@@ -242,11 +244,15 @@ macro_rules! impl_float {
 
             #[inline]
             fn checked_root_of_squares_diff(self, p: [Self; 3]) -> Option<Self> {
-                // A clear miss is decided in the format's own arithmetic
-                // (f32: hard float on an FPU) with its error bound; only
-                // the rest forms Δ as below, so the result is the same.
-                if $surely_misses(self, p) {
-                    return None;
+                // A clear miss or hit is decided in the format's own
+                // arithmetic (f32: hard float on an FPU) with its error
+                // bound, so hit or miss is the exact test's; only the rest
+                // forms Δ as below.
+                match $filtered_root(self, p) {
+                    Filtered::Miss => return None,
+                    // A root of a finite Δ is finite.
+                    Filtered::Hit(root) => return Some(root),
+                    Filtered::Unsure => {}
                 }
                 // f32 products are exact in f64, whose sum rounds at 2^−53;
                 // f64 rounds each step at 2^−53 relative.
@@ -348,34 +354,79 @@ impl FloatMax for f64 {
     }
 }
 
-/// Whether `r² < p·p` for sure, from `p·p` and `r²` in f32: a filter
-/// (Shewchuk's, in its simplest form) in front of the exact f64 test.
-///
-/// Each square rounds at `u = 2^−24` relative and each of the two sums at
-/// `u`, so the computed `p·p` is within `3u` of the exact one and `r²`
-/// within `u`, and its product with the margin within `u` more; a
-/// subnormal result adds at most `2^−150` each. With `p·p ≥ 2^−100` those
-/// absolute errors are below `2^−48` of it, and a margin of
-/// `2^−20 > 5u + 2^−47` then proves the miss. Anything else
-/// (near the silhouette, NaN, an `r²` that overflows) is left to the
-/// exact test.
-#[inline]
-fn f32_surely_misses(r: f32, p: [f32; 3]) -> bool {
-    const MARGIN: f32 = 1.0 + 1.0 / (1u32 << 20) as f32;
-    const FLOOR: f32 = pow2_f64(-100) as f32;
-    let sum = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
-    sum >= FLOOR && sum > r * r * MARGIN
+/// What a filter in the format's own arithmetic knows of
+/// `Δ = r² − p·p` before the exact test.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Filtered<F> {
+    /// `Δ < 0` for sure.
+    Miss,
+    /// `Δ > 0` for sure; `√Δ` from the filter's own `Δ`, within
+    /// [`F32_FILTERED_DELTA_ERROR`]`·r²` of the exact one.
+    Hit(F),
+    /// Too close to call (or non-finite): the exact test decides.
+    Unsure,
 }
 
-/// f64 has no cheaper arithmetic to filter in: every test is the plain one.
+/// The relative margin of the f32 filter: it decides `Δ` only where
+/// `|Δ| > 2^−20·max(r², p·p)` as computed, well clear of its error.
+const F32_FILTER_MARGIN: f32 = 1.0 / (1u32 << 20) as f32;
+
+/// Below this `max(r², p·p)` the filter leaves `Δ` to the exact test: a
+/// subnormal square's absolute error (`2^−150`) is then no longer a
+/// negligible part of the margin.
+const F32_FILTER_FLOOR: f32 = pow2_f64(-100) as f32;
+
+/// How far the f32 filter's `Δ` can be from the exact `r² − p·p` on its
+/// [`Filtered::Hit`] branch, as a multiple of `r²`: the analysis' depth and
+/// colour error terms of the f32 root ([`crate::Analysis`]).
+///
+/// With `u = 2^−24`: `r²` rounds at `u`, `p·p` (three squares, two sums) at
+/// `3u/(1 − 3u)`, and the difference at `u` of `|Δ| ≤ r²`; on the hit
+/// branch `p·p < r²`, so `5u·r²`, and `2^−150` per subnormal square is far
+/// below `u·r²` at `r² ≥ 2^−100`. Rounded up by 1 %.
+pub(crate) const F32_FILTERED_DELTA_ERROR: f64 = 5.05 * pow2_f64(-24);
+
+/// `Δ = r² − p·p` decided in f32 where it is clear (Shewchuk's filter, in
+/// its simplest form, in front of the exact f64 test), and `√Δ` from it:
+/// on an FPU that is hard float, against the soft f64 the exact test needs.
+///
+/// The computed `Δ` is within `5u·max(r², p·p)` of the exact one
+/// ([`F32_FILTERED_DELTA_ERROR`]), and the margin of `2^−20 > 5u` (less its
+/// own rounding, `u`) then proves the sign. The hit's root is off by
+/// `δ√ ≤ δΔ/(√Δ + √(Δ − δΔ)) ≤ δΔ/√Δ`: along the normal (`·√Δ/r`, see
+/// [`crate::Analysis`]) at most `5u·r`. Near the silhouette, NaN, and
+/// squares that overflow are left to the exact test.
 #[inline]
-fn f64_surely_misses(_: f64, _: [f64; 3]) -> bool {
-    false
+fn f32_filtered_root(r: f32, p: [f32; 3]) -> Filtered<f32> {
+    let sum = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+    let square = r * r;
+    let larger = if sum > square { sum } else { square };
+    // NaN fails every comparison below: unsure.
+    if !(larger >= F32_FILTER_FLOOR) {
+        return Filtered::Unsure;
+    }
+    // ∞ − ∞ is NaN, and a finite difference next to an infinite margin
+    // passes neither test: unsure.
+    let diff = square - sum;
+    let margin = larger * F32_FILTER_MARGIN;
+    if diff < -margin {
+        Filtered::Miss
+    } else if diff > margin {
+        Filtered::Hit(libm::sqrtf(diff))
+    } else {
+        Filtered::Unsure
+    }
+}
+
+/// f64 has no cheaper arithmetic to filter in: every test is the exact one.
+#[inline]
+fn f64_filtered_root(_: f64, _: [f64; 3]) -> Filtered<f64> {
+    Filtered::Unsure
 }
 
 // The step keeps each power-of-two factor a normal number.
-impl_float!(f32, Format::F32, 100, libm::sqrtf, f32_surely_misses);
-impl_float!(f64, Format::F64, 1000, libm::sqrt, f64_surely_misses);
+impl_float!(f32, Format::F32, 100, libm::sqrtf, f32_filtered_root);
+impl_float!(f64, Format::F64, 1000, libm::sqrt, f64_filtered_root);
 
 /// Implements [`Real`] for one fixed-point width, for every `Frac`.
 ///
@@ -1276,39 +1327,79 @@ mod tests {
     }
 
     #[test]
-    fn the_f32_miss_filter_never_refuses_a_hit() {
-        // The exact test of the f64 fallback: f32 squares are exact in f64.
-        let hits = |r: f32, p: [f32; 3]| {
+    fn the_f32_filter_decides_only_what_the_exact_test_decides_alike() {
+        // The exact Δ of the f64 fallback: f32 squares are exact in f64,
+        // and so is their sum but for 2^−53 relative.
+        let exact = |r: f32, p: [f32; 3]| {
             let sq = |x: f32| f64::from(x) * f64::from(x);
-            sq(r) - (sq(p[0]) + sq(p[1]) + sq(p[2])) >= 0.0
+            sq(r) - (sq(p[0]) + sq(p[1]) + sq(p[2]))
         };
         let mut bits = xorshift(0x2545_f491_4f6c_dd1du64);
         let mut next = || (bits() >> 40) as f32 / (1u32 << 24) as f32;
-        let mut decided = 0;
+        let (mut misses, mut hits) = (0, 0);
         for scale_exp in [-140, -126, -100, -60, -20, -1, 0, 40, 63] {
             let scale = pow2_f64(scale_exp) as f32;
             for _ in 0..20_000 {
                 let r = (0.25 + next()) * scale;
                 let dir = [next() - 0.5, next() - 0.5, next() - 0.5];
                 let len = libm::sqrtf(dir.iter().map(|d| d * d).sum::<f32>()).max(1e-3);
-                // |p| at r·(1 + k·2^−24), k in −64..64: across the boundary.
-                let k = (next() * 128.0) as i32 - 64;
-                let at = r * (1.0 + k as f32 * pow2_f64(-24) as f32);
+                // |p| at r·(1 + k·2^−24), k in −64..64: across the
+                // boundary; or anywhere inside, for the roots.
+                let at = if next() < 0.5 {
+                    let k = (next() * 128.0) as i32 - 64;
+                    r * (1.0 + k as f32 * pow2_f64(-24) as f32)
+                } else {
+                    r * next()
+                };
                 let p = dir.map(|d| d / len * at);
-                if f32_surely_misses(r, p) {
-                    decided += 1;
-                    assert!(!hits(r, p), "r {r:e} p {p:?}");
+                let delta = exact(r, p);
+                match f32_filtered_root(r, p) {
+                    Filtered::Miss => {
+                        misses += 1;
+                        assert!(delta < 0.0, "r {r:e} p {p:?}");
+                    }
+                    Filtered::Hit(root) => {
+                        hits += 1;
+                        assert!(delta > 0.0, "r {r:e} p {p:?}");
+                        // The root's error, as the analysis counts it
+                        // along the normal (·√Δ/r), plus its own rounding.
+                        let r2 = f64::from(r) * f64::from(r);
+                        let along = libm::fabs(f64::from(root) - libm::sqrt(delta))
+                            * libm::sqrt(delta)
+                            / f64::from(r);
+                        let bound = F32_FILTERED_DELTA_ERROR * r2 / f64::from(r)
+                            + pow2_f64(-24) * f64::from(r);
+                        assert!(along <= bound, "r {r:e} p {p:?}: {along:e} > {bound:e}");
+                    }
+                    Filtered::Unsure => {}
                 }
             }
         }
-        // Clear misses are decided, or the filter would save nothing.
-        assert!(decided > 0);
-        assert!(f32_surely_misses(0.5, [1.0, 0.0, 0.0]));
-        assert!(!f32_surely_misses(0.5, [0.5, 0.0, 0.0]));
+        // Clear cases are decided, or the filter would save nothing.
+        assert!(
+            misses > 10_000 && hits > 10_000,
+            "{misses} misses, {hits} hits"
+        );
+        assert_eq!(f32_filtered_root(0.5, [1.0, 0.0, 0.0]), Filtered::Miss);
+        assert_eq!(f32_filtered_root(0.5, [0.3, 0.4, 0.0]), Filtered::Unsure);
+        assert_eq!(f32_filtered_root(0.5, [0.0, 0.3, 0.0]), Filtered::Hit(0.4));
         // Saturated and non-finite values are left to the exact test.
-        assert!(!f32_surely_misses(f32::MAX, [f32::MAX, 0.0, 0.0]));
-        assert!(!f32_surely_misses(1.0, [f32::NAN, 0.0, 0.0]));
-        assert!(!f32_surely_misses(f32::INFINITY, [f32::MAX, 0.0, 0.0]));
+        assert_eq!(
+            f32_filtered_root(f32::MAX, [f32::MAX, 0.0, 0.0]),
+            Filtered::Unsure
+        );
+        assert_eq!(
+            f32_filtered_root(1.0, [f32::NAN, 0.0, 0.0]),
+            Filtered::Unsure
+        );
+        assert_eq!(
+            f32_filtered_root(f32::INFINITY, [f32::MAX, 0.0, 0.0]),
+            Filtered::Unsure
+        );
+        assert_eq!(f32_filtered_root(f32::INFINITY, [0.0; 3]), Filtered::Unsure);
+        // Below the floor: subnormal squares, left to the exact test.
+        let tiny = pow2_f64(-60) as f32;
+        assert_eq!(f32_filtered_root(tiny, [0.0; 3]), Filtered::Unsure);
     }
 
     #[test]

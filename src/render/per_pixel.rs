@@ -91,11 +91,21 @@ impl Footprint {
     }
 
     /// Whether the pixel (`row`, `col`) lies inside.
-    #[inline]
+    #[cfg(test)]
     fn contains(&self, row: u32, col: u32) -> bool {
-        let (top, bottom) = (u32::from(self.top), u32::from(self.bottom));
-        let (left, right) = (u32::from(self.left), u32::from(self.right));
-        top <= row && row < bottom && left <= col && col < right
+        self.holds_row(row) && self.holds_col(col)
+    }
+
+    /// Whether row `row` crosses it.
+    #[inline]
+    fn holds_row(&self, row: u32) -> bool {
+        u32::from(self.top) <= row && row < u32::from(self.bottom)
+    }
+
+    /// Whether column `col` crosses it.
+    #[inline]
+    fn holds_col(&self, col: u32) -> bool {
+        u32::from(self.left) <= col && col < u32::from(self.right)
     }
 
     /// The footprint of the sphere at `center` of radius `radius`, seen
@@ -221,6 +231,17 @@ struct HitParts<S> {
     root: S,
     /// Whether `τ = b − √Δ` (else `b + √Δ`, from inside the sphere).
     near: bool,
+}
+
+/// One row's start on the per-pixel path ([`PerPixel::row_candidates`]).
+#[derive(Debug, Clone)]
+struct RowCandidates<S, const N: usize> {
+    row: u32,
+    /// [`PerPixel::row_term`] of the row (zero when no sphere is a
+    /// candidate, and then unused).
+    term: Vec3<S>,
+    /// The indices of the spheres whose footprints the row crosses.
+    spheres: Vec<usize, N>,
 }
 
 /// The per-pixel path's prepared geometry.
@@ -416,29 +437,42 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
 
     /// The sphere visible at (`row`, `col`) of a grid of `size`.
     fn trace(&self, size: Size, row: u32, col: u32) -> Option<usize> {
-        self.trace_in_row(size, row, col, || self.row_term(size, row))
+        self.trace_in_row(size, &self.row_candidates(size, row), col)
     }
 
-    /// [`PerPixel::trace`], with the row's part of the direction from
-    /// `row_term`, asked only where some sphere's footprint holds the
-    /// pixel: elsewhere no hit test can report a hit, so the pixel shows
-    /// the background without a ray. The spheres are tested in order, so
-    /// a tie still goes to the first.
-    fn trace_in_row(
-        &self,
-        size: Size,
-        row: u32,
-        col: u32,
-        row_term: impl FnOnce() -> Vec3<S>,
-    ) -> Option<usize> {
-        let mut candidates = self
+    /// The spheres whose footprints row `row` crosses, in order, and the
+    /// row's part of the ray direction: what each pixel of the row starts
+    /// from, so that a pixel pays for the spheres of its row only.
+    fn row_candidates(&self, size: Size, row: u32) -> RowCandidates<S, N> {
+        let mut spheres = Vec::new();
+        for (index, sphere) in self.spheres.iter().enumerate() {
+            if sphere.footprint.holds_row(row) {
+                // As many entries as spheres: this push cannot fail.
+                let _ = spheres.push(index);
+            }
+        }
+        // No pixel of a row without candidates asks for a ray.
+        let term = if spheres.is_empty() {
+            Vec3::new(S::ZERO, S::ZERO, S::ZERO)
+        } else {
+            self.row_term(size, row)
+        };
+        RowCandidates { row, term, spheres }
+    }
+
+    /// The sphere visible at column `col` of the row of `candidates`. A
+    /// pixel in no sphere's footprint shows the background without a ray:
+    /// there no hit test can report a hit. The spheres are tested in
+    /// order, so a tie still goes to the first.
+    fn trace_in_row(&self, size: Size, row: &RowCandidates<S, N>, col: u32) -> Option<usize> {
+        let mut candidates = row
             .spheres
             .iter()
-            .enumerate()
-            .filter(|(_, sphere)| sphere.footprint.contains(row, col))
+            .filter_map(|&index| Some((index, self.spheres.get(index)?)))
+            .filter(|(_, sphere)| sphere.footprint.holds_col(col))
             .peekable();
         candidates.peek()?;
-        let u = self.direction_in_row(size, row_term(), col)?;
+        let u = self.direction_in_row(size, row.term, col)?;
         let mut nearest: Option<(usize, S, i32)> = None;
         for (index, sphere) in candidates {
             if let Some(tau) = Self::hit(sphere, u) {
@@ -463,8 +497,8 @@ pub(super) struct PerPixelPixels<'a, S, C, Sh: Shader, const N: usize> {
     palette: Palette<C, N>,
     shader: &'a Sh,
     cursor: Cursor,
-    /// The current row's part of the ray direction, once a pixel needs it.
-    row_term: Option<(u32, Vec3<S>)>,
+    /// The current row's candidate spheres and part of the ray direction.
+    candidates: Option<RowCandidates<S, N>>,
     /// The current row's shared shading state, once a pixel needs it.
     row: Option<(u32, Sh::Row)>,
 }
@@ -476,15 +510,12 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
 
     fn next(&mut self) -> Option<C> {
         let (row, col, _) = self.cursor.next()?;
-        let (per_pixel, size, cached) = (self.per_pixel, self.size, &mut self.row_term);
-        let visible = per_pixel.trace_in_row(size, row, col, || match *cached {
-            Some((at, term)) if at == row => term,
-            _ => {
-                let term = per_pixel.row_term(size, row);
-                *cached = Some((row, term));
-                term
-            }
-        });
+        let (per_pixel, size) = (self.per_pixel, self.size);
+        let candidates = match &mut self.candidates {
+            Some(candidates) if candidates.row == row => candidates,
+            cached => cached.insert(per_pixel.row_candidates(size, row)),
+        };
+        let visible = per_pixel.trace_in_row(size, candidates, col);
         let lit = visible.filter(|&index| self.shader.lights_sphere(index));
         let Some(index) = lit else {
             return Some(self.palette.color(visible));
@@ -520,7 +551,7 @@ impl<S: Real, const N: usize> Tracer<N> for PerPixel<S, N> {
             palette,
             shader,
             cursor: Cursor::new(area),
-            row_term: None,
+            candidates: None,
             row: None,
         }
     }
