@@ -401,12 +401,14 @@ fn f32_filtered_root(r: f32, p: [f32; 3]) -> Filtered<f32> {
     let sum = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
     let square = r * r;
     let larger = if sum > square { sum } else { square };
-    // NaN fails every comparison below: unsure.
+    // One comparison that NaN fails too: on an FPU a separate NaN test
+    // costs a compare and a branch at every hit test.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(larger >= F32_FILTER_FLOOR) {
         return Filtered::Unsure;
     }
-    // ∞ − ∞ is NaN, and a finite difference next to an infinite margin
-    // passes neither test: unsure.
+    // A NaN (from a NaN input or ∞ − ∞), and a difference next to an
+    // infinite margin, pass neither test: unsure.
     let diff = square - sum;
     let margin = larger * F32_FILTER_MARGIN;
     if diff < -margin {
