@@ -91,7 +91,7 @@ impl Footprint {
     }
 
     /// Whether the pixel (`row`, `col`) lies inside.
-    #[cfg(test)]
+    #[inline]
     fn contains(&self, row: u32, col: u32) -> bool {
         self.holds_row(row) && self.holds_col(col)
     }
@@ -437,6 +437,11 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
 
     /// The sphere visible at (`row`, `col`) of a grid of `size`.
     fn trace(&self, size: Size, row: u32, col: u32) -> Option<usize> {
+        // One pixel: its row's term (three divisions) only where some
+        // footprint holds it, as a draw would.
+        if !self.spheres.iter().any(|s| s.footprint.contains(row, col)) {
+            return None;
+        }
         self.trace_in_row(size, &self.row_candidates(size, row), col)
     }
 
