@@ -25,10 +25,12 @@
 //! vector from there to the centre. The ray hits iff `Δ = r² − |p|² ≥ 0`,
 //! at `τ = b ∓ √Δ`. This is the geometric discriminant of *Ray Tracing
 //! Gems* ch. 7: `|p|²` is small near a silhouette, so it is not the
-//! difference of two large numbers as `B² − AC` is. `Δ` itself is formed
-//! exactly in a double-width type ([`crate::Real::checked_root_of_squares_diff`]):
-//! rounding `r²` to the format would cost a small, far sphere (small `r`
-//! after scaling) its precision.
+//! difference of two large numbers as `B² − AC` is. The sign of `Δ` is
+//! decided exactly, in a double-width type
+//! ([`crate::Real::checked_root_of_squares_diff`]): rounding `r²` to the
+//! format would cost a small, far sphere (small `r` after scaling) its
+//! precision. `f32` decides the clear cases in `f32` first, with a proven
+//! margin, and takes a clear hit's root from that `Δ`.
 //!
 //! # Footprints
 //!
@@ -36,7 +38,9 @@
 //! silhouette from the exact one. Each sphere's [`Footprint`] is its exact
 //! silhouette's bounding box widened by that bound and one pixel, so a
 //! pixel tests only the spheres whose footprint holds it, with the same
-//! result as testing all of them; a pixel in none needs no ray.
+//! result as testing all of them; a pixel in none needs no ray. A row
+//! lists the spheres whose footprints it crosses once, so a pixel looks
+//! only at those.
 
 use embedded_graphics_core::geometry::Size;
 use embedded_graphics_core::primitives::Rectangle;
