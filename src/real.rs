@@ -100,9 +100,10 @@ pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
     /// for fixed point; `f64` for `f32`), so hit or miss is decided exactly
     /// for the rounded inputs. `f32` first decides the clear cases in `f32`
     /// with a proven margin, and takes a clear hit's root from its own
-    /// `Δ`, within `5·2^−24·r²` of the exact one: the same hit or miss. Rounding `r²` and `p·p` to the format instead
-    /// would move a silhouette by `U/r`: a sphere that is small against its
-    /// distance, scaled to the working magnitude, would lose all precision.
+    /// `Δ`, within `5·2^−24·r²` of the exact one: the same hit or miss.
+    /// Rounding `r²` and `p·p` to the format instead would move a
+    /// silhouette by `U/r`: a sphere that is small against its distance,
+    /// scaled to the working magnitude, would lose all precision.
     fn checked_root_of_squares_diff(self, p: [Self; 3]) -> Option<Self>;
 
     /// Whether `self · 2^self_exp < rhs · 2^rhs_exp`, exactly, for
