@@ -166,6 +166,7 @@ impl Firmware {
             }
         }
         if firmware.unavailable.is_none() {
+            add_targets();
             firmware.unavailable = firmware.build_plugin().err();
         }
         firmware
@@ -517,4 +518,19 @@ mod tests {
         );
         assert!(parse("checksum=0x12 pixels=1").is_none());
     }
+}
+
+/// Installs every core's Rust target, as `firmware/ci.sh` and
+/// `firmware/oled-ci.sh` do: without one, each count of that core would be
+/// a "build failed" row for want of `core`. Best effort: a toolchain
+/// without rustup may have the targets already, and a missing one still
+/// names itself in the build's error.
+fn add_targets() {
+    let targets = MACHINES.iter().chain([&M3]).map(|machine| machine.target);
+    let _ = Command::new("rustup")
+        .args(["target", "add"])
+        .args(targets)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status();
 }
