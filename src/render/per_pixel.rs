@@ -469,7 +469,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         RowCandidates { row, term, spheres }
     }
 
-    /// The sphere visible at column `col` of the row of `candidates`. A
+    /// The sphere visible at column `col` of the row `row` lists. A
     /// pixel in no sphere's footprint shows the background without a ray:
     /// there no hit test can report a hit. The spheres are tested in
     /// order, so a tie still goes to the first.
