@@ -141,6 +141,16 @@ pub(crate) fn mul_i64(a: i64, b: i64) -> i64 {
     }
 }
 
+/// `a·b` modulo `2^64`.
+#[inline]
+pub(crate) fn wrapping_mul_i64(a: i64, b: i64) -> i64 {
+    if FROM_HALVES {
+        mul_i64_from_halves(a, b)
+    } else {
+        a.wrapping_mul(b)
+    }
+}
+
 /// [`mul_i64`] from 16-bit halves: only the low 64 bits of the
 /// two's-complement product, from one 32 × 32 → 64-bit partial product and
 /// two 32-bit ones. They are the product when it fits `i64`.

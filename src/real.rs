@@ -478,15 +478,8 @@ macro_rules! impl_fixed {
             }
 
             fn saturating_mul_ratio(self, num: u32, den: u32) -> Self {
-                let den = <$Wide>::from(den);
-                if den == 0 {
-                    return Self::ZERO;
-                }
-                // |raw| < 2^(bits−1) and num < 2^16 keep 2·raw·num inside
-                // $Wide (double width) for every width but 16, whose $Wide
-                // is widened below.
-                let numerator = wide_ratio_numerator::<$Wide>(self.to_bits().into(), num);
-                Self::from_bits(saturate_raw(div_round(numerator, den)))
+                let raw = RawRatio::new(self.to_bits().into(), den).nearest(num);
+                Self::from_bits(saturate_raw(raw))
             }
 
             fn saturating_scaled_diff(self, rhs: Self, shift: i32) -> Self {
@@ -640,7 +633,6 @@ trait WideInt:
     /// `self / den` truncated toward zero; `None` for a zero `den` or an
     /// overflow (as `checked_div`).
     fn checked_quotient(self, den: Self) -> Option<Self>;
-    fn from_u32(x: u32) -> Self;
     fn narrow<R: RawInt>(self) -> R;
 }
 
@@ -682,10 +674,6 @@ macro_rules! impl_wide {
             #[inline]
             fn checked_quotient(self, den: Self) -> Option<Self> {
                 self.div_rem(den).map(|(q, _)| q)
-            }
-            #[inline]
-            fn from_u32(x: u32) -> Self {
-                x as $t
             }
             #[inline]
             fn narrow<R: RawInt>(self) -> R {
@@ -745,12 +733,29 @@ fn floor_sqrt_128_by_float(x: u128) -> u64 {
     let Some(quotient) = x.checked_div(u128::from(r0)) else {
         return x.isqrt() as u64;
     };
-    let mut root = ((u128::from(r0) + quotient) / 2).min(u128::from(u64::MAX)) as u64;
-    let square = |r: u64| u128::from(r) * u128::from(r);
-    while square(root) > x {
+    let root = ((u128::from(r0) + quotient) / 2).min(u128::from(u64::MAX)) as u64;
+    settle_root(root, x)
+}
+
+/// `⌊√x⌋` from an estimate `root` within a few units of it, for
+/// `x < 2^127` (so `⌊√x⌋ < 2^63.5` and `(root + 1)²` fits `u128` for such
+/// an estimate): one exact square, then each unit step moves the square
+/// by `2·root ± 1`. A square costs a 64 × 64-bit multiply, the steps are
+/// additions.
+fn settle_root(mut root: u64, x: u128) -> u64 {
+    let mut square = crate::product::mul_u64(root, root);
+    // square > x ≥ 0 implies root ≥ 1: (root − 1)² = square − (2·root − 1).
+    while square > x {
+        square -= 2 * u128::from(root) - 1;
         root -= 1;
     }
-    while square(root + 1) <= x {
+    // (root + 1)² = square + 2·root + 1, at most x.
+    loop {
+        let next = square + 2 * u128::from(root) + 1;
+        if next > x {
+            break;
+        }
+        square = next;
         root += 1;
     }
     root
@@ -783,15 +788,7 @@ fn floor_sqrt_by_newton(x: u128) -> u64 {
     let (quotient, _) = div_u128_by_u64(y, r0);
     let r1 = ((u128::from(r0) + u128::from(quotient)) / 2) as u64;
     // r₁ < √y + 3 < 2^63.5 + 3: its square and the next fit u128.
-    let square = |r: u64| u128::from(r) * u128::from(r);
-    let mut root = r1;
-    while square(root) > y {
-        root -= 1;
-    }
-    while square(root + 1) <= y {
-        root += 1;
-    }
-    root >> (shift / 2)
+    settle_root(r1, y) >> (shift / 2)
 }
 
 impl FloorSqrt for i64 {
@@ -1017,9 +1014,107 @@ fn div_round<W: WideInt>(num: W, den: W) -> W {
     (num + num + den).div_floor(den + den)
 }
 
-/// `raw · num` in the wide type (the caller divides).
-fn wide_ratio_numerator<W: WideInt>(raw: W, num: u32) -> W {
-    raw * W::from_u32(num)
+/// `raw·num/den` for one raw fixed-point value and one `den` and many
+/// `num`, rounded to nearest (ties up): the one definition of
+/// [`Real::saturating_mul_ratio`] for fixed point. The wide division by
+/// `den` is done once, here: `raw = quotient·den + rest` with
+/// `0 ≤ rest < den`, so that
+/// `⌊(2·raw·num + den)/(2·den)⌋ = quotient·num + ⌊(2·rest·num + den)/(2·den)⌋`,
+/// whose second term is one 32-bit division (for the sample ratios, where
+/// `den = 2·cells ≤ 2^15`). A row of samples shares one of these
+/// ([`MulRatio`]): on a core without a 64-bit divide that is a wide
+/// division saved per sample and component.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct RawRatio {
+    quotient: i64,
+    rest: u32,
+    den: u32,
+}
+
+impl RawRatio {
+    /// Splits `raw` by `den` (a zero `den` gives 0 for every `num`).
+    pub(crate) fn new(raw: i64, den: u32) -> Self {
+        match raw.div_rem(i64::from(den)) {
+            // Truncated: a negative remainder moves to the floor. Then
+            // 0 ≤ rest < den < 2^32: the cast keeps it.
+            Some((q, r)) if r < 0 => Self {
+                quotient: q - 1,
+                rest: (r + i64::from(den)) as u32,
+                den,
+            },
+            Some((q, r)) => Self {
+                quotient: q,
+                rest: r as u32,
+                den,
+            },
+            None => Self {
+                quotient: 0,
+                rest: 0,
+                den: 0,
+            },
+        }
+    }
+
+    /// `raw·num/den` rounded to nearest (ties up), exactly.
+    pub(crate) fn nearest(self, num: u32) -> i128 {
+        if self.den == 0 {
+            return 0;
+        }
+        // The 32-bit form: 2·rest·num + den and 2·den fit u32. With
+        // num ≤ den the result lies between 0 and raw, so it fits i64
+        // and the products modulo 2^64 are exact.
+        let small = self
+            .rest
+            .checked_mul(num)
+            .and_then(|x| x.checked_mul(2))
+            .and_then(|x| x.checked_add(self.den))
+            .zip(self.den.checked_mul(2));
+        if let Some((x, den2)) = small
+            && num <= self.den
+            && let Some(den2) = core::num::NonZeroU32::new(den2)
+        {
+            let whole = crate::product::wrapping_mul_i64(self.quotient, i64::from(num));
+            return i128::from(whole.wrapping_add(i64::from(x / den2)));
+        }
+        // Any other `num`: raw·num/den at full width (raw·num < 2^95).
+        let den = i128::from(self.den);
+        let raw = i128::from(self.quotient) * den + i128::from(self.rest);
+        div_round(raw * i128::from(num), den)
+    }
+}
+
+/// `value·num/den` for one `value` and `den` and many `num`, equal to
+/// [`Real::saturating_mul_ratio`] bit for bit: for fixed point the wide
+/// division by `den` is done once ([`RawRatio`]); floating point divides at
+/// each use, as that method does.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct MulRatio<S> {
+    value: S,
+    den: u32,
+    raw: Option<RawRatio>,
+}
+
+impl<S: Real> MulRatio<S> {
+    /// Prepares `value·num/den`.
+    pub(crate) fn new(value: S, den: u32) -> Self {
+        Self {
+            value,
+            den,
+            raw: value.raw_bits().map(|raw| RawRatio::new(raw, den)),
+        }
+    }
+
+    /// `value·num/den`, as [`Real::saturating_mul_ratio`].
+    #[inline]
+    pub(crate) fn saturating_at(&self, num: u32) -> S {
+        let fixed = self
+            .raw
+            .and_then(|raw| i64::try_from(raw.nearest(num)).ok())
+            .and_then(S::checked_from_raw_bits);
+        // Floating point, or a result beyond the format: the method itself
+        // (which saturates).
+        fixed.unwrap_or_else(|| self.value.saturating_mul_ratio(num, self.den))
+    }
 }
 
 /// Clamps a wide value into the raw type.
@@ -1486,6 +1581,119 @@ mod tests {
         );
         assert_eq!(I8F8::ONE.saturating_mul_ratio(1, 0), I8F8::ZERO);
         assert_eq!(3.0f32.saturating_mul_ratio(1, 3), 1.0);
+    }
+
+    /// `⌊(2·raw·num + den)/(2·den)⌋` at full width: the rounding the
+    /// split form must reproduce.
+    fn nearest_ratio(raw: i64, num: u32, den: u32) -> i128 {
+        let (n, d) = (i128::from(raw) * i128::from(num), i128::from(den));
+        (2 * n + d).div_euclid(2 * d)
+    }
+
+    #[test]
+    fn the_split_ratio_is_the_wide_ratio_at_every_edge() {
+        let raws = [
+            i64::MIN,
+            i64::MIN + 1,
+            -(1 << 62) - 1,
+            -(1 << 31),
+            -257,
+            -256,
+            -255,
+            -1,
+            0,
+            1,
+            255,
+            256,
+            (1 << 31) - 1,
+            1 << 62,
+            i64::MAX - 1,
+            i64::MAX,
+        ];
+        // The sample ratios' dens (2·cells up to 2·MAX_RESOLUTION), the
+        // largest den of the 32-bit form, and beyond it.
+        let dens = [
+            1u32,
+            2,
+            3,
+            256,
+            1 << 15,
+            46_340,
+            1 << 16,
+            (1 << 31) + 1,
+            u32::MAX,
+        ];
+        let mut next = xorshift(0x5851_f42d_4c95_7f2d);
+        let mut cases = 0;
+        for &den in &dens {
+            let mut nums = std::vec![
+                0,
+                1,
+                2,
+                den / 2,
+                den.saturating_sub(1),
+                den,
+                den.saturating_add(1)
+            ];
+            nums.extend((0..8).map(|_| (next() as u32) % den.saturating_add(1)));
+            nums.push(u32::MAX);
+            let mut all_raws = raws.to_vec();
+            all_raws.extend((0..16).map(|_| next() as i64 >> (next() % 64)));
+            for &raw in &all_raws {
+                let split = RawRatio::new(raw, den);
+                for &num in &nums {
+                    assert_eq!(
+                        split.nearest(num),
+                        nearest_ratio(raw, num, den),
+                        "{raw}·{num}/{den}"
+                    );
+                    cases += 1;
+                }
+            }
+        }
+        assert!(cases > 3000);
+        assert_eq!(RawRatio::new(5, 0).nearest(3), 0);
+    }
+
+    #[test]
+    fn a_prepared_ratio_is_the_methods_ratio_in_every_format() {
+        fn check<S: Real>(values: &[S]) {
+            for &value in values {
+                for den in [1u32, 2, 7, 256, 2 * 16384] {
+                    let ratio = MulRatio::new(value, den);
+                    for num in [0, 1, den / 3, den - 1, den, den + 1, 3 * den] {
+                        let (got, want) = (
+                            ratio.saturating_at(num),
+                            value.saturating_mul_ratio(num, den),
+                        );
+                        // Bit for bit (NaN-free inputs: plain equality).
+                        assert!(got == want, "{value:?}·{num}/{den}: {got:?} ≠ {want:?}");
+                    }
+                }
+            }
+        }
+        check(&[
+            I8F8::MIN,
+            I8F8::from_bits(-1),
+            I8F8::ZERO,
+            I8F8::DELTA,
+            I8F8::MAX,
+        ]);
+        check(&[
+            I16F16::MIN,
+            I16F16::from_bits(-12345),
+            I16F16::ONE,
+            I16F16::MAX,
+        ]);
+        check(&[
+            I32F32::MIN,
+            I32F32::from_bits(-(1 << 40) - 3),
+            I32F32::DELTA,
+            I32F32::MAX,
+        ]);
+        check(&[I64F0::MIN, I64F0::MAX, I64F0::from_bits(-7)]);
+        check(&[-3.5f32, 0.0, 1.0e-30, f32::MAX]);
+        check(&[-3.5f64, 0.0, 1.0e-300, f64::MAX]);
     }
     use fixed::types::I64F0;
 

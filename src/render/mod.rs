@@ -43,18 +43,17 @@ trait Tracer<const N: usize> {
     where
         Self: 'a;
 
-    /// The colours of `area` (inside the grid of `size`), lazily: the
+    /// The colours of `area` (inside the grid), lazily: the
     /// palette's, or `shader`'s where it lights the visible sphere.
     fn pixels<'a, C: Copy + From<Rgb888> + 'a, Sh: Shader + 'a>(
         &'a self,
-        size: Size,
         palette: Palette<C, N>,
         shader: &'a Sh,
         area: &Rectangle,
     ) -> Self::Pixels<'a, C, Sh>;
 
-    /// The sphere visible at (`row`, `col`) inside the grid of `size`.
-    fn trace(&self, size: Size, row: u32, col: u32) -> Option<usize>;
+    /// The sphere visible at (`row`, `col`) inside the grid.
+    fn trace(&self, row: u32, col: u32) -> Option<usize>;
 }
 
 /// The colour of a pixel whose visible sphere a light can reach: the one
@@ -67,8 +66,8 @@ trait Shader {
     /// colour. `false` for every sphere of an unlit scene, at no cost.
     fn lights_sphere(&self, index: usize) -> bool;
 
-    /// The state shared by the pixels of row `row` of a grid of `size`.
-    fn row(&self, size: Size, row: u32) -> Self::Row;
+    /// The state shared by the pixels of row `row`.
+    fn row(&self, row: u32) -> Self::Row;
 
     /// The colour at column `col` of `row`, showing sphere `index`; `None`
     /// for its ambient colour.
@@ -101,8 +100,8 @@ impl<S: Real, const N: usize, const L: usize> Shader for Lighting<S, N, L> {
         Lighting::lights_sphere(self, index)
     }
 
-    fn row(&self, size: Size, row: u32) -> Self::Row {
-        Lighting::row(self, size, row)
+    fn row(&self, row: u32) -> Self::Row {
+        Lighting::row(self, row)
     }
 
     fn shade(&self, row: &Self::Row, col: u32, index: usize) -> Option<Rgb888> {
@@ -319,10 +318,10 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
             return None;
         }
         match &self.path {
-            Path::Spans(spans) => Tracer::trace(spans, self.size, row, col),
+            Path::Spans(spans) => Tracer::trace(spans, row, col),
             Path::PerPixel(per_pixel, _, built) => {
                 built.reached();
-                Tracer::trace(per_pixel, self.size, row, col)
+                Tracer::trace(per_pixel, row, col)
             }
         }
     }
@@ -331,7 +330,7 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
     /// or its shaded colour where the scene is lit ([`Scene`]'s model).
     pub fn color(&self, row: u32, col: u32) -> Rgb888 {
         let visible = self.trace(row, col);
-        let rays = self.lighting.row(self.size, row);
+        let rays = self.lighting.row(row);
         self.lighting.color(&self.palette, &rays, col, visible)
     }
 
@@ -360,12 +359,12 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
         let lighting = &self.lighting;
         match &self.path {
             Path::Spans(spans) => {
-                Colors::Spans(spans.pixels(self.size, palette, lighting, &clipped))
+                Colors::Spans(spans.pixels(palette, lighting, &clipped))
             }
             Path::PerPixel(per_pixel, _, built) => {
                 built.reached();
                 Colors::PerPixel(
-                    per_pixel.pixels(self.size, palette, lighting, &clipped),
+                    per_pixel.pixels(palette, lighting, &clipped),
                     *built,
                 )
             }
@@ -418,7 +417,7 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
         P: Tracer<N>,
     {
         let palette = self.palette.converted::<D::Color>();
-        let pixels = path.pixels(self.size, palette, &self.lighting, area);
+        let pixels = path.pixels(palette, &self.lighting, area);
         target.fill_contiguous(area, pixels)
     }
 

@@ -49,7 +49,7 @@ use heapless::Vec;
 use embedded_graphics_core::pixelcolor::Rgb888;
 
 use super::{Cursor, Palette, Shader, Tracer};
-use crate::real::Real;
+use crate::real::{MulRatio, Real};
 use crate::scene::Scene;
 use crate::vector::Vec3;
 
@@ -253,10 +253,10 @@ struct RowCandidates<S, const N: usize> {
 pub(super) struct PerPixel<S, const N: usize> {
     /// `(TL − e)·2^−view_exp`: the ray to the top-left corner.
     origin: Vec3<S>,
-    /// `(TR − TL)·2^−view_exp`.
-    across: Vec3<S>,
-    /// `(BL − TL)·2^−view_exp`.
-    down: Vec3<S>,
+    /// `(TR − TL)·2^−view_exp`, for its ratios `(2j + 1)/(2·cols)`.
+    across: Vec3<MulRatio<S>>,
+    /// `(BL − TL)·2^−view_exp`, for its ratios `(2i + 1)/(2·rows)`.
+    down: Vec3<MulRatio<S>>,
     spheres: Vec<PreparedSphere<S>, N>,
 }
 
@@ -303,8 +303,13 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         }
         Self {
             origin: tl.saturating_scaled_diff(eye, view_exp),
-            across: tr.saturating_scaled_diff(tl, view_exp),
-            down: bl.saturating_scaled_diff(tl, view_exp),
+            // The samples' denominators: 2·cells ≤ 2^15 (MAX_RESOLUTION).
+            across: tr
+                .saturating_scaled_diff(tl, view_exp)
+                .map(|c| MulRatio::new(c, 2 * size.width)),
+            down: bl
+                .saturating_scaled_diff(tl, view_exp)
+                .map(|c| MulRatio::new(c, 2 * size.height)),
             spheres,
         }
     }
@@ -334,29 +339,20 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
 
     /// The part of [`PerPixel::direction_in_row`] that depends on the row
     /// alone, `(BL − TL)·(2i + 1)/(2·rows)`, for a row's pixels to share.
-    pub(super) fn row_term(&self, size: Size, row: u32) -> Vec3<S> {
+    pub(super) fn row_term(&self, row: u32) -> Vec3<S> {
         // (2i + 1)/(2·rows) ≤ 1, so the term cannot exceed its edge vector.
-        self.down
-            .map(|c| c.saturating_mul_ratio(2 * row + 1, 2 * size.height))
+        self.down.map(|c| c.saturating_at(2 * row + 1))
     }
 
     /// The ray direction through the centre of cell (`row`, `col`), with
     /// `row_term` the row's [`PerPixel::row_term`], normalized to length
     /// `W`; `None` if it rounds to zero. Every caller forms it the same
     /// way, so the tracer and the shading see the same ray.
-    pub(super) fn direction_in_row(
-        &self,
-        size: Size,
-        row_term: Vec3<S>,
-        col: u32,
-    ) -> Option<Vec3<S>> {
+    pub(super) fn direction_in_row(&self, row_term: Vec3<S>, col: u32) -> Option<Vec3<S>> {
         // (2j + 1)/(2·cols) ≤ 1, so neither term can exceed its edge vector.
         let d = self
             .origin
-            .saturating_add(
-                self.across
-                    .map(|c| c.saturating_mul_ratio(2 * col + 1, 2 * size.width)),
-            )
+            .saturating_add(self.across.map(|c| c.saturating_at(2 * col + 1)))
             .saturating_add(row_term);
         // |d| ≤ W (every sample is inside the corners' reach), so d·d ≤ W².
         let length = d.saturating_dot(d).clamped_sqrt();
@@ -439,20 +435,20 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         }
     }
 
-    /// The sphere visible at (`row`, `col`) of a grid of `size`.
-    fn trace(&self, size: Size, row: u32, col: u32) -> Option<usize> {
+    /// The sphere visible at (`row`, `col`).
+    fn trace(&self, row: u32, col: u32) -> Option<usize> {
         // One pixel: its row's term (three divisions) only where some
         // footprint holds it, as a draw would.
         if !self.spheres.iter().any(|s| s.footprint.contains(row, col)) {
             return None;
         }
-        self.trace_in_row(size, &self.row_candidates(size, row), col)
+        self.trace_in_row(&self.row_candidates(row), col)
     }
 
     /// The spheres whose footprints row `row` crosses, in order, and the
     /// row's part of the ray direction: what each pixel of the row starts
     /// from, so that a pixel pays for the spheres of its row only.
-    fn row_candidates(&self, size: Size, row: u32) -> RowCandidates<S, N> {
+    fn row_candidates(&self, row: u32) -> RowCandidates<S, N> {
         let mut spheres = Vec::new();
         for (index, sphere) in self.spheres.iter().enumerate() {
             if sphere.footprint.holds_row(row) {
@@ -464,7 +460,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         let term = if spheres.is_empty() {
             Vec3::new(S::ZERO, S::ZERO, S::ZERO)
         } else {
-            self.row_term(size, row)
+            self.row_term(row)
         };
         RowCandidates { row, term, spheres }
     }
@@ -473,7 +469,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     /// pixel in no sphere's footprint shows the background without a ray:
     /// there no hit test can report a hit. The spheres are tested in
     /// order, so a tie still goes to the first.
-    fn trace_in_row(&self, size: Size, row: &RowCandidates<S, N>, col: u32) -> Option<usize> {
+    fn trace_in_row(&self, row: &RowCandidates<S, N>, col: u32) -> Option<usize> {
         let mut candidates = row
             .spheres
             .iter()
@@ -481,7 +477,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
             .filter(|(_, sphere)| sphere.footprint.holds_col(col))
             .peekable();
         candidates.peek()?;
-        let u = self.direction_in_row(size, row.term, col)?;
+        let u = self.direction_in_row(row.term, col)?;
         let mut nearest: Option<(usize, S, i32)> = None;
         for (index, sphere) in candidates {
             if let Some(tau) = Self::hit(sphere, u) {
@@ -502,7 +498,6 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
 /// type: one pixel's state.
 pub(super) struct PerPixelPixels<'a, S, C, Sh: Shader, const N: usize> {
     per_pixel: &'a PerPixel<S, N>,
-    size: Size,
     palette: Palette<C, N>,
     shader: &'a Sh,
     cursor: Cursor,
@@ -519,12 +514,12 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
 
     fn next(&mut self) -> Option<C> {
         let (row, col, _) = self.cursor.next()?;
-        let (per_pixel, size) = (self.per_pixel, self.size);
+        let per_pixel = self.per_pixel;
         let candidates = match &mut self.candidates {
             Some(candidates) if candidates.row == row => candidates,
-            cached => cached.insert(per_pixel.row_candidates(size, row)),
+            cached => cached.insert(per_pixel.row_candidates(row)),
         };
-        let visible = per_pixel.trace_in_row(size, candidates, col);
+        let visible = per_pixel.trace_in_row(candidates, col);
         let lit = visible.filter(|&index| self.shader.lights_sphere(index));
         let Some(index) = lit else {
             return Some(self.palette.color(visible));
@@ -532,7 +527,7 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
         let rays = match self.row {
             Some((at, rays)) if at == row => rays,
             _ => {
-                let rays = self.shader.row(self.size, row);
+                let rays = self.shader.row(row);
                 self.row = Some((row, rays));
                 rays
             }
@@ -549,14 +544,12 @@ impl<S: Real, const N: usize> Tracer<N> for PerPixel<S, N> {
 
     fn pixels<'a, C: Copy + From<Rgb888> + 'a, Sh: Shader + 'a>(
         &'a self,
-        size: Size,
         palette: Palette<C, N>,
         shader: &'a Sh,
         area: &Rectangle,
     ) -> Self::Pixels<'a, C, Sh> {
         PerPixelPixels {
             per_pixel: self,
-            size,
             palette,
             shader,
             cursor: Cursor::new(area),
@@ -565,8 +558,8 @@ impl<S: Real, const N: usize> Tracer<N> for PerPixel<S, N> {
         }
     }
 
-    fn trace(&self, size: Size, row: u32, col: u32) -> Option<usize> {
-        PerPixel::trace(self, size, row, col)
+    fn trace(&self, row: u32, col: u32) -> Option<usize> {
+        PerPixel::trace(self, row, col)
     }
 }
 
@@ -621,15 +614,15 @@ mod tests {
         let size = scene.camera().size();
         let mut tests = (0, 0);
         for row in 0..size.height {
-            let term = full.row_term(size, row);
+            let term = full.row_term(row);
             for col in 0..size.width {
                 assert_eq!(
-                    culled.trace(size, row, col),
-                    full.trace(size, row, col),
+                    culled.trace(row, col),
+                    full.trace(row, col),
                     "{} at ({row}, {col})",
                     S::FORMAT
                 );
-                let Some(u) = full.direction_in_row(size, term, col) else {
+                let Some(u) = full.direction_in_row(term, col) else {
                     continue;
                 };
                 for (sphere, kept) in full.spheres.iter().zip(&culled.spheres) {

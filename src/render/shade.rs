@@ -34,7 +34,6 @@
 //!   integer sum in 1/256 of a level, clamped to 255 levels and rounded.
 //!   The colour error bound is [`crate::Analysis::color_error`].
 
-use embedded_graphics_core::geometry::Size;
 use embedded_graphics_core::pixelcolor::Rgb888;
 use heapless::Vec;
 
@@ -93,7 +92,6 @@ struct LightFrame<S, const N: usize> {
 /// ([`PerPixel::row_term`]), computed once per row or run.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct RowRays<S> {
-    size: Size,
     term: Vec3<S>,
 }
 
@@ -186,15 +184,14 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
                 .any(|frame| matches!(frame.terms.get(index), Some(Some(_))))
     }
 
-    /// What the pixels of row `row` of a grid of `size` share.
-    pub(super) fn row(&self, size: Size, row: u32) -> RowRays<S> {
+    /// What the pixels of row `row` share.
+    pub(super) fn row(&self, row: u32) -> RowRays<S> {
         RowRays {
-            size,
             term: self
                 .eye
                 .first()
                 .map_or(Vec3::new(S::ZERO, S::ZERO, S::ZERO), |eye| {
-                    eye.row_term(size, row)
+                    eye.row_term(row)
                 }),
         }
     }
@@ -206,7 +203,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     /// a sphere no light reaches this is `None` too, after a wasted hit.
     pub(super) fn shade(&self, rays: &RowRays<S>, col: u32, index: usize) -> Option<Rgb888> {
         let eye = self.eye.first()?;
-        let u = eye.direction_in_row(rays.size, rays.term, col)?;
+        let u = eye.direction_in_row(rays.term, col)?;
         let (m, radius) = eye.surface(index, u)?;
         let w = S::saturating_pow2(S::WORK_EXP);
         let mut sum = [0u32; 3];

@@ -1,7 +1,6 @@
 //! The exact span path's pixels: the rows of [`Spans`] walked into runs,
 //! each run of one colour answered once.
 
-use embedded_graphics_core::geometry::Size;
 use embedded_graphics_core::pixelcolor::Rgb888;
 use embedded_graphics_core::primitives::Rectangle;
 
@@ -16,7 +15,6 @@ use crate::span::{RowRanges, RowWalk, Spans};
 pub(super) struct SpanPixels<'a, C, Sh: Shader, const N: usize> {
     spans: &'a Spans<N>,
     shader: &'a Sh,
-    size: Size,
     /// The sphere of the current lit run, its pixels still owed, and its
     /// row's shared state.
     lit: usize,
@@ -44,7 +42,6 @@ impl<const N: usize> Tracer<N> for Spans<N> {
 
     fn pixels<'a, C: Copy + From<Rgb888> + 'a, Sh: Shader + 'a>(
         &'a self,
-        size: Size,
         palette: Palette<C, N>,
         shader: &'a Sh,
         area: &Rectangle,
@@ -54,7 +51,6 @@ impl<const N: usize> Tracer<N> for Spans<N> {
         SpanPixels {
             spans: self,
             shader,
-            size,
             lit: 0,
             lit_left: 0,
             lit_row: None,
@@ -73,7 +69,7 @@ impl<const N: usize> Tracer<N> for Spans<N> {
         }
     }
 
-    fn trace(&self, _size: Size, row: u32, col: u32) -> Option<usize> {
+    fn trace(&self, row: u32, col: u32) -> Option<usize> {
         Spans::trace(self, row, col)
     }
 }
@@ -107,7 +103,7 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N
             // A lit run: each pixel its own colour, from the run's start.
             self.lit = index;
             self.lit_left = length;
-            self.lit_row = Some(self.shader.row(self.size, row));
+            self.lit_row = Some(self.shader.row(row));
             return Some(self.next_lit());
         }
         self.color = self.palette.color(visible);
