@@ -57,6 +57,16 @@ outlined_where_products_are_long! {
     }
 }
 
+/// The product of two 32-bit magnitudes, exactly (below `2^64`).
+#[inline]
+pub(crate) fn mul_u32(a: u32, b: u32) -> u64 {
+    if FROM_HALVES {
+        mul32_from_halves(a, b)
+    } else {
+        u64::from(a) * u64::from(b)
+    }
+}
+
 /// The product of two 64-bit magnitudes, exactly (below `2^128`).
 #[inline]
 pub(crate) fn mul_u64(a: u64, b: u64) -> u128 {

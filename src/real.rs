@@ -709,11 +709,11 @@ impl FloorSqrt for i128 {
         let x = self.max(0).unsigned_abs();
         // `isqrt`'s 128-bit steps were two fifths of an i32f32 frame on a
         // Cortex-M4F and on an x86-64 host: one Newton step from the f64
-        // root, or from the 64-bit root of the top half, is the same root.
+        // root, or Karatsuba's root from the top half's, is the same root.
         let root = if HARD_F64_SQRT {
             floor_sqrt_128_by_float(x)
         } else {
-            floor_sqrt_by_newton(x)
+            floor_sqrt_by_karatsuba(x)
         };
         // Below 2^64: it fits.
         i128::from(root)
@@ -761,34 +761,128 @@ fn settle_root(mut root: u64, x: u128) -> u64 {
     root
 }
 
-/// `⌊√x⌋` for `x < 2^127`: below `2^64` by the `i64` root; above, of
-/// `y = x·4^k` normalized into `[2^125, 2^127)`, from `r₀ = ⌊√(y/2^64)⌋·2^32`,
-/// which is below `√y` by at most about `2^32` (`2^−30` of it), and one
-/// Newton step `r₁ = (r₀ + ⌊y/r₀⌋)/2`, which overshoots `√y` by at most
-/// `e²/(2r₀) + 1 < 3` for `r₀ = √y − e` and undershoots it by at most one
-/// (the floors): a few exact steps settle it. `⌊√x⌋ = ⌊⌊√y⌋/2^k⌋`.
-fn floor_sqrt_by_newton(x: u128) -> u64 {
-    if let Ok(small) = i64::try_from(x) {
-        // Non-negative, and its root below 2^32: the casts keep it.
-        return small.floor_sqrt() as u64;
+/// `⌊√x⌋` for `x < 2^127` by Zimmermann's Karatsuba square root
+/// ([`sqrt_rem_128`]), of `y = x·4^k` normalized into `[2^126, 2^128)`:
+/// `⌊√x⌋ = ⌊⌊√y⌋/2^k⌋`. Below `2^64` the 64-bit root does. On a core
+/// without a divide this is one 64/32-bit and one 32-bit division where a
+/// Newton step needs a 128/64-bit one.
+fn floor_sqrt_by_karatsuba(x: u128) -> u64 {
+    if let Ok(small) = u64::try_from(x) {
+        // Its root is below 2^32: the cast keeps it.
+        return floor_sqrt_u64(small) as u64;
     }
-    // x ≥ 2^63 here, and below 2^127 (a non-negative i128): 1 ≤ zeros ≤ 64.
-    let zeros = x.leading_zeros();
-    let shift = (zeros - 1) & !1;
-    let y = x << shift;
-    // y ≥ 2^125, so its top half is at least 2^61 and its root 2^30.5:
-    // r₀ ≥ 2^62, and y < 2^127 keeps ⌊y/r₀⌋ ≤ √y·(1 + 2^−30) < 2^64.
-    let top = (y >> 64) as i64;
-    let r0 = (top.floor_sqrt() as u64) << 32;
-    if r0 == 0 || (y >> 64) >= u128::from(r0) {
-        // Unreachable (above); the library root keeps it exact regardless.
-        return x.isqrt() as u64;
+    // x ≥ 2^64 here: at most 63 leading zeros, so the even shift keeps
+    // every bit and puts the top bit at 127 or 126.
+    let shift = x.leading_zeros() & !1;
+    match sqrt_rem_128(x << shift) {
+        Some(root) => root >> (shift / 2),
+        // Unreachable (normalized input); the library root stays exact.
+        None => x.isqrt() as u64,
     }
-    // The quotient is below 2^64 (above), and so the mean of it and r₀.
-    let (quotient, _) = div_u128_by_u64(y, r0);
-    let r1 = ((u128::from(r0) + u128::from(quotient)) / 2) as u64;
-    // r₁ < √y + 3 < 2^63.5 + 3: its square and the next fit u128.
-    settle_root(r1, y) >> (shift / 2)
+}
+
+/// `⌊√x⌋` of a `u64` by [`sqrt_rem_64`], normalized as
+/// [`floor_sqrt_by_karatsuba`] does; the bitwise root below `2^32`.
+fn floor_sqrt_u64(x: u64) -> u32 {
+    if let Ok(small) = u32::try_from(x) {
+        return sqrt_rem_u32(small).0;
+    }
+    let shift = x.leading_zeros() & !1;
+    match sqrt_rem_64(x << shift) {
+        // Below 2^32 for every u64: the cast keeps it.
+        Some((root, _)) => (root >> (shift / 2)) as u32,
+        None => x.isqrt() as u32,
+    }
+}
+
+/// `(⌊√x⌋, x − ⌊√x⌋²)` of a `u32`, a result bit per step (Hacker's
+/// Delight, 2nd ed., figure 11–4): 16 steps of a compare, a subtract and
+/// shifts.
+fn sqrt_rem_u32(x: u32) -> (u32, u32) {
+    let (mut rest, mut root) = (x, 0u32);
+    let mut bit = 1u32 << 30;
+    while bit > rest {
+        bit >>= 2;
+    }
+    while bit != 0 {
+        // root + bit < 2^31: no overflow.
+        if rest >= root + bit {
+            rest -= root + bit;
+            root = (root >> 1) + bit;
+        } else {
+            root >>= 1;
+        }
+        bit >>= 2;
+    }
+    (root, rest)
+}
+
+/// `(⌊√y⌋, y − ⌊√y⌋²)` for a normalized `y ∈ [2^62, 2^64)`, by one step
+/// of Zimmermann's Karatsuba square root (*Karatsuba Square Root*, INRIA
+/// RR-3805, 1999) in digits of `b = 2^16`: with `y = t·b² + a1·b + a0`
+/// (`t ≥ b²/4`, normalized), `(s′, r′) = SqrtRem(t)` and
+/// `(q, u) = DivRem(r′·b + a1, 2s′)`, the root is `s′·b + q`, less one
+/// exactly where `u·b + a0 < q²`. `None` only for an unnormalized `y`.
+fn sqrt_rem_64(y: u64) -> Option<(u64, u64)> {
+    // t ≥ 2^30: s′ ∈ [2^15, 2^16), r′ ≤ 2s′.
+    let (s1, r1) = sqrt_rem_u32((y >> 32) as u32);
+    let (a1, a0) = (((y >> 16) & 0xffff) as u32, (y & 0xffff) as u32);
+    // (r′·b + a1)/(2s′) as ⌊((r′·b + a1)/2)/s′⌋, whose numerator is below
+    // 2^32 (r′ ≤ 2^17 − 2): one 32-bit division.
+    let half = (r1 << 15) | (a1 >> 1);
+    let s1 = core::num::NonZeroU32::new(s1)?;
+    let (q, rest) = (half / s1, half % s1);
+    // u = 2·rest + (a1 mod 2) < 2s′ < 2^17, q ≤ half/2^15 < 2^17.
+    let u = (rest << 1) | (a1 & 1);
+    let root = (u64::from(s1.get()) << 16) + u64::from(q);
+    let high = (u64::from(u) << 16) | u64::from(a0);
+    let square = crate::product::mul_u32(q, q);
+    if high >= square {
+        Some((root, high - square))
+    } else {
+        // One correction: r + 2·root − 1 ≥ 0 (the theorem); checked, so a
+        // violation is `None`, not a wrap.
+        let rest = (high + 2 * root).checked_sub(square + 1)?;
+        Some((root - 1, rest))
+    }
+}
+
+/// `⌊√y⌋` for a normalized `y ∈ [2^126, 2^128)`: [`sqrt_rem_64`] of its
+/// top 64 bits, then one Karatsuba step in digits of `b = 2^32`. The step's
+/// quotient `⌊(r′·b + a1)/(2s′)⌋ ≤ b` is `⌊((r′·b + a1)/2)/s′⌋`, a 64/32-bit
+/// division, or `b` itself. `None` only for an unnormalized `y`.
+fn sqrt_rem_128(y: u128) -> Option<u64> {
+    const B: u64 = 1 << 32;
+    // t ≥ 2^62: s′ ∈ [2^31, 2^32), r′ ≤ 2s′ < 2^33.
+    let (s1, r1) = sqrt_rem_64((y >> 64) as u64)?;
+    let (a1, a0) = ((y >> 32) as u32, y as u32);
+    // (r′·b + a1)/2 < 2^64 (r′ ≤ 2^33 − 2).
+    let half = (r1 << 31) | u64::from(a1 >> 1);
+    let divisor = u32::try_from(s1).ok()?;
+    let (q, rest) = if half < s1 << 32 {
+        let (q, rest) = div_u64_by_u32(half, divisor);
+        (u64::from(q), u64::from(rest))
+    } else {
+        // q = b: the rest is below s′ (q ≤ b), or the input was not
+        // normalized.
+        let rest = half - (s1 << 32);
+        if rest >= s1 {
+            return None;
+        }
+        (B, rest)
+    };
+    // u = 2·rest + (a1 mod 2) < 2s′ < 2^33; the root s′·b + q ≤ 2^64 before
+    // its correction, hence u128.
+    let u = (rest << 1) | u64::from(a1 & 1);
+    let root = (u128::from(s1) << 32) + u128::from(q);
+    let high = (u128::from(u) << 32) | u128::from(a0);
+    let square = match u32::try_from(q) {
+        Ok(q) => u128::from(crate::product::mul_u32(q, q)),
+        Err(_) => u128::from(B) * u128::from(B),
+    };
+    let root = if high >= square { root } else { root - 1 };
+    // ⌊√y⌋ < 2^64.
+    u64::try_from(root).ok()
 }
 
 impl FloorSqrt for i64 {
@@ -798,11 +892,12 @@ impl FloorSqrt for i64 {
         // With the FPU's root, the float root corrected by one step is the
         // integer root at a fraction of the cost of the bitwise one, which
         // dominated a lit frame on the host. Elsewhere (the MCUs' soft
-        // f64) the integer root is the cheaper.
+        // f64) Karatsuba's root, with one 32-bit division, is the cheaper.
         if HARD_F64_SQRT {
             floor_sqrt_by_float(x)
         } else {
-            x.isqrt()
+            // Non-negative, and its root below 2^32.
+            i64::from(floor_sqrt_u64(x.unsigned_abs()))
         }
     }
 }
@@ -1230,10 +1325,54 @@ mod tests {
         for x in values {
             let x = x.max(0);
             assert_eq!(floor_sqrt_by_float(x), x.isqrt(), "{x}");
+            assert_eq!(i64::from(floor_sqrt_u64(x as u64)), x.isqrt(), "{x}");
             assert_eq!(x.floor_sqrt(), x.isqrt(), "{x}");
         }
         assert_eq!((-5i64).floor_sqrt(), 0);
         assert_eq!((-5i128).floor_sqrt(), 0);
+    }
+
+    #[test]
+    fn karatsubas_roots_and_remainders_are_exact_over_the_whole_width() {
+        let mut next = xorshift(0x6a09_e667_f3bc_c908u64);
+        let mut values: std::vec::Vec<u64> = std::vec![0, 1, 2, 3, u64::MAX, u64::MAX - 1];
+        for bits in 0..32u32 {
+            for r in [(1u64 << bits) - 1, 1 << bits, (1 << bits) + 1] {
+                values.extend([r * r - u64::from(r > 0), r * r, r * r + 2 * r]);
+            }
+        }
+        let top = u64::MAX.isqrt();
+        values.extend([top * top, top * top - 1, top * top + 2 * top]);
+        for _ in 0..200_000 {
+            let x = next() >> (next() % 64);
+            let k = x.isqrt();
+            values.extend([x, k * k, k * k + 2 * k]);
+        }
+        for x in values {
+            let root = x.isqrt();
+            assert_eq!(u64::from(floor_sqrt_u64(x)), root, "{x}");
+            if let Ok(small) = u32::try_from(x) {
+                let (r, rest) = sqrt_rem_u32(small);
+                assert_eq!(
+                    (u64::from(r), u64::from(rest)),
+                    (root, x - root * root),
+                    "{x}"
+                );
+            }
+            if x >= 1 << 62 {
+                assert_eq!(sqrt_rem_64(x), Some((root, x - root * root)), "{x}");
+            }
+        }
+        // Unnormalized inputs are refused, not answered wrong.
+        assert_eq!(sqrt_rem_128(1 << 64), None);
+        // The full u128 width too (the renderer's values are below 2^127).
+        for x in [u128::MAX, u128::MAX - 1, 1 << 127, (1 << 126) - 1, 1 << 126] {
+            assert_eq!(u128::from(floor_sqrt_by_karatsuba(x)), x.isqrt(), "{x}");
+        }
+        let r = u128::from(u64::MAX);
+        for x in [r * r, r * r - 1, (r - 1) * (r - 1), (r - 1) * (r - 1) - 1] {
+            assert_eq!(u128::from(floor_sqrt_by_karatsuba(x)), x.isqrt(), "{x}");
+        }
     }
 
     #[test]
@@ -1343,7 +1482,7 @@ mod tests {
             values.extend([x, root * root, (root * root).saturating_sub(1)]);
         }
         for x in values.into_iter().filter(|&x| x <= i128::MAX as u128) {
-            assert_eq!(u128::from(floor_sqrt_by_newton(x)), x.isqrt(), "{x}");
+            assert_eq!(u128::from(floor_sqrt_by_karatsuba(x)), x.isqrt(), "{x}");
             assert_eq!(u128::from(floor_sqrt_128_by_float(x)), x.isqrt(), "{x}");
         }
     }

@@ -358,15 +358,10 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
         let palette = self.palette.clone();
         let lighting = &self.lighting;
         match &self.path {
-            Path::Spans(spans) => {
-                Colors::Spans(spans.pixels(palette, lighting, &clipped))
-            }
+            Path::Spans(spans) => Colors::Spans(spans.pixels(palette, lighting, &clipped)),
             Path::PerPixel(per_pixel, _, built) => {
                 built.reached();
-                Colors::PerPixel(
-                    per_pixel.pixels(palette, lighting, &clipped),
-                    *built,
-                )
+                Colors::PerPixel(per_pixel.pixels(palette, lighting, &clipped), *built)
             }
         }
     }
