@@ -1150,6 +1150,13 @@ impl RawRatio {
         }
     }
 
+    /// The raw value split (`quotient·den + rest`; 0 for a zero `den`).
+    fn raw(self) -> i64 {
+        // It was an i64: the sum modulo 2^64 is exact.
+        crate::product::wrapping_mul_i64(self.quotient, i64::from(self.den))
+            .wrapping_add(i64::from(self.rest))
+    }
+
     /// `raw·num/den` rounded to nearest (ties up), exactly.
     pub(crate) fn nearest(self, num: u32) -> i128 {
         if self.den == 0 {
@@ -1181,34 +1188,40 @@ impl RawRatio {
 /// `value·num/den` for one `value` and `den` and many `num`, equal to
 /// [`Real::saturating_mul_ratio`] bit for bit: for fixed point the wide
 /// division by `den` is done once ([`RawRatio`]); floating point divides at
-/// each use, as that method does.
+/// each use, as that method does. Sixteen bytes for fixed point, whatever
+/// the width: the lit setup on a 16 KiB Cortex-M0 holds several copies.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct MulRatio<S> {
-    value: S,
-    den: u32,
-    raw: Option<RawRatio>,
+pub(crate) enum MulRatio<S> {
+    /// A fixed-point value, split by `den`.
+    Fixed(RawRatio),
+    /// A floating-point value and `den`.
+    Float(S, u32),
 }
 
 impl<S: Real> MulRatio<S> {
     /// Prepares `value·num/den`.
     pub(crate) fn new(value: S, den: u32) -> Self {
-        Self {
-            value,
-            den,
-            raw: value.raw_bits().map(|raw| RawRatio::new(raw, den)),
+        match value.raw_bits() {
+            Some(raw) => Self::Fixed(RawRatio::new(raw, den)),
+            None => Self::Float(value, den),
         }
     }
 
     /// `value·num/den`, as [`Real::saturating_mul_ratio`].
     #[inline]
     pub(crate) fn saturating_at(&self, num: u32) -> S {
-        let fixed = self
-            .raw
-            .and_then(|raw| i64::try_from(raw.nearest(num)).ok())
-            .and_then(S::checked_from_raw_bits);
-        // Floating point, or a result beyond the format: the method itself
-        // (which saturates).
-        fixed.unwrap_or_else(|| self.value.saturating_mul_ratio(num, self.den))
+        match *self {
+            Self::Fixed(split) => i64::try_from(split.nearest(num))
+                .ok()
+                .and_then(S::checked_from_raw_bits)
+                // A result beyond the format (`num > den`): the method,
+                // which saturates, on the value the split came from.
+                .unwrap_or_else(|| {
+                    S::checked_from_raw_bits(split.raw())
+                        .map_or(S::ZERO, |value| value.saturating_mul_ratio(num, split.den))
+                }),
+            Self::Float(value, den) => value.saturating_mul_ratio(num, den),
+        }
     }
 }
 

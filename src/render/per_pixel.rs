@@ -253,10 +253,12 @@ struct RowCandidates<S, const N: usize> {
 pub(super) struct PerPixel<S, const N: usize> {
     /// `(TL − e)·2^−view_exp`: the ray to the top-left corner.
     origin: Vec3<S>,
-    /// `(TR − TL)·2^−view_exp`, for its ratios `(2j + 1)/(2·cols)`.
-    across: Vec3<MulRatio<S>>,
-    /// `(BL − TL)·2^−view_exp`, for its ratios `(2i + 1)/(2·rows)`.
-    down: Vec3<MulRatio<S>>,
+    /// `(TR − TL)·2^−view_exp`.
+    across: Vec3<S>,
+    /// `(BL − TL)·2^−view_exp`.
+    down: Vec3<S>,
+    /// The grid: the samples' denominators `2·cols` and `2·rows`.
+    size: Size,
     spheres: Vec<PreparedSphere<S>, N>,
 }
 
@@ -303,13 +305,9 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         }
         Self {
             origin: tl.saturating_scaled_diff(eye, view_exp),
-            // The samples' denominators: 2·cells ≤ 2^15 (MAX_RESOLUTION).
-            across: tr
-                .saturating_scaled_diff(tl, view_exp)
-                .map(|c| MulRatio::new(c, 2 * size.width)),
-            down: bl
-                .saturating_scaled_diff(tl, view_exp)
-                .map(|c| MulRatio::new(c, 2 * size.height)),
+            across: tr.saturating_scaled_diff(tl, view_exp),
+            down: bl.saturating_scaled_diff(tl, view_exp),
+            size,
             spheres,
         }
     }
@@ -341,18 +339,44 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     /// alone, `(BL − TL)·(2i + 1)/(2·rows)`, for a row's pixels to share.
     pub(super) fn row_term(&self, row: u32) -> Vec3<S> {
         // (2i + 1)/(2·rows) ≤ 1, so the term cannot exceed its edge vector.
-        self.down.map(|c| c.saturating_at(2 * row + 1))
+        let den = 2 * self.size.height;
+        self.down.map(|c| c.saturating_mul_ratio(2 * row + 1, den))
+    }
+
+    /// The part of the ray direction that depends on the column alone,
+    /// `(TR − TL)·(2j + 1)/(2·cols)`.
+    fn column_term(&self, col: u32) -> Vec3<S> {
+        // (2j + 1)/(2·cols) ≤ 1, so the term cannot exceed its edge vector.
+        let den = 2 * self.size.width;
+        self.across
+            .map(|c| c.saturating_mul_ratio(2 * col + 1, den))
+    }
+
+    /// [`PerPixel::column_term`]'s ratios with their wide division done,
+    /// for a draw to share: [`MulRatio::saturating_at`] gives the same
+    /// terms bit for bit. Held by the draw, not here, so that the setup's
+    /// copies of this geometry stay small (a lit setup on a 16 KiB core).
+    fn column_ratios(&self) -> Vec3<MulRatio<S>> {
+        let den = 2 * self.size.width;
+        self.across.map(|c| MulRatio::new(c, den))
     }
 
     /// The ray direction through the centre of cell (`row`, `col`), with
     /// `row_term` the row's [`PerPixel::row_term`], normalized to length
-    /// `W`; `None` if it rounds to zero. Every caller forms it the same
-    /// way, so the tracer and the shading see the same ray.
+    /// `W`; `None` if it rounds to zero. The tracer and the shading form
+    /// it from the same terms, so they see the same ray.
     pub(super) fn direction_in_row(&self, row_term: Vec3<S>, col: u32) -> Option<Vec3<S>> {
-        // (2j + 1)/(2·cols) ≤ 1, so neither term can exceed its edge vector.
+        self.direction(row_term, self.column_term(col))
+    }
+
+    /// The ray direction of a sample from its row's and its column's
+    /// terms, normalized to length `W`; `None` if it rounds to zero.
+    fn direction(&self, row_term: Vec3<S>, column_term: Vec3<S>) -> Option<Vec3<S>> {
+        // Neither term can exceed its edge vector, and their sum with the
+        // origin is a sample inside the corners' reach.
         let d = self
             .origin
-            .saturating_add(self.across.map(|c| c.saturating_at(2 * col + 1)))
+            .saturating_add(column_term)
             .saturating_add(row_term);
         // |d| ≤ W (every sample is inside the corners' reach), so d·d ≤ W².
         let length = d.saturating_dot(d).clamped_sqrt();
@@ -442,7 +466,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         if !self.spheres.iter().any(|s| s.footprint.contains(row, col)) {
             return None;
         }
-        self.trace_in_row(&self.row_candidates(row), col)
+        self.trace_in_row(&self.row_candidates(row), col, || self.column_term(col))
     }
 
     /// The spheres whose footprints row `row` crosses, in order, and the
@@ -465,11 +489,17 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         RowCandidates { row, term, spheres }
     }
 
-    /// The sphere visible at column `col` of the row `row` lists. A
-    /// pixel in no sphere's footprint shows the background without a ray:
-    /// there no hit test can report a hit. The spheres are tested in
-    /// order, so a tie still goes to the first.
-    fn trace_in_row(&self, row: &RowCandidates<S, N>, col: u32) -> Option<usize> {
+    /// The sphere visible at column `col` of the row `row` lists, whose
+    /// [`PerPixel::column_term`] `column_term` gives. A pixel in no
+    /// sphere's footprint shows the background without a ray: there no
+    /// hit test can report a hit. The spheres are tested in order, so a
+    /// tie still goes to the first.
+    fn trace_in_row(
+        &self,
+        row: &RowCandidates<S, N>,
+        col: u32,
+        column_term: impl FnOnce() -> Vec3<S>,
+    ) -> Option<usize> {
         let mut candidates = row
             .spheres
             .iter()
@@ -477,7 +507,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
             .filter(|(_, sphere)| sphere.footprint.holds_col(col))
             .peekable();
         candidates.peek()?;
-        let u = self.direction_in_row(row.term, col)?;
+        let u = self.direction(row.term, column_term())?;
         let mut nearest: Option<(usize, S, i32)> = None;
         for (index, sphere) in candidates {
             if let Some(tau) = Self::hit(sphere, u) {
@@ -501,6 +531,8 @@ pub(super) struct PerPixelPixels<'a, S, C, Sh: Shader, const N: usize> {
     palette: Palette<C, N>,
     shader: &'a Sh,
     cursor: Cursor,
+    /// [`PerPixel::column_ratios`], for every row of the draw.
+    columns: Vec3<MulRatio<S>>,
     /// The current row's candidate spheres and part of the ray direction.
     candidates: Option<RowCandidates<S, N>>,
     /// The current row's shared shading state, once a pixel needs it.
@@ -519,7 +551,10 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
             Some(candidates) if candidates.row == row => candidates,
             cached => cached.insert(per_pixel.row_candidates(row)),
         };
-        let visible = per_pixel.trace_in_row(candidates, col);
+        let columns = &self.columns;
+        let visible = per_pixel.trace_in_row(candidates, col, || {
+            columns.map(|ratio| ratio.saturating_at(2 * col + 1))
+        });
         let lit = visible.filter(|&index| self.shader.lights_sphere(index));
         let Some(index) = lit else {
             return Some(self.palette.color(visible));
@@ -553,6 +588,7 @@ impl<S: Real, const N: usize> Tracer<N> for PerPixel<S, N> {
             palette,
             shader,
             cursor: Cursor::new(area),
+            columns: self.column_ratios(),
             candidates: None,
             row: None,
         }
