@@ -361,6 +361,19 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         self.across.map(|c| MulRatio::new(c, den))
     }
 
+    /// [`PerPixel::column_term`] from a draw's
+    /// [`PerPixel::column_ratios`]: the same terms.
+    #[inline]
+    fn column_term_prepared(&self, columns: &Vec3<MulRatio<S>>, col: u32) -> Vec3<S> {
+        // Floating point divides at each use either way: its own term, at
+        // compile time, without the ratios' dispatch.
+        if S::FORMAT.is_fixed() {
+            columns.map(|ratio| ratio.saturating_at(2 * col + 1))
+        } else {
+            self.column_term(col)
+        }
+    }
+
     /// The ray direction through the centre of cell (`row`, `col`), with
     /// `row_term` the row's [`PerPixel::row_term`], normalized to length
     /// `W`; `None` if it rounds to zero. The tracer and the shading form
@@ -553,7 +566,7 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
         };
         let columns = &self.columns;
         let visible = per_pixel.trace_in_row(candidates, col, || {
-            columns.map(|ratio| ratio.saturating_at(2 * col + 1))
+            per_pixel.column_term_prepared(columns, col)
         });
         let lit = visible.filter(|&index| self.shader.lights_sphere(index));
         let Some(index) = lit else {
