@@ -1189,7 +1189,7 @@ impl RawRatio {
 /// [`Real::saturating_mul_ratio`] bit for bit: for fixed point the wide
 /// division by `den` is done once ([`RawRatio`]); floating point divides at
 /// each use, as that method does. Sixteen bytes for fixed point, whatever
-/// the width: the lit setup on a 16 KiB Cortex-M0 holds several copies.
+/// the width; a per-pixel draw holds three (its column components).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum MulRatio<S> {
     /// A fixed-point value, split by `den`.

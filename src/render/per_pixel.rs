@@ -661,6 +661,7 @@ mod tests {
         };
         let full = PerPixel::new(&scene);
         let size = scene.camera().size();
+        let columns = full.column_ratios();
         let mut tests = (0, 0);
         for row in 0..size.height {
             let term = full.row_term(row);
@@ -669,6 +670,13 @@ mod tests {
                     culled.trace(row, col),
                     full.trace(row, col),
                     "{} at ({row}, {col})",
+                    S::FORMAT
+                );
+                // The draw's column terms are the single pixel's.
+                assert_eq!(
+                    full.column_term_prepared(&columns, col),
+                    full.column_term(col),
+                    "{} at column {col}",
                     S::FORMAT
                 );
                 let Some(u) = full.direction_in_row(term, col) else {
@@ -689,6 +697,18 @@ mod tests {
                 }
             }
         }
+        // And a draw (the split ratios) colours every pixel as the
+        // single-pixel calls (the plain ratios) do.
+        let renderer = Renderer::new(&scene);
+        let all = Rectangle::new(embedded_graphics_core::geometry::Point::zero(), size);
+        let one_by_one = (0..size.height)
+            .flat_map(|row| (0..size.width).map(move |col| (row, col)))
+            .map(|(row, col)| renderer.color(row, col));
+        assert!(
+            renderer.colors(&all).eq(one_by_one),
+            "{}: draw ≠ pixels",
+            S::FORMAT
+        );
         tests
     }
 
