@@ -412,8 +412,10 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
         P: Tracer<N>,
     {
         let palette = self.palette.converted::<D::Color>();
-        let pixels = path.pixels(palette, &self.lighting, area);
-        target.fill_contiguous(area, pixels)
+        // Built in the call's argument, not in a `let` first: on thumbv6m
+        // the local was a second copy of the span path's pixels (their row
+        // ranges and walk), 272 B more draw stack (3100 → 3372 B for auto).
+        target.fill_contiguous(area, path.pixels(palette, &self.lighting, area))
     }
 
     /// Renders the frame to a 1-bit panel (SSD1306-class OLED) with 4×4
