@@ -7,7 +7,8 @@
 # prints the footprint table. Issue 13: the same for the lit bench
 # (scenes/lit-bench.toml, feature `lit`) in LIT_FORMATS and its
 # straightforward lit loops, counted against them. Any failure exits
-# non-zero.
+# non-zero. The builds and runs of the two cores go in two lanes side by
+# side (each fat-LTO link takes one CPU): see `lane`.
 #
 #   bash firmware/ci.sh            # from anywhere
 #   FORMATS="i16f16 f32" bash firmware/ci.sh   # a subset
@@ -104,91 +105,177 @@ count_run() {
     grep -q '^insns=[0-9]*$' "$3" || fail "$3: the counter printed no count"
 }
 
-echo "== whole-run instruction counts (frame-only builds)"
 # The straightforward loops every ratio is against, then fixray's formats.
 BASELINES=(textbook_f32 textbook_q16)
-for target in "${TARGETS[@]}"; do
+
+# check_calibration LOG: the counting method against loops of exactly known
+# length, within two ticks (≤ 125 instructions) of the expected count.
+check_calibration() {
+    local expected measured
+    while read -r expected measured; do
+        ((measured - expected <= 125 && expected - measured <= 125)) ||
+            fail "$1: calibration loop of $expected instructions measured $measured"
+    done < <(sed -n 's/^calibration_expected=\([0-9]*\) calibration_measured=\([0-9]*\)$/\1 \2/p' "$1")
+}
+
+# core_builds TARGET: every build and run of one core. A build's fat-LTO
+# link runs on one CPU, so the two cores' builds run side by side, each in
+# its own target directory (CARGO_TARGET_DIR) so that neither waits on the
+# other's lock.
+core_builds() {
+    local target="$1" machine build format elf log count line example
     machine="$(machine_of "$target")"
+    local built="$CARGO_TARGET_DIR/$target/release"
+
+    echo "== $target: whole-run instruction counts (frame-only builds)"
     for build in "${BASELINES[@]}" "${FORMATS[@]}"; do
         cargo build --quiet --release --target "$target" --features "$build,frame-only" --bin bench
         elf="$OUT/frame-$target-$build.elf"
-        cp "target/$target/release/bench" "$elf"
+        cp "$built/bench" "$elf"
         log="$OUT/count-$target-$build.log"
         count_run "$machine" "$elf" "$log"
         grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$log" || fail "$log: no checksum line"
         echo "$target $build: $(grep -o 'insns=[0-9]*' "$log") $(grep '^checksum' "$log")"
     done
-done
 
-echo "== build and run under QEMU"
-for target in "${TARGETS[@]}"; do
-    machine="$(machine_of "$target")"
+    echo "== $target: build and run under QEMU"
     for format in "${FORMATS[@]}"; do
         cargo build --quiet --release --target "$target" --features "$format" --bin bench
         elf="$OUT/bench-$target-$format.elf"
-        cp "target/$target/release/bench" "$elf"
+        cp "$built/bench" "$elf"
         log="$OUT/$target-$format.log"
         run_qemu "$machine" "$elf" "$log"
         grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$log" || fail "$log: no checksum line"
-        # The counting method against loops of exactly known length: within
-        # two ticks (≤ 125 instructions) of the expected count.
-        while read -r expected measured; do
-            ((measured - expected <= 125 && expected - measured <= 125)) ||
-                fail "$log: calibration loop of $expected instructions measured $measured"
-        done < <(sed -n 's/^calibration_expected=\([0-9]*\) calibration_measured=\([0-9]*\)$/\1 \2/p' "$log")
+        check_calibration "$log"
         echo "$target $format: $(head -1 "$log") $(field per_pixel "$log") instr/px stack=$(field stack "$log")"
     done
-done
 
-echo "== the animated bench (auto): setup paid every frame"
-# Issue 10's target: setup at most 15 % of a changing scene's frames
-# (reported, not enforced); both cores must draw the same last frame.
-animated_sums=()
-for target in "${TARGETS[@]}"; do
+    echo "== $target: the animated bench (auto): setup paid every frame"
     cargo build --quiet --release --target "$target" --features auto,animated --bin bench
     elf="$OUT/animated-$target.elf"
-    cp "target/$target/release/bench" "$elf"
+    cp "$built/bench" "$elf"
     log="$OUT/animated-$target.log"
-    run_qemu "$(machine_of "$target")" "$elf" "$log"
+    run_qemu "$machine" "$elf" "$log"
     line="$(grep '^animation ' "$log")" || fail "$log: no animation line"
     echo "$target: $line"
-    animated_sums+=("$(field last_checksum "$log")")
-done
-[[ "${animated_sums[0]}" == "${animated_sums[1]}" ]] ||
-    fail "the animated bench's last frame differs between the cores: ${animated_sums[*]}"
-# The README quotes both shares: they must be this run's.
-shares="$(field setup_share "$OUT/animated-thumbv6m-none-eabi.log" | tr -d %) % on the Cortex-M0 and $(field setup_share "$OUT/animated-thumbv7em-none-eabihf.log" | tr -d %) % on the Cortex-M4F"
-grep -q "$shares" "$ROOT/README.md" || fail "README.md should say \"$shares\" (the animated bench)"
 
-echo "== the lit bench (issue 13): whole-run counts and QEMU runs"
-# `--features lit,B`: scenes/lit-bench.toml compiled in. Each build is
-# counted whole (frame-only, the TCG plugin) and run with its report
-# (-icount shift=0, calibration checked), as the unlit builds above.
-for target in "${TARGETS[@]}"; do
-    machine="$(machine_of "$target")"
+    echo "== $target: the lit bench (issue 13): whole-run counts and QEMU runs"
+    # `--features lit,B`: scenes/lit-bench.toml compiled in. Each build is
+    # counted whole (frame-only, the TCG plugin) and run with its report
+    # (-icount shift=0, calibration checked), as the unlit builds above.
     for build in "${LIT_BASELINES[@]}" "${LIT_FORMATS[@]}"; do
         cargo build --quiet --release --target "$target" --features "lit,$build,frame-only" --bin bench
         elf="$OUT/frame-$target-lit-$build.elf"
-        cp "target/$target/release/bench" "$elf"
+        cp "$built/bench" "$elf"
         count="$OUT/count-$target-lit-$build.log"
         count_run "$machine" "$elf" "$count"
         grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$count" || fail "$count: no checksum line"
         cargo build --quiet --release --target "$target" --features "lit,$build" --bin bench
         elf="$OUT/bench-lit-$target-$build.elf"
-        cp "target/$target/release/bench" "$elf"
+        cp "$built/bench" "$elf"
         log="$OUT/lit-$target-$build.log"
         run_qemu "$machine" "$elf" "$log"
         grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$log" || fail "$log: no checksum line"
         grep -q 'scene=scenes/lit-bench.toml' "$log" || fail "$log: not the lit bench"
-        while read -r expected measured; do
-            ((measured - expected <= 125 && expected - measured <= 125)) ||
-                fail "$log: calibration loop of $expected instructions measured $measured"
-        done < <(sed -n 's/^calibration_expected=\([0-9]*\) calibration_measured=\([0-9]*\)$/\1 \2/p' "$log")
+        check_calibration "$log"
         [[ "$(field checksum "$count")" == "$(field checksum "$log")" ]] ||
             fail "$target lit $build: the frame-only build draws another frame"
         echo "$target lit $build: $(grep -o 'insns=[0-9]*' "$count") $(head -1 "$log") $(field per_pixel "$log") instr/px (frame) stack=$(field stack "$log") format=$(field format "$log") color_bound=$(field color_bound "$log")"
     done
+
+    echo "== $target: display-driver examples"
+    cargo build --quiet --release --target "$target" --examples
+    for example in st7789 ssd1306; do
+        log="$OUT/example-$example-$target.log"
+        run_qemu "$machine" "$built/examples/$example" "$log"
+        echo "$example $target: $(cat "$log")"
+    done
+}
+
+# panic_proofs [lit]: the panic-free link proof (thumbv6m, release) of every
+# format, unlit or lit. A build links only if no panic path survives in
+# validation, analysis, render and reporting: the panic handler calls an
+# undefined symbol. With `animated`, whose steps analyse at run time: the
+# bench itself takes its analysis from build.rs and links none. Each proof
+# firmware runs; compare_proofs checks its frame once both cores are done.
+panic_proofs() {
+    local lit="${1:-}" format name features
+    local built="$CARGO_TARGET_DIR/thumbv6m-none-eabi/release"
+    local formats=("${FORMATS[@]}")
+    [[ -z "$lit" ]] || formats=("${LIT_FORMATS[@]}")
+    echo "== panic-free link proof (thumbv6m, release${lit:+, lit})"
+    for format in "${formats[@]}"; do
+        name="${lit:+lit-}$format"
+        features="${lit:+lit,}$format,animated,panic-proof"
+        if ! cargo build --quiet --release --target thumbv6m-none-eabi --features "$features" --bin bench 2>"$OUT/proof-$name.err"; then
+            cat "$OUT/proof-$name.err" >&2
+            grep -q 'undefined symbol: fixray_panic_path_is_reachable' "$OUT/proof-$name.err" &&
+                fail "panic-proof build for $name: a panic path is reachable"
+            fail "panic-proof build for $name does not compile"
+        fi
+        cp "$built/bench" "$OUT/proof-thumbv6m-none-eabi-$name.elf"
+        run_qemu microbit "$OUT/proof-thumbv6m-none-eabi-$name.elf" "$OUT/proof-$name.log"
+        echo "panic-free: $name"
+    done
+}
+
+# compare_proofs: each proof firmware draws its format's frame.
+compare_proofs() {
+    local format
+    for format in "${FORMATS[@]}"; do
+        [[ "$(field checksum "$OUT/proof-$format.log")" == "$(field checksum "$OUT/thumbv6m-none-eabi-$format.log")" ]] ||
+            fail "panic-proof firmware for $format renders another checksum"
+    done
+    for format in "${LIT_FORMATS[@]}"; do
+        [[ "$(field checksum "$OUT/proof-lit-$format.log")" == "$(field checksum "$OUT/lit-thumbv6m-none-eabi-$format.log")" ]] ||
+            fail "panic-proof lit firmware for $format renders another checksum"
+    done
+    echo "panic-proof firmware: every frame is its format's"
+}
+
+# Two lanes, about even: the Cortex-M0's builds and the lit proofs in
+# firmware/target, the Cortex-M4F's and the unlit proofs in
+# firmware/target/lane2. Each lane's output is printed when both are done.
+lane() {
+    # Not `core_builds … && panic_proofs`: inside an && list bash ignores
+    # `set -e` in the first function, and a failing build would go on.
+    case "$1" in
+        1)
+            core_builds thumbv6m-none-eabi
+            panic_proofs lit
+            ;;
+        2)
+            core_builds thumbv7em-none-eabihf
+            panic_proofs
+            ;;
+    esac
+}
+lane_pids=()
+for lane_number in 1 2; do
+    dir="$FW/target"
+    ((lane_number == 1)) || dir="$FW/target/lane2"
+    (
+        export CARGO_TARGET_DIR="$dir"
+        lane "$lane_number"
+    ) >"$OUT/lane-$lane_number.txt" 2>&1 &
+    lane_pids+=($!)
 done
+lanes_failed=()
+for lane_number in 1 2; do
+    wait "${lane_pids[$((lane_number - 1))]}" || lanes_failed+=("$lane_number")
+done
+cat "$OUT/lane-1.txt" "$OUT/lane-2.txt"
+((${#lanes_failed[@]} == 0)) || fail "firmware lane(s) ${lanes_failed[*]} failed (their output is above)"
+compare_proofs
+
+echo "== the animated bench: both cores draw the same last frame"
+# Issue 10's target: setup at most 15 % of a changing scene's frames
+# (reported, not enforced).
+[[ "$(field last_checksum "$OUT/animated-thumbv6m-none-eabi.log")" == "$(field last_checksum "$OUT/animated-thumbv7em-none-eabihf.log")" ]] ||
+    fail "the animated bench's last frame differs between the cores"
+# The README quotes both shares: they must be this run's.
+shares="$(field setup_share "$OUT/animated-thumbv6m-none-eabi.log" | tr -d %) % on the Cortex-M0 and $(field setup_share "$OUT/animated-thumbv7em-none-eabihf.log" | tr -d %) % on the Cortex-M4F"
+grep -q "$shares" "$ROOT/README.md" || fail "README.md should say \"$shares\" (the animated bench)"
 
 echo "== instruction counts against the baselines (firmware/counts.md)"
 [[ -f "$OUT/thumbv6m-none-eabi-auto.log" ]] && field format "$OUT/thumbv6m-none-eabi-auto.log" >"$OUT/auto-format.txt"
@@ -253,52 +340,6 @@ for build in "${LIT_FORMATS[@]}" "${LIT_BASELINES[@]}"; do
         else
             echo "DIFFER $target lit $build: firmware $mcu_sum, host $host_format $host_sum (reported, not required)"
         fi
-    done
-done
-
-echo "== panic-free link proof (thumbv6m, release)"
-cd "$FW"
-for format in "${FORMATS[@]}"; do
-    # Links only if no panic path survives in validation, analysis, render
-    # and reporting: the panic handler calls an undefined symbol. With
-    # `animated`, whose steps analyse at run time: the bench itself takes
-    # its analysis from build.rs and links none.
-    if ! cargo build --quiet --release --target thumbv6m-none-eabi --features "$format,animated,panic-proof" --bin bench 2>"$OUT/proof-$format.err"; then
-        cat "$OUT/proof-$format.err" >&2
-        grep -q 'undefined symbol: fixray_panic_path_is_reachable' "$OUT/proof-$format.err" &&
-            fail "panic-proof build for $format: a panic path is reachable"
-        fail "panic-proof build for $format does not compile"
-    fi
-    elf="$OUT/proof-thumbv6m-none-eabi-$format.elf"
-    cp target/thumbv6m-none-eabi/release/bench "$elf"
-    run_qemu microbit "$elf" "$OUT/proof-$format.log"
-    [[ "$(field checksum "$OUT/proof-$format.log")" == "$(field checksum "$OUT/thumbv6m-none-eabi-$format.log")" ]] ||
-        fail "panic-proof firmware for $format renders another checksum"
-    echo "panic-free: $format"
-done
-for format in "${LIT_FORMATS[@]}"; do
-    if ! cargo build --quiet --release --target thumbv6m-none-eabi --features "lit,$format,animated,panic-proof" --bin bench 2>"$OUT/proof-lit-$format.err"; then
-        cat "$OUT/proof-lit-$format.err" >&2
-        grep -q 'undefined symbol: fixray_panic_path_is_reachable' "$OUT/proof-lit-$format.err" &&
-            fail "panic-proof lit build for $format: a panic path is reachable"
-        fail "panic-proof lit build for $format does not compile"
-    fi
-    elf="$OUT/proof-lit-thumbv6m-none-eabi-$format.elf"
-    cp target/thumbv6m-none-eabi/release/bench "$elf"
-    run_qemu microbit "$elf" "$OUT/proof-lit-$format.log"
-    [[ "$(field checksum "$OUT/proof-lit-$format.log")" == "$(field checksum "$OUT/lit-thumbv6m-none-eabi-$format.log")" ]] ||
-        fail "panic-proof lit firmware for $format renders another checksum"
-    echo "panic-free: lit $format"
-done
-
-echo "== display-driver examples"
-cargo build --quiet --release --target thumbv6m-none-eabi --examples
-cargo build --quiet --release --target thumbv7em-none-eabihf --examples
-for example in st7789 ssd1306; do
-    for target in "${TARGETS[@]}"; do
-        log="$OUT/example-$example-$target.log"
-        run_qemu "$(machine_of "$target")" "target/$target/release/examples/$example" "$log"
-        echo "$example $target: $(cat "$log")"
     done
 done
 

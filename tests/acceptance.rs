@@ -4,7 +4,7 @@
 //! about values that really are invalid after rounding; colours are not
 //! values of the geometry's format.
 
-mod common;
+use crate::common;
 
 use embedded_graphics_core::pixelcolor::{Rgb888, RgbColor};
 use fixed::types::{I1F15, I8F8, I16F0, I32F0, I64F0};

@@ -1,6 +1,6 @@
 //! Lights: every format against the f64 reference on lit scenes.
 
-mod common;
+use crate::common;
 
 use embedded_graphics::pixelcolor::RgbColor;
 use fixed::types::{I8F8, I12F20, I16F16, I32F32};

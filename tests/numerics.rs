@@ -10,7 +10,7 @@
 //! Every render also runs with overflow checks in the debug profile, so an
 //! overflow anywhere in the render path fails the test instead of wrapping.
 
-mod common;
+use crate::common;
 
 use fixray::{
     Analysis, CANDIDATE_FORMATS, Camera, Comparison, Format, FormatVisitor, Real, Reference,

@@ -10,7 +10,7 @@
 //! `PROPTEST_CASES` overrides the number of cases per format (default 40:
 //! the whole file then runs in well under a minute in debug).
 
-mod common;
+use crate::common;
 
 use fixed::types::{I5F11, I8F8, I12F20, I16F16, I32F32};
 use fixray::{Analysis, Camera, Comparison, Real, Reference, SEARCH_RADIUS, Scene, Sphere, Vec3};

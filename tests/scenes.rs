@@ -3,7 +3,7 @@
 //! silhouette pixels. Run with `--nocapture` to see the counts.
 #![cfg(feature = "scene-file")]
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 
