@@ -29,6 +29,14 @@ pub struct Context {
     pub display_csv: String,
 }
 
+/// `body` between the markers of the block `name`, which the README
+/// quotes verbatim: `python3 docs/tradeoff/quote.py --check README.md`
+/// (in CI) fails when the README's copy is not the committed report's.
+pub fn quotable(name: &str, body: &str) -> String {
+    let body = body.trim_end_matches('\n');
+    format!("<!-- report:{name}:begin -->\n{body}\n<!-- report:{name}:end -->\n")
+}
+
 /// A number in at most three significant figures.
 pub fn short(x: f64) -> String {
     if !x.is_finite() {
@@ -195,7 +203,7 @@ pub fn markdown_table(report: &SceneReport) -> String {
 
 /// The scaling tables: per curve, the points, the fit and the flags.
 pub fn scaling_markdown(curves: &[Curve]) -> String {
-    let mut out = String::new();
+    let mut whole = String::new();
     for axis in [Axis::Spheres, Axis::Pixels] {
         let of_axis: Vec<&Curve> = curves.iter().filter(|c| c.axis == axis).collect();
         let Some(first) = of_axis.first() else {
@@ -208,7 +216,9 @@ pub fn scaling_markdown(curves: &[Curve]) -> String {
                 "pixels",
             ),
         };
-        let _ = writeln!(out, "### {title}\n");
+        let _ = writeln!(whole, "### {title}\n");
+        let mut table = String::new();
+        let out = &mut table;
         let xs: Vec<String> = first
             .points
             .iter()
@@ -277,9 +287,13 @@ pub fn scaling_markdown(curves: &[Curve]) -> String {
                 }
             );
         }
-        let _ = writeln!(out);
+        let name = match axis {
+            Axis::Spheres => "scaling-spheres",
+            Axis::Pixels => "scaling-resolution",
+        };
+        let _ = writeln!(whole, "{}", quotable(name, &table));
     }
-    out
+    whole
 }
 
 /// Writes `report.md` and `report.csv` into `dir`.
@@ -336,7 +350,7 @@ pub fn write(
             md,
             "{}\n\n{}",
             scene_heading(report),
-            markdown_table(report)
+            quotable(&format!("scene-{}", report.name), &markdown_table(report))
         );
     }
     let _ = writeln!(md, "{}", context.display);

@@ -263,7 +263,7 @@ pub fn markdown(
     process: &Result<ProcessTiming, String>,
 ) -> String {
     let mut md = String::from(
-        "## Performance targets (issues 10 and 13)\n\nEach figure is a ratio against a straightforward loop measured in this run: on the MCUs, whole-run instructions per pixel of the frame-only firmware (setup included, counted by QEMU's TCG plugin); on the host, median time per pixel, and whole processes. Issue 13's rows are the lit bench's (`lit-bench`), against the straightforward lit loops.\n\n| where | fixray | baseline | ratio | needed | verdict |\n|---|---|---|---|---|---|\n",
+        "| where | fixray | baseline | ratio | needed | verdict |\n|---|---|---|---|---|---|\n",
     );
     for (m, machine) in crate::firmware::MACHINES.iter().enumerate() {
         for t in &mcu_targets(m) {
@@ -331,8 +331,10 @@ pub fn markdown(
             t.lit_textbook_ms / t.floor_ms
         ));
     }
-    md.push('\n');
-    md
+    format!(
+        "## Performance targets (issues 10 and 13)\n\nEach figure is a ratio against a straightforward loop measured in this run: on the MCUs, whole-run instructions per pixel of the frame-only firmware (setup included, counted by QEMU's TCG plugin); on the host, median time per pixel, and whole processes. Issue 13's rows are the lit bench's (`lit-bench`), against the straightforward lit loops.\n\n{}\n",
+        crate::report::quotable("targets", &md)
+    )
 }
 
 /// The sphere sweep's row: `auto`'s ns/px at the most spheres against the
