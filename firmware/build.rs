@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use std::fs;
 use std::path::PathBuf;
 
-use fixray::{Analysis, Format, FormatVisitor, Real, RenderPath, Scene, auto_format, with_format};
+use fixray::{Analysis, Format, RenderPath, Scene, auto_format};
 
 /// Sphere capacity of the firmware's scene: the RAM budget is stated for
 /// eight spheres.
@@ -85,7 +85,7 @@ fn main() -> Result<(), String> {
     }
 
     let format = selected_format(&scene)?;
-    let analysis = with_format(format, BuildAnalysis(&scene))?;
+    let analysis = build_analysis(&scene, format)?;
     check_build_path(&analysis, scene_file)?;
     let mut code = String::new();
     let w = |code: &mut String, s: String| code.push_str(&s);
@@ -132,25 +132,24 @@ fn main() -> Result<(), String> {
 }
 
 /// The analysis the firmware would make of the bench scene at run time,
-/// made here instead (its scene and format are fixed at build time): the
-/// scene converted into the format as the firmware converts it
-/// (`Scene::to_format` is `SceneData::to_scene`'s conversion), analysed in
-/// that format. A refusal is the build's error.
-struct BuildAnalysis<'a, const N: usize, const L: usize>(&'a Scene<f64, N, L>);
-
-impl<const N: usize, const L: usize> FormatVisitor for BuildAnalysis<'_, N, L> {
-    type Output = Result<Analysis, String>;
-
-    fn visit<S: Real>(self) -> Self::Output {
-        let converted = self
-            .0
-            .to_format::<S, CAPACITY>()
-            .map_err(|e| format!("the bench scene does not convert to {}: {e}", S::FORMAT))?;
-        let analysis = Analysis::new(&converted, S::FORMAT);
-        match analysis.refusal {
-            Some(refusal) => Err(format!("the analysis refuses {}: {refusal}", S::FORMAT)),
-            None => Ok(analysis),
-        }
+/// made here instead (its scene and format are fixed at build time). It is
+/// the library's analysis of the scene file in `format`, the one that
+/// `auto_format` checks each candidate with and `Prepared::new` (the host
+/// tools') reports: the rounding of the file's inputs into `format` is part
+/// of its bounds, and its refusal is `Scene::to_format`'s, which the
+/// firmware's conversion would meet. A refusal is the build's error.
+///
+/// Not a `FormatVisitor`: the build script is compiled anew for every set
+/// of the firmware's features, and a visitor would instantiate the
+/// analysis in all 117 formats each time (25 s of the script's 26 s).
+fn build_analysis<const N: usize, const L: usize>(
+    scene: &Scene<f64, N, L>,
+    format: Format,
+) -> Result<Analysis, String> {
+    let analysis = Analysis::new(scene, format);
+    match analysis.refusal {
+        Some(refusal) => Err(format!("the analysis refuses {format}: {refusal}")),
+        None => Ok(analysis),
     }
 }
 
