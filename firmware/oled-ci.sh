@@ -6,8 +6,9 @@
 # scenes/oled.toml (`cargo run --example gray4`). Before it trusts the
 # comparison, it checks that the comparison fails on a blank panel, on the
 # host image shifted by one column and by one row, and on the host image with
-# one pixel changed. It also checks that the README quotes the trade-off
-# report's M3 display block (firmware/oled-counts.py). Any failure exits
+# one pixel changed. It also checks that the trade-off report's M3 display
+# block carries the committed counts (firmware/oled-counts.py; the README's
+# copy of the block is docs/tradeoff/quote.py's to check). Any failure exits
 # non-zero.
 #
 # With OLED_BASELINE=1 (CI) it then boots the three frame-only builds that
@@ -228,8 +229,8 @@ docs=()
 [ -z "${OLED_DOCS:-}" ] || docs=("$ROOT/docs")
 python3 "$OUT/compare.py" "$OUT/panel.ppm" "$OUT/host.pgm" "${docs[@]}"
 
-echo "== the README's M3 figures are the trade-off report's"
-python3 "$FW/oled-counts.py" --quote
+echo "== the report's M3 figures are the committed counts"
+python3 "$FW/oled-counts.py" --report
 
 if [ -n "${OLED_BASELINE:-}" ]; then
     echo "== counted frames: the builds the trade-off report counts"

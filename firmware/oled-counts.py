@@ -1,21 +1,21 @@
 #!/usr/bin/env python3
-"""The Cortex-M3 display figures (issue 14): the README quotes the trade-off
-report's block, and the report's figures must be what the firmware counts.
+"""The Cortex-M3 display figures (issue 14): the trade-off report's figures
+must be what the firmware counts.
 
-    python3 firmware/oled-counts.py --quote           # README's block == the report's
+    python3 firmware/oled-counts.py --report          # the report's block carries oled.csv's counts
     python3 firmware/oled-counts.py --check LOG...    # and each LOG's count == oled.csv's
 
 The report (`cargo run --release --features baselines --example tradeoff`)
 counts the whole runs of the `oled` firmware's frame-only builds with QEMU's
-TCG plugin and writes them to docs/tradeoff/oled.csv and, between the
-markers `<!-- oled-frame:begin -->` and `<!-- oled-frame:end -->`, to
-docs/tradeoff/report.md. The README holds a verbatim copy of that block.
+TCG plugin and writes them to docs/tradeoff/oled.csv and to its block
+`oled-frame` in docs/tradeoff/report.md. The README's copy of that block is
+docs/tradeoff/quote.py's to check, as every quoted block of the report.
 
---quote fails if the README's copy differs from the report's block, or if the
-block does not carry oled.csv's counts. --check also reads the logs of
-`oled-ci.sh`'s counted boots (a `format=` line and the plugin's `insns=N`)
-and fails if a count is more than TOLERANCE off the committed one: the
-counts are exact and change only with the code or the compiler.
+--report fails if the report's block does not carry oled.csv's counts.
+--check also reads the logs of `oled-ci.sh`'s counted boots (a `format=`
+line and the plugin's `insns=N`) and fails if a count is more than TOLERANCE
+off the committed one: the counts are exact and change only with the code or
+the compiler.
 """
 import csv
 import re
@@ -25,15 +25,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 REPORT = ROOT / "docs" / "tradeoff" / "report.md"
 CSV = ROOT / "docs" / "tradeoff" / "oled.csv"
-README = ROOT / "README.md"
-BEGIN, END = "<!-- oled-frame:begin -->\n", "<!-- oled-frame:end -->"
+BEGIN, END = "<!-- report:oled-frame:begin -->\n", "<!-- report:oled-frame:end -->"
 # The `format=` a build prints, for the auto build the format auto picked.
 BUILD_OF_FORMAT = {"textbook_f32": "textbook_f32", "blank": "blank"}
 TOLERANCE = 0.05
 REGENERATE = (
     "regenerate: cargo run --release --features baselines --example tradeoff (-- --display-only "
-    "for this section alone), then copy the block between the oled-frame markers of "
-    "docs/tradeoff/report.md into README.md"
+    "for this section alone), then python3 docs/tradeoff/quote.py --update README.md"
 )
 
 
@@ -59,15 +57,12 @@ def committed():
     return counts
 
 
-def quote(counts):
-    report, readme = block(REPORT), block(README)
-    if readme != report:
-        sys.exit(f"README.md's oled-frame block differs from {REPORT.relative_to(ROOT)}'s:\n"
-                 f"--- README.md\n{readme}--- report\n{report}{REGENERATE}")
+def report_carries(counts):
+    report = block(REPORT)
     for build, n in counts.items():
         if f"| {grouped(n)} |" not in report:
             sys.exit(f"{REPORT.relative_to(ROOT)}'s block lacks {build}'s {grouped(n)} from oled.csv; {REGENERATE}")
-    print(f"README.md quotes the report's M3 display block; it carries oled.csv's {len(counts)} counts")
+    print(f"{REPORT.relative_to(ROOT)}'s M3 display block carries oled.csv's {len(counts)} counts")
 
 
 def check(counts, logs):
@@ -91,10 +86,10 @@ def check(counts, logs):
 
 
 def main():
-    if len(sys.argv) < 2 or sys.argv[1] not in ("--quote", "--check"):
+    if len(sys.argv) < 2 or sys.argv[1] not in ("--report", "--check"):
         sys.exit(__doc__)
     counts = committed()
-    quote(counts)
+    report_carries(counts)
     if sys.argv[1] == "--check":
         check(counts, sys.argv[2:])
 

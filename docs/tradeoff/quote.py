@@ -17,8 +17,17 @@ from pathlib import Path
 
 REPORT = Path(__file__).resolve().parent / "report.md"
 # The performance targets, the bench and lit bench tables, and the scaling
-# curves: what the README's "Speed against accuracy" section shows.
-REQUIRED = ("targets", "scene-bench", "scene-lit-bench", "scaling-spheres", "scaling-resolution")
+# curves: what the README's "Speed against accuracy" section shows; and the
+# M3 display's counts (firmware/oled-counts.py checks them against oled.csv
+# and the firmware's runs).
+REQUIRED = (
+    "targets",
+    "scene-bench",
+    "scene-lit-bench",
+    "scaling-spheres",
+    "scaling-resolution",
+    "oled-frame",
+)
 BLOCK = re.compile(r"<!-- report:([a-z0-9-]+):begin -->\n(.*?)<!-- report:\1:end -->", re.S)
 REGENERATE = (
     "regenerate the report (cargo run --release --features baselines --example tradeoff), "

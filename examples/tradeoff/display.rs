@@ -8,21 +8,16 @@
 //! TCG plugin: reset, the panel's init, the setup, the frame with every SPI
 //! byte and its FIFO polling, and the report line. `firmware/oled-ci.sh`
 //! boots the same builds, checks their pictures against the host's, and
-//! checks that the committed figures (`oled.csv`) and the README's copy of
-//! the block between [`BEGIN`] and [`END`] are this code's.
+//! checks that the committed figures (`oled.csv`) are this code's; the
+//! README quotes the block `oled-frame` ([`crate::report::quotable`]).
 
 use std::fmt::Write as _;
 
 use crate::firmware::{self, Firmware, M3};
-use crate::report::short;
+use crate::report::{quotable, short};
 
 /// The line the firmware prints once its frame is on the panel.
 const CUE: &str = "oled: frame drawn";
-
-/// The markers around the block that the README quotes verbatim.
-pub const BEGIN: &str = "<!-- oled-frame:begin -->";
-/// See [`BEGIN`].
-pub const END: &str = "<!-- oled-frame:end -->";
 
 /// One counted build of the `oled` firmware.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -224,10 +219,13 @@ pub fn markdown(frames: &Frames, alone: bool) -> String {
          registers. Each count is the whole run of a `frame-only` build under QEMU's TCG plugin \
          (`firmware/qemu-plugin/icount.c`): reset, the panel's init, setup, the frame with every \
          SPI byte and its FIFO polling, and the report line. `firmware/oled-ci.sh` checks that \
-         these builds put the host's picture on the panel.{made}\n\n{BEGIN}\n{}{END}\n",
-        block(frames)
+         these builds put the host's picture on the panel.{made}\n\n{}",
+        quotable(QUOTED, &block(frames))
     )
 }
+
+/// The name of the block that the README quotes verbatim.
+const QUOTED: &str = "oled-frame";
 
 /// The section's heading, which [`replace_section`] looks for.
 const HEADING: &str = "## A frame on a real display controller (issue 14)";
@@ -329,9 +327,9 @@ mod tests {
     #[test]
     fn a_skipped_section_says_why_between_its_markers() {
         let md = markdown(&Frames::Skipped("skipped by --quick".into()), false);
-        assert!(md.contains(&format!(
-            "{BEGIN}\nNot measured: skipped by --quick.\n{END}"
-        )));
+        assert!(md.contains(
+            "<!-- report:oled-frame:begin -->\nNot measured: skipped by --quick.\n<!-- report:oled-frame:end -->\n"
+        ));
         let csv = csv(&Frames::Skipped("no QEMU".into()));
         assert_eq!(csv.lines().count(), 1 + BUILDS.len());
     }
