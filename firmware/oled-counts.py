@@ -23,9 +23,13 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-REPORT = ROOT / "docs" / "tradeoff" / "report.md"
 CSV = ROOT / "docs" / "tradeoff" / "oled.csv"
-BEGIN, END = "<!-- report:oled-frame:begin -->\n", "<!-- report:oled-frame:end -->"
+# The report's blocks as quote.py reads them: one reader of the markers.
+sys.dont_write_bytecode = True  # no __pycache__ in docs/
+sys.path.insert(0, str(ROOT / "docs" / "tradeoff"))
+from quote import REPORT, blocks  # noqa: E402
+
+BLOCK = "oled-frame"
 # The `format=` a build prints, for the auto build the format auto picked.
 BUILD_OF_FORMAT = {"textbook_f32": "textbook_f32", "blank": "blank"}
 TOLERANCE = 0.05
@@ -35,11 +39,12 @@ REGENERATE = (
 )
 
 
-def block(path):
-    text = path.read_text()
-    if BEGIN not in text or END not in text:
-        sys.exit(f"{path}: no {BEGIN.strip()} ... {END} block")
-    return text.split(BEGIN, 1)[1].split(END, 1)[0]
+def block():
+    """The report's block BLOCK."""
+    body = blocks(REPORT.read_text()).get(BLOCK)
+    if body is None:
+        sys.exit(f"{REPORT}: no block {BLOCK!r}")
+    return body
 
 
 def grouped(n):
@@ -58,7 +63,7 @@ def committed():
 
 
 def report_carries(counts):
-    report = block(REPORT)
+    report = block()
     for build, n in counts.items():
         if f"| {grouped(n)} |" not in report:
             sys.exit(f"{REPORT.relative_to(ROOT)}'s block lacks {build}'s {grouped(n)} from oled.csv; {REGENERATE}")
