@@ -124,7 +124,7 @@ fn main() -> Result<(), String> {
              /// The scene file compiled in.\npub const SCENE_FILE: &str = \"{scene_file}\";\n"
         ),
     );
-    bounds_constant(&mut code, &analysis);
+    bounds_constant(&mut code, &analysis, baseline.is_none());
     scene_constant(&mut code, "BENCH", scene_file, &scene);
     animation_constant(&mut code, &scene);
     fs::write(out.join("bench_scene.rs"), code).map_err(|e| e.to_string())?;
@@ -170,15 +170,24 @@ fn check_build_path(analysis: &Analysis, scene_file: &str) -> Result<(), String>
 
 /// Appends `BUILD_BOUNDS`: the build's analysis' silhouette and colour
 /// bounds in millionths (`as` saturates: an unbounded one prints as
-/// `u64::MAX`).
-fn bounds_constant(code: &mut String, analysis: &Analysis) {
+/// `u64::MAX`), or `None` in a baseline build (`guaranteed` false): a
+/// baseline draws in its own arithmetic, which no analysis bounds, so it
+/// must not print the bounds of the format the script analysed.
+fn bounds_constant(code: &mut String, analysis: &Analysis, guaranteed: bool) {
+    let bounds = if guaranteed {
+        format!(
+            "Some([{}, {}])",
+            (analysis.silhouette_bound * 1e6) as u64,
+            (analysis.color_bound * 1e6) as u64
+        )
+    } else {
+        "None".into()
+    };
     let _ = writeln!(
         code,
         "/// The bench scene's bounds in [`Num`]'s format, analysed by build.rs, in millionths:\n\
-         /// silhouette (pixels) and colour (channel levels of lit pixels).\n\
-         pub const BUILD_BOUNDS: [u64; 2] = [{}, {}];",
-        (analysis.silhouette_bound * 1e6) as u64,
-        (analysis.color_bound * 1e6) as u64
+         /// silhouette (pixels) and colour (channel levels of lit pixels); `None` in a baseline build.\n\
+         pub const BUILD_BOUNDS: Option<[u64; 2]> = {bounds};"
     );
 }
 

@@ -2,7 +2,8 @@
 # Firmware CI (issue 4): builds the bench firmware for Cortex-M0 (thumbv6m,
 # QEMU microbit) and Cortex-M4F (thumbv7em, QEMU mps2-an386) in every
 # format, runs each under QEMU with -icount shift=0, compares each checksum
-# with the host's `render --checksum`, runs the panic-free link proof,
+# with the host's `render --checksum` and the bounds it prints with
+# `render --explain`'s, runs the panic-free link proof,
 # checks the RAM/flash budgets, builds the display-driver examples and
 # prints the footprint table. Issue 13: the same for the lit bench
 # (scenes/lit-bench.toml, feature `lit`) in LIT_FORMATS and its
@@ -118,66 +119,75 @@ check_calibration() {
     done < <(sed -n 's/^calibration_expected=\([0-9]*\) calibration_measured=\([0-9]*\)$/\1 \2/p' "$1")
 }
 
+# build_elf TARGET FEATURES ELF: builds the bench with FEATURES and keeps
+# it as ELF (the next build overwrites cargo's copy).
+build_elf() {
+    cargo build --quiet --release --target "$1" --features "$2" --bin bench
+    cp "$CARGO_TARGET_DIR/$1/release/bench" "$3"
+}
+
+# has_checksum LOG: fails unless the run printed the frame's checksum line.
+has_checksum() {
+    grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$1" || fail "$1: no checksum line"
+}
+
+# counted_build TARGET FEATURES NAME: the frame-only build of FEATURES,
+# counted whole (the TCG plugin) into $OUT/count-TARGET-NAME.log.
+counted_build() {
+    local elf="$OUT/frame-$1-$3.elf" log="$OUT/count-$1-$3.log"
+    build_elf "$1" "$2,frame-only" "$elf"
+    count_run "$(machine_of "$1")" "$elf" "$log"
+    has_checksum "$log"
+}
+
+# report_build TARGET FEATURES ELF LOG: the build of FEATURES with its
+# report, run with -icount shift=0 into LOG, its calibration checked.
+report_build() {
+    build_elf "$1" "$2" "$3"
+    run_qemu "$(machine_of "$1")" "$3" "$4"
+    has_checksum "$4"
+    check_calibration "$4"
+}
+
 # core_builds TARGET: every build and run of one core. A build's fat-LTO
 # link runs on one CPU, so the two cores' builds run side by side, each in
 # its own target directory (CARGO_TARGET_DIR) so that neither waits on the
 # other's lock.
 core_builds() {
-    local target="$1" machine build format elf log count line example
+    local target="$1" machine build format log count line example
     machine="$(machine_of "$target")"
     local built="$CARGO_TARGET_DIR/$target/release"
 
     echo "== $target: whole-run instruction counts (frame-only builds)"
     for build in "${BASELINES[@]}" "${FORMATS[@]}"; do
-        cargo build --quiet --release --target "$target" --features "$build,frame-only" --bin bench
-        elf="$OUT/frame-$target-$build.elf"
-        cp "$built/bench" "$elf"
+        counted_build "$target" "$build" "$build"
         log="$OUT/count-$target-$build.log"
-        count_run "$machine" "$elf" "$log"
-        grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$log" || fail "$log: no checksum line"
         echo "$target $build: $(grep -o 'insns=[0-9]*' "$log") $(grep '^checksum' "$log")"
     done
 
     echo "== $target: build and run under QEMU"
     for format in "${FORMATS[@]}"; do
-        cargo build --quiet --release --target "$target" --features "$format" --bin bench
-        elf="$OUT/bench-$target-$format.elf"
-        cp "$built/bench" "$elf"
         log="$OUT/$target-$format.log"
-        run_qemu "$machine" "$elf" "$log"
-        grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$log" || fail "$log: no checksum line"
-        check_calibration "$log"
+        report_build "$target" "$format" "$OUT/bench-$target-$format.elf" "$log"
         echo "$target $format: $(head -1 "$log") $(field per_pixel "$log") instr/px stack=$(field stack "$log")"
     done
 
     echo "== $target: the animated bench (auto): setup paid every frame"
-    cargo build --quiet --release --target "$target" --features auto,animated --bin bench
-    elf="$OUT/animated-$target.elf"
-    cp "$built/bench" "$elf"
     log="$OUT/animated-$target.log"
-    run_qemu "$machine" "$elf" "$log"
+    build_elf "$target" auto,animated "$OUT/animated-$target.elf"
+    run_qemu "$machine" "$OUT/animated-$target.elf" "$log"
     line="$(grep '^animation ' "$log")" || fail "$log: no animation line"
     echo "$target: $line"
 
     echo "== $target: the lit bench (issue 13): whole-run counts and QEMU runs"
     # `--features lit,B`: scenes/lit-bench.toml compiled in. Each build is
-    # counted whole (frame-only, the TCG plugin) and run with its report
-    # (-icount shift=0, calibration checked), as the unlit builds above.
+    # counted whole and run with its report, as the unlit builds above.
     for build in "${LIT_BASELINES[@]}" "${LIT_FORMATS[@]}"; do
-        cargo build --quiet --release --target "$target" --features "lit,$build,frame-only" --bin bench
-        elf="$OUT/frame-$target-lit-$build.elf"
-        cp "$built/bench" "$elf"
+        counted_build "$target" "lit,$build" "lit-$build"
         count="$OUT/count-$target-lit-$build.log"
-        count_run "$machine" "$elf" "$count"
-        grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$count" || fail "$count: no checksum line"
-        cargo build --quiet --release --target "$target" --features "lit,$build" --bin bench
-        elf="$OUT/bench-lit-$target-$build.elf"
-        cp "$built/bench" "$elf"
         log="$OUT/lit-$target-$build.log"
-        run_qemu "$machine" "$elf" "$log"
-        grep -q '^checksum=0x[0-9a-f]\{8\} pixels=16384$' "$log" || fail "$log: no checksum line"
+        report_build "$target" "lit,$build" "$OUT/bench-lit-$target-$build.elf" "$log"
         grep -q 'scene=scenes/lit-bench.toml' "$log" || fail "$log: not the lit bench"
-        check_calibration "$log"
         [[ "$(field checksum "$count")" == "$(field checksum "$log")" ]] ||
             fail "$target lit $build: the frame-only build draws another frame"
         echo "$target lit $build: $(grep -o 'insns=[0-9]*' "$count") $(head -1 "$log") $(field per_pixel "$log") instr/px (frame) stack=$(field stack "$log") format=$(field format "$log") color_bound=$(field color_bound "$log")"
@@ -287,6 +297,25 @@ if [[ -z "${FORMATS_SUBSET:-}" && "${FORMATS[*]}" == "f32 i8f8 i16f16 i12f20 i32
     python3 "$FW/counts.py" --check "$FW/counts.md" "$ROOT/README.md"
 fi
 
+# check_bounds LOG HOST: the bounds the firmware prints (its build's
+# analysis, truncated to six decimals) are the host's (`render --explain`,
+# four figures, the first line of HOST): the same analysis of the same file
+# in the same format, so they may differ only by those two roundings. An
+# unlit scene's colour bound is 0, which `--explain` leaves out.
+check_bounds() {
+    local explain host_silhouette host_color name firmware host
+    explain="$(head -1 "$2")"
+    host_silhouette="$(grep -o 'bound [0-9.e+-]* px' <<<"$explain" | head -1 | cut -d' ' -f2 || true)"
+    host_color="$(grep -o 'colour bound [0-9.e+-]* levels' <<<"$explain" | cut -d' ' -f3 || true)"
+    [[ -n "$host_silhouette" ]] || fail "$2: render --explain gave no silhouette bound"
+    while read -r name firmware host; do
+        awk -v f="$firmware" -v h="$host" 'BEGIN { t = 1e-6 + 5e-4 * h; exit !(f ~ /^[0-9.]+$/ && f - h <= t && h - f <= t) }' ||
+            fail "$1: ${name} bound $firmware, but the host's analysis says $host (render --explain)"
+    done <<<"silhouette $(field silhouette_bound "$1") $host_silhouette
+colour $(field color_bound "$1") ${host_color:-0}"
+    echo "bounds $(basename "$1" .log): silhouette $host_silhouette px, colour ${host_color:-0} levels, as the host's"
+}
+
 echo "== host checksums"
 cd "$ROOT"
 # `cargo run --release --example render -- ...`, built once and then run
@@ -296,12 +325,13 @@ render="${CARGO_TARGET_DIR:-$ROOT/target}/release/examples/render"
 for format in "${FORMATS[@]}"; do
     host="$OUT/host-$format.txt"
     ppm="$(mktemp --suffix=.ppm)"
-    "$render" scenes/bench.toml --format "$format" --checksum --out "$ppm" >"$host"
+    "$render" scenes/bench.toml --format "$format" --checksum --explain --out "$ppm" >"$host"
     rm -f "$ppm"
     host_sum="$(grep -o '^checksum=0x[0-9a-f]*' "$host" | cut -d= -f2)"
     [[ -n "$host_sum" ]] || fail "host render --checksum printed no checksum for $format"
     for target in "${TARGETS[@]}"; do
         log="$OUT/$target-$format.log"
+        check_bounds "$log" "$host"
         mcu_sum="$(field checksum "$log")"
         # The frame-only build draws the same frame.
         [[ "$(field checksum "$OUT/count-$target-$format.log")" == "$mcu_sum" ]] ||
@@ -323,7 +353,7 @@ echo "== host checksums of the lit bench"
 for format in "${LIT_FORMATS[@]}" f64; do
     host="$OUT/host-lit-$format.txt"
     ppm="$(mktemp --suffix=.ppm)"
-    "$render" scenes/lit-bench.toml --format "$format" --checksum --out "$ppm" >"$host"
+    "$render" scenes/lit-bench.toml --format "$format" --checksum --explain --out "$ppm" >"$host"
     rm -f "$ppm"
 done
 for build in "${LIT_FORMATS[@]}" "${LIT_BASELINES[@]}"; do
@@ -332,7 +362,14 @@ for build in "${LIT_FORMATS[@]}" "${LIT_BASELINES[@]}"; do
     host_sum="$(grep -o '^checksum=0x[0-9a-f]*' "$OUT/host-lit-$host_format.txt" | cut -d= -f2)"
     [[ -n "$host_sum" ]] || fail "host render --checksum printed no checksum for the lit bench in $host_format"
     for target in "${TARGETS[@]}"; do
-        mcu_sum="$(field checksum "$OUT/lit-$target-$build.log")"
+        log="$OUT/lit-$target-$build.log"
+        if [[ "$build" == lit_* ]]; then
+            [[ "$(field silhouette_bound "$log")" == none && "$(field color_bound "$log")" == none ]] ||
+                fail "$log: a baseline prints bounds, but no analysis bounds its arithmetic"
+        else
+            check_bounds "$log" "$OUT/host-lit-$build.txt"
+        fi
+        mcu_sum="$(field checksum "$log")"
         if [[ "$mcu_sum" == "$host_sum" ]]; then
             echo "match $target lit $build $mcu_sum"
         elif is_fixed "$build"; then

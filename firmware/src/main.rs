@@ -11,6 +11,10 @@
 //! calibration_expected=N calibration_measured=N
 //! ```
 //!
+//! The bounds are the build's analysis (pixels and channel levels),
+//! truncated to six decimals, and `none` in a baseline build, which makes
+//! no guarantee.
+//!
 //! It exits 0 through semihosting; an error or a panic exits non-zero.
 //! With the feature `frame-only` it does only the setup, the frame and the
 //! checksum line, so that a counter run over the whole program (QEMU's TCG
@@ -402,11 +406,16 @@ fn report(m: &Measured, calibration: [u64; 2]) {
         .str(MACHINE)
         .str(" scene=")
         .str(SCENE_FILE);
-    line.str(" silhouette_bound=")
-        .fixed_point(BUILD_BOUNDS[0], 6)
-        .str(" color_bound=")
-        .fixed_point(BUILD_BOUNDS[1], 6)
-        .print();
+    match BUILD_BOUNDS {
+        Some([silhouette, color]) => line
+            .str(" silhouette_bound=")
+            .fixed_point(silhouette, 6)
+            .str(" color_bound=")
+            .fixed_point(color, 6),
+        // A baseline makes no guarantee: it has no bounds to print.
+        None => line.str(" silhouette_bound=none color_bound=none"),
+    }
+    .print();
     for (n, measured) in CALIBRATION_ITERATIONS.iter().zip(calibration) {
         line.str("calibration_expected=")
             .dec(2 * u64::from(*n))
