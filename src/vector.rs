@@ -26,6 +26,12 @@ impl<S> Vec3<S> {
     }
 
     /// Applies `f` to each component.
+    // `#[inline]` here and on `map_with`, `saturating_add` and
+    // `saturating_dot`: they are the per-pixel path's inner loop (a ray's
+    // direction, each sphere's test). Without the hint LLVM kept
+    // `map_with` a call per sphere test; with it an f32 frame of the bench
+    // takes about 15 % less on the host.
+    #[inline]
     pub fn map<T>(self, mut f: impl FnMut(S) -> T) -> Vec3<T> {
         Vec3::new(f(self.x), f(self.y), f(self.z))
     }
@@ -43,6 +49,7 @@ impl<S> Vec3<S> {
     }
 
     /// Combines two vectors component-wise.
+    #[inline]
     pub fn map_with<T, U>(self, other: Vec3<T>, mut f: impl FnMut(S, T) -> U) -> Vec3<U> {
         Vec3::new(f(self.x, other.x), f(self.y, other.y), f(self.z, other.z))
     }
@@ -55,6 +62,7 @@ impl<S> Vec3<S> {
 
 impl<S: Real> Vec3<S> {
     /// Component-wise sum, clamped to the format's range.
+    #[inline]
     pub fn saturating_add(self, rhs: Self) -> Self {
         Vec3::new(
             self.x.saturating_add(rhs.x),
@@ -68,6 +76,7 @@ impl<S: Real> Vec3<S> {
     /// Each product and each partial sum saturates, so an out-of-range dot
     /// product gives MAX or MIN, never a wrapped value. The render path keeps
     /// both vectors at most `W` long, where `3·W²` fits (see [`Real`]).
+    #[inline]
     pub fn saturating_dot(self, rhs: Self) -> S {
         self.x
             .saturating_mul_nearest(rhs.x)
