@@ -442,39 +442,46 @@ fn measure_scene(
     let pixels = image.pixels().max(1) as f64;
     let mut rows = Vec::new();
     let baselines = Baseline::for_scene(scene);
+    // The first baseline is the straightforward f64 loop of the scene's
+    // model (the ambient one, or the lit one on a lit scene): every row's
+    // ratio is against it, timed back to back with the row's own timings.
+    let anchor = baselines.first().copied().unwrap_or(Baseline::TextbookF64);
+    let mut anchor_frame = || anchor.frame(scene);
     for &baseline in baselines {
         progress.set_message(format!("{name}: {}", baseline.name()));
-        let (frame_ns, checksum) = measure::median_frame_ns(runs, || baseline.frame(scene));
+        let timed = measure::paired_frame_ns(runs, &mut anchor_frame, || baseline.frame(scene));
         let mut buffer = BufferTarget::new(scene.camera().size());
         let Ok(()) = baseline.draw(scene, &mut buffer);
         rows.push(Row {
             name: baseline.name().into(),
             kind: Kind::Baseline(baseline),
             verdict: "baseline (no checks)".into(),
-            host_ns: Some(frame_ns / pixels),
-            ratio: None,
+            host_ns: Some(timed.frame_ns / pixels),
+            // The anchor against itself is 1 by definition, not by a
+            // measurement of two equal loops.
+            ratio: Some(if baseline == anchor { 1.0 } else { timed.ratio }),
             mcu: Vec::new(),
             // It traces straight from the f64 scene it is given.
             bytes_per_sphere: Some(std::mem::size_of::<fixray::Sphere<f64>>()),
             accuracy: Some(accuracy::of_colors(image, &buffer.pixels)),
-            checksum: Some(checksum),
+            checksum: Some(timed.checksum),
             color_bound: None,
         });
         progress.inc(1);
     }
 
     progress.set_message(format!("{name}: reference"));
-    let (frame_ns, checksum) = measure::median_frame_ns(runs, || reference_frame(scene));
+    let timed = measure::paired_frame_ns(runs, &mut anchor_frame, || reference_frame(scene));
     rows.push(Row {
         name: "reference".into(),
         kind: Kind::Reference,
         verdict: "the accuracy anchor".into(),
-        host_ns: Some(frame_ns / pixels),
-        ratio: None,
+        host_ns: Some(timed.frame_ns / pixels),
+        ratio: Some(timed.ratio),
         mcu: Vec::new(),
         bytes_per_sphere: Some(std::mem::size_of::<fixray::Sphere<f64>>()),
         accuracy: None,
-        checksum: Some(checksum),
+        checksum: Some(timed.checksum),
         color_bound: None,
     });
     progress.inc(1);
@@ -486,19 +493,15 @@ fn measure_scene(
         .map(|f| (f.to_string(), f));
     for (label, format) in formats.chain([(format!("auto ({auto})"), auto)]) {
         progress.set_message(format!("{name}: {label}"));
-        rows.push(measure_format(scene, image, runs, label, format));
+        rows.push(measure_format(
+            scene,
+            image,
+            runs,
+            &mut anchor_frame,
+            label,
+            format,
+        ));
         progress.inc(1);
-    }
-
-    // The first baseline is the straightforward f64 loop of the scene's
-    // model: the ambient one, or the lit one on a lit scene.
-    let anchor = baselines.first().and_then(|&anchor| {
-        rows.iter()
-            .find(|r| r.kind == Kind::Baseline(anchor))
-            .and_then(|r| r.host_ns)
-    });
-    for row in &mut rows {
-        row.ratio = row.host_ns.zip(anchor).map(|(t, a)| t / a);
     }
     rows
 }
@@ -523,6 +526,7 @@ fn measure_format(
     scene: &FileScene,
     image: &ReferenceImage,
     runs: usize,
+    anchor: &mut dyn FnMut() -> (u32, u64),
     name: String,
     format: Format,
 ) -> Row {
@@ -543,14 +547,21 @@ fn measure_format(
         row.verdict = format!("refused: {refusal}");
         return row;
     }
-    match fixray::with_format(format, HostRun { scene, image, runs }) {
+    let run = HostRun {
+        scene,
+        image,
+        runs,
+        anchor,
+    };
+    match fixray::with_format(format, run) {
         Err(e) => row.verdict = format!("refused: {e}"),
         Ok(m) => {
             row.verdict = report::accepted_verdict(analysis.silhouette_bound, analysis.color_bound);
-            row.host_ns = Some(m.frame_ns / image.pixels().max(1) as f64);
+            row.host_ns = Some(m.timed.frame_ns / image.pixels().max(1) as f64);
+            row.ratio = Some(m.timed.ratio);
             row.bytes_per_sphere = Some(m.bytes_per_sphere);
             row.accuracy = Some(m.accuracy);
-            row.checksum = Some(m.checksum);
+            row.checksum = Some(m.timed.checksum);
             row.color_bound = scene.is_lit().then_some(analysis.color_bound);
         }
     }
@@ -559,8 +570,7 @@ fn measure_format(
 
 /// The host measurements of one format.
 struct Measured {
-    frame_ns: f64,
-    checksum: u32,
+    timed: measure::Paired,
     bytes_per_sphere: usize,
     accuracy: Accuracy,
 }
@@ -570,6 +580,8 @@ struct HostRun<'a> {
     scene: &'a FileScene,
     image: &'a ReferenceImage,
     runs: usize,
+    /// The scene's anchor baseline, timed back to back with the format.
+    anchor: &'a mut dyn FnMut() -> (u32, u64),
 }
 
 impl FormatVisitor for HostRun<'_> {
@@ -577,12 +589,11 @@ impl FormatVisitor for HostRun<'_> {
 
     fn visit<S: Real>(self) -> Self::Output {
         let scene = self.scene.to_format::<S, SCENE_FILE_CAPACITY>()?;
-        let (frame_ns, checksum) =
-            measure::median_frame_ns(self.runs, || measure::render_frame(&scene));
+        let timed =
+            measure::paired_frame_ns(self.runs, self.anchor, || measure::render_frame(&scene));
         let renderer = fixray::Renderer::new(&scene);
         Ok(Measured {
-            frame_ns,
-            checksum,
+            timed,
             bytes_per_sphere: measure::bytes_per_sphere::<S>(),
             accuracy: accuracy::of_renderer(self.scene, self.image, &renderer),
         })

@@ -116,24 +116,103 @@ impl DrawTarget for BufferTarget {
     }
 }
 
+/// The shortest timing: each timing repeats the frame for at least this
+/// much CPU time. A 128² frame takes well under a millisecond, where the
+/// timer's own cost and a cold cache are a part of the figure.
+pub const MIN_TIMING_NS: f64 = 20e6;
+
 /// The median of `runs` (at least one) timings of `frame`, in nanoseconds
-/// per frame, and the checksum of the last frame.
+/// per frame, and the checksum of the last frame (see [`paired_frame_ns`]
+/// for a time against another's).
+///
+/// A first, untimed frame warms the caches and gives the batch: each
+/// timing runs the frame enough times to last [`MIN_TIMING_NS`] and
+/// divides by them.
 ///
 /// The time is the thread's CPU time, not wall time: the machine is shared
 /// (two cores, other builds running), and time spent descheduled would
 /// otherwise land in whichever measurement it interrupted.
-pub fn median_frame_ns(runs: usize, mut frame: impl FnMut() -> (u32, u64)) -> (f64, u32) {
-    let mut times = Vec::with_capacity(runs.max(1));
-    let mut checksum = 0;
+pub fn median_frame_ns(runs: usize, frame: impl FnMut() -> (u32, u64)) -> (f64, u32) {
+    let mut timer = Batched::new(frame);
+    let mut times: Vec<f64> = (0..runs.max(1)).map(|_| timer.time()).collect();
+    (median(&mut times), timer.checksum)
+}
+
+/// A frame timed against an anchor's on the same scene.
+pub struct Paired {
+    /// The frame's median time, nanoseconds.
+    pub frame_ns: f64,
+    /// The median over the runs of the frame's time over the anchor's,
+    /// each pair timed back to back.
+    pub ratio: f64,
+    /// The checksum of the frame's last run.
+    pub checksum: u32,
+}
+
+/// `frame` timed against `anchor` in `runs` (at least one) pairs of
+/// timings, one right after the other, as [`median_frame_ns`] times each.
+/// The machine is shared and its speed drifts over seconds: four report
+/// runs of one day timed `textbook_f64` on the bench at 25.3, 42.8, 48.3
+/// and 40.4 ns/px (the last with batches), each a median over seconds
+/// apart from the formats'. A ratio of two such medians carries the drift;
+/// the median of ratios of timings taken back to back does not.
+pub fn paired_frame_ns(
+    runs: usize,
+    anchor: &mut dyn FnMut() -> (u32, u64),
+    frame: impl FnMut() -> (u32, u64),
+) -> Paired {
+    let mut anchor = Batched::new(anchor);
+    let mut timer = Batched::new(frame);
+    let (mut times, mut ratios) = (Vec::new(), Vec::new());
     for _ in 0..runs.max(1) {
-        let start = cpu_time::ThreadTime::now();
-        let (hash, _) = black_box(frame());
-        times.push(start.elapsed().as_secs_f64() * 1e9);
-        checksum = hash;
+        let base = anchor.time();
+        let t = timer.time();
+        times.push(t);
+        ratios.push(t / base);
     }
-    times.sort_by(f64::total_cmp);
-    let median = times.get(times.len() / 2).copied().unwrap_or(f64::NAN);
-    (median, checksum)
+    Paired {
+        frame_ns: median(&mut times),
+        ratio: median(&mut ratios),
+        checksum: timer.checksum,
+    }
+}
+
+/// A frame, repeated in batches of at least [`MIN_TIMING_NS`].
+struct Batched<F> {
+    frame: F,
+    batch: u32,
+    checksum: u32,
+}
+
+impl<F: FnMut() -> (u32, u64)> Batched<F> {
+    /// Runs `frame` once, untimed but for the batch size.
+    fn new(mut frame: F) -> Self {
+        let start = cpu_time::ThreadTime::now();
+        let (checksum, _) = black_box(frame());
+        let once_ns = start.elapsed().as_secs_f64() * 1e9;
+        // At least one frame; at most a million (a frame of 20 ns).
+        let batch = (MIN_TIMING_NS / once_ns.max(1.0)).ceil().clamp(1.0, 1e6) as u32;
+        Self {
+            frame,
+            batch,
+            checksum,
+        }
+    }
+
+    /// One timing: the batch's CPU time over its frames, nanoseconds.
+    fn time(&mut self) -> f64 {
+        let start = cpu_time::ThreadTime::now();
+        for _ in 0..self.batch {
+            self.checksum = black_box((self.frame)()).0;
+        }
+        start.elapsed().as_secs_f64() * 1e9 / f64::from(self.batch)
+    }
+}
+
+/// The median of `values` (NaN if empty), sorting them.
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 /// One frame of `scene` in format `S`: prepare the renderer and stream

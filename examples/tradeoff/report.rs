@@ -313,11 +313,12 @@ pub fn write(
     let _ = writeln!(md, "- Host: {}, one core.", cpu_name());
     let _ = writeln!(
         md,
-        "- *host ns/px*: the median over the runs of the thread CPU time of one frame into a target that hashes every pixel (Rgb565 FNV-1a) and stores none, preparation included, divided by the pixels."
+        "- *host ns/px*: the median over the runs of the thread CPU time of one frame (each run repeats the frame for at least {} ms after an untimed one, and divides) into a target that hashes every pixel (Rgb565 FNV-1a) and stores none, preparation included, divided by the pixels.",
+        crate::measure::MIN_TIMING_NS / 1e6
     );
     let _ = writeln!(
         md,
-        "- *÷ textbook_f64*: that time over `fixray::baseline::textbook_f64`'s on the same scene in the same run (the straightforward f64 loop); below 1 is faster. On the lit scenes it is *÷ lit_f64*, over `fixray::baseline::lit_f64`'s (the straightforward f64 lit loop: shading and shadow rays), and the baselines are the lit loops."
+        "- *÷ textbook_f64*: that time over `fixray::baseline::textbook_f64`'s on the same scene (the straightforward f64 loop): the median over the runs of each timing over one of the loop's taken right before it, so that the shared machine's drift over seconds cancels; below 1 is faster. On the lit scenes it is *÷ lit_f64*, over `fixray::baseline::lit_f64`'s (the straightforward f64 lit loop: shading and shadow rays), and the baselines are the lit loops."
     );
     let _ = writeln!(
         md,

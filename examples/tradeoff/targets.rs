@@ -277,16 +277,20 @@ pub fn markdown(
     }
     for report in reports {
         for t in &HOST_TARGETS {
-            let ns =
-                |name: &str| row(report, name).and_then(|r| Some((r.name.clone(), r.host_ns?)));
-            if let (Some((name, x)), Some((_, base))) = (ns(t.build), ns(t.baseline)) {
+            // Each row's ratio is against the scene's anchor, timed back
+            // to back with it (`measure::paired_frame_ns`); the anchor's
+            // own is 1.
+            let ns = |name: &str| {
+                row(report, name).and_then(|r| Some((r.name.clone(), r.host_ns?, r.ratio?)))
+            };
+            if let (Some((name, x, rx)), Some((_, base, rb))) = (ns(t.build), ns(t.baseline)) {
+                let ratio = rx / rb;
                 md.push_str(&format!(
-                    "| host ns/px, {} | {name}: {x:.1} | {}: {base:.1} | {:.2}× | ≤ {}× | {} |\n",
+                    "| host ns/px, {} | {name}: {x:.1} | {}: {base:.1} | {ratio:.2}× | ≤ {}× | {} |\n",
                     report.name,
                     t.baseline,
-                    x / base,
                     t.limit,
-                    verdict(x / base <= t.limit)
+                    verdict(ratio <= t.limit)
                 ));
             }
         }
@@ -332,7 +336,7 @@ pub fn markdown(
         ));
     }
     format!(
-        "## Performance targets (issues 10 and 13)\n\nEach figure is a ratio against a straightforward loop measured in this run: on the MCUs, whole-run instructions per pixel of the frame-only firmware (setup included, counted by QEMU's TCG plugin); on the host, median time per pixel, and whole processes. Issue 13's rows are the lit bench's (`lit-bench`), against the straightforward lit loops.\n\n{}\n",
+        "## Performance targets (issues 10 and 13)\n\nEach figure is a ratio against a straightforward loop measured in this run: on the MCUs, whole-run instructions per pixel of the frame-only firmware (setup included, counted by QEMU's TCG plugin); on the host, the median of the ratios of timings taken back to back with the baseline's (the times shown are each one's median), and whole processes. Issue 13's rows are the lit bench's (`lit-bench`), against the straightforward lit loops.\n\n{}\n",
         crate::report::quotable("targets", &md)
     )
 }
