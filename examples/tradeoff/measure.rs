@@ -155,7 +155,9 @@ pub struct Paired {
 /// runs of one day timed `textbook_f64` on the bench at 25.3, 42.8, 48.3
 /// and 40.4 ns/px (the last with batches), each a median over seconds
 /// apart from the formats'. A ratio of two such medians carries the drift;
-/// the median of ratios of timings taken back to back does not.
+/// the median of ratios of timings taken back to back cancels the part of
+/// it slower than a pair (two runs after this change: `i16f16` on `fine`
+/// 0.15 and 0.15, but `i32f32` on `far` 5.41 and 7.81).
 pub fn paired_frame_ns(
     runs: usize,
     anchor: &mut dyn FnMut() -> (u32, u64),
