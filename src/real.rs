@@ -150,8 +150,25 @@ pub(crate) const fn pow2_f64(exp: i32) -> f64 {
     f64::from_bits((biased as u64) << 52)
 }
 
+/// `2^exp` as an `f32`, for exponents of normal numbers: built from its
+/// bits, as [`pow2_f64`] is, where `pow2_f64(exp) as f32` (the same value)
+/// would convert from soft f64 on a Cortex-M4F, whose FPU is single
+/// precision only.
+pub(crate) const fn pow2_f32(exp: i32) -> f32 {
+    let biased = exp + 127;
+    let biased = if biased < 1 {
+        1
+    } else if biased > 254 {
+        254
+    } else {
+        biased
+    };
+    f32::from_bits((biased as u32) << 23)
+}
+
 /// `x · 2^exp` for floats, in steps small enough that each factor is a
-/// normal number, so that the result is exact unless it over- or underflows.
+/// normal number (`$pow2` of the float type), so that the result is exact
+/// unless it over- or underflows.
 macro_rules! ldexp {
     ($x:expr, $exp:expr, $float:ty, $step:expr) => {{
         let mut x: $float = $x;
@@ -161,7 +178,7 @@ macro_rules! ldexp {
         let mut steps = 0;
         while exp != 0 && steps < 8 {
             let e = exp.clamp(-$step, $step);
-            x *= pow2_f64(e) as $float;
+            x *= <$float as FloatOps>::pow2(e);
             exp -= e;
             steps += 1;
         }
@@ -281,7 +298,7 @@ macro_rules! impl_float {
 
             #[inline]
             fn product_lt(self, rhs: Self, a: Self, b: Self) -> bool {
-                f64::from(self) * f64::from(rhs) < f64::from(a) * f64::from(b)
+                <$float as FloatOps>::product_lt(self, rhs, a, b)
             }
 
             #[inline]
@@ -312,7 +329,7 @@ macro_rules! impl_float {
 
 /// Maps ±inf to the largest finite value, keeps everything else.
 #[inline]
-fn clamp_float<F: Into<f64> + Copy + PartialOrd + FloatMax>(x: F) -> F {
+fn clamp_float<F: Into<f64> + Copy + PartialOrd + FloatOps>(x: F) -> F {
     // One integer comparison for the finite values every render computes
     // (the per-pixel path's are at most a few W), where testing both ends
     // took two float ones: on a Cortex-M4F the clamps were half of an f32
@@ -328,30 +345,102 @@ fn clamp_float<F: Into<f64> + Copy + PartialOrd + FloatMax>(x: F) -> F {
     }
 }
 
-trait FloatMax: Copy {
+/// What `impl_float!` needs of each float type that differs between them.
+trait FloatOps: Copy {
     const MAX_FINITE: Self;
     const MIN_FINITE: Self;
     /// Whether `x` is finite, from its bits: with the sign cleared, the
     /// bit patterns of non-negative floats are ordered as their values,
     /// and ∞ and NaN lie above `MAX`'s.
     fn is_finite_by_bits(self) -> bool;
+    /// `2^exp` for the exponent of a normal number, in this type.
+    fn pow2(exp: i32) -> Self;
+    /// [`Real::product_lt`]: `a·b < c·d`.
+    fn product_lt(a: Self, b: Self, c: Self, d: Self) -> bool;
 }
 
-impl FloatMax for f32 {
+impl FloatOps for f32 {
     const MAX_FINITE: Self = f32::MAX;
     const MIN_FINITE: Self = f32::MIN;
     #[inline]
     fn is_finite_by_bits(self) -> bool {
         self.to_bits() & !(1 << 31) <= f32::MAX.to_bits()
     }
+    #[inline]
+    fn pow2(exp: i32) -> Self {
+        pow2_f32(exp)
+    }
+    #[inline]
+    fn product_lt(a: Self, b: Self, c: Self, d: Self) -> bool {
+        f32_product_lt(a, b, c, d)
+    }
 }
 
-impl FloatMax for f64 {
+impl FloatOps for f64 {
     const MAX_FINITE: Self = f64::MAX;
     const MIN_FINITE: Self = f64::MIN;
     #[inline]
     fn is_finite_by_bits(self) -> bool {
         self.to_bits() & !(1 << 63) <= f64::MAX.to_bits()
+    }
+    #[inline]
+    fn pow2(exp: i32) -> Self {
+        pow2_f64(exp)
+    }
+    #[inline]
+    fn product_lt(a: Self, b: Self, c: Self, d: Self) -> bool {
+        // Rounded products: f64 has no wider type here.
+        a * b < c * d
+    }
+}
+
+/// The relative margin of the f32 product filter: it decides `a·b < c·d`
+/// only where the f32 products differ by more than `2^−20` of the larger.
+/// Each product rounds at `u = 2^−24` relative and their difference at `u`
+/// of itself, at most `2u`: in all within `4u·max < 2^−20·max` of the exact
+/// difference, so a difference past the margin has the exact one's sign.
+const F32_PRODUCT_MARGIN: f32 = pow2_f32(-20);
+
+/// Products beyond these magnitudes are left to the exact test: above, an
+/// f32 product may overflow; below, a subnormal product's absolute error
+/// (`2^−150`) is no longer negligible against the margin.
+const F32_PRODUCT_RANGE: (f32, f32) = (pow2_f32(-100), pow2_f32(100));
+
+/// `a·b < c·d` exactly for f32: decided by the f32 products where they are
+/// clear of each other (a filter, as [`f32_filtered_root`]'s), on an FPU
+/// in hard float; else by f64 products, which are exact (24-bit
+/// significands), as before. The same answer either way: a shadow test
+/// on a Cortex-M4F was two soft f64 products and a soft compare.
+#[inline]
+fn f32_product_lt(a: f32, b: f32, c: f32, d: f32) -> bool {
+    f32_product_filter(a, b, c, d)
+        .unwrap_or_else(|| f64::from(a) * f64::from(b) < f64::from(c) * f64::from(d))
+}
+
+/// [`f32_product_lt`]'s answer where the f32 products decide it; `None`
+/// where they are too close, out of range or NaN.
+#[inline]
+fn f32_product_filter(a: f32, b: f32, c: f32, d: f32) -> Option<bool> {
+    let (x, y) = (a * b, c * d);
+    let larger = if libm::fabsf(x) > libm::fabsf(y) {
+        libm::fabsf(x)
+    } else {
+        libm::fabsf(y)
+    };
+    // NaN fails both range tests, and then the exact test answers as the
+    // f64 comparison always did.
+    if !(larger >= F32_PRODUCT_RANGE.0 && larger <= F32_PRODUCT_RANGE.1) {
+        return None;
+    }
+    // Exact: a power-of-two scaling of a normal number.
+    let margin = larger * F32_PRODUCT_MARGIN;
+    let diff = y - x;
+    if diff > margin {
+        Some(true)
+    } else if diff < -margin {
+        Some(false)
+    } else {
+        None
     }
 }
 
@@ -1574,6 +1663,68 @@ mod tests {
             assert_eq!(n.div_rem(d), exact, "{n} / {d}");
         }
         assert!(narrow > 200_000);
+    }
+
+    #[test]
+    fn f32_powers_of_two_are_the_f64_ones() {
+        for exp in -126..=127 {
+            assert_eq!(pow2_f32(exp), pow2_f64(exp) as f32, "2^{exp}");
+        }
+        // Clamped to the normal exponents, as pow2_f64 is to its own.
+        assert_eq!(pow2_f32(-500), pow2_f32(-126));
+        assert_eq!(pow2_f32(500), pow2_f32(127));
+    }
+
+    #[test]
+    fn the_f32_product_filter_decides_only_as_the_exact_comparison() {
+        let exact = |a: f32, b: f32, c: f32, d: f32| {
+            f64::from(a) * f64::from(b) < f64::from(c) * f64::from(d)
+        };
+        let mut bits = xorshift(0x9e37_79b9_7f4a_7c15u64);
+        let mut next = || (bits() >> 40) as f32 / (1u32 << 24) as f32 - 0.5;
+        let (mut decided, mut left) = (0, 0);
+        for scale_exp in [-140, -101, -100, -60, -1, 0, 40, 50, 51, 63] {
+            // Products out of the filter's range at −140, −101, 51 and 63.
+            let scale = pow2_f64(scale_exp) as f32;
+            for _ in 0..20_000 {
+                let (a, b) = (next() * scale, next() * scale);
+                // c·d within a few units of 2^−24 of a·b, or anywhere.
+                let (c, d) = if next() < 0.0 {
+                    let k = (next() * 64.0) as i32;
+                    (a * (1.0 + k as f32 * pow2_f32(-23)), b)
+                } else {
+                    (next() * scale, next() * scale)
+                };
+                let want = exact(a, b, c, d);
+                assert_eq!(
+                    f32_product_lt(a, b, c, d),
+                    want,
+                    "{a:e}·{b:e} < {c:e}·{d:e}"
+                );
+                match f32_product_filter(a, b, c, d) {
+                    Some(got) => {
+                        decided += 1;
+                        assert_eq!(got, want, "{a:e}·{b:e} < {c:e}·{d:e}");
+                    }
+                    None => left += 1,
+                }
+            }
+        }
+        // Clear cases are decided (or the filter saves nothing), ties not.
+        assert!(
+            decided > 60_000 && left > 10_000,
+            "{decided} decided, {left} left"
+        );
+        assert_eq!(f32_product_filter(0.1, 0.3, 0.3, 0.1), None);
+        assert_eq!(f32_product_filter(1.0, 2.0, 3.0, 1.0), Some(true));
+        // Beyond the range, NaN and infinity: the exact comparison.
+        assert_eq!(f32_product_filter(f32::MAX, 2.0, 1.0, 1.0), None);
+        assert!(!f32_product_lt(f32::MAX, 2.0, f32::MAX, 1.0));
+        assert_eq!(f32_product_filter(f32::NAN, 1.0, 1.0, 1.0), None);
+        assert!(!f32_product_lt(f32::NAN, 1.0, 1.0, 1.0));
+        assert!(f32_product_lt(1.0, 1.0, f32::INFINITY, 1.0));
+        let tiny = pow2_f32(-60);
+        assert_eq!(f32_product_filter(tiny, tiny, 0.0, 0.0), None);
     }
 
     #[test]
