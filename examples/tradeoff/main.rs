@@ -311,6 +311,8 @@ fn run(options: Options) -> Result<(), String> {
         Some(bench) => scaling::measure(&plan, &bench, options.runs.min(5), &progress)?,
         None => Vec::new(),
     };
+    progress.set_message("scaling target: auto at the most spheres against the fewest");
+    let sweep = scaling::sweep_target(&plan, options.runs);
     progress.set_message("whole processes at 2048²");
     let process = targets::time_processes(&root, &targets::work_dir(&root), options.runs.min(5));
     progress.finish_and_clear();
@@ -321,7 +323,7 @@ fn run(options: Options) -> Result<(), String> {
             .find(|r| r.path == "scenes/bench.toml" && r.firmware_scene),
         reports.iter().find(|r| r.path == "scenes/lit-bench.toml"),
         &reports,
-        &curves,
+        &sweep,
         &process,
     );
     println!("{targets_md}");

@@ -142,6 +142,8 @@ pub fn median_frame_ns(runs: usize, frame: impl FnMut() -> (u32, u64)) -> (f64, 
 pub struct Paired {
     /// The frame's median time, nanoseconds.
     pub frame_ns: f64,
+    /// The anchor's median time, nanoseconds.
+    pub anchor_ns: f64,
     /// The median over the runs of the frame's time over the anchor's,
     /// each pair timed back to back.
     pub ratio: f64,
@@ -165,15 +167,17 @@ pub fn paired_frame_ns(
 ) -> Paired {
     let mut anchor = Batched::new(anchor);
     let mut timer = Batched::new(frame);
-    let (mut times, mut ratios) = (Vec::new(), Vec::new());
+    let (mut times, mut bases, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..runs.max(1) {
         let base = anchor.time();
         let t = timer.time();
         times.push(t);
+        bases.push(base);
         ratios.push(t / base);
     }
     Paired {
         frame_ns: median(&mut times),
+        anchor_ns: median(&mut bases),
         ratio: median(&mut ratios),
         checksum: timer.checksum,
     }

@@ -204,6 +204,52 @@ pub fn mean_coverage(scene: &FileScene) -> f64 {
     covered as f64 / (f64::from(camera.width()) * f64::from(camera.height()))
 }
 
+/// Issue 10's scaling target: `auto` at the sweep's most spheres against
+/// `auto` at its fewest, timed back to back ([`measure::paired_frame_ns`]),
+/// as every other host target is against its anchor. The curve's own two
+/// points are medians taken minutes apart, whose ratio carries the
+/// machine's drift.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepTarget {
+    /// The fewest spheres, and `auto`'s median ns/px there.
+    pub few: (usize, f64),
+    /// The most spheres, and `auto`'s median ns/px there.
+    pub most: (usize, f64),
+    /// The median ratio of the pairs' timings, most over few.
+    pub ratio: f64,
+}
+
+/// Measures [`SweepTarget`] on `plan`'s sweep, in `runs` pairs.
+pub fn sweep_target(plan: &Plan, runs: usize) -> Result<SweepTarget, String> {
+    let (Some(&few), Some(&most)) = (plan.spheres.first(), plan.spheres.last()) else {
+        return Err("the sweep has no points".into());
+    };
+    let scene = |n| spheres_scene(n, plan.sphere_resolution).map_err(|e| format!("sweep: {e}"));
+    let (few_scene, most_scene) = (scene(few)?, scene(most)?);
+    let (few_frame, most_frame) = (auto_frame(&few_scene)?, auto_frame(&most_scene)?);
+    let paired = measure::paired_frame_ns(runs, &mut || few_frame(), most_frame);
+    let pixels = f64::from(plan.sphere_resolution) * f64::from(plan.sphere_resolution);
+    Ok(SweepTarget {
+        few: (few, paired.anchor_ns / pixels),
+        most: (most, paired.frame_ns / pixels),
+        ratio: paired.ratio,
+    })
+}
+
+/// A frame of `scene` in `auto_format`'s choice for it, converted once.
+fn auto_frame(scene: &FileScene) -> Result<Box<dyn Fn() -> (u32, u64)>, String> {
+    struct Frame<'a>(&'a FileScene);
+    impl FormatVisitor for Frame<'_> {
+        type Output = Result<Box<dyn Fn() -> (u32, u64)>, SceneError>;
+        fn visit<S: Real>(self) -> Self::Output {
+            let scene = self.0.to_format::<S, SCENE_FILE_CAPACITY>()?;
+            Ok(Box::new(move || measure::render_frame(&scene)))
+        }
+    }
+    let format = fixray::auto_format(scene);
+    fixray::with_format(format, Frame(scene)).map_err(|e| format!("{format}: {e}"))
+}
+
 fn time_format(format: Format, scene: &FileScene, runs: usize) -> Result<f64, String> {
     struct Time<'a>(&'a FileScene, usize);
     impl FormatVisitor for Time<'_> {

@@ -30,7 +30,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use crate::SceneReport;
-use crate::scaling::{Axis, Curve, Series};
+use crate::scaling::SweepTarget;
 
 /// Issue 10's scaling target: `auto` at the sweep's most spheres costs at
 /// most this many times what it costs at the fewest.
@@ -259,7 +259,7 @@ pub fn markdown(
     bench: Option<&SceneReport>,
     lit: Option<&SceneReport>,
     reports: &[SceneReport],
-    curves: &[Curve],
+    sweep: &Result<SweepTarget, String>,
     process: &Result<ProcessTiming, String>,
 ) -> String {
     let mut md = String::from(
@@ -295,7 +295,7 @@ pub fn markdown(
             }
         }
     }
-    md.push_str(&sweep_row(curves));
+    md.push_str(&sweep_row(sweep));
     match process {
         Ok(t) => md.push_str(&process_row("bench", t.runs, t.auto_ms, t.textbook_ms, 4.0)),
         Err(e) => md.push_str(&format!(
@@ -342,25 +342,19 @@ pub fn markdown(
 }
 
 /// The sphere sweep's row: `auto`'s ns/px at the most spheres against the
-/// fewest, from the scaling curve of the same run.
-fn sweep_row(curves: &[Curve]) -> String {
-    let auto = curves
-        .iter()
-        .find(|c| c.axis == Axis::Spheres && c.series == Series::Auto);
-    match auto.and_then(|c| Some((c.points.first()?, c.points.last()?))) {
-        Some((few, most)) => {
-            let ratio = most.ns_per_pixel / few.ns_per_pixel;
-            format!(
-                "| host ns/px, sphere sweep (Scaling) | auto at {} spheres: {:.2} | auto at {}: {:.2} | {ratio:.2}× | ≤ {SWEEP_LIMIT}× | {} |\n",
-                most.x,
-                most.ns_per_pixel,
-                few.x,
-                few.ns_per_pixel,
-                verdict(ratio <= SWEEP_LIMIT)
-            )
-        }
-        None => format!(
-            "| host ns/px, sphere sweep (Scaling) | auto: not measured | | | ≤ {SWEEP_LIMIT}× | |\n"
+/// fewest, timed back to back ([`crate::scaling::sweep_target`]).
+fn sweep_row(sweep: &Result<SweepTarget, String>) -> String {
+    match sweep {
+        Ok(SweepTarget { few, most, ratio }) => format!(
+            "| host ns/px, sphere sweep (Scaling) | auto at {} spheres: {:.2} | auto at {}: {:.2} | {ratio:.2}× | ≤ {SWEEP_LIMIT}× | {} |\n",
+            most.0,
+            most.1,
+            few.0,
+            few.1,
+            verdict(*ratio <= SWEEP_LIMIT)
+        ),
+        Err(e) => format!(
+            "| host ns/px, sphere sweep (Scaling) | auto: not measured ({e}) | | | ≤ {SWEEP_LIMIT}× | |\n"
         ),
     }
 }
@@ -397,34 +391,30 @@ mod tests {
     }
 
     #[test]
-    fn the_sweep_row_is_the_last_point_over_the_first() {
-        let point = |x: f64, ns_per_pixel: f64| crate::scaling::Point {
-            x,
-            ns_per_pixel,
-            format: None,
-            coverage: 0.0,
+    fn the_sweep_row_is_the_paired_ratio() {
+        let sweep = |ratio| {
+            Ok(SweepTarget {
+                few: (1, 4.0),
+                most: (64, 7.5),
+                ratio,
+            })
         };
-        let curve = |series, last| Curve {
-            axis: Axis::Spheres,
-            series,
-            points: vec![point(1.0, 4.0), point(8.0, 5.0), point(64.0, last)],
-            exponent: 0.0,
-            flags: vec![],
-            affine: None,
-        };
-        let met = sweep_row(&[curve(Series::Auto, 7.6)]);
+        // The verdict is the paired ratio's, not the two medians' (7.5/4).
+        let met = sweep_row(&sweep(1.9));
         assert_eq!(
             met,
-            "| host ns/px, sphere sweep (Scaling) | auto at 64 spheres: 7.60 | auto at 1: 4.00 | 1.90× | ≤ 2× | met |\n"
+            "| host ns/px, sphere sweep (Scaling) | auto at 64 spheres: 7.50 | auto at 1: 4.00 | 1.90× | ≤ 2× | met |\n"
         );
-        let not_met = sweep_row(&[curve(Series::Auto, 9.0)]);
+        let not_met = sweep_row(&sweep(2.25));
         assert!(
             not_met.ends_with("| 2.25× | ≤ 2× | **not met** |\n"),
             "{not_met}"
         );
-        // Another series' curve is not auto's.
-        let other = sweep_row(&[curve(Series::Format(fixray::Format::F32), 4.0)]);
-        assert!(other.contains("not measured"), "{other}");
+        let failed = sweep_row(&Err("the sweep has no points".into()));
+        assert!(
+            failed.contains("not measured (the sweep has no points)"),
+            "{failed}"
+        );
     }
 
     #[test]
