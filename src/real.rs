@@ -395,10 +395,11 @@ impl FloatOps for f64 {
 }
 
 /// The relative margin of the f32 product filter: it decides `a·b < c·d`
-/// only where the f32 products differ by more than `2^−20` of the larger.
-/// Each product rounds at `u = 2^−24` relative and their difference at `u`
-/// of itself, at most `2u`: in all within `4u·max < 2^−20·max` of the exact
-/// difference, so a difference past the margin has the exact one's sign.
+/// only where the f32 products differ by more than `2^−20` of the larger
+/// (`max`). With `u = 2^−24`, each product is within `u·max` of the exact
+/// one and their computed difference within `u·2max` of theirs: in all
+/// within `4u·max = 2^−22·max` of the exact difference, so a difference
+/// past the margin has the exact one's sign.
 const F32_PRODUCT_MARGIN: f32 = pow2_f32(-20);
 
 /// Products beyond these magnitudes are left to the exact test: above, an
@@ -427,8 +428,9 @@ fn f32_product_filter(a: f32, b: f32, c: f32, d: f32) -> Option<bool> {
     } else {
         libm::fabsf(y)
     };
-    // NaN fails both range tests, and then the exact test answers as the
-    // f64 comparison always did.
+    // Out of range (an infinite product included): the exact test. A NaN
+    // product makes `diff` NaN below, which passes neither margin test,
+    // so the f64 comparison answers it, as it always did.
     if !(larger >= F32_PRODUCT_RANGE.0 && larger <= F32_PRODUCT_RANGE.1) {
         return None;
     }
