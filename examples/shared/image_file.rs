@@ -169,6 +169,10 @@ fn encode(
     }
 }
 
+/// The output buffer: 1 MiB, so that a 2048² PPM (12.6 MB) takes a dozen
+/// `write` calls; with the default 8 KiB each 6 KiB row was one.
+const WRITE_BUFFER: usize = 1 << 20;
+
 /// Writes `path` through a temporary file in the same directory, renamed
 /// over it only once complete: a failure leaves no file, and any existing
 /// `path` untouched.
@@ -192,7 +196,7 @@ fn write_atomically(
     // never remove one either: the error returns before `fail` can).
     let file = File::create_new(&temp)
         .map_err(|e| format!("{}: cannot write the image: {e}", path.display()))?;
-    let mut out = BufWriter::new(file);
+    let mut out = BufWriter::with_capacity(WRITE_BUFFER, file);
     write(&mut out).map_err(&fail)?;
     let file = out.into_inner().map_err(|e| fail(e.error().to_string()))?;
     file.sync_all().map_err(|e| fail(e.to_string()))?;
