@@ -347,9 +347,14 @@ impl DrawTarget for Row<'_> {
         if *area != self.area {
             return self.draw_iter(area.points().zip(colors).map(|(p, c)| Pixel(p, c)));
         }
-        for (slot, color) in self.line.chunks_exact_mut(3).zip(colors) {
-            slot.copy_from_slice(&[color.r(), color.g(), color.b()]);
-        }
+        // `for_each`, not a zip: the renderer's `fold` copies a run's pixels
+        // in a loop of their own.
+        let mut slots = self.line.chunks_exact_mut(3);
+        colors.into_iter().for_each(|color| {
+            if let Some(slot) = slots.next() {
+                slot.copy_from_slice(&[color.r(), color.g(), color.b()]);
+            }
+        });
         Ok(())
     }
 }

@@ -493,6 +493,18 @@ impl<S: Real, const N: usize, const L: usize> Iterator for Colors<'_, S, N, L> {
             }
         }
     }
+
+    /// The path's own `fold`, chosen once (the span path copies its runs
+    /// in a loop).
+    fn fold<B, F: FnMut(B, Rgb888) -> B>(self, init: B, f: F) -> B {
+        match self {
+            Self::Spans(colors) => colors.fold(init, f),
+            Self::PerPixel(colors, built) => {
+                built.reached();
+                colors.fold(init, f)
+            }
+        }
+    }
 }
 
 /// The renderer that tests of path-agnostic parts draw with:
@@ -628,6 +640,55 @@ mod tests {
             let inside = Renderer::new(&scene::<I16F16>(4, 4, &[([0.0, 0.0, -1.0], 0.5, RED)]));
             assert!((0..4).all(|y| (0..4).all(|x| inside.trace(y, x) == Some(0))));
         }
+    }
+
+    #[test]
+    fn folded_colours_are_the_iterated_ones() {
+        let spheres = [
+            ([0.0, 0.0, 3.0], 1.0, RED),
+            ([0.6, 0.3, 4.0], 1.2, GREEN),
+            ([-0.8, -0.5, 2.5], 0.4, [0.2, 0.4, 0.9]),
+        ];
+        let unlit = scene::<I16F16>(23, 17, &spheres);
+        let mut lit =
+            Scene::<f64, 8, 2>::new(Camera::lecture(23, 17).unwrap(), [0.2; 3], [0.0; 3]).unwrap();
+        for &(c, r, rho) in &spheres {
+            let sphere = Sphere::new(Vec3::new(c[0], c[1], c[2]), r, rho).unwrap();
+            lit.push(sphere.with_diffuse(rho).unwrap()).unwrap();
+        }
+        lit.push_light(crate::Light::new(Vec3::new(3.0, -2.0, 0.5), [0.8; 3]).unwrap())
+            .unwrap();
+        let lit = lit.to_format::<I16F16, 8>().unwrap();
+        let areas = [
+            Rectangle::new(Point::zero(), Size::new(23, 17)),
+            Rectangle::new(Point::new(0, 5), Size::new(23, 3)),
+            Rectangle::new(Point::new(4, 2), Size::new(9, 11)),
+            Rectangle::new(Point::new(20, 15), Size::new(10, 10)),
+            Rectangle::new(Point::new(3, 3), Size::zero()),
+        ];
+        fn folds_as_it_iterates<S: Real, const N: usize, const L: usize>(
+            renderer: &Renderer<S, N, L>,
+            areas: &[Rectangle],
+        ) {
+            for area in areas {
+                // A `for` loop calls `next`.
+                let mut iterated = std::vec::Vec::new();
+                for color in renderer.colors(area) {
+                    iterated.push(color);
+                }
+                let folded = renderer
+                    .colors(area)
+                    .fold(std::vec::Vec::new(), |mut v, c| {
+                        v.push(c);
+                        v
+                    });
+                assert_eq!(iterated, folded, "{area:?}");
+            }
+        }
+        folds_as_it_iterates(&test_renderer(&unlit), &areas);
+        folds_as_it_iterates(&test_renderer(&lit), &areas);
+        // The lit scene's runs include shaded ones, which fold one by one.
+        assert!(test_renderer(&lit).is_lit());
     }
 
     #[test]

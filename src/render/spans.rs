@@ -138,4 +138,22 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator for SpanPixels
         }
         self.next_run()
     }
+
+    /// [`Iterator::next`] to the end, with each run's copies in a loop of
+    /// their own: a target that consumes the pixels internally
+    /// (`for_each`, `fold`) pays no state check per copied pixel.
+    #[inline]
+    fn fold<B, F: FnMut(B, C) -> B>(mut self, init: B, mut f: F) -> B {
+        let mut acc = init;
+        loop {
+            let color = self.color;
+            for _ in 0..core::mem::take(&mut self.repeat) {
+                acc = f(acc, color);
+            }
+            match self.next_run() {
+                Some(first) => acc = f(acc, first),
+                None => return acc,
+            }
+        }
+    }
 }
