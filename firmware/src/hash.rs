@@ -102,12 +102,16 @@ impl DrawTarget for HashTarget {
             return self.draw_iter(area.points().zip(colors).map(|(p, c)| Pixel(p, c)));
         }
         let frame = u64::from(self.size.width.saturating_mul(self.size.height));
-        for color in colors {
-            if self.sum.pixels() >= frame {
-                break;
+        // `for_each`, not a `for` loop: the span path's `fold` copies each
+        // run's pixels in a loop of its own, and the baselines' iterator
+        // chains iterate internally too (fewer instructions a pixel for
+        // every build, fixray's and the baselines' alike).
+        let sum = &mut self.sum;
+        colors.into_iter().for_each(|color| {
+            if sum.pixels() < frame {
+                sum.push(color);
             }
-            self.sum.push(color);
-        }
+        });
         self.next = Point::new(0, self.size.height as i32);
         Ok(())
     }
