@@ -226,7 +226,8 @@ pub fn sweep_target(plan: &Plan, runs: usize) -> Result<SweepTarget, String> {
     };
     let scene = |n| spheres_scene(n, plan.sphere_resolution).map_err(|e| format!("sweep: {e}"));
     let (few_scene, most_scene) = (scene(few)?, scene(most)?);
-    let (few_frame, most_frame) = (auto_frame(&few_scene)?, auto_frame(&most_scene)?);
+    let auto = |scene| format_frame(fixray::auto_format(scene), scene);
+    let (few_frame, most_frame) = (auto(&few_scene)?, auto(&most_scene)?);
     let paired = measure::paired_frame_ns(runs, &mut || few_frame(), most_frame);
     let pixels = f64::from(plan.sphere_resolution) * f64::from(plan.sphere_resolution);
     Ok(SweepTarget {
@@ -236,8 +237,9 @@ pub fn sweep_target(plan: &Plan, runs: usize) -> Result<SweepTarget, String> {
     })
 }
 
-/// A frame of `scene` in `auto_format`'s choice for it, converted once.
-fn auto_frame(scene: &FileScene) -> Result<Box<dyn Fn() -> (u32, u64)>, String> {
+/// A frame of `scene` in `format` ([`measure::render_frame`]), the scene
+/// converted once: what the curves' points and the sweep target time.
+fn format_frame(format: Format, scene: &FileScene) -> Result<Box<dyn Fn() -> (u32, u64)>, String> {
     struct Frame<'a>(&'a FileScene);
     impl FormatVisitor for Frame<'_> {
         type Output = Result<Box<dyn Fn() -> (u32, u64)>, SceneError>;
@@ -246,20 +248,11 @@ fn auto_frame(scene: &FileScene) -> Result<Box<dyn Fn() -> (u32, u64)>, String> 
             Ok(Box::new(move || measure::render_frame(&scene)))
         }
     }
-    let format = fixray::auto_format(scene);
     fixray::with_format(format, Frame(scene)).map_err(|e| format!("{format}: {e}"))
 }
 
 fn time_format(format: Format, scene: &FileScene, runs: usize) -> Result<f64, String> {
-    struct Time<'a>(&'a FileScene, usize);
-    impl FormatVisitor for Time<'_> {
-        type Output = Result<f64, SceneError>;
-        fn visit<S: Real>(self) -> Self::Output {
-            let scene = self.0.to_format::<S, SCENE_FILE_CAPACITY>()?;
-            Ok(measure::median_frame_ns(self.1, || measure::render_frame(&scene)).0)
-        }
-    }
-    fixray::with_format(format, Time(scene, runs)).map_err(|e| format!("{format}: {e}"))
+    Ok(measure::median_frame_ns(runs, format_frame(format, scene)?).0)
 }
 
 /// `n` spheres of radius 0.45 on a golden-angle spiral across the field of
