@@ -27,7 +27,7 @@ use embedded_graphics::prelude::*;
 use embedded_graphics::primitives::Rectangle;
 use fixray::{
     Analysis, Comparison, FileScene, Format, FormatVisitor, FrameChecksum, Prepared, Real,
-    Reference, RenderPath, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS, auto_format, auto_format_with,
+    Reference, RenderPath, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS, auto_format, auto_format_shaded_with,
     smallest_accepting_format, with_format,
 };
 
@@ -54,6 +54,12 @@ struct Options {
     /// whose silhouette error bound is under one pixel.
     #[arg(long, value_name = "FORMAT", default_value = "auto", value_parser = parse_format)]
     format: FormatChoice,
+    /// The format lit pixels are shaded in: f32 or f64 (hardware floats on
+    /// a host), or the render format itself. Default: the render format
+    /// for an explicit --format, f64 for auto, which then picks the
+    /// cheapest format whose colours shaded in f64 are within one level.
+    #[arg(long, value_name = "FORMAT")]
+    shading: Option<Format>,
     /// The output image; its name must end in .png or .ppm (binary P6).
     #[arg(long, value_name = "FILE", default_value = "render.png")]
     out: PathBuf,
@@ -72,6 +78,11 @@ struct Options {
     #[arg(long)]
     checksum: bool,
 }
+
+/// What `auto` shades lit pixels in: the host's hardware `f64`, whose
+/// arithmetic error is negligible, so that only the inputs' rounding into
+/// the format limits the colour.
+const AUTO_SHADING: Format = Format::F64;
 
 /// `--format`: a format, or `None` for `auto`.
 #[derive(Debug, Clone, Copy)]
@@ -97,14 +108,26 @@ fn run(options: &Options) -> Result<(), Failure> {
     // `--explain`; the chosen format is then analysed and prepared once,
     // in the render, whose analysis the report reuses.
     let mut candidates = Vec::new();
+    let shading = match (options.format.0, options.shading) {
+        (_, Some(shading)) => Some(shading),
+        (None, None) => Some(AUTO_SHADING),
+        (Some(_), None) => None,
+    };
     let format = match options.format.0 {
         Some(format) => check_accepts(&scene, format).map_err(Failure::Usage)?,
-        None => auto_format_with(&scene, |verdict| candidates.push(*verdict)),
+        None => auto_format_shaded_with(&scene, shading, |verdict| candidates.push(*verdict)),
     };
+    let shading = shading.unwrap_or(format);
+    if ![format, Format::F32, Format::F64].contains(&shading) {
+        return Err(Failure::usage(format_args!(
+            "--shading {shading}: lit pixels are shaded in f32, f64 or the render format ({format})"
+        )));
+    }
     let frame = with_format(
         format,
         RenderIn {
             scene: &scene,
+            shading,
             out: &options.out,
             compare: options.compare,
             checksum: options.checksum,
@@ -119,8 +142,13 @@ fn run(options: &Options) -> Result<(), Failure> {
         ));
     }
     let size = scene.camera().size();
+    let shaded = if shading != format && scene.is_lit() {
+        format!(" shaded in {shading}")
+    } else {
+        String::new()
+    };
     let summary = format!(
-        "{format} {}x{} rendered in {:.1} ms to {}",
+        "{format}{shaded} {}x{} rendered in {:.1} ms to {}",
         size.width,
         size.height,
         frame.elapsed.as_secs_f64() * 1e3,
@@ -375,6 +403,9 @@ struct Frame {
 /// file, timed, and (`compare`) compares it with the f64 reference.
 struct RenderIn<'a> {
     scene: &'a FileScene,
+    /// The format lit pixels are shaded in: the visited format, `f32` or
+    /// `f64` (`run` refuses any other).
+    shading: Format,
     out: &'a Path,
     compare: bool,
     checksum: bool,
@@ -384,11 +415,22 @@ impl FormatVisitor for RenderIn<'_> {
     type Output = Result<Frame, Failure>;
 
     fn visit<S: Real>(self) -> Self::Output {
+        match self.shading {
+            shading if shading == S::FORMAT => self.render::<S, S>(),
+            Format::F32 => self.render::<S, f32>(),
+            _ => self.render::<S, f64>(),
+        }
+    }
+}
+
+impl RenderIn<'_> {
+    /// The render in `S`, its lit pixels shaded in `H`.
+    fn render<S: Real, H: Real>(self) -> Result<Frame, Failure> {
         let scene = self.scene;
         // Rounding into the format can still refuse a value (a tiny radius
         // that rounds to 0): name it, and a format that holds it.
         let prepared =
-            Prepared::<S, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS>::new(scene).map_err(|e| {
+            Prepared::<S, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS, H>::shaded(scene).map_err(|e| {
                 Failure::usage(format_args!(
                     "{e} (in {}); the smallest format that accepts this scene is {}",
                     S::FORMAT,

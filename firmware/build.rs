@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use std::fs;
 use std::path::PathBuf;
 
-use fixray::{Analysis, Format, RenderPath, Scene, auto_format};
+use fixray::{Analysis, Format, RenderPath, Scene, auto_format, auto_format_shaded_with};
 
 /// Sphere capacity of the firmware's scene: the RAM budget is stated for
 /// eight spheres.
@@ -84,8 +84,8 @@ fn main() -> Result<(), String> {
         }
     }
 
-    let format = selected_format(&scene)?;
-    let analysis = build_analysis(&scene, format)?;
+    let (format, shading) = selected_format(&scene, &target)?;
+    let analysis = build_analysis(&scene, format, shading)?;
     check_build_path(&analysis, scene_file)?;
     let mut code = String::new();
     let w = |code: &mut String, s: String| code.push_str(&s);
@@ -101,6 +101,16 @@ fn main() -> Result<(), String> {
         format!(
             "/// The name of [`Num`]'s format, or of the baseline drawn instead.\npub const FORMAT_NAME: &str = \"{}\";\n",
             baseline.unwrap_or(&format.to_string())
+        ),
+    );
+    w(
+        &mut code,
+        format!(
+            "/// The format lit pixels are shaded in: [`Num`], or `f32` on a core with a\n\
+             /// single-precision FPU where `auto` finds its colour bound under one level.\n\
+             pub type Shade = {};\n\
+             /// The name of [`Shade`]'s format.\npub const SHADING_NAME: &str = \"{shading}\";\n",
+            rust_type(shading)?
         ),
     );
     w(
@@ -145,8 +155,9 @@ fn main() -> Result<(), String> {
 fn build_analysis<const N: usize, const L: usize>(
     scene: &Scene<f64, N, L>,
     format: Format,
+    shading: Format,
 ) -> Result<Analysis, String> {
-    let analysis = Analysis::new(scene, format);
+    let analysis = Analysis::shaded(scene, format, shading);
     match analysis.refusal {
         Some(refusal) => Err(format!("the analysis refuses {format}: {refusal}")),
         None => Ok(analysis),
@@ -204,23 +215,42 @@ fn baseline_name() -> Option<&'static str> {
     .find(|name| env::var_os(format!("CARGO_FEATURE_{}", name.to_uppercase())).is_some())
 }
 
-/// The format named by the enabled feature; `auto` asks the analysis
-/// (for a lit scene, its colour bound too).
+/// The format named by the enabled feature, and the format lit pixels
+/// are shaded in: the format itself, but for `auto` on a core with a
+/// single-precision FPU (`thumbv7em-none-eabihf`), where hard-float `f32`
+/// shading costs a fraction of fixed point's, and `auto` asks the analysis
+/// for the cheapest format whose colours shaded in `f32` are correct, if
+/// there is one. Otherwise `auto` asks it for the cheapest format correct
+/// in its own arithmetic (for a lit scene, its colour bound too).
 fn selected_format<const N: usize, const L: usize>(
     scene: &Scene<f64, N, L>,
-) -> Result<Format, String> {
+    target: &str,
+) -> Result<(Format, Format), String> {
     let enabled = |name: &str| env::var_os(format!("CARGO_FEATURE_{name}")).is_some();
-    let mut chosen: Vec<Format> = Vec::new();
+    let mut chosen: Vec<(Format, Format)> = Vec::new();
     for (feature, name) in FORMAT_FEATURES {
         if enabled(feature) {
-            chosen.push(name.parse().map_err(|e| format!("{name}: {e}"))?);
+            let format = name.parse().map_err(|e| format!("{name}: {e}"))?;
+            chosen.push((format, format));
         }
     }
     if enabled("AUTO") {
-        chosen.push(auto_format(scene));
+        let fpu = target.ends_with("eabihf");
+        let f32_shaded = auto_format_shaded_with(scene, Some(Format::F32), |_| ());
+        chosen.push(
+            if fpu && scene.is_lit() && Analysis::shaded(scene, f32_shaded, Format::F32).correct() {
+                (f32_shaded, Format::F32)
+            } else {
+                let format = auto_format(scene);
+                (format, format)
+            },
+        );
     }
     match chosen.as_slice() {
-        [] => Ok(Format::of::<fixray::fixed::types::I16F16>()),
+        [] => {
+            let format = Format::of::<fixray::fixed::types::I16F16>();
+            Ok((format, format))
+        }
         [one] => Ok(*one),
         _ => Err(format!("enable one format feature, not {}", chosen.len())),
     }

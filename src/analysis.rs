@@ -127,6 +127,9 @@ pub struct Analysis {
     /// quantized colours are equal wherever the reference is farther than
     /// this from a rounding boundary. See [`Analysis::new`]'s colour terms.
     pub color_bound: f64,
+    /// The format lit pixels are shaded in: `format` itself, or another
+    /// ([`Analysis::shaded`], [`crate::Renderer::shaded`]).
+    pub shading: Format,
 }
 
 /// Factor over the first-order error terms, for the neglected
@@ -281,11 +284,14 @@ struct SphereError {
 
 /// The rounding of an input into the format, exactly: nothing when the
 /// scene is already in it, or for a value it represents (the lecture
-/// camera).
+/// camera); then, for a shading format of its own, into that one.
 #[derive(Debug, Clone, Copy)]
 struct InputRounding {
     format: Format,
     rounds: bool,
+    /// The shading format's rounding of the format's values, where it
+    /// differs from the format.
+    then: Option<Format>,
 }
 
 impl InputRounding {
@@ -294,15 +300,30 @@ impl InputRounding {
         Self {
             format,
             rounds: T::FORMAT != format,
+            then: None,
+        }
+    }
+
+    /// The rounding of `scene`'s values into `format` and then into
+    /// `shading`: what the shading of [`crate::Renderer::shaded`] sees.
+    fn shaded<T: Real, const N: usize, const L: usize>(
+        scene: &Scene<T, N, L>,
+        format: Format,
+        shading: Format,
+    ) -> Self {
+        Self {
+            then: (shading != format).then_some(shading),
+            ..Self::new(scene, format)
         }
     }
 
     /// How far `x` moves.
     fn of(self, x: f64) -> f64 {
-        if self.rounds {
-            libm::fabs(self.format.round(x) - x)
-        } else {
-            0.0
+        let into = if self.rounds { self.format.round(x) } else { x };
+        match self.then {
+            Some(shading) => libm::fabs(shading.round(into) - x),
+            None if self.rounds => libm::fabs(into - x),
+            None => 0.0,
         }
     }
 
@@ -329,18 +350,46 @@ impl Analysis {
         scene: &Scene<T, N, L>,
         format: Format,
     ) -> Self {
+        Self::shaded(scene, format, format)
+    }
+
+    /// [`Analysis::new`] for lit pixels shaded in `shading` rather than in
+    /// `format` ([`crate::Renderer::shaded`]): the silhouettes are
+    /// `format`'s, the colour bound `shading`'s arithmetic on the inputs
+    /// rounded into `format` and then into `shading`.
+    ///
+    /// ```
+    /// use fixray::{Analysis, Camera, Format, Light, Scene, Sphere, Vec3};
+    ///
+    /// let mut scene = Scene::<f64, 1, 1>::new(Camera::lecture(64, 64)?, [0.2; 3], [0.0; 3])?;
+    /// scene.push(Sphere::new(Vec3::new(0.0, 0.0, 3.0), 1.0, [0.5; 3])?.with_diffuse([0.5; 3])?)?;
+    /// scene.push_light(Light::new(Vec3::new(2.0, -3.0, 0.0), [1.0; 3])?)?;
+    /// let i8f8: Format = "i8f8".parse().unwrap();
+    /// let own = Analysis::new(&scene, i8f8);
+    /// let f64_shading = Analysis::shaded(&scene, i8f8, Format::F64);
+    /// assert_eq!(own.silhouette_bound, f64_shading.silhouette_bound);
+    /// assert!(f64_shading.color_bound < own.color_bound);
+    /// # Ok::<(), fixray::SceneError>(())
+    /// ```
+    pub fn shaded<T: Real, const N: usize, const L: usize>(
+        scene: &Scene<T, N, L>,
+        format: Format,
+        shading: Format,
+    ) -> Self {
         let path = match Spans::check_scene(scene, format) {
             Ok(()) => RenderPath::Spans,
             Err(reason) => RenderPath::PerPixel { reason },
         };
-        Self::on_path(scene, format, path)
+        Self::on_path(scene, format, shading, path)
     }
 
-    /// The analysis of `scene` in `format` when the renderer takes `path`
-    /// (which [`Analysis::new`] and [`Prepared::new`] decide).
+    /// The analysis of `scene` in `format`, shaded in `shading`, when the
+    /// renderer takes `path` (which [`Analysis::shaded`] and
+    /// [`Prepared::new`] decide).
     pub(crate) fn on_path<T: Real, const N: usize, const L: usize>(
         scene: &Scene<T, N, L>,
         format: Format,
+        shading_format: Format,
         path: RenderPath,
     ) -> Self {
         #[cfg(test)]
@@ -348,17 +397,19 @@ impl Analysis {
         let refusal = scene.check_format(format).err();
         let silhouette_bound = Self::silhouette_bound(scene, format, path);
         let color_bound = if scene.is_lit() {
-            // Lit pixels are shaded in the format's arithmetic on either
-            // path: the per-pixel path's roundings apply.
+            // Lit pixels are shaded in the shading format's arithmetic on
+            // either path, from the per-pixel path's ray and hit in that
+            // format: its roundings apply, to the inputs as rounded into
+            // `format` and then into it.
             let camera = scene.camera();
             let view = View::new(camera);
-            let moved = InputRounding::new(scene, format);
+            let moved = InputRounding::shaded(scene, format, shading_format);
             let moved3 = |v: Vec3<f64>| moved.of_vector(v);
-            let shading = Rounding::new(format);
-            let (shading_ray, _) = ray_error(&shading, &view, camera, format, moved3);
+            let shading = Rounding::new(shading_format);
+            let (shading_ray, _) = ray_error(&shading, &view, camera, shading_format, moved3);
             color_error(
                 scene,
-                format,
+                shading_format,
                 &shading,
                 &view,
                 shading_ray,
@@ -378,6 +429,7 @@ impl Analysis {
             } else {
                 color_bound
             },
+            shading: shading_format,
         }
     }
 
@@ -671,9 +723,9 @@ fn color_error<T: Real, const N: usize, const L: usize>(
 /// ```
 #[cfg(feature = "per-pixel")]
 #[derive(Debug, Clone)]
-pub struct Prepared<S, const N: usize, const L: usize = 0> {
+pub struct Prepared<S, const N: usize, const L: usize = 0, H = S> {
     analysis: Analysis,
-    renderer: Renderer<S, N, L>,
+    renderer: Renderer<S, N, L, H>,
 }
 
 #[cfg(feature = "per-pixel")]
@@ -684,9 +736,18 @@ impl<S: Real, const N: usize, const L: usize> Prepared<S, N, L> {
     /// in `S`'s format on that path: as [`Analysis::new`], with the
     /// rounding of the inputs into `S` in the bound.
     pub fn new<T: Real>(scene: &Scene<T, N, L>) -> Result<Self, SceneError> {
+        Prepared::shaded(scene)
+    }
+}
+
+#[cfg(feature = "per-pixel")]
+impl<S: Real, const N: usize, const L: usize, H: Real> Prepared<S, N, L, H> {
+    /// [`Prepared::new`] with the lit pixels shaded in `H`
+    /// ([`Renderer::shaded`]), and its analysis [`Analysis::shaded`]'s.
+    pub fn shaded<T: Real>(scene: &Scene<T, N, L>) -> Result<Self, SceneError> {
         let converted = scene.to_format::<S, N>()?;
-        let renderer = Renderer::new(&converted);
-        let analysis = Analysis::on_path(scene, S::FORMAT, renderer.path());
+        let renderer = Renderer::shaded(&converted)?;
+        let analysis = Analysis::on_path(scene, S::FORMAT, H::FORMAT, renderer.path());
         Ok(Self { analysis, renderer })
     }
 
@@ -696,12 +757,12 @@ impl<S: Real, const N: usize, const L: usize> Prepared<S, N, L> {
     }
 
     /// The renderer of the converted scene.
-    pub const fn renderer(&self) -> &Renderer<S, N, L> {
+    pub const fn renderer(&self) -> &Renderer<S, N, L, H> {
         &self.renderer
     }
 
     /// The renderer, for a caller that keeps it (the analysis is `Copy`).
-    pub fn into_renderer(self) -> Renderer<S, N, L> {
+    pub fn into_renderer(self) -> Renderer<S, N, L, H> {
         self.renderer
     }
 }
@@ -849,11 +910,36 @@ pub fn auto_format<T: Real, const N: usize, const L: usize>(scene: &Scene<T, N, 
 /// ```
 pub fn auto_format_with<T: Real, const N: usize, const L: usize>(
     scene: &Scene<T, N, L>,
+    seen: impl FnMut(&Analysis),
+) -> Format {
+    auto_format_shaded_with(scene, None, seen)
+}
+
+/// [`auto_format_with`] for lit pixels shaded in `shading`
+/// ([`crate::Renderer::shaded`], [`Analysis::shaded`]), or in each
+/// candidate itself for `None`: the cheapest format whose silhouettes, and
+/// whose colours shaded so, are correct.
+///
+/// ```
+/// use fixray::{auto_format, auto_format_shaded_with, Camera, Format, Light, Scene, Sphere, Vec3};
+/// let mut scene = Scene::<f64, 1, 1>::new(Camera::lecture(64, 64)?, [0.2; 3], [0.0; 3])?;
+/// scene.push(Sphere::new(Vec3::new(0.0, 0.0, 3.0), 1.0, [0.5; 3])?.with_diffuse([0.5; 3])?)?;
+/// scene.push_light(Light::new(Vec3::new(2.0, -3.0, 0.0), [1.0; 3])?)?;
+/// assert_eq!(auto_format_shaded_with(&scene, None, |_| ()), auto_format(&scene));
+/// // f64 shading has no arithmetic error to speak of: only the inputs'
+/// // rounding into the format limits the colour, so a narrower one will do.
+/// let shaded = auto_format_shaded_with(&scene, Some(Format::F64), |_| ());
+/// assert!(shaded.bits() <= auto_format(&scene).bits());
+/// # Ok::<(), fixray::SceneError>(())
+/// ```
+pub fn auto_format_shaded_with<T: Real, const N: usize, const L: usize>(
+    scene: &Scene<T, N, L>,
+    shading: Option<Format>,
     mut seen: impl FnMut(&Analysis),
 ) -> Format {
     let mut per_pixel = None;
     for format in CANDIDATE_FORMATS {
-        let analysis = Analysis::new(scene, format);
+        let analysis = Analysis::shaded(scene, format, shading.unwrap_or(format));
         seen(&analysis);
         if analysis.correct() {
             if analysis.path == RenderPath::Spans {

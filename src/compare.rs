@@ -47,9 +47,9 @@ pub struct Comparison {
 
 impl Comparison {
     /// Compares every pixel of `render` with `reference`.
-    pub fn new<S: Real, const N: usize, const M: usize, const L: usize, const K: usize>(
+    pub fn new<S: Real, const N: usize, const M: usize, const L: usize, const K: usize, H: Real>(
         reference: &Reference<'_, N, L>,
-        render: &Renderer<S, M, K>,
+        render: &Renderer<S, M, K, H>,
     ) -> Self {
         let camera = reference.scene().camera();
         let (rows, cols) = (camera.height(), camera.width());

@@ -85,7 +85,7 @@ mod vector;
 #[cfg(feature = "per-pixel")]
 pub use analysis::Prepared;
 pub use analysis::{
-    Analysis, CANDIDATE_FORMATS, auto_format, auto_format_with, smallest_accepting_format,
+    Analysis, CANDIDATE_FORMATS, auto_format, auto_format_shaded_with, auto_format_with, smallest_accepting_format,
 };
 pub use camera::{Camera, MAX_RESOLUTION};
 pub use checksum::FrameChecksum;
@@ -98,7 +98,7 @@ pub use format::{Format, ParseFormatError};
 pub use light::Light;
 pub use real::Real;
 pub use reference::Reference;
-pub use render::{RenderPath, Renderer};
+pub use render::{RenderPath, Renderer, ShadedRefusal};
 pub use scene::Scene;
 #[cfg(feature = "scene-file")]
 pub use scene_file::{

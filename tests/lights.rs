@@ -42,8 +42,16 @@ fn lit_bench(size: u32) -> Lit {
 /// quantization). Returns the bound, the largest excess of
 /// `|level − value| − 0.5` seen, and the pixels checked.
 fn check_bound<S: Real, const L: usize>(scene: &Scene<f64, 8, L>) -> (f64, f64, u64) {
+    check_shaded_bound::<S, L, S>(scene)
+}
+
+/// [`check_bound`] with the lit pixels shaded in `H`
+/// ([`fixray::Renderer::shaded`]), against [`Analysis::shaded`]'s bound.
+fn check_shaded_bound<S: Real, const L: usize, H: Real>(
+    scene: &Scene<f64, 8, L>,
+) -> (f64, f64, u64) {
     let format = S::FORMAT;
-    let analysis = Analysis::new(scene, format);
+    let analysis = Analysis::shaded(scene, format, H::FORMAT);
     let reference = Reference::new(scene);
     let Ok(converted) = scene.to_format::<S, 8>() else {
         assert!(
@@ -53,8 +61,13 @@ fn check_bound<S: Real, const L: usize>(scene: &Scene<f64, 8, L>) -> (f64, f64, 
         return (f64::INFINITY, 0.0, 0);
     };
     // A span-only build renders only what the span path takes.
-    let Ok(render) = common::renderer(&converted) else {
+    let Some(render) = common::shaded_renderer::<S, 8, L, H>(&converted) else {
         return (f64::INFINITY, 0.0, 0);
+    };
+    let format = if H::FORMAT == format {
+        format.to_string()
+    } else {
+        format!("{format} shaded in {}", H::FORMAT)
     };
     let size = scene.camera().size();
     let (mut worst, mut checked) = (0.0f64, 0u64);
@@ -114,6 +127,80 @@ fn lit_bench_within_the_bound_in_every_format() {
         );
     }
     assert!(Analysis::new(&scene, "i8f8".parse().unwrap()).color_bound > 1.0);
+}
+
+/// Shading in a float behind a fixed-point format's span path: the
+/// visible sphere is the format's, exactly, and the colour within
+/// [`Analysis::shaded`]'s bound, which counts the inputs' rounding into
+/// the format and then into the float (f32 rounds i11f21's 32-bit
+/// values once more).
+#[test]
+fn float_shading_behind_the_span_path_is_within_its_bound() {
+    use fixed::types::{I5F11, I11F21};
+    let scene = lit_bench(96);
+    let i11f21: Format = "i11f21".parse().unwrap();
+    let mut checked = 0;
+    for (name, (bound, worst, pixels)) in [
+        ("i11f21/f32", check_shaded_bound::<I11F21, 4, f32>(&scene)),
+        ("i11f21/f64", check_shaded_bound::<I11F21, 4, f64>(&scene)),
+        ("i16f16/f32", check_shaded_bound::<I16F16, 4, f32>(&scene)),
+        ("i16f16/f64", check_shaded_bound::<I16F16, 4, f64>(&scene)),
+        ("i5f11/f64", check_shaded_bound::<I5F11, 4, f64>(&scene)),
+        ("i8f8/f32", check_shaded_bound::<I8F8, 4, f32>(&scene)),
+    ] {
+        println!("{name}: bound {bound:.4} measured {worst:.4} on {pixels} pixels");
+        checked += pixels;
+    }
+    assert!(checked > 0);
+    // Where the format's own shading and f64's are both within a level,
+    // the silhouettes are the same fact: one analysis decides them.
+    let own = Analysis::new(&scene, i11f21);
+    let shaded = Analysis::shaded(&scene, i11f21, Format::F64);
+    assert_eq!(own.silhouette_bound, shaded.silhouette_bound);
+    assert_eq!(shaded.shading, Format::F64);
+    assert!(shaded.correct() && shaded.color_bound < own.color_bound);
+    // f32 rounds i11f21's values again: its bound counts that, and is
+    // still under a level.
+    let f32_shaded = Analysis::shaded(&scene, i11f21, Format::F32);
+    assert!(f32_shaded.correct(), "{f32_shaded:?}");
+    // A 16-bit format's inputs are too coarse for a level, whatever
+    // shades them.
+    assert!(!Analysis::shaded(&scene, "i5f11".parse().unwrap(), Format::F64).correct());
+    assert_eq!(
+        fixray::auto_format_shaded_with(&scene, Some(Format::F64), |_| ()),
+        fixray::auto_format(&scene)
+    );
+}
+
+/// A float-shaded renderer on the span path draws the format's visible
+/// spheres, and its shaded pixels' colours: the same frame as the
+/// format's own shading but where a lit colour rounds differently.
+#[test]
+fn float_shading_keeps_the_span_paths_silhouettes() {
+    use fixed::types::I11F21;
+    let scene = lit_bench(64).to_format::<I11F21, 8>().unwrap();
+    let own = common::renderer(&scene).unwrap();
+    let shaded = common::shaded_renderer::<I11F21, 8, 4, f32>(&scene).unwrap();
+    assert_eq!(shaded.path(), fixray::RenderPath::Spans);
+    let (mut differ, mut lit) = (0, 0);
+    for row in 0..64 {
+        for col in 0..64 {
+            assert_eq!(own.trace(row, col), shaded.trace(row, col));
+            let (a, b) = (own.color(row, col), shaded.color(row, col));
+            let ambient = own
+                .trace(row, col)
+                .map_or(own.background(), |index| own.sphere_color(index));
+            lit += u32::from(a != ambient);
+            if a != b {
+                differ += 1;
+                for (x, y) in [(a.r(), b.r()), (a.g(), b.g()), (a.b(), b.b())] {
+                    assert!(x.abs_diff(y) <= 1, "({row}, {col}): {a:?} against {b:?}");
+                }
+            }
+        }
+    }
+    assert!(lit > 500, "{lit} lit pixels");
+    assert!(differ * 20 < lit, "{differ} of {lit} lit pixels differ");
 }
 
 #[test]

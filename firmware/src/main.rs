@@ -32,7 +32,7 @@ use cortex_m_rt::exception;
 use cortex_m_semihosting::debug;
 use embedded_graphics_core::geometry::Size;
 #[cfg(not(feature = "per-pixel"))]
-use fixray::SpanRefusal;
+use fixray::{ShadedRefusal, SpanRefusal};
 #[cfg(feature = "animated")]
 use fixray::{Analysis, Real};
 use fixray::{Renderer, Scene, SceneError};
@@ -42,9 +42,9 @@ use fixray_firmware::hash::{HashTarget, OutOfOrder};
 #[cfg(not(feature = "frame-only"))]
 use fixray_firmware::icount::{self, Counter};
 use fixray_firmware::report::Line;
-use fixray_firmware::{BENCH, CAPACITY, FORMAT_NAME, LIGHTS, Num, SceneData};
+use fixray_firmware::{BENCH, CAPACITY, FORMAT_NAME, LIGHTS, Num, SceneData, Shade};
 #[cfg(not(feature = "frame-only"))]
-use fixray_firmware::{CORE_CLOCK_HZ, MACHINE, SCENE_FILE, stack};
+use fixray_firmware::{CORE_CLOCK_HZ, MACHINE, SCENE_FILE, SHADING_NAME, stack};
 
 /// Iterations of the calibration loops (2·N instructions each): two
 /// lengths, so that a constant offset and a wrong scale both show; long
@@ -242,7 +242,7 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
 /// add up, and each returns the renderer's `Result` type as it is, so that
 /// the renderer is written once, in the caller's place.
 #[inline(never)]
-fn prepare_bench() -> Result<Renderer<Num, CAPACITY, LIGHTS>, Failure> {
+fn prepare_bench() -> Result<Renderer<Num, CAPACITY, LIGHTS, Shade>, Failure> {
     let scene = validate(&BENCH)?;
     prepare_renderer(&scene)
 }
@@ -251,7 +251,7 @@ fn prepare_bench() -> Result<Renderer<Num, CAPACITY, LIGHTS>, Failure> {
 /// analysis and preparation, all at run time.
 #[cfg(feature = "animated")]
 #[inline(never)]
-fn prepare(data: &SceneData) -> Result<Renderer<Num, CAPACITY, LIGHTS>, Failure> {
+fn prepare(data: &SceneData) -> Result<Renderer<Num, CAPACITY, LIGHTS, Shade>, Failure> {
     let scene = validate(data)?;
     analyse(&scene)?;
     prepare_renderer(&scene)
@@ -282,17 +282,20 @@ fn analyse(scene: &Scene<Num, CAPACITY, LIGHTS>) -> Result<(), Failure> {
 #[inline(never)]
 fn prepare_renderer(
     scene: &Scene<Num, CAPACITY, LIGHTS>,
-) -> Result<Renderer<Num, CAPACITY, LIGHTS>, Failure> {
+) -> Result<Renderer<Num, CAPACITY, LIGHTS, Shade>, Failure> {
     #[cfg(not(feature = "per-pixel"))]
-    return Renderer::try_spans(scene).map_err(Failure::NotOnSpans);
+    return Renderer::try_spans_shaded(scene).map_err(|refusal| match refusal {
+        ShadedRefusal::Spans(reason) => Failure::NotOnSpans(reason),
+        ShadedRefusal::Shading(error) => Failure::Scene(error),
+    });
     #[cfg(feature = "per-pixel")]
-    Ok(Renderer::new(scene))
+    Renderer::shaded(scene).map_err(Failure::Scene)
 }
 
 /// The render: every pixel, streamed to the hash.
 #[cfg(not(baseline))]
 #[inline(never)]
-fn draw(renderer: &Renderer<Num, CAPACITY, LIGHTS>) -> Result<(u32, u32), Failure> {
+fn draw(renderer: &Renderer<Num, CAPACITY, LIGHTS, Shade>) -> Result<(u32, u32), Failure> {
     let mut target = HashTarget::new(Size::new(BENCH.width, BENCH.height));
     renderer.draw(&mut target).map_err(Failure::Order)?;
     Ok((target.checksum(), target.pixels()))
@@ -396,12 +399,14 @@ fn report(m: &Measured, calibration: [u64; 2]) {
         .dec(m.draw_stack as u64);
     line.str(" painted=").dec(m.painted as u64);
     line.str(" renderer_bytes=")
-        .dec(core::mem::size_of::<Renderer<Num, CAPACITY, LIGHTS>>() as u64);
+        .dec(core::mem::size_of::<Renderer<Num, CAPACITY, LIGHTS, Shade>>() as u64);
     line.str(" scene_bytes=")
         .dec(core::mem::size_of::<Scene<Num, CAPACITY, LIGHTS>>() as u64)
         .print();
     line.str("format=")
         .str(FORMAT_NAME)
+        .str(" shading=")
+        .str(SHADING_NAME)
         .str(" machine=")
         .str(MACHINE)
         .str(" scene=")

@@ -171,13 +171,14 @@ impl<C: Copy, const N: usize> Palette<C, N> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone)]
-pub struct Renderer<S, const N: usize, const L: usize = 0> {
+pub struct Renderer<S, const N: usize, const L: usize = 0, H = S> {
     size: Size,
     /// `Ia·ρa` of each sphere and the background, quantized.
     palette: Palette<Rgb888, N>,
     path: Path<S, N>,
-    /// The lights, prepared (nothing for a scene that is not lit).
-    lighting: Lighting<S, N, L>,
+    /// The lights, prepared in the shading format `H` (nothing for a
+    /// scene that is not lit).
+    lighting: Lighting<H, N, L>,
 }
 
 /// How a [`Renderer`] computes its pixels.
@@ -196,6 +197,27 @@ pub enum RenderPath {
         reason: SpanRefusal,
     },
 }
+
+/// Why [`Renderer::try_spans_shaded`] makes no renderer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ShadedRefusal {
+    /// The span path refuses the scene in its format.
+    Spans(SpanRefusal),
+    /// The shading format cannot hold a value of the scene: the error
+    /// [`Scene::to_format`] gives.
+    Shading(crate::SceneError),
+}
+
+impl core::fmt::Display for ShadedRefusal {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Spans(reason) => write!(f, "the span path refuses the scene: {reason}"),
+            Self::Shading(error) => write!(f, "the shading format refuses the scene: {error}"),
+        }
+    }
+}
+
+impl core::error::Error for ShadedRefusal {}
 
 #[derive(Debug, Clone)]
 enum Path<S, const N: usize> {
@@ -228,15 +250,12 @@ impl PerPixelBuilt {
 impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
     /// Prepares `scene` for rendering, on the span path where it applies
     /// ([`RenderPath`]), else on the per-pixel path, with its lights where
-    /// it is lit. Needs the feature `per-pixel` (a default one); without
-    /// it, [`Renderer::try_spans`] is the constructor.
+    /// it is lit (shaded in `S`, as everything else). Needs the feature
+    /// `per-pixel` (a default one); without it, [`Renderer::try_spans`] is
+    /// the constructor.
     #[cfg(feature = "per-pixel")]
     pub fn new(scene: &Scene<S, N, L>) -> Self {
-        let path = match Spans::for_scene(scene, S::FORMAT) {
-            Ok(spans) => Path::Spans(spans),
-            Err(reason) => Self::per_pixel(scene, reason),
-        };
-        Self::on_path(scene, path)
+        Self::on_path(scene, Self::path_of(scene), Lighting::new(scene))
     }
 
     /// Prepares `scene` on the span path, or returns why that path refuses
@@ -261,11 +280,62 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
     /// ```
     pub fn try_spans(scene: &Scene<S, N, L>) -> Result<Self, SpanRefusal> {
         let spans = Spans::for_scene(scene, S::FORMAT)?;
-        Ok(Self::on_path(scene, Path::Spans(spans)))
+        Ok(Self::on_path(scene, Path::Spans(spans), Lighting::new(scene)))
+    }
+}
+
+impl<S: Real, const N: usize, const L: usize, H: Real> Renderer<S, N, L, H> {
+    /// [`Renderer::new`], with the lit pixels shaded in the format `H`
+    /// instead of `S`: the visible sphere is `S`'s (exactly, on the span
+    /// path), its colour the shading of `scene`'s values, converted from
+    /// `S` into `H`, in `H`'s arithmetic. On a core with a floating-point
+    /// unit, `f32` (or on a host `f64`) shading costs a fraction of
+    /// fixed-point shading. [`crate::Analysis::shaded`] bounds its colour
+    /// error, the rounding of the inputs into `S` and then `H` included.
+    /// Returns the conversion's error if `H` cannot hold a value of
+    /// `scene` (never for `f32` or `f64` from a fixed-point format).
+    ///
+    /// ```
+    /// use fixed::types::I16F16;
+    /// use fixray::{Camera, Light, RenderPath, Renderer, Scene, Sphere, Vec3};
+    ///
+    /// let mut scene = Scene::<f64, 2, 1>::new(Camera::lecture(8, 8)?, [0.2; 3], [0.0; 3])?;
+    /// scene.push(Sphere::new(Vec3::new(0.0, 0.0, 3.0), 2.0, [0.5; 3])?.with_diffuse([0.5; 3])?)?;
+    /// scene.push_light(Light::new(Vec3::new(2.0, -3.0, 0.0), [1.0; 3])?)?;
+    /// let narrow = scene.to_format::<I16F16, 2>()?;
+    /// let renderer = Renderer::<I16F16, 2, 1, f32>::shaded(&narrow)?;
+    /// assert_eq!(renderer.path(), RenderPath::Spans);
+    /// assert!(renderer.is_lit());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    #[cfg(feature = "per-pixel")]
+    pub fn shaded(scene: &Scene<S, N, L>) -> Result<Self, crate::SceneError> {
+        let lighting = Lighting::new(&scene.to_format::<H, N>()?);
+        Ok(Self::on_path(scene, Self::path_of(scene), lighting))
     }
 
-    /// The renderer of `scene` on `path`: its palette and its lights.
-    fn on_path(scene: &Scene<S, N, L>, path: Path<S, N>) -> Self {
+    /// [`Renderer::try_spans`], with the lit pixels shaded in `H`, as
+    /// [`Renderer::shaded`]: the constructor of a build without the
+    /// feature `per-pixel` that shades in another format.
+    pub fn try_spans_shaded(scene: &Scene<S, N, L>) -> Result<Self, ShadedRefusal> {
+        let spans = Spans::for_scene(scene, S::FORMAT).map_err(ShadedRefusal::Spans)?;
+        let shading = scene
+            .to_format::<H, N>()
+            .map_err(ShadedRefusal::Shading)?;
+        Ok(Self::on_path(scene, Path::Spans(spans), Lighting::new(&shading)))
+    }
+
+    /// The path [`Renderer::new`] takes for `scene`.
+    #[cfg(feature = "per-pixel")]
+    fn path_of(scene: &Scene<S, N, L>) -> Path<S, N> {
+        match Spans::for_scene(scene, S::FORMAT) {
+            Ok(spans) => Path::Spans(spans),
+            Err(reason) => Self::per_pixel(scene, reason),
+        }
+    }
+
+    /// The renderer of `scene` on `path`, with `lighting`: its palette.
+    fn on_path(scene: &Scene<S, N, L>, path: Path<S, N>, lighting: Lighting<H, N, L>) -> Self {
         let mut colors = Vec::new();
         for sphere in scene.spheres() {
             // Same capacity as the scene: this push cannot fail.
@@ -278,7 +348,7 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
                 background: quantize_rgb(scene.background()),
             },
             path,
-            lighting: Lighting::new(scene),
+            lighting,
         }
     }
 
@@ -473,15 +543,15 @@ impl Cursor {
 // No heap to box the span state in; the draw functions, which run on
 // microcontrollers, use each path's iterator directly instead.
 #[allow(clippy::large_enum_variant)]
-enum Colors<'a, S: Real + 'a, const N: usize, const L: usize> {
-    Spans(<Spans<N> as Tracer<N>>::Pixels<'a, Rgb888, Lighting<S, N, L>>),
+enum Colors<'a, S: Real + 'a, const N: usize, const L: usize, H: Real + 'a> {
+    Spans(<Spans<N> as Tracer<N>>::Pixels<'a, Rgb888, Lighting<H, N, L>>),
     PerPixel(
-        <PerPixel<S, N> as Tracer<N>>::Pixels<'a, Rgb888, Lighting<S, N, L>>,
+        <PerPixel<S, N> as Tracer<N>>::Pixels<'a, Rgb888, Lighting<H, N, L>>,
         PerPixelBuilt,
     ),
 }
 
-impl<S: Real, const N: usize, const L: usize> Iterator for Colors<'_, S, N, L> {
+impl<S: Real, const N: usize, const L: usize, H: Real> Iterator for Colors<'_, S, N, L, H> {
     type Item = Rgb888;
 
     fn next(&mut self) -> Option<Rgb888> {

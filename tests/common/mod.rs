@@ -15,3 +15,14 @@ pub fn renderer<S: Real, const N: usize, const L: usize>(
     #[cfg(not(feature = "per-pixel"))]
     Renderer::try_spans(scene)
 }
+
+/// [`renderer`], with the lit pixels shaded in `H` ([`Renderer::shaded`]):
+/// `None` where this build cannot make it.
+pub fn shaded_renderer<S: Real, const N: usize, const L: usize, H: Real>(
+    scene: &Scene<S, N, L>,
+) -> Option<Renderer<S, N, L, H>> {
+    #[cfg(feature = "per-pixel")]
+    return Renderer::shaded(scene).ok();
+    #[cfg(not(feature = "per-pixel"))]
+    Renderer::try_spans_shaded(scene).ok()
+}
