@@ -27,8 +27,8 @@ use embedded_graphics::prelude::*;
 use embedded_graphics::primitives::Rectangle;
 use fixray::{
     Analysis, Comparison, FileScene, Format, FormatVisitor, FrameChecksum, Prepared, Real,
-    Reference, RenderPath, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS, auto_format, auto_format_shaded_with,
-    smallest_accepting_format, with_format,
+    Reference, RenderPath, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS, auto_format,
+    auto_format_shaded_with, smallest_accepting_format, with_format,
 };
 
 #[path = "shared/cli.rs"]
@@ -55,11 +55,11 @@ struct Options {
     #[arg(long, value_name = "FORMAT", default_value = "auto", value_parser = parse_format)]
     format: FormatChoice,
     /// The format lit pixels are shaded in: f32 or f64 (hardware floats on
-    /// a host), or the render format itself. Default: the render format
-    /// for an explicit --format, f64 for auto, which then picks the
-    /// cheapest format whose colours shaded in f64 are within one level.
-    #[arg(long, value_name = "FORMAT")]
-    shading: Option<Format>,
+    /// a host), or same, the render format itself. Default: same for an
+    /// explicit --format; f64 for auto, which then picks the cheapest
+    /// format whose colours shaded in f64 are within one level.
+    #[arg(long, value_name = "f32|f64|same", value_parser = parse_shading)]
+    shading: Option<ShadingChoice>,
     /// The output image; its name must end in .png or .ppm (binary P6).
     #[arg(long, value_name = "FILE", default_value = "render.png")]
     out: PathBuf,
@@ -108,8 +108,9 @@ fn run(options: &Options) -> Result<(), Failure> {
     // `--explain`; the chosen format is then analysed and prepared once,
     // in the render, whose analysis the report reuses.
     let mut candidates = Vec::new();
+    // `None`: in the render format itself.
     let shading = match (options.format.0, options.shading) {
-        (_, Some(shading)) => Some(shading),
+        (_, Some(ShadingChoice(shading))) => shading,
         (None, None) => Some(AUTO_SHADING),
         (Some(_), None) => None,
     };
@@ -118,11 +119,6 @@ fn run(options: &Options) -> Result<(), Failure> {
         None => auto_format_shaded_with(&scene, shading, |verdict| candidates.push(*verdict)),
     };
     let shading = shading.unwrap_or(format);
-    if ![format, Format::F32, Format::F64].contains(&shading) {
-        return Err(Failure::usage(format_args!(
-            "--shading {shading}: lit pixels are shaded in f32, f64 or the render format ({format})"
-        )));
-    }
     let frame = with_format(
         format,
         RenderIn {
@@ -168,6 +164,20 @@ fn run(options: &Options) -> Result<(), Failure> {
     print(&report)
 }
 
+/// `--shading`: `f32` or `f64`, or `None` for `same`.
+#[derive(Debug, Clone, Copy)]
+struct ShadingChoice(Option<Format>);
+
+/// `--shading`'s value.
+fn parse_shading(text: &str) -> Result<ShadingChoice, String> {
+    match text {
+        "same" => Ok(ShadingChoice(None)),
+        "f32" => Ok(ShadingChoice(Some(Format::F32))),
+        "f64" => Ok(ShadingChoice(Some(Format::F64))),
+        _ => Err("lit pixels are shaded in f32, f64 or same (the render format)".into()),
+    }
+}
+
 /// `--format`'s value.
 fn parse_format(text: &str) -> Result<FormatChoice, String> {
     if text == "auto" {
@@ -209,9 +219,14 @@ fn check_accepts(scene: &FileScene, format: Format) -> Result<Format, String> {
 fn explain(scene: &FileScene, analysis: &Analysis, candidates: Option<&[Analysis]>) -> Vec<String> {
     let format = analysis.format;
     let lit = scene.is_lit();
+    let shaded = if lit && analysis.shading != format {
+        format!(" shaded in {}", analysis.shading)
+    } else {
+        String::new()
+    };
     let Some(candidates) = candidates else {
         let mut lines = vec![format!(
-            "format {format} (explicit, {}): silhouette error {}",
+            "format {format}{shaded} (explicit, {}): silhouette error {}",
             path_name(analysis.path),
             bounds(analysis, lit)
         )];
@@ -231,7 +246,7 @@ fn explain(scene: &FileScene, analysis: &Analysis, candidates: Option<&[Analysis
         "silhouette error bound is under 1 px"
     };
     let mut lines = vec![format!(
-        "format auto -> {format}: the cheapest format whose {criterion} ({}), on the {}",
+        "format auto -> {format}{shaded}: the cheapest format whose {criterion} ({}), on the {}",
         bounds(analysis, lit),
         path_name(analysis.path)
     )];
@@ -404,7 +419,7 @@ struct Frame {
 struct RenderIn<'a> {
     scene: &'a FileScene,
     /// The format lit pixels are shaded in: the visited format, `f32` or
-    /// `f64` (`run` refuses any other).
+    /// `f64` (the only ones `--shading` names).
     shading: Format,
     out: &'a Path,
     compare: bool,
@@ -429,8 +444,8 @@ impl RenderIn<'_> {
         let scene = self.scene;
         // Rounding into the format can still refuse a value (a tiny radius
         // that rounds to 0): name it, and a format that holds it.
-        let prepared =
-            Prepared::<S, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS, H>::shaded(scene).map_err(|e| {
+        let prepared = Prepared::<S, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS, H>::shaded(scene)
+            .map_err(|e| {
                 Failure::usage(format_args!(
                     "{e} (in {}); the smallest format that accepts this scene is {}",
                     S::FORMAT,

@@ -86,6 +86,14 @@ fn main() -> Result<(), String> {
 
     let (format, shading) = selected_format(&scene, &target)?;
     let analysis = build_analysis(&scene, format, shading)?;
+    // `cfg(shaded)`: lit pixels are shaded in another format than `Num`
+    // (`Renderer::try_spans_shaded`); without it the renderer is the
+    // format's own (`Renderer::try_spans`), which converts no scene copy
+    // for its lights.
+    println!("cargo::rustc-check-cfg=cfg(shaded)");
+    if shading != format {
+        println!("cargo::rustc-cfg=shaded");
+    }
     check_build_path(&analysis, scene_file)?;
     let mut code = String::new();
     let w = |code: &mut String, s: String| code.push_str(&s);

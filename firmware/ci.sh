@@ -289,7 +289,21 @@ grep -q "$shares" "$ROOT/README.md" || fail "README.md should say \"$shares\" (t
 
 echo "== instruction counts against the baselines (firmware/counts.md)"
 [[ -f "$OUT/thumbv6m-none-eabi-auto.log" ]] && field format "$OUT/thumbv6m-none-eabi-auto.log" >"$OUT/auto-format.txt"
-[[ -f "$OUT/lit-thumbv6m-none-eabi-auto.log" ]] && field format "$OUT/lit-thumbv6m-none-eabi-auto.log" >"$OUT/auto-format-lit.txt"
+# The lit auto build shades in its format, but on a core whose FPU makes
+# f32 shading cheaper (build.rs): the label names each.
+lit_auto_label() {
+    local log="$OUT/lit-$1-auto.log"
+    if [[ "$(field shading "$log")" == "$(field format "$log")" ]]; then
+        field format "$log"
+    else
+        echo "$(field format "$log") shaded in $(field shading "$log")"
+    fi
+}
+if [[ -f "$OUT/lit-thumbv6m-none-eabi-auto.log" && -f "$OUT/lit-thumbv7em-none-eabihf-auto.log" ]]; then
+    m0="$(lit_auto_label thumbv6m-none-eabi)"
+    m4f="$(lit_auto_label thumbv7em-none-eabihf)"
+    if [[ "$m0" == "$m4f" ]]; then echo "$m0"; else echo "$m0 on the Cortex-M0, $m4f on the Cortex-M4F"; fi >"$OUT/auto-format-lit.txt"
+fi
 python3 "$FW/counts.py" | tee "$OUT/counts.md"
 # The committed table (quoted in the README) must be this run's, within a
 # compiler update's drift; a subset of formats cannot check it.
@@ -350,24 +364,39 @@ echo "== host checksums of the lit bench"
 # The same comparison for scenes/lit-bench.toml: every fixed-point lit
 # build must draw the host's frame. The lit loops are compared with the
 # host's f64 render, reported, not required (they make no guarantee).
-for format in "${LIT_FORMATS[@]}" f64; do
-    host="$OUT/host-lit-$format.txt"
-    ppm="$(mktemp --suffix=.ppm)"
-    "$render" scenes/lit-bench.toml --format "$format" --checksum --explain --out "$ppm" >"$host"
-    rm -f "$ppm"
-done
+# host_lit FORMAT SHADING: the file of the host's render of the lit bench
+# in FORMAT, shaded in SHADING (`render --shading`), with its checksum and
+# `--explain`, rendered once for every build and target that asks for it.
+host_lit() {
+    local host="$OUT/host-lit-$1-$2.txt" ppm
+    if [[ ! -f "$host" ]]; then
+        ppm="$(mktemp --suffix=.ppm)"
+        "$render" scenes/lit-bench.toml --format "$1" --shading "$2" --checksum --explain --out "$ppm" >"$host"
+        rm -f "$ppm"
+    fi
+    echo "$host"
+}
 for build in "${LIT_FORMATS[@]}" "${LIT_BASELINES[@]}"; do
-    host_format="$build"
-    [[ "$build" == lit_* ]] && host_format=f64
-    host_sum="$(grep -o '^checksum=0x[0-9a-f]*' "$OUT/host-lit-$host_format.txt" | cut -d= -f2)"
-    [[ -n "$host_sum" ]] || fail "host render --checksum printed no checksum for the lit bench in $host_format"
     for target in "${TARGETS[@]}"; do
         log="$OUT/lit-$target-$build.log"
+        if [[ "$build" == lit_* ]]; then
+            host_format=f64
+            host="$(host_lit f64 same)"
+        else
+            # The firmware shades in its format, or (auto on the M4F) in f32.
+            host_format="$build"
+            shading=same
+            [[ "$(field shading "$log")" == "$(field format "$log")" ]] || shading="$(field shading "$log")"
+            host="$(host_lit "$build" "$shading")"
+            [[ "$shading" == same ]] || host_format="$build shaded in $shading"
+        fi
+        host_sum="$(grep -o '^checksum=0x[0-9a-f]*' "$host" | cut -d= -f2)"
+        [[ -n "$host_sum" ]] || fail "host render --checksum printed no checksum for the lit bench in $host_format"
         if [[ "$build" == lit_* ]]; then
             [[ "$(field silhouette_bound "$log")" == none && "$(field color_bound "$log")" == none ]] ||
                 fail "$log: a baseline prints bounds, but no analysis bounds its arithmetic"
         else
-            check_bounds "$log" "$OUT/host-lit-$build.txt"
+            check_bounds "$log" "$host"
         fi
         mcu_sum="$(field checksum "$log")"
         if [[ "$mcu_sum" == "$host_sum" ]]; then

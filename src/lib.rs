@@ -85,7 +85,8 @@ mod vector;
 #[cfg(feature = "per-pixel")]
 pub use analysis::Prepared;
 pub use analysis::{
-    Analysis, CANDIDATE_FORMATS, auto_format, auto_format_shaded_with, auto_format_with, smallest_accepting_format,
+    Analysis, CANDIDATE_FORMATS, auto_format, auto_format_shaded_with, auto_format_with,
+    smallest_accepting_format,
 };
 pub use camera::{Camera, MAX_RESOLUTION};
 pub use checksum::FrameChecksum;

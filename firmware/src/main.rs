@@ -31,8 +31,10 @@ use cortex_m_rt::exception;
 #[cfg(not(feature = "frame-only"))]
 use cortex_m_semihosting::debug;
 use embedded_graphics_core::geometry::Size;
+#[cfg(all(not(feature = "per-pixel"), shaded))]
+use fixray::ShadedRefusal;
 #[cfg(not(feature = "per-pixel"))]
-use fixray::{ShadedRefusal, SpanRefusal};
+use fixray::SpanRefusal;
 #[cfg(feature = "animated")]
 use fixray::{Analysis, Real};
 use fixray::{Renderer, Scene, SceneError};
@@ -283,13 +285,20 @@ fn analyse(scene: &Scene<Num, CAPACITY, LIGHTS>) -> Result<(), Failure> {
 fn prepare_renderer(
     scene: &Scene<Num, CAPACITY, LIGHTS>,
 ) -> Result<Renderer<Num, CAPACITY, LIGHTS, Shade>, Failure> {
-    #[cfg(not(feature = "per-pixel"))]
+    // Shaded in another format (`cfg(shaded)`, build.rs), the lights are
+    // prepared from a converted copy of the scene; in `Num` itself, from
+    // the scene.
+    #[cfg(all(not(feature = "per-pixel"), shaded))]
     return Renderer::try_spans_shaded(scene).map_err(|refusal| match refusal {
         ShadedRefusal::Spans(reason) => Failure::NotOnSpans(reason),
         ShadedRefusal::Shading(error) => Failure::Scene(error),
     });
-    #[cfg(feature = "per-pixel")]
-    Renderer::shaded(scene).map_err(Failure::Scene)
+    #[cfg(all(not(feature = "per-pixel"), not(shaded)))]
+    return Renderer::try_spans(scene).map_err(Failure::NotOnSpans);
+    #[cfg(all(feature = "per-pixel", shaded))]
+    return Renderer::shaded(scene).map_err(Failure::Scene);
+    #[cfg(all(feature = "per-pixel", not(shaded)))]
+    Ok(Renderer::new(scene))
 }
 
 /// The render: every pixel, streamed to the hash.

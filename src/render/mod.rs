@@ -280,7 +280,11 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
     /// ```
     pub fn try_spans(scene: &Scene<S, N, L>) -> Result<Self, SpanRefusal> {
         let spans = Spans::for_scene(scene, S::FORMAT)?;
-        Ok(Self::on_path(scene, Path::Spans(spans), Lighting::new(scene)))
+        Ok(Self::on_path(
+            scene,
+            Path::Spans(spans),
+            Lighting::new(scene),
+        ))
     }
 }
 
@@ -310,7 +314,7 @@ impl<S: Real, const N: usize, const L: usize, H: Real> Renderer<S, N, L, H> {
     /// ```
     #[cfg(feature = "per-pixel")]
     pub fn shaded(scene: &Scene<S, N, L>) -> Result<Self, crate::SceneError> {
-        let lighting = Lighting::new(&scene.to_format::<H, N>()?);
+        let lighting = Lighting::converted(scene)?;
         Ok(Self::on_path(scene, Self::path_of(scene), lighting))
     }
 
@@ -318,11 +322,11 @@ impl<S: Real, const N: usize, const L: usize, H: Real> Renderer<S, N, L, H> {
     /// [`Renderer::shaded`]: the constructor of a build without the
     /// feature `per-pixel` that shades in another format.
     pub fn try_spans_shaded(scene: &Scene<S, N, L>) -> Result<Self, ShadedRefusal> {
+        // The lights first: their converted scene is off the stack before
+        // the span path's integer scene is built.
+        let lighting = Lighting::converted(scene).map_err(ShadedRefusal::Shading)?;
         let spans = Spans::for_scene(scene, S::FORMAT).map_err(ShadedRefusal::Spans)?;
-        let shading = scene
-            .to_format::<H, N>()
-            .map_err(ShadedRefusal::Shading)?;
-        Ok(Self::on_path(scene, Path::Spans(spans), Lighting::new(&shading)))
+        Ok(Self::on_path(scene, Path::Spans(spans), lighting))
     }
 
     /// The path [`Renderer::new`] takes for `scene`.

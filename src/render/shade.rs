@@ -107,12 +107,30 @@ pub(super) struct Lighting<S, const N: usize, const L: usize> {
 }
 
 impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
-    /// Prepares the lights of `scene`, in `O(N²·L)` (the blocker masks).
-    pub(super) fn new(scene: &Scene<S, N, L>) -> Self {
-        let mut lighting = Self {
+    /// No lights.
+    const fn none() -> Self {
+        Self {
             eye: Vec::new(),
             frames: Vec::new(),
-        };
+        }
+    }
+
+    /// The lights of `scene` (in any format), prepared in `S`: `scene`'s
+    /// values converted into `S` ([`Scene::to_format`]'s error if one does
+    /// not fit), where it is lit. Out of line, so that the converted copy
+    /// is off the stack before the caller builds its path; an unlit scene
+    /// converts nothing.
+    #[inline(never)]
+    pub(super) fn converted<T: Real>(scene: &Scene<T, N, L>) -> Result<Self, crate::SceneError> {
+        if L == 0 || !scene.is_lit() {
+            return Ok(Self::none());
+        }
+        Ok(Self::new(&scene.to_format::<S, N>()?))
+    }
+
+    /// Prepares the lights of `scene`, in `O(N²·L)` (the blocker masks).
+    pub(super) fn new(scene: &Scene<S, N, L>) -> Self {
+        let mut lighting = Self::none();
         if L == 0 || !scene.is_lit() {
             return lighting;
         }
