@@ -620,6 +620,12 @@ fn size_overrides_the_resolution() {
         &["'5'", "WIDTHxHEIGHT"],
     );
     refuses("size-number", Some(BASE), &["--size", "5xq"], &["\"q\""]);
+    refuses(
+        "shading",
+        Some(BASE),
+        &["--shading", "i16f16"],
+        &["--shading", "f32, f64 or same"],
+    );
 }
 
 #[test]
@@ -633,6 +639,7 @@ fn help_lists_every_option() {
         for option in [
             "<SCENE.toml>",
             "--format <FORMAT>",
+            "--shading <f32|f64|same>",
             "--out <FILE>",
             "--size <WxH>",
             "--compare",
@@ -1016,4 +1023,60 @@ fn lit_bench_shows_the_shadow_of_sphere_2_on_sphere_0() {
     assert!(bright.r() > dark.r() + 100, "{dark:?} against {bright:?}");
     // Turned away from light 1 as well, it keeps the ambient term alone.
     assert_eq!(dark, reference.color_of(Some(0)));
+}
+
+/// `auto` on a lit scene shades in f64, behind the span path of the
+/// format it picks for that; `--shading same` shades in the format itself,
+/// `--shading f32` in f32, and each says so and draws its own frame.
+#[test]
+fn auto_shades_a_lit_scene_in_f64_and_says_so() {
+    let dir = Scratch::new("shading");
+    let scene = scene_path("lit-bench.toml");
+    let render = |extra: &[&str]| {
+        let mut args = vec![
+            scene.as_str(),
+            "--out",
+            "lit.ppm",
+            "--checksum",
+            "--explain",
+        ];
+        args.extend_from_slice(extra);
+        let output = run(&dir.0, &args);
+        assert_succeeded(&output);
+        String::from_utf8(output.stdout).unwrap()
+    };
+    let checksum = |stdout: &str| stdout.lines().last().unwrap().to_owned();
+    let auto = render(&[]);
+    assert!(
+        auto.starts_with("format auto -> i11f21 shaded in f64: the cheapest format whose "),
+        "{auto}"
+    );
+    assert!(
+        auto.contains("i11f21 shaded in f64 128x128 rendered in "),
+        "{auto}"
+    );
+    let same = render(&["--shading", "same"]);
+    assert!(same.starts_with("format auto -> i11f21: "), "{same}");
+    assert!(same.contains("\ni11f21 128x128 rendered in "), "{same}");
+    let explicit = render(&["--format", "i11f21"]);
+    assert_eq!(checksum(&explicit), checksum(&same));
+    let f32_shaded = render(&["--format", "i11f21", "--shading", "f32"]);
+    assert!(
+        f32_shaded.starts_with("format i11f21 shaded in f32 (explicit, exact span path): "),
+        "{f32_shaded}"
+    );
+    // An unlit scene has nothing to shade: the summary names no shading.
+    let unlit = run(
+        &dir.0,
+        &[
+            &scene_path("bench.toml"),
+            "--out",
+            "bench.ppm",
+            "--shading",
+            "f32",
+        ],
+    );
+    assert_succeeded(&unlit);
+    let unlit = String::from_utf8(unlit.stdout).unwrap();
+    assert!(!unlit.contains("shaded"), "{unlit}");
 }
