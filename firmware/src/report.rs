@@ -4,8 +4,10 @@
 
 use cortex_m_semihosting::hio::{self, HostStream};
 
-/// Longest line: longer text is cut, never a panic.
-const CAPACITY: usize = 120;
+/// Longest line: longer text is cut, never a panic (the bench's
+/// `format= shading= machine= scene= silhouette_bound= color_bound=` line
+/// takes about 130).
+const CAPACITY: usize = 192;
 
 /// One line of output, built in a fixed buffer.
 #[derive(Debug, Clone)]
@@ -108,6 +110,9 @@ impl Line {
 
     /// Writes the line and a newline to the host's stdout, if there is one.
     pub fn print(&mut self) {
+        // A full line keeps its newline: its last byte gives way, so the
+        // next line never runs into a cut one.
+        self.len = self.len.min(CAPACITY - 1);
         self.byte(b'\n');
         if let Some(mut out) = stdout() {
             let _ = out.write_all(self.as_bytes());
