@@ -138,13 +138,9 @@ fn run(options: &Options) -> Result<(), Failure> {
         ));
     }
     let size = scene.camera().size();
-    let shaded = if shading != format && scene.is_lit() {
-        format!(" shaded in {shading}")
-    } else {
-        String::new()
-    };
     let summary = format!(
-        "{format}{shaded} {}x{} rendered in {:.1} ms to {}",
+        "{format}{} {}x{} rendered in {:.1} ms to {}",
+        shaded_in(&frame.analysis, scene.is_lit()),
         size.width,
         size.height,
         frame.elapsed.as_secs_f64() * 1e3,
@@ -219,11 +215,7 @@ fn check_accepts(scene: &FileScene, format: Format) -> Result<Format, String> {
 fn explain(scene: &FileScene, analysis: &Analysis, candidates: Option<&[Analysis]>) -> Vec<String> {
     let format = analysis.format;
     let lit = scene.is_lit();
-    let shaded = if lit && analysis.shading != format {
-        format!(" shaded in {}", analysis.shading)
-    } else {
-        String::new()
-    };
+    let shaded = shaded_in(analysis, lit);
     let Some(candidates) = candidates else {
         let mut lines = vec![format!(
             "format {format}{shaded} (explicit, {}): silhouette error {}",
@@ -267,6 +259,16 @@ fn explain(scene: &FileScene, analysis: &Analysis, candidates: Option<&[Analysis
         });
     }
     lines
+}
+
+/// `" shaded in F"` where a lit scene's pixels are shaded in another
+/// format `F` than the analysed one, for the summary and `--explain`.
+fn shaded_in(analysis: &Analysis, lit: bool) -> String {
+    if lit && analysis.shading != analysis.format {
+        format!(" shaded in {}", analysis.shading)
+    } else {
+        String::new()
+    }
 }
 
 /// The bounds of an analysis: the silhouette's, and the lit colour's for

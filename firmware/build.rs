@@ -244,15 +244,18 @@ fn selected_format<const N: usize, const L: usize>(
     }
     if enabled("AUTO") {
         let fpu = target.ends_with("eabihf");
-        let f32_shaded = auto_format_shaded_with(scene, Some(Format::F32), |_| ());
-        chosen.push(
-            if fpu && scene.is_lit() && Analysis::shaded(scene, f32_shaded, Format::F32).correct() {
-                (f32_shaded, Format::F32)
-            } else {
+        // `auto_format_shaded_with` falls back to f64 when no candidate is
+        // correct: then the format's own shading is the choice.
+        let f32_shaded = (fpu && scene.is_lit())
+            .then(|| auto_format_shaded_with(scene, Some(Format::F32), |_| ()))
+            .filter(|&format| Analysis::shaded(scene, format, Format::F32).correct());
+        chosen.push(match f32_shaded {
+            Some(format) => (format, Format::F32),
+            None => {
                 let format = auto_format(scene);
                 (format, format)
-            },
-        );
+            }
+        });
     }
     match chosen.as_slice() {
         [] => {

@@ -736,7 +736,9 @@ impl<S: Real, const N: usize, const L: usize> Prepared<S, N, L> {
     /// in `S`'s format on that path: as [`Analysis::new`], with the
     /// rounding of the inputs into `S` in the bound.
     pub fn new<T: Real>(scene: &Scene<T, N, L>) -> Result<Self, SceneError> {
-        Prepared::shaded(scene)
+        // The renderer's lights from the converted scene itself: no copy
+        // of it in `H = S`, as `Renderer::shaded` would make.
+        Prepared::with_renderer(scene, |converted| Ok(Renderer::new(converted)))
     }
 }
 
@@ -745,8 +747,17 @@ impl<S: Real, const N: usize, const L: usize, H: Real> Prepared<S, N, L, H> {
     /// [`Prepared::new`] with the lit pixels shaded in `H`
     /// ([`Renderer::shaded`]), and its analysis [`Analysis::shaded`]'s.
     pub fn shaded<T: Real>(scene: &Scene<T, N, L>) -> Result<Self, SceneError> {
+        Self::with_renderer(scene, Renderer::shaded)
+    }
+
+    /// `scene` converted into `S`, its renderer made by `make`, and the
+    /// analysis on that renderer's path.
+    fn with_renderer<T: Real>(
+        scene: &Scene<T, N, L>,
+        make: impl FnOnce(&Scene<S, N, L>) -> Result<Renderer<S, N, L, H>, SceneError>,
+    ) -> Result<Self, SceneError> {
         let converted = scene.to_format::<S, N>()?;
-        let renderer = Renderer::shaded(&converted)?;
+        let renderer = make(&converted)?;
         let analysis = Analysis::on_path(scene, S::FORMAT, H::FORMAT, renderer.path());
         Ok(Self { analysis, renderer })
     }
