@@ -7,6 +7,13 @@
 //! keeps every intermediate inside the *working magnitude* `W` (see
 //! [`Real::WORK_EXP`]), and saturation only guarantees that no input,
 //! however hostile, can wrap around or panic.
+//!
+//! Fixed point saturates at its `MIN` and `MAX`. Floating point saturates
+//! the way IEEE 754 overflows, at ±∞, which the hardware does for free: a
+//! clamp to the largest finite value after every operation was most of an
+//! f32 pixel's instructions on a Cortex-M4F (an FPU-to-core move, a mask
+//! and a compare per operation), and with `W = 1` no render comes within
+//! 2^100 of an overflow.
 
 use core::fmt;
 
@@ -28,6 +35,13 @@ use crate::format::Format;
 /// at most `W = 2^WORK_EXP`. `W` is chosen so that a sum of three products of
 /// such lengths, `3·W²`, still fits the format: that is what lets dot products
 /// run in the format itself without overflow.
+///
+/// # Saturation
+///
+/// `saturating_` operations clamp fixed point to its `MIN` and `MAX`, and
+/// saturate floating point at ±∞, as IEEE 754 arithmetic overflows (no
+/// clamp per operation: the hardware's result as it is). Either way no
+/// value wraps around and nothing panics.
 pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
     /// The format's name and layout.
     const FORMAT: Format;
@@ -210,19 +224,21 @@ macro_rules! impl_float {
                 self as f64
             }
 
+            // IEEE 754 arithmetic saturates by itself, at ±∞ (see the
+            // trait's docs): no clamp per operation.
             #[inline]
             fn saturating_add(self, rhs: Self) -> Self {
-                clamp_float(self + rhs)
+                self + rhs
             }
 
             #[inline]
             fn saturating_sub(self, rhs: Self) -> Self {
-                clamp_float(self - rhs)
+                self - rhs
             }
 
             #[inline]
             fn saturating_mul_nearest(self, rhs: Self) -> Self {
-                clamp_float(self * rhs)
+                self * rhs
             }
 
             #[inline]
@@ -239,15 +255,14 @@ macro_rules! impl_float {
                 if den == 0 {
                     return 0.0;
                 }
-                clamp_float(self * (num as $float) / (den as $float))
+                self * (num as $float) / (den as $float)
             }
 
             #[inline]
             fn saturating_scaled_diff(self, rhs: Self, shift: i32) -> Self {
-                // Scale first: the difference of two finite values may overflow.
-                clamp_float(
-                    ldexp!(self, -shift, $float, $step) - ldexp!(rhs, -shift, $float, $step),
-                )
+                // Scale first: the difference of two finite values may
+                // overflow where the scaled one does not.
+                ldexp!(self, -shift, $float, $step) - ldexp!(rhs, -shift, $float, $step)
             }
 
             #[inline]
@@ -257,7 +272,7 @@ macro_rules! impl_float {
 
             #[inline]
             fn saturating_pow2(exp: i32) -> Self {
-                clamp_float(ldexp!(1.0, exp, $float, $step))
+                ldexp!(1.0, exp, $float, $step)
             }
 
             #[inline]
@@ -280,7 +295,10 @@ macro_rules! impl_float {
                 if diff.is_nan() || diff < 0.0 {
                     return None;
                 }
-                Some(clamp_float(libm::sqrt(diff) as $float))
+                // 0 ≤ Δ ≤ r²: the root is at most |r|, finite for f32;
+                // an f64 square beyond 2^1024 is ∞, and so is its root
+                // (IEEE saturation, as everywhere in floating point).
+                Some(libm::sqrt(diff) as $float)
             }
 
             #[inline]
@@ -327,32 +345,8 @@ macro_rules! impl_float {
     };
 }
 
-/// Maps ±inf to the largest finite value, keeps everything else.
-#[inline]
-fn clamp_float<F: Into<f64> + Copy + PartialOrd + FloatOps>(x: F) -> F {
-    // One integer comparison for the finite values every render computes
-    // (the per-pixel path's are at most a few W), where testing both ends
-    // took two float ones: on a Cortex-M4F the clamps were half of an f32
-    // pixel's work, and a Cortex-M0 compares floats in software.
-    if x.is_finite_by_bits() {
-        x
-    } else if x > F::MAX_FINITE {
-        F::MAX_FINITE
-    } else if x < F::MIN_FINITE {
-        F::MIN_FINITE
-    } else {
-        x // NaN
-    }
-}
-
 /// What `impl_float!` needs of each float type that differs between them.
 trait FloatOps: Copy {
-    const MAX_FINITE: Self;
-    const MIN_FINITE: Self;
-    /// Whether `x` is finite, from its bits: with the sign cleared, the
-    /// bit patterns of non-negative floats are ordered as their values,
-    /// and ∞ and NaN lie above `MAX`'s.
-    fn is_finite_by_bits(self) -> bool;
     /// `2^exp` for the exponent of a normal number, in this type.
     fn pow2(exp: i32) -> Self;
     /// [`Real::product_lt`]: `a·b < c·d`.
@@ -360,12 +354,6 @@ trait FloatOps: Copy {
 }
 
 impl FloatOps for f32 {
-    const MAX_FINITE: Self = f32::MAX;
-    const MIN_FINITE: Self = f32::MIN;
-    #[inline]
-    fn is_finite_by_bits(self) -> bool {
-        self.to_bits() & !(1 << 31) <= f32::MAX.to_bits()
-    }
     #[inline]
     fn pow2(exp: i32) -> Self {
         pow2_f32(exp)
@@ -377,12 +365,6 @@ impl FloatOps for f32 {
 }
 
 impl FloatOps for f64 {
-    const MAX_FINITE: Self = f64::MAX;
-    const MIN_FINITE: Self = f64::MIN;
-    #[inline]
-    fn is_finite_by_bits(self) -> bool {
-        self.to_bits() & !(1 << 63) <= f64::MAX.to_bits()
-    }
     #[inline]
     fn pow2(exp: i32) -> Self {
         pow2_f64(exp)
@@ -402,10 +384,13 @@ impl FloatOps for f64 {
 /// past the margin has the exact one's sign.
 const F32_PRODUCT_MARGIN: f32 = pow2_f32(-20);
 
-/// Products beyond these magnitudes are left to the exact test: above, an
-/// f32 product may overflow; below, a subnormal product's absolute error
-/// (`2^−150`) is no longer negligible against the margin.
-const F32_PRODUCT_RANGE: (f32, f32) = (pow2_f32(-100), pow2_f32(100));
+/// Products below this magnitude are left to the exact test: a subnormal
+/// product's absolute error (`2^−150`) is no longer negligible against the
+/// margin. Large ones need no bound: a product that overflows is ∞, which
+/// makes the margin ∞ (or the difference NaN), so that neither margin test
+/// passes; a difference that overflows is ±∞ only where the exact one is
+/// past `f32::MAX`, far beyond the margin, with its sign.
+const F32_PRODUCT_FLOOR: f32 = pow2_f32(-100);
 
 /// `a·b < c·d` exactly for f32: decided by the f32 products where they are
 /// clear of each other (a filter, as [`f32_filtered_root`]'s), on an FPU
@@ -414,8 +399,17 @@ const F32_PRODUCT_RANGE: (f32, f32) = (pow2_f32(-100), pow2_f32(100));
 /// on a Cortex-M4F was two soft f64 products and a soft compare.
 #[inline]
 fn f32_product_lt(a: f32, b: f32, c: f32, d: f32) -> bool {
-    f32_product_filter(a, b, c, d)
-        .unwrap_or_else(|| f64::from(a) * f64::from(b) < f64::from(c) * f64::from(d))
+    f32_product_filter(a, b, c, d).unwrap_or_else(|| f32_product_lt_exact(a, b, c, d))
+}
+
+/// [`f32_product_lt`] in exact f64 products, out of line and cold: inlined,
+/// the compiler hoisted a loop-invariant operand's soft f64 conversion out
+/// of the shadow tests' loop, paid on every pixel for a path that almost
+/// none takes.
+#[cold]
+#[inline(never)]
+fn f32_product_lt_exact(a: f32, b: f32, c: f32, d: f32) -> bool {
+    f64::from(a) * f64::from(b) < f64::from(c) * f64::from(d)
 }
 
 /// [`f32_product_lt`]'s answer where the f32 products decide it; `None`
@@ -428,10 +422,10 @@ fn f32_product_filter(a: f32, b: f32, c: f32, d: f32) -> Option<bool> {
     } else {
         libm::fabsf(y)
     };
-    // Out of range (an infinite product included): the exact test. A NaN
-    // product makes `diff` NaN below, which passes neither margin test,
-    // so the f64 comparison answers it, as it always did.
-    if !(larger >= F32_PRODUCT_RANGE.0 && larger <= F32_PRODUCT_RANGE.1) {
+    // Too small to decide: the exact test. A NaN product makes `diff` NaN
+    // below, which passes neither margin test, so the f64 comparison
+    // answers it, as it always did.
+    if !(larger >= F32_PRODUCT_FLOOR) {
         return None;
     }
     // Exact: a power-of-two scaling of a normal number.
@@ -1357,41 +1351,6 @@ mod tests {
     }
 
     #[test]
-    fn finite_by_bits_is_is_finite() {
-        for x in [
-            0.0f32,
-            -0.0,
-            1.0,
-            -1.0,
-            f32::MIN_POSITIVE,
-            1e-45,
-            -1e-45,
-            f32::MAX,
-            f32::MIN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            f32::NAN,
-            -f32::NAN,
-        ] {
-            assert_eq!(x.is_finite_by_bits(), x.is_finite(), "{x}");
-            assert_eq!(
-                f64::from(x).is_finite_by_bits(),
-                f64::from(x).is_finite(),
-                "{x}"
-            );
-            // The clamp: ±∞ to the largest finite value, the rest kept.
-            let clamped = clamp_float(x);
-            assert!(clamped.is_finite() || x.is_nan(), "{x}");
-            if x.is_finite() {
-                assert_eq!(clamped.to_bits(), x.to_bits());
-            }
-        }
-        assert_eq!(clamp_float(f32::INFINITY), f32::MAX);
-        assert_eq!(clamp_float(f64::NEG_INFINITY), f64::MIN);
-        assert!(clamp_float(f32::NAN).is_nan());
-    }
-
-    #[test]
     fn float_root_is_the_integer_root() {
         let mut values = std::vec::Vec::new();
         for k in [
@@ -1686,7 +1645,8 @@ mod tests {
         let mut next = || (bits() >> 40) as f32 / (1u32 << 24) as f32 - 0.5;
         let (mut decided, mut left) = (0, 0);
         for scale_exp in [-140, -101, -100, -60, -1, 0, 40, 50, 51, 63] {
-            // Products out of the filter's range at −140, −101, 51 and 63.
+            // Products below the filter's floor at −140 and −101; near
+            // f32::MAX's square root and past 2^100 at 51 and 63.
             let scale = pow2_f64(scale_exp) as f32;
             for _ in 0..20_000 {
                 let (a, b) = (next() * scale, next() * scale);
@@ -1719,8 +1679,12 @@ mod tests {
         );
         assert_eq!(f32_product_filter(0.1, 0.3, 0.3, 0.1), None);
         assert_eq!(f32_product_filter(1.0, 2.0, 3.0, 1.0), Some(true));
-        // Beyond the range, NaN and infinity: the exact comparison.
+        // Large products are decided; an overflowing one, NaN and
+        // infinity go to the exact comparison.
+        let big = pow2_f32(60);
+        assert_eq!(f32_product_filter(big, big, 2.0 * big, big), Some(true));
         assert_eq!(f32_product_filter(f32::MAX, 2.0, 1.0, 1.0), None);
+        assert_eq!(f32_product_filter(f32::MAX, 2.0, f32::MAX, 1.0), None);
         assert!(!f32_product_lt(f32::MAX, 2.0, f32::MAX, 1.0));
         assert_eq!(f32_product_filter(f32::NAN, 1.0, 1.0, 1.0), None);
         assert!(!f32_product_lt(f32::NAN, 1.0, 1.0, 1.0));

@@ -38,7 +38,7 @@ use embedded_graphics_core::pixelcolor::Rgb888;
 use heapless::Vec;
 
 use super::per_pixel::{PerPixel, fit_shift};
-use crate::real::{Real, pow2_f64};
+use crate::real::{MulRatio, Real, pow2_f64};
 use crate::scene::Scene;
 use crate::vector::Vec3;
 
@@ -100,9 +100,10 @@ pub(super) struct RowRays<S> {
 #[derive(Debug, Clone)]
 pub(super) struct Lighting<S, const N: usize, const L: usize> {
     /// The eye's geometry (ray directions, spheres rescaled), for the
-    /// normal at a hit. At most one; capacity `L` so that a renderer of a
-    /// scene type without lights holds none.
-    eye: Vec<PerPixel<S, N>, L>,
+    /// normal at a hit, with its column ratios: a lit pixel's column term
+    /// without a wide division. At most one; capacity `L` so that a
+    /// renderer of a scene type without lights holds none.
+    eye: Vec<(PerPixel<S, N>, Vec3<MulRatio<S>>), L>,
     frames: Vec<LightFrame<S, N>, L>,
 }
 
@@ -187,7 +188,8 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             }
             let _ = lighting.frames.push(frame);
         }
-        let _ = lighting.eye.push(eye);
+        let columns = eye.column_ratios();
+        let _ = lighting.eye.push((eye, columns));
         lighting
     }
 
@@ -208,7 +210,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             term: self
                 .eye
                 .first()
-                .map_or(Vec3::new(S::ZERO, S::ZERO, S::ZERO), |eye| {
+                .map_or(Vec3::new(S::ZERO, S::ZERO, S::ZERO), |(eye, _)| {
                     eye.row_term(row)
                 }),
         }
@@ -220,8 +222,8 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     /// ask [`Lighting::lights_sphere`] first ([`super::Shader::color`]): for
     /// a sphere no light reaches this is `None` too, after a wasted hit.
     pub(super) fn shade(&self, rays: &RowRays<S>, col: u32, index: usize) -> Option<Rgb888> {
-        let eye = self.eye.first()?;
-        let u = eye.direction_in_row(rays.term, col)?;
+        let (eye, columns) = self.eye.first()?;
+        let u = eye.direction_in_row(rays.term, columns, col)?;
         let (m, radius) = eye.surface(index, u)?;
         let w = S::saturating_pow2(S::WORK_EXP);
         let mut sum = [0u32; 3];
@@ -292,20 +294,36 @@ impl<S: Real, const N: usize> LightFrame<S, N> {
             .saturating_add(m.map(|c| c.saturating_scale_down(-term.shift)));
         let over = S::WORK_EXP + 1;
         let a = p.saturating_dot(p).saturating_scale_down(over);
-        self.occluders.iter().enumerate().any(|(j, occluder)| {
-            let candidate = if j < MASK_BITS {
-                term.blockers & (1 << j) != 0
-            } else {
-                j != index
-            };
-            candidate && occluder.blocks(p, a)
-        })
+        // The mask's spheres, one set bit at a time (no test per sphere
+        // that cannot block), in 32-bit halves: a Cortex-M's 64-bit bit
+        // scan is two, and a scene type of at most 32 spheres has no high
+        // half. Then every sphere past the mask's reach.
+        let halves = [
+            (term.blockers as u32, 0),
+            ((term.blockers >> 32) as u32, 32),
+        ];
+        for (mut candidates, first) in halves.into_iter().take(N.div_ceil(32)) {
+            while candidates != 0 {
+                let j = first + candidates.trailing_zeros() as usize;
+                candidates &= candidates - 1;
+                if self.occluders.get(j).is_some_and(|o| o.blocks(p, a)) {
+                    return true;
+                }
+            }
+        }
+        self.occluders
+            .iter()
+            .enumerate()
+            .skip(MASK_BITS)
+            .any(|(j, occluder)| j != index && occluder.blocks(p, a))
     }
 }
 
 impl<S: Real> Occluder<S> {
     /// Whether the sphere meets the segment `t·P`, `0 < t < 1`, with
-    /// `a = |P|²/(2W)`.
+    /// `a = |P|²/(2W)`. Inlined into the mask's loop: a call's register
+    /// saves were a fifth of a test.
+    #[inline(always)]
     fn blocks(&self, p: Vec3<S>, a: S) -> bool {
         let k = self.half_power;
         // b = P·g/(2W) and a, k are at most W/2 in magnitude.
