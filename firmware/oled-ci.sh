@@ -49,7 +49,11 @@ rm -f "$OUT"/*.ppm "$OUT"/*.pgm "$OUT"/*.log
 
 echo "== build"
 (cd "$FW" && cargo build --quiet --release --target "$TARGET" --bin oled)
-(cd "$ROOT" && cargo run --quiet --release --example gray4 -- scenes/oled.toml "$OUT/host.pgm")
+# The host render in the dev profile: a 128×64 frame takes well under a
+# second there, and `cargo test` has built it; a release build would
+# compile the renderer in all 117 formats once more (over two minutes of
+# CPU in CI). Overflow traps in this profile, so it is also the stricter.
+(cd "$ROOT" && cargo run --quiet --example gray4 -- scenes/oled.toml "$OUT/host.pgm")
 
 # boot ELF LOG PPM [QEMU ARGS...]: runs the firmware, waits for its line,
 # screendumps the panel to PPM and quits QEMU.

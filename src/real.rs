@@ -1840,6 +1840,27 @@ mod tests {
     }
 
     #[test]
+    fn floats_saturate_at_infinity_as_ieee_overflows() {
+        // The trait's saturation for floats: IEEE 754's own, at ±∞, with
+        // no clamp per operation; fixed point stops at MAX.
+        assert_eq!(f32::MAX.saturating_add(f32::MAX), f32::INFINITY);
+        assert_eq!(f32::MIN.saturating_sub(f32::MAX), f32::NEG_INFINITY);
+        assert_eq!(f64::MAX.saturating_mul_nearest(2.0), f64::INFINITY);
+        assert_eq!(f32::MAX.saturating_mul_ratio(3, 2), f32::INFINITY);
+        assert_eq!(<f32 as Real>::saturating_pow2(200), f32::INFINITY);
+        assert_eq!(I16F16::MAX.saturating_add(I16F16::MAX), I16F16::MAX);
+        // Within the working magnitude (W = 1 for floats) nothing comes
+        // near: 3·W² of a dot product is exact arithmetic's 3.
+        let w = <f32 as Real>::saturating_pow2(f32::WORK_EXP);
+        assert_eq!(
+            w.saturating_mul_nearest(w)
+                .saturating_add(w)
+                .saturating_add(w),
+            3.0
+        );
+    }
+
+    #[test]
     fn mul_ratio_is_exact_to_half_an_ulp() {
         let x = I8F8::from_bits(-32768);
         assert_eq!(x.saturating_mul_ratio(32767, 32768).to_bits(), -32767);

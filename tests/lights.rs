@@ -4,7 +4,10 @@ use crate::common;
 
 use embedded_graphics::pixelcolor::RgbColor;
 use fixed::types::{I8F8, I12F20, I16F16, I32F32};
-use fixray::{Analysis, Camera, Format, Real, Reference, Scene, Sphere, Vec3};
+use fixray::{
+    Analysis, Camera, FileScene, Format, Real, Reference, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS,
+    Scene, Sphere, Vec3,
+};
 
 type Lit = Scene<f64, 8, 4>;
 
@@ -41,19 +44,21 @@ fn lit_bench(size: u32) -> Lit {
 /// level is within `0.5 + bound` of the reference's value (255·c before
 /// quantization). Returns the bound, the largest excess of
 /// `|level − value| − 0.5` seen, and the pixels checked.
-fn check_bound<S: Real, const L: usize>(scene: &Scene<f64, 8, L>) -> (f64, f64, u64) {
-    check_shaded_bound::<S, L, S>(scene)
+fn check_bound<S: Real, const N: usize, const L: usize>(
+    scene: &Scene<f64, N, L>,
+) -> (f64, f64, u64) {
+    check_shaded_bound::<S, N, L, S>(scene)
 }
 
 /// [`check_bound`] with the lit pixels shaded in `H`
 /// ([`fixray::Renderer::shaded`]), against [`Analysis::shaded`]'s bound.
-fn check_shaded_bound<S: Real, const L: usize, H: Real>(
-    scene: &Scene<f64, 8, L>,
+fn check_shaded_bound<S: Real, const N: usize, const L: usize, H: Real>(
+    scene: &Scene<f64, N, L>,
 ) -> (f64, f64, u64) {
     let format = S::FORMAT;
     let analysis = Analysis::shaded(scene, format, H::FORMAT);
     let reference = Reference::new(scene);
-    let Ok(converted) = scene.to_format::<S, 8>() else {
+    let Ok(converted) = scene.to_format::<S, N>() else {
         assert!(
             !analysis.accepted(),
             "{format}: accepted but does not convert"
@@ -61,7 +66,7 @@ fn check_shaded_bound<S: Real, const L: usize, H: Real>(
         return (f64::INFINITY, 0.0, 0);
     };
     // A span-only build renders only what the span path takes.
-    let Some(render) = common::shaded_renderer::<S, 8, L, H>(&converted) else {
+    let Some(render) = common::shaded_renderer::<S, N, L, H>(&converted) else {
         return (f64::INFINITY, 0.0, 0);
     };
     let format = if H::FORMAT == format {
@@ -98,12 +103,12 @@ fn check_shaded_bound<S: Real, const L: usize, H: Real>(
 /// [`check_bound`] in every format of the report.
 fn check_every_format<const L: usize>(name: &str, scene: &Scene<f64, 8, L>) {
     let results = [
-        ("f64", check_bound::<f64, L>(scene)),
-        ("f32", check_bound::<f32, L>(scene)),
-        ("i32f32", check_bound::<I32F32, L>(scene)),
-        ("i16f16", check_bound::<I16F16, L>(scene)),
-        ("i12f20", check_bound::<I12F20, L>(scene)),
-        ("i8f8", check_bound::<I8F8, L>(scene)),
+        ("f64", check_bound::<f64, 8, L>(scene)),
+        ("f32", check_bound::<f32, 8, L>(scene)),
+        ("i32f32", check_bound::<I32F32, 8, L>(scene)),
+        ("i16f16", check_bound::<I16F16, 8, L>(scene)),
+        ("i12f20", check_bound::<I12F20, 8, L>(scene)),
+        ("i8f8", check_bound::<I8F8, 8, L>(scene)),
     ];
     for (format, (bound, worst, checked)) in results {
         if checked == 0 && bound.is_infinite() {
@@ -141,12 +146,24 @@ fn float_shading_behind_the_span_path_is_within_its_bound() {
     let i11f21: Format = "i11f21".parse().unwrap();
     let mut checked = 0;
     for (name, (bound, worst, pixels)) in [
-        ("i11f21/f32", check_shaded_bound::<I11F21, 4, f32>(&scene)),
-        ("i11f21/f64", check_shaded_bound::<I11F21, 4, f64>(&scene)),
-        ("i16f16/f32", check_shaded_bound::<I16F16, 4, f32>(&scene)),
-        ("i16f16/f64", check_shaded_bound::<I16F16, 4, f64>(&scene)),
-        ("i5f11/f64", check_shaded_bound::<I5F11, 4, f64>(&scene)),
-        ("i8f8/f32", check_shaded_bound::<I8F8, 4, f32>(&scene)),
+        (
+            "i11f21/f32",
+            check_shaded_bound::<I11F21, 8, 4, f32>(&scene),
+        ),
+        (
+            "i11f21/f64",
+            check_shaded_bound::<I11F21, 8, 4, f64>(&scene),
+        ),
+        (
+            "i16f16/f32",
+            check_shaded_bound::<I16F16, 8, 4, f32>(&scene),
+        ),
+        (
+            "i16f16/f64",
+            check_shaded_bound::<I16F16, 8, 4, f64>(&scene),
+        ),
+        ("i5f11/f64", check_shaded_bound::<I5F11, 8, 4, f64>(&scene)),
+        ("i8f8/f32", check_shaded_bound::<I8F8, 8, 4, f32>(&scene)),
     ] {
         println!("{name}: bound {bound:.4} measured {worst:.4} on {pixels} pixels");
         checked += pixels;
@@ -354,13 +371,13 @@ proptest::proptest! {
         on_surface in proptest::bool::ANY,
     ) {
         if let Some(scene) = random_lit(&balls, &lights, on_surface) {
-            check_bound::<f32, 2>(&scene);
-            check_bound::<I16F16, 2>(&scene);
-            check_bound::<fixed::types::I13F19, 2>(&scene);
-            check_bound::<I12F20, 2>(&scene);
-            check_bound::<I32F32, 2>(&scene);
-            check_bound::<I8F8, 2>(&scene);
-            check_bound::<fixed::types::I5F11, 2>(&scene);
+            check_bound::<f32, 8, 2>(&scene);
+            check_bound::<I16F16, 8, 2>(&scene);
+            check_bound::<fixed::types::I13F19, 8, 2>(&scene);
+            check_bound::<I12F20, 8, 2>(&scene);
+            check_bound::<I32F32, 8, 2>(&scene);
+            check_bound::<I8F8, 8, 2>(&scene);
+            check_bound::<fixed::types::I5F11, 8, 2>(&scene);
         }
     }
 }
@@ -368,14 +385,18 @@ proptest::proptest! {
 /// Renders a lit scene in the visited format with every pixel's colour
 /// asked for (debug builds trap any overflow), and checks the colour
 /// bound where the format accepts the scene.
-struct LitRender<'a, const L: usize>(&'a Scene<f64, 8, L>);
+///
+/// The scene file's type ([`FileScene`]), as `tests/scenes.rs` renders in
+/// every format too: this binary then instantiates the lit renderer in
+/// each of the 117 formats once.
+struct LitRender<'a>(&'a FileScene);
 
-impl<const L: usize> fixray::FormatVisitor for LitRender<'_, L> {
+impl fixray::FormatVisitor for LitRender<'_> {
     type Output = ();
 
     fn visit<S: Real>(self) {
         let analysis = Analysis::new(self.0, S::FORMAT);
-        let Ok(converted) = self.0.to_format::<S, 8>() else {
+        let Ok(converted) = self.0.to_format::<S, SCENE_FILE_CAPACITY>() else {
             return;
         };
         let Ok(renderer) = common::renderer(&converted) else {
@@ -388,16 +409,13 @@ impl<const L: usize> fixray::FormatVisitor for LitRender<'_, L> {
             }
         }
         if analysis.color_bound.is_finite() && analysis.silhouette_bound < 1.0 {
-            check_bound::<S, L>(self.0);
+            check_bound::<S, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS>(self.0);
         }
     }
 }
 
 /// A copy of `scene` with every sphere diffuse and lights at `lights`.
-fn lit_copy<const N: usize>(
-    scene: &Scene<f64, N>,
-    lights: &[[f64; 3]],
-) -> Option<Scene<f64, 8, 3>> {
+fn lit_copy<const N: usize>(scene: &Scene<f64, N>, lights: &[[f64; 3]]) -> Option<FileScene> {
     let camera = *scene.camera();
     let mut lit = Scene::new(camera, [0.2; 3], [0.0; 3]).ok()?;
     for s in scene.spheres() {
@@ -473,11 +491,11 @@ fn no_lit_render_panics_on_hostile_scenes() {
     let lit = lit_copy(&hostile, &lights).unwrap();
     for &format in &fixray::CANDIDATE_FORMATS {
         let _ = Analysis::new(&lit, format);
-        struct Draw<'a>(&'a Scene<f64, 8, 3>);
+        struct Draw<'a>(&'a FileScene);
         impl fixray::FormatVisitor for Draw<'_> {
             type Output = ();
             fn visit<S: Real>(self) {
-                if let Ok(s) = self.0.to_format::<S, 8>()
+                if let Ok(s) = self.0.to_format::<S, SCENE_FILE_CAPACITY>()
                     && let Ok(r) = common::renderer(&s)
                 {
                     for row in 0..8 {

@@ -16,7 +16,12 @@ use fixed::types::{I5F11, I8F8, I12F20, I16F16, I32F32};
 use fixray::{Analysis, Camera, Comparison, Real, Reference, SEARCH_RADIUS, Scene, Sphere, Vec3};
 use proptest::prelude::*;
 
-const N: usize = 4;
+/// The scene type's capacity: the other integration tests' (8), so that
+/// the one test binary instantiates the renderer in each of the 117
+/// formats once for all of them, not once more for a capacity of its own.
+const N: usize = 8;
+/// The most spheres a generated scene has: few keep each case fast.
+const MAX_BALLS: usize = 4;
 /// Small grids keep each case fast; the bound scales with the grid anyway.
 const SIZE: u32 = 24;
 
@@ -54,7 +59,7 @@ fn build(eye: (f64, f64, f64), scale: f64, balls: &[Ball]) -> Option<Scene<f64, 
 /// Balls in front of, around and (a few) behind the eye.
 fn balls() -> impl Strategy<Value = Vec<Ball>> {
     let ball = ((-4.0..4.0f64, -4.0..4.0f64, -2.0..12.0f64), 0.05..3.0f64);
-    prop::collection::vec(ball, 1..=N)
+    prop::collection::vec(ball, 1..=MAX_BALLS)
 }
 
 /// Sub-samples per pixel and axis of the fine reference (odd, so that
@@ -400,7 +405,7 @@ proptest! {
         eye in prop::array::uniform3(-1.0..1.0f64),
         depth in 0.0..1.0f64,
         half in 0.0..1.0f64,
-        spheres in prop::collection::vec((prop::array::uniform3(-1.0..1.0f64), 0.0..1.0f64), 0..=N),
+        spheres in prop::collection::vec((prop::array::uniform3(-1.0..1.0f64), 0.0..1.0f64), 0..=MAX_BALLS),
     ) {
         let unit = 2f64.powi(-shift);
         let reach = 2f64.powi(log_reach as i32);

@@ -61,14 +61,24 @@ pub struct ProcessTiming {
 /// the lit bench at [`PROCESS_SIZE`]² (`--size`) and times the processes
 /// `runs` times, alternating so that a noisy neighbour hits all alike.
 pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTiming, String> {
-    let status = Command::new(env!("CARGO"))
-        .current_dir(root)
-        .args(["build", "--quiet", "--release", "--features", "baselines"])
-        .args(["--example", "render", "--example", "textbook"])
-        .status()
-        .map_err(|e| format!("cargo build: {e}"))?;
-    if !status.success() {
-        return Err(format!("cargo build of render and textbook: {status}"));
+    // `render` with the package's default features, as the README builds
+    // it (and CI before this), so that this build finds it fresh: with
+    // `baselines`, which it does not use, it would be compiled anew in
+    // every one of the 117 formats. `textbook` needs `baselines`.
+    for (features, example) in [(None, "render"), (Some("baselines"), "textbook")] {
+        let mut build = Command::new(env!("CARGO"));
+        build
+            .current_dir(root)
+            .args(["build", "--quiet", "--release", "--example", example]);
+        if let Some(features) = features {
+            build.args(["--features", features]);
+        }
+        let status = build
+            .status()
+            .map_err(|e| format!("cargo build --example {example}: {e}"))?;
+        if !status.success() {
+            return Err(format!("cargo build --example {example}: {status}"));
+        }
     }
     std::fs::create_dir_all(work).map_err(|e| format!("{}: {e}", work.display()))?;
     // Both tools resize the scenes themselves (`--size`), so that the
