@@ -353,11 +353,10 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     }
 
     /// [`PerPixel::column_term`]'s ratios with their wide division done,
-    /// for a draw (or the shading) to share: [`MulRatio::saturating_at`]
-    /// gives the same terms bit for bit. Held by their user, not here, so
-    /// that the setup's copies of this geometry stay small (a lit setup on
-    /// a 16 KiB core).
-    pub(super) fn column_ratios(&self) -> Vec3<MulRatio<S>> {
+    /// for a draw to share: [`MulRatio::saturating_at`] gives the same
+    /// terms bit for bit. Held by the draw, not here, so that the setup's
+    /// copies of this geometry stay small (a lit setup on a 16 KiB core).
+    fn column_ratios(&self) -> Vec3<MulRatio<S>> {
         let den = 2 * self.size.width;
         self.across.map(|c| MulRatio::new(c, den))
     }
@@ -376,17 +375,11 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     }
 
     /// The ray direction through the centre of cell (`row`, `col`), with
-    /// `row_term` the row's [`PerPixel::row_term`] and `columns` the
-    /// [`PerPixel::column_ratios`], normalized to length `W`; `None` if it
-    /// rounds to zero. The tracer and the shading form it from the same
-    /// terms, so they see the same ray.
-    pub(super) fn direction_in_row(
-        &self,
-        row_term: Vec3<S>,
-        columns: &Vec3<MulRatio<S>>,
-        col: u32,
-    ) -> Option<Vec3<S>> {
-        self.direction(row_term, self.column_term_prepared(columns, col))
+    /// `row_term` the row's [`PerPixel::row_term`], normalized to length
+    /// `W`; `None` if it rounds to zero. The tracer and the shading form
+    /// it from the same terms, so they see the same ray.
+    pub(super) fn direction_in_row(&self, row_term: Vec3<S>, col: u32) -> Option<Vec3<S>> {
+        self.direction(row_term, self.column_term(col))
     }
 
     /// The ray direction of a sample from its row's and its column's
@@ -686,7 +679,7 @@ mod tests {
                     "{} at column {col}",
                     S::FORMAT
                 );
-                let Some(u) = full.direction_in_row(term, &columns, col) else {
+                let Some(u) = full.direction_in_row(term, col) else {
                     continue;
                 };
                 for (sphere, kept) in full.spheres.iter().zip(&culled.spheres) {

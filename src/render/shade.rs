@@ -38,7 +38,7 @@ use embedded_graphics_core::pixelcolor::Rgb888;
 use heapless::Vec;
 
 use super::per_pixel::{PerPixel, fit_shift};
-use crate::real::{MulRatio, Real, pow2_f64};
+use crate::real::{Real, pow2_f64};
 use crate::scene::Scene;
 use crate::vector::Vec3;
 
@@ -100,10 +100,9 @@ pub(super) struct RowRays<S> {
 #[derive(Debug, Clone)]
 pub(super) struct Lighting<S, const N: usize, const L: usize> {
     /// The eye's geometry (ray directions, spheres rescaled), for the
-    /// normal at a hit, with its column ratios: a lit pixel's column term
-    /// without a wide division. At most one; capacity `L` so that a
-    /// renderer of a scene type without lights holds none.
-    eye: Vec<(PerPixel<S, N>, Vec3<MulRatio<S>>), L>,
+    /// normal at a hit. At most one; capacity `L` so that a renderer of a
+    /// scene type without lights holds none.
+    eye: Vec<PerPixel<S, N>, L>,
     frames: Vec<LightFrame<S, N>, L>,
 }
 
@@ -188,8 +187,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             }
             let _ = lighting.frames.push(frame);
         }
-        let columns = eye.column_ratios();
-        let _ = lighting.eye.push((eye, columns));
+        let _ = lighting.eye.push(eye);
         lighting
     }
 
@@ -210,7 +208,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             term: self
                 .eye
                 .first()
-                .map_or(Vec3::new(S::ZERO, S::ZERO, S::ZERO), |(eye, _)| {
+                .map_or(Vec3::new(S::ZERO, S::ZERO, S::ZERO), |eye| {
                     eye.row_term(row)
                 }),
         }
@@ -222,8 +220,8 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     /// ask [`Lighting::lights_sphere`] first ([`super::Shader::color`]): for
     /// a sphere no light reaches this is `None` too, after a wasted hit.
     pub(super) fn shade(&self, rays: &RowRays<S>, col: u32, index: usize) -> Option<Rgb888> {
-        let (eye, columns) = self.eye.first()?;
-        let u = eye.direction_in_row(rays.term, columns, col)?;
+        let eye = self.eye.first()?;
+        let u = eye.direction_in_row(rays.term, col)?;
         let (m, radius) = eye.surface(index, u)?;
         let w = S::saturating_pow2(S::WORK_EXP);
         let mut sum = [0u32; 3];
