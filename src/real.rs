@@ -12,8 +12,8 @@
 //! the way IEEE 754 overflows, at ±∞, which the hardware does for free: a
 //! clamp to the largest finite value after every operation was most of an
 //! f32 pixel's instructions on a Cortex-M4F (an FPU-to-core move, a mask
-//! and a compare per operation), and with `W = 1` no render comes within
-//! 2^100 of an overflow.
+//! and a compare per operation), and with `W = 1` the values a render
+//! computes are a few units at most, some 2^120 below f32's overflow.
 
 use core::fmt;
 

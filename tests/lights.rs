@@ -509,3 +509,60 @@ fn no_lit_render_panics_on_hostile_scenes() {
         fixray::with_format(format, Draw(&lit));
     }
 }
+
+#[test]
+fn a_blocker_in_the_masks_high_half_casts_the_same_shadow() {
+    // The shadow tests walk the blocker mask's set bits in two 32-bit
+    // halves: the same blocker, as sphere 1 or as sphere 33, must shadow
+    // the same pixels, and it must shadow some.
+    let rho = [0.8, 0.6, 0.4];
+    let lit = |s: Sphere<f64>| s.with_diffuse(rho).unwrap();
+    let big = lit(Sphere::new(Vec3::new(0.0, 0.0, 6.0), 2.0, rho).unwrap());
+    // On the segment from the light to the top of the big sphere.
+    let blocker = lit(Sphere::new(Vec3::new(0.0, 3.5, 4.5), 0.7, rho).unwrap());
+    let scene = |blocker_index: Option<usize>| {
+        let camera = Camera::lecture(40, 40).unwrap();
+        let mut scene = Scene::<f64, 64, 1>::new(camera, [0.2; 3], [0.0; 3]).unwrap();
+        scene.push(big).unwrap();
+        for i in 1..34 {
+            if Some(i) == blocker_index {
+                scene.push(blocker).unwrap();
+            } else {
+                // Behind the eye, far from the light's segments: in no
+                // pixel and in no blocker mask.
+                let x = 30.0 + 3.0 * i as f64;
+                scene
+                    .push(Sphere::new(Vec3::new(x, 0.0, -40.0), 0.5, rho).unwrap())
+                    .unwrap();
+            }
+        }
+        scene
+            .push_light_values(Vec3::new(0.0, 8.0, 0.0), [1.0; 3])
+            .unwrap();
+        scene
+    };
+    fn colors<S: Real>(scene: &Scene<f64, 64, 1>) -> Vec<embedded_graphics::pixelcolor::Rgb888> {
+        let converted = scene.to_format::<S, 64>().unwrap();
+        let renderer = common::renderer(&converted).unwrap();
+        let size = scene.camera().size();
+        (0..size.height)
+            .flat_map(|row| (0..size.width).map(move |col| (row, col)))
+            .map(|(row, col)| renderer.color(row, col))
+            .collect()
+    }
+    fn check<S: Real>(low: &Scene<f64, 64, 1>, high: &Scene<f64, 64, 1>, open: &Scene<f64, 64, 1>) {
+        let (low_colors, high_colors) = (colors::<S>(low), colors::<S>(high));
+        assert_eq!(low_colors, high_colors, "{}", S::FORMAT);
+        let shadowed = high_colors
+            .iter()
+            .zip(colors::<S>(open))
+            .filter(|(with, without)| **with != *without)
+            .count();
+        assert!(shadowed > 20, "{}: {shadowed} pixels shadowed", S::FORMAT);
+        check_bound::<S, 64, 1>(high);
+    }
+    let (low, high, open) = (scene(Some(1)), scene(Some(33)), scene(None));
+    check::<f32>(&low, &high, &open);
+    check::<I16F16>(&low, &high, &open);
+    check::<I12F20>(&low, &high, &open);
+}
