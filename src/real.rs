@@ -423,9 +423,10 @@ fn f32_product_filter(a: f32, b: f32, c: f32, d: f32) -> Option<bool> {
         libm::fabsf(y)
     };
     // Too small to decide: the exact test. A NaN product makes `diff` NaN
-    // below, which passes neither margin test, so the f64 comparison
-    // answers it, as it always did.
-    if !(larger >= F32_PRODUCT_FLOOR) {
+    // below (and `larger` perhaps too, which this test lets through),
+    // which passes neither margin test, so the f64 comparison answers it,
+    // as it always did.
+    if larger < F32_PRODUCT_FLOOR {
         return None;
     }
     // Exact: a power-of-two scaling of a normal number.
@@ -1687,6 +1688,7 @@ mod tests {
         assert_eq!(f32_product_filter(f32::MAX, 2.0, f32::MAX, 1.0), None);
         assert!(!f32_product_lt(f32::MAX, 2.0, f32::MAX, 1.0));
         assert_eq!(f32_product_filter(f32::NAN, 1.0, 1.0, 1.0), None);
+        assert_eq!(f32_product_filter(1.0, 1.0, f32::NAN, 1.0), None);
         assert!(!f32_product_lt(f32::NAN, 1.0, 1.0, 1.0));
         assert!(f32_product_lt(1.0, 1.0, f32::INFINITY, 1.0));
         let tiny = pow2_f32(-60);
