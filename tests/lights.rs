@@ -562,7 +562,10 @@ fn a_blocker_in_the_masks_high_half_casts_the_same_shadow() {
         check_bound::<S, 64, 1>(high);
     }
     let (low, high, open) = (scene(Some(1)), scene(Some(33)), scene(None));
-    check::<f32>(&low, &high, &open);
+    // f32 renders per pixel, which a span-only build does not link.
+    if cfg!(feature = "per-pixel") {
+        check::<f32>(&low, &high, &open);
+    }
     check::<I16F16>(&low, &high, &open);
     check::<I12F20>(&low, &high, &open);
 }
