@@ -413,7 +413,8 @@ fn f32_product_lt_exact(a: f32, b: f32, c: f32, d: f32) -> bool {
 }
 
 /// [`f32_product_lt`]'s answer where the f32 products decide it; `None`
-/// where they are too close, out of range or NaN.
+/// where they are too close, too small (below [`F32_PRODUCT_FLOOR`]),
+/// infinite or NaN.
 #[inline]
 fn f32_product_filter(a: f32, b: f32, c: f32, d: f32) -> Option<bool> {
     let (x, y) = (a * b, c * d);

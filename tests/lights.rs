@@ -2,7 +2,9 @@
 
 use crate::common;
 
-use embedded_graphics::pixelcolor::RgbColor;
+use embedded_graphics::pixelcolor::{Rgb888, RgbColor};
+use embedded_graphics::prelude::Point;
+use embedded_graphics::primitives::Rectangle;
 use fixed::types::{I8F8, I12F20, I16F16, I32F32};
 use fixray::{
     Analysis, Camera, FileScene, Format, Real, Reference, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS,
@@ -518,8 +520,9 @@ fn a_blocker_in_the_masks_high_half_casts_the_same_shadow() {
     let rho = [0.8, 0.6, 0.4];
     let lit = |s: Sphere<f64>| s.with_diffuse(rho).unwrap();
     let big = lit(Sphere::new(Vec3::new(0.0, 0.0, 6.0), 2.0, rho).unwrap());
-    // On the segment from the light to the top of the big sphere.
-    let blocker = lit(Sphere::new(Vec3::new(0.0, 3.5, 4.5), 0.7, rho).unwrap());
+    // Across the segment from the light to (0, 1.41, 4.59), the big
+    // sphere's point facing both the eye and the light; out of view.
+    let blocker = lit(Sphere::new(Vec3::new(0.0, 5.0, 2.0), 0.6, rho).unwrap());
     let scene = |blocker_index: Option<usize>| {
         let camera = Camera::lecture(40, 40).unwrap();
         let mut scene = Scene::<f64, 64, 1>::new(camera, [0.2; 3], [0.0; 3]).unwrap();
@@ -541,22 +544,38 @@ fn a_blocker_in_the_masks_high_half_casts_the_same_shadow() {
             .unwrap();
         scene
     };
-    fn colors<S: Real>(scene: &Scene<f64, 64, 1>) -> Vec<embedded_graphics::pixelcolor::Rgb888> {
+    /// Each pixel's visible sphere and colour, the colours as a draw
+    /// streams them.
+    fn pixels<S: Real>(scene: &Scene<f64, 64, 1>) -> Vec<(Option<usize>, Rgb888)> {
         let converted = scene.to_format::<S, 64>().unwrap();
         let renderer = common::renderer(&converted).unwrap();
-        let size = scene.camera().size();
+        let size = renderer.size();
+        let all = Rectangle::new(Point::zero(), size);
         (0..size.height)
             .flat_map(|row| (0..size.width).map(move |col| (row, col)))
-            .map(|(row, col)| renderer.color(row, col))
+            .map(|(row, col)| renderer.trace(row, col))
+            .zip(renderer.colors(&all))
             .collect()
     }
     fn check<S: Real>(low: &Scene<f64, 64, 1>, high: &Scene<f64, 64, 1>, open: &Scene<f64, 64, 1>) {
-        let (low_colors, high_colors) = (colors::<S>(low), colors::<S>(high));
-        assert_eq!(low_colors, high_colors, "{}", S::FORMAT);
-        let shadowed = high_colors
+        let colors = |pixels: &[(Option<usize>, Rgb888)]| -> Vec<Rgb888> {
+            pixels.iter().map(|&(_, color)| color).collect()
+        };
+        let high_pixels = pixels::<S>(high);
+        assert_eq!(
+            colors(&pixels::<S>(low)),
+            colors(&high_pixels),
+            "{}",
+            S::FORMAT
+        );
+        // The big sphere's pixels that the blocker darkens (not those it
+        // covers).
+        let shadowed = high_pixels
             .iter()
-            .zip(colors::<S>(open))
-            .filter(|(with, without)| **with != *without)
+            .zip(pixels::<S>(open))
+            .filter(|(with, without)| {
+                with.0 == Some(0) && without.0 == Some(0) && with.1 != without.1
+            })
             .count();
         assert!(shadowed > 20, "{}: {shadowed} pixels shadowed", S::FORMAT);
         check_bound::<S, 64, 1>(high);
