@@ -688,7 +688,7 @@ impl WideProduct for i64 {
 }
 
 /// Integer operations on the raw representation, shared by all widths.
-trait RawInt: Copy + Ord + TryFrom<i128> + Into<i128> {
+trait RawInt: Copy + Ord + TryFrom<i128> + TryFrom<i64> + Into<i128> + Into<i64> {
     const MIN_RAW: Self;
     const MAX_RAW: Self;
 }
@@ -764,10 +764,11 @@ macro_rules! impl_wide {
             }
             #[inline]
             fn narrow<R: RawInt>(self) -> R {
-                let x = self as i128;
-                let lo: i128 = R::MIN_RAW.into();
-                let hi: i128 = R::MAX_RAW.into();
-                let clamped = x.clamp(lo, hi);
+                // Clamped in this type: on a 32-bit core an i128 detour
+                // was an eighth of a lit pixel's inline instructions.
+                let lo: $t = R::MIN_RAW.into();
+                let hi: $t = R::MAX_RAW.into();
+                let clamped = self.clamp(lo, hi);
                 // In range after the clamp, so the conversion succeeds.
                 R::try_from(clamped).unwrap_or(R::MAX_RAW)
             }
@@ -1276,7 +1277,8 @@ impl RawRatio {
 /// [`Real::saturating_mul_ratio`] bit for bit: for fixed point the wide
 /// division by `den` is done once ([`RawRatio`]); floating point divides at
 /// each use, as that method does. Sixteen bytes for fixed point, whatever
-/// the width; a per-pixel draw holds three (its column components).
+/// the width; a per-pixel draw holds three (its column components), and so
+/// does a lit row's shading state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum MulRatio<S> {
     /// A fixed-point value, split by `den`.
@@ -1309,6 +1311,122 @@ impl<S: Real> MulRatio<S> {
                 }),
             Self::Float(value, den) => value.saturating_mul_ratio(num, den),
         }
+    }
+}
+
+/// Whether quotients by a divisor used more than once go by its
+/// [`Reciprocal`]: on a core without a 64-bit divide, as [`DivRem`]'s
+/// narrow path. A 64-bit core's divide instruction is the faster there
+/// (the host's per-pixel `i12f20` frame of `scenes/tradeoff/fine.toml`
+/// took 47 ms by reciprocals against 39 ms by `idiv`).
+const RECIPROCAL_DIVISION: bool = cfg!(not(target_pointer_width = "64"));
+
+/// `⌊u/d⌋` by multiplication, for one divisor `d` and many `u` with a
+/// quotient below `2^32`: Möller and Granlund's division by an invariant
+/// integer (*Improved division by invariant integers*, IEEE Trans.
+/// Computers 60(2), 2011, algorithm 4), with `d` normalized (top bit set)
+/// and its reciprocal `v = ⌊(2^64 − 1)/d⌋ − 2^32` found once by a 64/32
+/// division. A quotient then takes one 32 × 32 → 64-bit product and two
+/// corrections: exact, and on a core without a divide instruction a
+/// fraction of [`div_u64_by_u32`]'s two software divisions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Reciprocal {
+    /// `d·2^shift`, in `[2^31, 2^32)`.
+    normalized: u32,
+    shift: u32,
+    /// `⌊(2^64 − 1)/normalized⌋ − 2^32`.
+    inverse: u32,
+}
+
+impl Reciprocal {
+    /// The reciprocal of `d`.
+    pub(crate) fn new(d: core::num::NonZeroU32) -> Self {
+        let shift = d.leading_zeros();
+        let normalized = d.get() << shift;
+        // (2^64 − 1) − 2^32·normalized = (2^32 − 1 − normalized)·2^32 +
+        // (2^32 − 1), below normalized·2^32 as normalized ≥ 2^31: the
+        // quotient fits 32 bits, as div_u64_by_u32 needs.
+        let numerator = (u64::from(!normalized) << 32) | u64::from(u32::MAX);
+        let (inverse, _) = div_u64_by_u32(numerator, normalized);
+        Self {
+            normalized,
+            shift,
+            inverse,
+        }
+    }
+
+    /// `⌊u/d⌋`, or `None` where it is `2^32` or more.
+    #[inline]
+    pub(crate) fn quotient(self, u: u64) -> Option<u32> {
+        // u < d·2^32 iff the quotient fits; then u·2^shift < 2^64.
+        if (u >> 32) >= u64::from(self.normalized >> self.shift) {
+            return None;
+        }
+        let u = u << self.shift;
+        let (u1, u0) = ((u >> 32) as u32, u as u32);
+        // ⟨q1, q0⟩ = v·u1 + ⟨u1, u0⟩ (modulo 2^64, as the algorithm's
+        // two-word sum; it does not wrap for u1 < d).
+        let estimate = crate::product::mul_u32(self.inverse, u1).wrapping_add(u);
+        let (mut q1, q0) = (((estimate >> 32) as u32).wrapping_add(1), estimate as u32);
+        // Both corrections modulo 2^32, as in the algorithm.
+        let mut r = u0.wrapping_sub(q1.wrapping_mul(self.normalized));
+        if r > q0 {
+            q1 = q1.wrapping_sub(1);
+            r = r.wrapping_add(self.normalized);
+        }
+        if r >= self.normalized {
+            q1 = q1.wrapping_add(1);
+        }
+        Some(q1)
+    }
+}
+
+/// A divisor prepared for several [`Real::checked_mul_div`]s by it, equal
+/// to that method bit for bit: a fixed-point divisor whose raw magnitude
+/// fits 32 bits divides by its [`Reciprocal`] where the product and the
+/// quotient fit (every division of a render in the formats of at most 32
+/// bits), and anything else by the method itself. Only on cores without a
+/// 64-bit divide ([`Reciprocal::where_no_divide`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Divisor<S> {
+    den: S,
+    reciprocal: Option<(Reciprocal, bool)>,
+}
+
+impl<S: Real> Divisor<S> {
+    /// Prepares `den` (one division, for a fixed-point divisor).
+    #[inline]
+    pub(crate) fn new(den: S) -> Self {
+        Self::with_reciprocal(den, RECIPROCAL_DIVISION)
+    }
+
+    /// Prepares `den`, by its reciprocal if `reciprocal` (the tests take
+    /// that path on every core).
+    #[inline]
+    fn with_reciprocal(den: S, reciprocal: bool) -> Self {
+        let reciprocal = den.raw_bits().filter(|_| reciprocal).and_then(|raw| {
+            let magnitude = u32::try_from(raw.unsigned_abs()).ok()?;
+            core::num::NonZeroU32::new(magnitude).map(|d| (Reciprocal::new(d), raw < 0))
+        });
+        Self { den, reciprocal }
+    }
+
+    /// `value · num / den`, as [`Real::checked_mul_div`] computes it.
+    #[inline]
+    pub(crate) fn checked_mul_div(&self, value: S, num: S) -> Option<S> {
+        if let Some((reciprocal, negative_den)) = self.reciprocal
+            && let (Some(a), Some(b)) = (value.raw_bits(), num.raw_bits())
+            && let (Ok(a), Ok(b)) = (i32::try_from(a), i32::try_from(b))
+        {
+            // Raw units, as the method: (a·b)/den, truncated toward zero.
+            let product = crate::product::wide_mul_i32(a, b);
+            if let Some(q) = reciprocal.quotient(product.unsigned_abs()) {
+                let q = i64::from(q);
+                let q = if (product < 0) != negative_den { -q } else { q };
+                return S::checked_from_raw_bits(q);
+            }
+        }
+        value.checked_mul_div(num, self.den)
     }
 }
 
@@ -1861,6 +1979,76 @@ mod tests {
                 .saturating_add(w),
             3.0
         );
+    }
+
+    #[test]
+    fn reciprocal_quotients_are_the_divisions() {
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut divisors = std::vec![1u32, 2, 3, 7, 0xffff, 0x1_0000, 1 << 31, (1 << 31) + 1];
+        divisors.extend([u32::MAX, u32::MAX - 1, (1 << 31) - 1]);
+        for _ in 0..2_000 {
+            // Every magnitude of divisor.
+            let seed = next();
+            divisors.push(((seed >> (seed % 32)) as u32).max(1));
+        }
+        for d in divisors {
+            let reciprocal = Reciprocal::new(core::num::NonZeroU32::new(d).unwrap());
+            let limit = u64::from(d) << 32; // the first u whose quotient is 2^32
+            let mut numerators = std::vec![0, 1, u64::from(d) - 1, u64::from(d), limit - 1];
+            numerators.extend([limit - u64::from(d), limit - u64::from(d) - 1]);
+            for _ in 0..200 {
+                let u = next() % limit;
+                // Multiples of d and their neighbours: the corrections' edges.
+                let k = u / u64::from(d) * u64::from(d);
+                numerators.extend([u, k, k.saturating_sub(1), (k + 1).min(limit - 1)]);
+            }
+            for u in numerators {
+                assert_eq!(reciprocal.quotient(u), Some((u / u64::from(d)) as u32), "{u}/{d}");
+            }
+            for u in [limit, limit + 1, u64::MAX] {
+                assert_eq!(reciprocal.quotient(u), None, "{u}/{d}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_divisor_divides_as_checked_mul_div() {
+        macro_rules! check {
+            ($T:ty, $bits:expr) => {{
+                let mut next = xorshift(0x2545_f491_4f6c_dd1d ^ $bits);
+                let edge = |raw: i64| <$T>::checked_from_raw_bits(raw).unwrap();
+                let extremes = [0, 1, -1, i64::MAX >> (64 - $bits), i64::MIN >> (64 - $bits)];
+                let mut values: std::vec::Vec<$T> = extremes.iter().map(|&r| edge(r)).collect();
+                for _ in 0..3_000 {
+                    // Every magnitude, both signs, of the format's raw range.
+                    let seed = next();
+                    values.push(edge((seed as i64) >> (64 - $bits) >> (seed % $bits)));
+                }
+                for (i, &den) in values.iter().enumerate() {
+                    let divisor = Divisor::with_reciprocal(den, true);
+                    for k in 0..12 {
+                        let a = values[(i * 7 + k * 13) % values.len()];
+                        let b = values[(i * 11 + k * 5 + 3) % values.len()];
+                        assert_eq!(
+                            divisor.checked_mul_div(a, b),
+                            a.checked_mul_div(b, den),
+                            "{a:?}·{b:?}/{den:?}"
+                        );
+                        assert_eq!(Divisor::new(den).checked_mul_div(a, b), a.checked_mul_div(b, den));
+                    }
+                }
+            }};
+        }
+        check!(I8F8, 16);
+        check!(I0F16, 16);
+        check!(I16F16, 32);
+        check!(fixed::types::I11F21, 32);
+        check!(fixed::types::I0F32, 32);
+        check!(I32F32, 64);
+        // Floats divide as the method does.
+        for (a, b, d) in [(1.5f32, 2.0, 3.0), (1.0, 1.0, 0.0), (-2.0, 3.0, 7.0)] {
+            assert_eq!(Divisor::new(d).checked_mul_div(a, b), a.checked_mul_div(b, d));
+        }
     }
 
     #[test]

@@ -49,7 +49,7 @@ use heapless::Vec;
 use embedded_graphics_core::pixelcolor::Rgb888;
 
 use super::{Cursor, Palette, Shader, Tracer};
-use crate::real::{MulRatio, Real};
+use crate::real::{Divisor, MulRatio, Real};
 use crate::scene::Scene;
 use crate::vector::Vec3;
 
@@ -354,9 +354,10 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
 
     /// [`PerPixel::column_term`]'s ratios with their wide division done,
     /// for a draw to share: [`MulRatio::saturating_at`] gives the same
-    /// terms bit for bit. Held by the draw, not here, so that the setup's
-    /// copies of this geometry stay small (a lit setup on a 16 KiB core).
-    fn column_ratios(&self) -> Vec3<MulRatio<S>> {
+    /// terms bit for bit. Held by the draw (and a lit run's
+    /// [`super::shade::RowRays`]), not here, so that the setup's copies of
+    /// this geometry stay small (a lit setup on a 16 KiB core).
+    pub(super) fn column_ratios(&self) -> Vec3<MulRatio<S>> {
         let den = 2 * self.size.width;
         self.across.map(|c| MulRatio::new(c, den))
     }
@@ -375,11 +376,17 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     }
 
     /// The ray direction through the centre of cell (`row`, `col`), with
-    /// `row_term` the row's [`PerPixel::row_term`], normalized to length
-    /// `W`; `None` if it rounds to zero. The tracer and the shading form
-    /// it from the same terms, so they see the same ray.
-    pub(super) fn direction_in_row(&self, row_term: Vec3<S>, col: u32) -> Option<Vec3<S>> {
-        self.direction(row_term, self.column_term(col))
+    /// `row_term` the row's [`PerPixel::row_term`] and `columns` a draw's
+    /// [`PerPixel::column_ratios`], normalized to length `W`; `None` if it
+    /// rounds to zero. The tracer and the shading form it from the same
+    /// terms, so they see the same ray.
+    pub(super) fn direction_in_row(
+        &self,
+        row_term: Vec3<S>,
+        columns: &Vec3<MulRatio<S>>,
+        col: u32,
+    ) -> Option<Vec3<S>> {
+        self.direction(row_term, self.column_term_prepared(columns, col))
     }
 
     /// The ray direction of a sample from its row's and its column's
@@ -397,8 +404,10 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
             return None;
         }
         let w = S::saturating_pow2(S::WORK_EXP);
-        // |c| ≤ |d|, so c·W/|d| ≤ W (up to the root's rounding).
-        Some(d.map(|c| c.checked_mul_div(w, length).unwrap_or(S::ZERO)))
+        // |c| ≤ |d|, so c·W/|d| ≤ W (up to the root's rounding). Three
+        // quotients by one divisor: prepared once.
+        let length = Divisor::new(length);
+        Some(d.map(|c| length.checked_mul_div(c, w).unwrap_or(S::ZERO)))
     }
 
     /// The ray parameter `τ > 0` at which direction `u` (length `W`) first
@@ -679,7 +688,7 @@ mod tests {
                     "{} at column {col}",
                     S::FORMAT
                 );
-                let Some(u) = full.direction_in_row(term, col) else {
+                let Some(u) = full.direction_in_row(term, &columns, col) else {
                     continue;
                 };
                 for (sphere, kept) in full.spheres.iter().zip(&culled.spheres) {

@@ -38,7 +38,7 @@ use embedded_graphics_core::pixelcolor::Rgb888;
 use heapless::Vec;
 
 use super::per_pixel::{PerPixel, fit_shift};
-use crate::real::{Real, pow2_f64};
+use crate::real::{Divisor, MulRatio, Real, pow2_f64};
 use crate::scene::Scene;
 use crate::vector::Vec3;
 
@@ -89,10 +89,13 @@ struct LightFrame<S, const N: usize> {
 }
 
 /// The state a row's pixels share: its part of the ray direction
-/// ([`PerPixel::row_term`]), computed once per row or run.
+/// ([`PerPixel::row_term`]) and the column terms' ratios
+/// ([`PerPixel::column_ratios`]), computed once per row or run: a pixel
+/// then pays no wide division for its column term.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct RowRays<S> {
     term: Vec3<S>,
+    columns: Vec3<MulRatio<S>>,
 }
 
 /// A scene's lights, prepared: empty (and zero-sized for `L = 0`) for a
@@ -204,13 +207,19 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
 
     /// What the pixels of row `row` share.
     pub(super) fn row(&self, row: u32) -> RowRays<S> {
-        RowRays {
-            term: self
-                .eye
-                .first()
-                .map_or(Vec3::new(S::ZERO, S::ZERO, S::ZERO), |eye| {
-                    eye.row_term(row)
-                }),
+        match self.eye.first() {
+            Some(eye) => RowRays {
+                term: eye.row_term(row),
+                columns: eye.column_ratios(),
+            },
+            // No eye, no lights: `shade` returns before using these.
+            None => {
+                let zero = Vec3::new(S::ZERO, S::ZERO, S::ZERO);
+                RowRays {
+                    term: zero,
+                    columns: zero.map(|c| MulRatio::new(c, 1)),
+                }
+            }
         }
     }
 
@@ -221,8 +230,10 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     /// a sphere no light reaches this is `None` too, after a wasted hit.
     pub(super) fn shade(&self, rays: &RowRays<S>, col: u32, index: usize) -> Option<Rgb888> {
         let eye = self.eye.first()?;
-        let u = eye.direction_in_row(rays.term, col)?;
+        let u = eye.direction_in_row(rays.term, &rays.columns, col)?;
         let (m, radius) = eye.surface(index, u)?;
+        // One quotient by r a light: prepared once.
+        let radius = Divisor::new(radius);
         let w = S::saturating_pow2(S::WORK_EXP);
         let mut sum = [0u32; 3];
         let mut base = None;
@@ -234,7 +245,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             // the dot is at most r·W and the quotient by r, times W, at most
             // W². One division a light, where the unit normal W·m/r would
             // take three a pixel.
-            let Some(s_w2) = m.saturating_dot(term.toward).checked_mul_div(w, radius) else {
+            let Some(s_w2) = radius.checked_mul_div(m.saturating_dot(term.toward), w) else {
                 continue;
             };
             let s = s_w2.saturating_scale_down(S::WORK_EXP);

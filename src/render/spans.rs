@@ -15,11 +15,12 @@ use crate::span::{RowRanges, RowWalk, Spans};
 pub(super) struct SpanPixels<'a, C, Sh: Shader, const N: usize> {
     spans: &'a Spans<N>,
     shader: &'a Sh,
-    /// The sphere of the current lit run, its pixels still owed, and its
-    /// row's shared state.
+    /// The sphere of the current lit run, its pixels still owed, and the
+    /// shared state of the last row that had one (kept for the row's
+    /// later lit runs: a run can be a pixel or two).
     lit: usize,
     lit_left: u32,
-    lit_row: Option<Sh::Row>,
+    lit_row: Option<(u32, Sh::Row)>,
     /// The rows each sphere can cover, computed once per draw.
     ranges: RowRanges<N>,
     palette: Palette<C, N>,
@@ -103,7 +104,9 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N
             // A lit run: each pixel its own colour, from the run's start.
             self.lit = index;
             self.lit_left = length;
-            self.lit_row = Some(self.shader.row(row));
+            if !matches!(self.lit_row, Some((at, _)) if at == row) {
+                self.lit_row = Some((row, self.shader.row(row)));
+            }
             return Some(self.next_lit());
         }
         self.color = self.palette.color(visible);
@@ -121,7 +124,7 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N
         self.lit_left -= 1;
         let visible = Some(self.lit);
         match &self.lit_row {
-            Some(rays) => self.shader.color(&self.palette, rays, col, visible),
+            Some((_, rays)) => self.shader.color(&self.palette, rays, col, visible),
             None => self.palette.color(visible),
         }
     }
