@@ -117,8 +117,14 @@ fn main() -> Result<(), String> {
             "/// The format lit pixels are shaded in: [`Num`], or `f32` on a core with a\n\
              /// single-precision FPU where `auto` finds its colour bound under one level.\n\
              pub type Shade = {};\n\
-             /// The name of [`Shade`]'s format.\npub const SHADING_NAME: &str = \"{shading}\";\n",
-            rust_type(shading)?
+             /// The name of [`Shade`]'s format, or `none` for a baseline (its own\n\
+             /// arithmetic shades).\npub const SHADING_NAME: &str = \"{}\";\n",
+            rust_type(shading)?,
+            if baseline.is_some() {
+                "none".to_string()
+            } else {
+                shading.to_string()
+            }
         ),
     );
     w(

@@ -81,6 +81,10 @@ run_qemu() {
     ((status == 0)) || { cat "$3" >&2; fail "$2 on $1 exited $status"; }
 }
 field() { grep -o "\b$1=[^ ]*" "$2" | head -1 | cut -d= -f2; }
+# all_fixed LOG: whether the build renders and shades in fixed point, by
+# what it reports (`auto` resolves to its format at build time): then its
+# checksum must equal the host's.
+all_fixed() { is_fixed "$(field format "$1")" && is_fixed "$(field shading "$1")"; }
 
 echo "== fmt and clippy"
 cd "$FW"
@@ -352,7 +356,7 @@ for format in "${FORMATS[@]}"; do
             fail "$target $format: the frame-only build draws another frame"
         if [[ "$mcu_sum" == "$host_sum" ]]; then
             echo "match $target $format $mcu_sum"
-        elif is_fixed "$format"; then
+        elif all_fixed "$log"; then
             fail "$target $format: firmware $mcu_sum, host $host_sum"
         else
             echo "DIFFER $target $format: firmware $mcu_sum, host $host_sum (reported, not required)"
@@ -401,7 +405,7 @@ for build in "${LIT_FORMATS[@]}" "${LIT_BASELINES[@]}"; do
         mcu_sum="$(field checksum "$log")"
         if [[ "$mcu_sum" == "$host_sum" ]]; then
             echo "match $target lit $build $mcu_sum"
-        elif is_fixed "$build"; then
+        elif all_fixed "$log"; then
             fail "$target lit $build: firmware $mcu_sum, host $host_sum"
         else
             echo "DIFFER $target lit $build: firmware $mcu_sum, host $host_format $host_sum (reported, not required)"

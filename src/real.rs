@@ -2003,7 +2003,11 @@ mod tests {
                 numerators.extend([u, k, k.saturating_sub(1), (k + 1).min(limit - 1)]);
             }
             for u in numerators {
-                assert_eq!(reciprocal.quotient(u), Some((u / u64::from(d)) as u32), "{u}/{d}");
+                assert_eq!(
+                    reciprocal.quotient(u),
+                    Some((u / u64::from(d)) as u32),
+                    "{u}/{d}"
+                );
             }
             for u in [limit, limit + 1, u64::MAX] {
                 assert_eq!(reciprocal.quotient(u), None, "{u}/{d}");
@@ -2034,7 +2038,10 @@ mod tests {
                             a.checked_mul_div(b, den),
                             "{a:?}·{b:?}/{den:?}"
                         );
-                        assert_eq!(Divisor::new(den).checked_mul_div(a, b), a.checked_mul_div(b, den));
+                        assert_eq!(
+                            Divisor::new(den).checked_mul_div(a, b),
+                            a.checked_mul_div(b, den)
+                        );
                     }
                 }
             }};
@@ -2047,7 +2054,10 @@ mod tests {
         check!(I32F32, 64);
         // Floats divide as the method does.
         for (a, b, d) in [(1.5f32, 2.0, 3.0), (1.0, 1.0, 0.0), (-2.0, 3.0, 7.0)] {
-            assert_eq!(Divisor::new(d).checked_mul_div(a, b), a.checked_mul_div(b, d));
+            assert_eq!(
+                Divisor::new(d).checked_mul_div(a, b),
+                a.checked_mul_div(b, d)
+            );
         }
     }
 

@@ -77,6 +77,25 @@ pub struct FirmwareRun {
     pub stack: Option<u64>,
     /// Peak stack of the render alone (`render_stack=`), if reported.
     pub render_stack: Option<u64>,
+    /// The format the build renders in (`format=`), if reported.
+    pub format: Option<String>,
+    /// The format it shades lit pixels in (`shading=`), if reported: a
+    /// core's build can shade in another format than the host's render of
+    /// the same row (the Cortex-M4F's lit `auto`, in hard-float f32).
+    pub shading: Option<String>,
+}
+
+impl FirmwareRun {
+    /// How this build shades, where that is not in its own format:
+    /// `shaded in f32` (a baseline, `shading=none`, shades in its own).
+    pub fn shading_note(&self) -> Option<String> {
+        match (&self.format, &self.shading) {
+            (Some(format), Some(shading)) if format != shading && shading != "none" => {
+                Some(format!("shaded in {shading}"))
+            }
+            _ => None,
+        }
+    }
 }
 
 /// A firmware number, or why there is none.
@@ -492,6 +511,8 @@ fn parse(output: &str) -> Option<FirmwareRun> {
         per_pixel: instructions as f64 / pixels.max(1) as f64,
         stack: value("stack").and_then(|s| s.parse().ok()),
         render_stack: value("render_stack").and_then(|s| s.parse().ok()),
+        format: value("format").map(str::to_owned),
+        shading: value("shading").map(str::to_owned),
     })
 }
 
@@ -510,6 +531,16 @@ mod tests {
             (16384, 4_915_200, Some(612))
         );
         assert_eq!(run.per_pixel, 300.0);
+        assert_eq!(run.shading_note(), None);
+        let shaded = parse(&format!(
+            "{out}format=i11f21 shading=f32 machine=mps2-an386\n"
+        ))
+        .unwrap();
+        assert_eq!(shaded.shading_note().as_deref(), Some("shaded in f32"));
+        let same = parse(&format!("{out}format=i11f21 shading=i11f21\n")).unwrap();
+        assert_eq!(same.shading_note(), None);
+        let baseline = parse(&format!("{out}format=lit_f32 shading=none\n")).unwrap();
+        assert_eq!(baseline.shading_note(), None);
         // A counted frame-only run: the plugin's count wins.
         let counted = parse("checksum=0x1234abcd pixels=16384\ninsns=1638400\n").unwrap();
         assert_eq!(

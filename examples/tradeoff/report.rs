@@ -119,6 +119,17 @@ fn lit_cells(row: &Row) -> [String; 3] {
     ]
 }
 
+/// The number of footnote `text` in `notes`, added if new.
+fn footnote(notes: &mut Vec<String>, text: &str) -> usize {
+    match notes.iter().position(|n| n == text) {
+        Some(i) => i + 1,
+        None => {
+            notes.push(text.to_owned());
+            notes.len()
+        }
+    }
+}
+
 /// The table of one scene, with the n/a reasons as footnotes.
 pub fn markdown_table(report: &SceneReport) -> String {
     let mut out = String::new();
@@ -134,18 +145,24 @@ pub fn markdown_table(report: &SceneReport) -> String {
             .map(|m| match m {
                 Mcu::Ran(run) => {
                     let agrees = row.checksum.is_some_and(|c| c == run.checksum);
-                    format!("{}{}", short(run.per_pixel), if agrees { "" } else { " ≠" })
+                    // A build that shades otherwise than the row's name
+                    // says gets a footnote that says how.
+                    let note = run
+                        .shading_note()
+                        .map(|how| {
+                            format!(
+                                " [{}]",
+                                footnote(&mut reasons, &format!("this core's build: {how}"))
+                            )
+                        })
+                        .unwrap_or_default();
+                    format!(
+                        "{}{}{note}",
+                        short(run.per_pixel),
+                        if agrees { "" } else { " ≠" }
+                    )
                 }
-                Mcu::NotAvailable(reason) => {
-                    let n = match reasons.iter().position(|r| r == reason) {
-                        Some(i) => i + 1,
-                        None => {
-                            reasons.push(reason.clone());
-                            reasons.len()
-                        }
-                    };
-                    format!("n/a [{n}]")
-                }
+                Mcu::NotAvailable(reason) => format!("n/a [{}]", footnote(&mut reasons, reason)),
             })
             .collect();
         let stack: Vec<String> = row

@@ -207,9 +207,15 @@ fn verdict(ok: bool) -> &'static str {
 /// One target row of the MCU columns: `report`'s rows `t.build` and
 /// `t.baseline` on machine `m`, labelled `where_` (`Cortex-M0 instr/px`).
 fn mcu_row(where_: &str, report: Option<&SceneReport>, m: usize, t: &Target) -> String {
+    // The row's name, and how this core's build shades if that differs.
     let per_pixel = |name: &str| {
         let r = row(report?, name)?;
-        Some((r.name.clone(), r.mcu.get(m)?.run()?.per_pixel))
+        let run = r.mcu.get(m)?.run()?;
+        let label = match run.shading_note() {
+            Some(how) => format!("{}, {how}", r.name),
+            None => r.name.clone(),
+        };
+        Some((label, run.per_pixel))
     };
     match (per_pixel(t.build), per_pixel(t.baseline)) {
         (Some((name, x)), Some((_, base))) => format!(

@@ -7,7 +7,7 @@
 //! checksum=0xXXXXXXXX pixels=N
 //! instructions=N per_pixel=X.Y setup=N
 //! stack=N
-//! format=F machine=M scene=FILE silhouette_bound=X color_bound=X
+//! format=F shading=F machine=M scene=FILE silhouette_bound=X color_bound=X
 //! calibration_expected=N calibration_measured=N
 //! ```
 //!
