@@ -1382,11 +1382,10 @@ impl Reciprocal {
 }
 
 /// A divisor prepared for several [`Real::checked_mul_div`]s by it, equal
-/// to that method bit for bit: a fixed-point divisor whose raw magnitude
-/// fits 32 bits divides by its [`Reciprocal`] where the product and the
-/// quotient fit (every division of a render in the formats of at most 32
-/// bits), and anything else by the method itself. Only on cores without a
-/// 64-bit divide ([`Reciprocal::where_no_divide`]).
+/// to that method bit for bit: in a 32-bit fixed-point format it divides
+/// by its [`Reciprocal`] where the product and the quotient fit (every
+/// division of a render), and anything else by the method itself. Only on
+/// cores without a 64-bit divide ([`RECIPROCAL_DIVISION`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Divisor<S> {
     den: S,
@@ -1400,11 +1399,20 @@ impl<S: Real> Divisor<S> {
         Self::with_reciprocal(den, RECIPROCAL_DIVISION)
     }
 
+    /// Whether the format divides by reciprocals at all: 32-bit fixed
+    /// point. A 16-bit format's products and quotients fit 32 bits, whose
+    /// one division is cheaper than a reciprocal's 64/32 one; a 64-bit
+    /// format's raw values do not fit 32 bits. A constant, so that other
+    /// formats compile none of it, even where the optimizer outlines a
+    /// caller.
+    const FORMAT_USES_RECIPROCALS: bool = S::FORMAT.is_fixed() && S::FORMAT.bits() == 32;
+
     /// Prepares `den`, by its reciprocal if `reciprocal` (the tests take
-    /// that path on every core).
+    /// that path on every core) and the format uses them.
     #[inline]
     fn with_reciprocal(den: S, reciprocal: bool) -> Self {
-        let reciprocal = den.raw_bits().filter(|_| reciprocal).and_then(|raw| {
+        let wanted = reciprocal && Self::FORMAT_USES_RECIPROCALS;
+        let reciprocal = den.raw_bits().filter(|_| wanted).and_then(|raw| {
             let magnitude = u32::try_from(raw.unsigned_abs()).ok()?;
             core::num::NonZeroU32::new(magnitude).map(|d| (Reciprocal::new(d), raw < 0))
         });
@@ -1414,7 +1422,8 @@ impl<S: Real> Divisor<S> {
     /// `value · num / den`, as [`Real::checked_mul_div`] computes it.
     #[inline]
     pub(crate) fn checked_mul_div(&self, value: S, num: S) -> Option<S> {
-        if let Some((reciprocal, negative_den)) = self.reciprocal
+        if Self::FORMAT_USES_RECIPROCALS
+            && let Some((reciprocal, negative_den)) = self.reciprocal
             && let (Some(a), Some(b)) = (value.raw_bits(), num.raw_bits())
             && let (Ok(a), Ok(b)) = (i32::try_from(a), i32::try_from(b))
         {

@@ -581,15 +581,13 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
         let Some(index) = lit else {
             return Some(self.palette.color(visible));
         };
-        let rays = match self.row {
-            Some((at, rays)) if at == row => rays,
-            _ => {
-                let rays = self.shader.row(row);
-                self.row = Some((row, rays));
-                rays
-            }
+        // Borrowed, not copied: the row's state is a few dozen bytes (a
+        // memcpy call a lit pixel on a Cortex-M).
+        let rays = match &mut self.row {
+            Some((at, rays)) if *at == row => rays,
+            slot => &mut slot.insert((row, self.shader.row(row))).1,
         };
-        Some(self.shader.color(&self.palette, &rays, col, Some(index)))
+        Some(self.shader.color(&self.palette, rays, col, Some(index)))
     }
 }
 
