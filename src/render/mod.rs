@@ -59,15 +59,17 @@ trait Tracer<const N: usize> {
 /// The colour of a pixel whose visible sphere a light can reach: the one
 /// seam between the paths and the lights ([`shade`]).
 trait Shader {
-    /// What a row's pixels share (the row's part of the ray direction).
-    type Row: Copy;
+    /// What a row's pixels share (the row's part of the ray direction),
+    /// as a draw keeps it: empty at first.
+    type Row: Default;
 
     /// Whether a pixel showing sphere `index` can differ from its ambient
     /// colour. `false` for every sphere of an unlit scene, at no cost.
     fn lights_sphere(&self, index: usize) -> bool;
 
-    /// The state shared by the pixels of row `row`.
-    fn row(&self, row: u32) -> Self::Row;
+    /// Makes `cached` the state shared by the pixels of row `row`, unless
+    /// it is already.
+    fn row(&self, row: u32, cached: &mut Self::Row);
 
     /// The colour at column `col` of `row`, showing sphere `index`; `None`
     /// for its ambient colour.
@@ -93,15 +95,15 @@ trait Shader {
 }
 
 impl<S: Real, const N: usize, const L: usize> Shader for Lighting<S, N, L> {
-    type Row = shade::RowRays<S>;
+    type Row = shade::Row<S, L>;
 
     #[inline]
     fn lights_sphere(&self, index: usize) -> bool {
         Lighting::lights_sphere(self, index)
     }
 
-    fn row(&self, row: u32) -> Self::Row {
-        Lighting::row(self, row)
+    fn row(&self, row: u32, cached: &mut Self::Row) {
+        Lighting::row(self, row, cached);
     }
 
     fn shade(&self, row: &Self::Row, col: u32, index: usize) -> Option<Rgb888> {
@@ -404,7 +406,8 @@ impl<S: Real, const N: usize, const L: usize, H: Real> Renderer<S, N, L, H> {
     /// or its shaded colour where the scene is lit ([`Scene`]'s model).
     pub fn color(&self, row: u32, col: u32) -> Rgb888 {
         let visible = self.trace(row, col);
-        let rays = self.lighting.row(row);
+        let mut rays = Default::default();
+        self.lighting.row(row, &mut rays);
         self.lighting.color(&self.palette, &rays, col, visible)
     }
 

@@ -557,8 +557,8 @@ pub(super) struct PerPixelPixels<'a, S, C, Sh: Shader, const N: usize> {
     columns: Vec3<MulRatio<S>>,
     /// The current row's candidate spheres and part of the ray direction.
     candidates: Option<RowCandidates<S, N>>,
-    /// The current row's shared shading state, once a pixel needs it.
-    row: Option<(u32, Sh::Row)>,
+    /// The shared shading state of the latest row with a lit pixel.
+    row: Sh::Row,
 }
 
 impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
@@ -583,11 +583,11 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
         };
         // Borrowed, not copied: the row's state is a few dozen bytes (a
         // memcpy call a lit pixel on a Cortex-M).
-        let rays = match &mut self.row {
-            Some((at, rays)) if *at == row => rays,
-            slot => &mut slot.insert((row, self.shader.row(row))).1,
-        };
-        Some(self.shader.color(&self.palette, rays, col, Some(index)))
+        self.shader.row(row, &mut self.row);
+        Some(
+            self.shader
+                .color(&self.palette, &self.row, col, Some(index)),
+        )
     }
 }
 
@@ -610,7 +610,7 @@ impl<S: Real, const N: usize> Tracer<N> for PerPixel<S, N> {
             cursor: Cursor::new(area),
             columns: self.column_ratios(),
             candidates: None,
-            row: None,
+            row: Sh::Row::default(),
         }
     }
 

@@ -90,13 +90,21 @@ struct LightFrame<S, const N: usize> {
 
 /// The state a row's pixels share: its part of the ray direction
 /// ([`PerPixel::row_term`]) and the column terms' ratios
-/// ([`PerPixel::column_ratios`]), computed once per row or run: a pixel
-/// then pays no wide division for its column term.
+/// ([`PerPixel::column_ratios`]), computed once per row: a pixel then pays
+/// no wide division for its column term.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct RowRays<S> {
+    row: u32,
     term: Vec3<S>,
     columns: Vec3<MulRatio<S>>,
 }
+
+/// A draw's [`RowRays`] of its latest row with a lit pixel, kept for the
+/// row's later lit runs (a run can be a pixel or two): one in a capacity
+/// of `L` (as [`Lighting`]'s eye), so that a draw of a scene type without
+/// lights holds none (the ratios are 72 bytes in a 32-bit format, which
+/// an unlit draw's stack would carry).
+pub(super) type Row<S, const L: usize> = Vec<RowRays<S>, L>;
 
 /// A scene's lights, prepared: empty (and zero-sized for `L = 0`) for a
 /// scene that is not lit.
@@ -205,21 +213,27 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
                 .any(|frame| matches!(frame.terms.get(index), Some(Some(_))))
     }
 
-    /// What the pixels of row `row` share.
-    pub(super) fn row(&self, row: u32) -> RowRays<S> {
-        match self.eye.first() {
-            Some(eye) => RowRays {
+    /// Makes `cached` what the pixels of row `row` share, unless it is
+    /// already; it stays empty for a scene that is not lit.
+    #[inline]
+    pub(super) fn row(&self, row: u32, cached: &mut Row<S, L>) {
+        if cached.first().is_some_and(|rays| rays.row == row) {
+            return;
+        }
+        self.fill_row(row, cached);
+    }
+
+    /// [`Lighting::row`]'s new row, out of line: once per row.
+    #[inline(never)]
+    fn fill_row(&self, row: u32, cached: &mut Row<S, L>) {
+        cached.clear();
+        if let Some(eye) = self.eye.first() {
+            // Capacity L ≥ 1 where there is an eye: the push cannot fail.
+            let _ = cached.push(RowRays {
+                row,
                 term: eye.row_term(row),
                 columns: eye.column_ratios(),
-            },
-            // No eye, no lights: `shade` returns before using these.
-            None => {
-                let zero = Vec3::new(S::ZERO, S::ZERO, S::ZERO);
-                RowRays {
-                    term: zero,
-                    columns: zero.map(|c| MulRatio::new(c, 1)),
-                }
-            }
+            });
         }
     }
 
@@ -228,8 +242,9 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     /// light shadowed, behind the surface, or none can reach it). Callers
     /// ask [`Lighting::lights_sphere`] first ([`super::Shader::color`]): for
     /// a sphere no light reaches this is `None` too, after a wasted hit.
-    pub(super) fn shade(&self, rays: &RowRays<S>, col: u32, index: usize) -> Option<Rgb888> {
+    pub(super) fn shade(&self, rays: &Row<S, L>, col: u32, index: usize) -> Option<Rgb888> {
         let eye = self.eye.first()?;
+        let rays = rays.first()?;
         let u = eye.direction_in_row(rays.term, &rays.columns, col)?;
         let (m, radius) = eye.surface(index, u)?;
         // One quotient by r a light: prepared once.

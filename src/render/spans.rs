@@ -15,12 +15,11 @@ use crate::span::{RowRanges, RowWalk, Spans};
 pub(super) struct SpanPixels<'a, C, Sh: Shader, const N: usize> {
     spans: &'a Spans<N>,
     shader: &'a Sh,
-    /// The sphere of the current lit run, its pixels still owed, and the
-    /// shared state of the last row that had one (kept for the row's
-    /// later lit runs: a run can be a pixel or two).
+    /// The sphere of the current lit run, its pixels still owed, and its
+    /// row's shared state.
     lit: usize,
     lit_left: u32,
-    lit_row: Option<(u32, Sh::Row)>,
+    lit_row: Sh::Row,
     /// The rows each sphere can cover, computed once per draw.
     ranges: RowRanges<N>,
     palette: Palette<C, N>,
@@ -54,7 +53,7 @@ impl<const N: usize> Tracer<N> for Spans<N> {
             shader,
             lit: 0,
             lit_left: 0,
-            lit_row: None,
+            lit_row: Sh::Row::default(),
             // Started on the first row by `next_run`.
             walk: RowWalk::empty(),
             row_started: false,
@@ -104,9 +103,7 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N
             // A lit run: each pixel its own colour, from the run's start.
             self.lit = index;
             self.lit_left = length;
-            if !matches!(self.lit_row, Some((at, _)) if at == row) {
-                self.lit_row = Some((row, self.shader.row(row)));
-            }
+            self.shader.row(row, &mut self.lit_row);
             return Some(self.next_lit());
         }
         self.color = self.palette.color(visible);
@@ -123,10 +120,8 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N
         self.col += 1;
         self.lit_left -= 1;
         let visible = Some(self.lit);
-        match &self.lit_row {
-            Some((_, rays)) => self.shader.color(&self.palette, rays, col, visible),
-            None => self.palette.color(visible),
-        }
+        self.shader
+            .color(&self.palette, &self.lit_row, col, visible)
     }
 }
 
