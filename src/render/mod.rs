@@ -63,6 +63,10 @@ trait Shader {
     /// as a draw keeps it: empty at first.
     type Row: Default;
 
+    /// Whether any pixel can be shaded at all: `false` for a scene type
+    /// without lights, whose draws then compile no lit code.
+    const MAY_SHADE: bool;
+
     /// Whether a pixel showing sphere `index` can differ from its ambient
     /// colour. `false` for every sphere of an unlit scene, at no cost.
     fn lights_sphere(&self, index: usize) -> bool;
@@ -96,6 +100,8 @@ trait Shader {
 
 impl<S: Real, const N: usize, const L: usize> Shader for Lighting<S, N, L> {
     type Row = shade::Row<S, L>;
+
+    const MAY_SHADE: bool = L > 0;
 
     #[inline]
     fn lights_sphere(&self, index: usize) -> bool {

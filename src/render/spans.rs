@@ -80,7 +80,9 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N
     // and a copy) stays small where it is inlined.
     #[inline(never)]
     fn next_run(&mut self) -> Option<C> {
-        if self.lit_left > 0 {
+        // A scene type without lights has no lit run (`lit_left` stays 0),
+        // and then no call either: its run loop stays as it was.
+        if Sh::MAY_SHADE && self.lit_left > 0 {
             return Some(self.next_lit());
         }
         if self.col >= self.right {
@@ -114,7 +116,11 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N
 }
 
 impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N> {
-    /// The next pixel of a lit run (`lit_left > 0`).
+    /// The next pixel of a lit run (`lit_left > 0`). Out of line, with the
+    /// shading inlined into it: in `next_run`, or calling the shading out
+    /// of line, the lit bench cost the Cortex-M4F 1 % more instructions
+    /// (the Cortex-M0 1 % fewer).
+    #[inline(never)]
     fn next_lit(&mut self) -> C {
         let col = self.col;
         self.col += 1;
