@@ -354,7 +354,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
 
     /// [`PerPixel::column_term`]'s ratios with their wide division done,
     /// for a draw to share: [`MulRatio::saturating_at`] gives the same
-    /// terms bit for bit. Held by the draw (and a lit run's
+    /// terms bit for bit. Held by the draw (and by a lit row's
     /// [`super::shade::RowRays`]), not here, so that the setup's copies of
     /// this geometry stay small (a lit setup on a 16 KiB core).
     pub(super) fn column_ratios(&self) -> Vec3<MulRatio<S>> {
