@@ -21,8 +21,9 @@ ROOT="$(cd "$FW/.." && pwd)"
 OUT="$FW/target/ci"
 TARGETS=(thumbv6m-none-eabi thumbv7em-none-eabihf)
 read -r -a FORMATS <<<"${FORMATS:-f32 i8f8 i16f16 i12f20 i32f32 auto}"
-# Formats whose firmware checksum must equal the host's: fixed point is
-# deterministic integer arithmetic. f32 is reported, not required.
+# Whether a format name is fixed point: deterministic integer arithmetic,
+# so a build that renders and shades in it (all_fixed, below) must draw
+# the host's checksum. f32 is reported, not required.
 is_fixed() { [[ "$1" == i*f* ]]; }
 # The lit bench (issue 13): every format of the firmware but f64, each
 # fixed one required to draw the host's frame in that format (i8f8 draws

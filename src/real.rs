@@ -1389,7 +1389,8 @@ impl Reciprocal {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Divisor<S> {
     den: S,
-    reciprocal: Option<(Reciprocal, bool)>,
+    /// The reciprocal of `|den|`'s raw value (its sign is `den`'s).
+    reciprocal: Option<Reciprocal>,
 }
 
 impl<S: Real> Divisor<S> {
@@ -1414,7 +1415,7 @@ impl<S: Real> Divisor<S> {
         let wanted = reciprocal && Self::FORMAT_USES_RECIPROCALS;
         let reciprocal = den.raw_bits().filter(|_| wanted).and_then(|raw| {
             let magnitude = u32::try_from(raw.unsigned_abs()).ok()?;
-            core::num::NonZeroU32::new(magnitude).map(|d| (Reciprocal::new(d), raw < 0))
+            core::num::NonZeroU32::new(magnitude).map(Reciprocal::new)
         });
         Self { den, reciprocal }
     }
@@ -1423,7 +1424,7 @@ impl<S: Real> Divisor<S> {
     #[inline]
     pub(crate) fn checked_mul_div(&self, value: S, num: S) -> Option<S> {
         if Self::FORMAT_USES_RECIPROCALS
-            && let Some((reciprocal, negative_den)) = self.reciprocal
+            && let Some(reciprocal) = self.reciprocal
             && let (Some(a), Some(b)) = (value.raw_bits(), num.raw_bits())
             && let (Ok(a), Ok(b)) = (i32::try_from(a), i32::try_from(b))
         {
@@ -1431,7 +1432,11 @@ impl<S: Real> Divisor<S> {
             let product = crate::product::wide_mul_i32(a, b);
             if let Some(q) = reciprocal.quotient(product.unsigned_abs()) {
                 let q = i64::from(q);
-                let q = if (product < 0) != negative_den { -q } else { q };
+                let q = if (product < 0) != (self.den < S::ZERO) {
+                    -q
+                } else {
+                    q
+                };
                 return S::checked_from_raw_bits(q);
             }
         }
