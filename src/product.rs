@@ -13,15 +13,25 @@
 //!
 //! Stable Rust has no `cfg` for the Thumb-1 instruction set, so the core
 //! is recognized by what ARMv6-M also lacks: 32-bit atomic
-//! read-modify-write. Both forms are compiled on every target and tested
-//! against each other on the host.
+//! read-modify-write ([`ARMV6_M`]). Both forms are compiled on every
+//! target and tested against each other on the host.
 
-/// Whether this core multiplies from 16-bit halves (ARMv6-M).
-const FROM_HALVES: bool = cfg!(all(target_arch = "arm", not(target_has_atomic = "32")));
+/// Whether this is an ARMv6-M core (Cortex-M0, M0+, M1), recognized by its
+/// lack of 32-bit atomic read-modify-write, which every later M profile
+/// has. Such a core has neither a 32 × 32 → 64-bit multiply nor a divide
+/// instruction (nor have the older ARMv4T and ARMv5TE, which this also
+/// matches); ARMv8-M Baseline has both, and atomics. The one place that
+/// decides it: the products here and the divisions of [`crate::real`]
+/// ask this constant.
+pub(crate) const ARMV6_M: bool = cfg!(all(target_arch = "arm", not(target_has_atomic = "32")));
+
+/// Whether this core multiplies from 16-bit halves.
+const FROM_HALVES: bool = ARMV6_M;
 
 /// `$item` kept out of line where products are formed from halves (the
-/// same condition as [`FROM_HALVES`]), whose code is long to inline at
-/// every call, and left to the optimizer elsewhere.
+/// condition of [`ARMV6_M`], spelled out because an attribute cannot read
+/// a constant), whose code is long to inline at every call, and left to
+/// the optimizer elsewhere.
 macro_rules! outlined_where_products_are_long {
     ($item:item) => {
         #[cfg_attr(all(target_arch = "arm", not(target_has_atomic = "32")), inline(never))]

@@ -1134,13 +1134,32 @@ fn div_u128_by_u64(n: u128, d: u64) -> (u64, u64) {
 /// `u32`), by long division in 16-bit digits with two 32-bit divisions
 /// (Hacker's Delight, 2nd ed., figure 9–3, `divlu`). The divisor is
 /// normalized (its top bit set) so that each digit's estimate from the
-/// top 16 bits is at most two too large, which the loops correct.
+/// top 16 bits is at most two too large, which the loops correct. On a
+/// core without a divide instruction ([`DIVISION_BY_NEWTON`]) by the
+/// divisor's [`Reciprocal`] instead, which takes no division at all.
 fn div_u64_by_u32(n: u64, d: u32) -> (u32, u32) {
-    const B: u32 = 1 << 16;
     // One 32-bit division when the numerator fits too (16-bit formats).
     if let (Ok(n), Some(d)) = (u32::try_from(n), core::num::NonZeroU32::new(d)) {
         return (n / d, n % d);
     }
+    if DIVISION_BY_NEWTON && let Some(qr) = div_u64_by_reciprocal(n, d) {
+        return qr;
+    }
+    div_u64_by_u32_long(n, d)
+}
+
+/// [`div_u64_by_u32`] by `d`'s [`Reciprocal`]; `None` for `d = 0` or a
+/// quotient of `2^32` or more.
+fn div_u64_by_reciprocal(n: u64, d: u32) -> Option<(u32, u32)> {
+    let q = Reciprocal::new(core::num::NonZeroU32::new(d)?).quotient(n)?;
+    // q·d ≤ n, and n − q·d < d: both exact.
+    let rest = n - crate::product::mul_u32(q, d);
+    Some((q, rest as u32))
+}
+
+/// [`div_u64_by_u32`] by long division in 16-bit digits.
+fn div_u64_by_u32_long(n: u64, d: u32) -> (u32, u32) {
+    const B: u32 = 1 << 16;
     let shift = d.leading_zeros();
     let v = d << shift;
     // n < d·2^32 < 2^(64 − shift): the shift keeps every bit.
@@ -1343,11 +1362,11 @@ impl Reciprocal {
     pub(crate) fn new(d: core::num::NonZeroU32) -> Self {
         let shift = d.leading_zeros();
         let normalized = d.get() << shift;
-        // (2^64 − 1) − 2^32·normalized = (2^32 − 1 − normalized)·2^32 +
-        // (2^32 − 1), below normalized·2^32 as normalized ≥ 2^31: the
-        // quotient fits 32 bits, as div_u64_by_u32 needs.
-        let numerator = (u64::from(!normalized) << 32) | u64::from(u32::MAX);
-        let (inverse, _) = div_u64_by_u32(numerator, normalized);
+        let inverse = if DIVISION_BY_NEWTON {
+            newton_inverse(normalized)
+        } else {
+            divided_inverse(normalized)
+        };
         Self {
             normalized,
             shift,
@@ -1379,6 +1398,89 @@ impl Reciprocal {
         }
         Some(q1)
     }
+}
+
+/// Whether 64/32-bit divisions go by a [`Reciprocal`] found by Newton's
+/// method ([`newton_inverse`]): on a core without a divide instruction
+/// ([`crate::product::ARMV6_M`]), where each of [`div_u64_by_u32_long`]'s
+/// two 32-bit divisions is a library routine of about 190 instructions
+/// (its leading-zero counts are calls too) and Newton's method takes a
+/// table lookup and five 32 × 32 → 64-bit products, each four `muls`.
+const DIVISION_BY_NEWTON: bool = crate::product::ARMV6_M;
+
+/// `⌊(2^64 − 1)/d⌋ − 2^32` for a normalized `d ∈ [2^31, 2^32)` (below
+/// `2^32`), by one 64/32-bit long division.
+fn divided_inverse(d: u32) -> u32 {
+    // (2^64 − 1) − 2^32·d = (2^32 − 1 − d)·2^32 + (2^32 − 1), below d·2^32
+    // as d ≥ 2^31: the quotient fits 32 bits.
+    let numerator = (u64::from(!d) << 32) | u64::from(u32::MAX);
+    div_u64_by_u32_long(numerator, d).0
+}
+
+/// The start of [`newton_inverse`]: `v/2^16` at the middle of each 1/256
+/// of `[2^31, 2^32)`, `round(2^16·(512/(256 + i + ½) − 1))`, within about
+/// `2^−9` of every `v/2^32` in its interval (`v` is below `2^32`, so the
+/// largest entry, `i = 0`, is below `2^16`).
+const INVERSE_SEEDS: [u16; 256] = {
+    let mut seeds = [0u16; 256];
+    let mut i = 0;
+    while i < 256 {
+        // 2^16·(1024/m2 − 1) with m2 = 2·(256 + i) + 1, rounded.
+        let m2 = 2 * (256 + i as u64) + 1;
+        let numerator = (1u64 << 26) - (1u64 << 16) * m2;
+        // At most 2^16·511/513 < 2^16: the cast keeps it.
+        seeds[i] = ((2 * numerator + m2) / (2 * m2)) as u16;
+        i += 1;
+    }
+    seeds
+};
+
+/// [`divided_inverse`] without a division: Newton's iteration for
+/// `y = 2^64/d` (`v = y − 2^32`), `y′ = y + y·e/2^64` with the residual
+/// `e = 2^64 − d·y`, twice from [`INVERSE_SEEDS`], each step truncated;
+/// then the exact correction. Checked for every normalized `d` (the
+/// ignored test `newton_inverse_is_exact_for_every_divisor`): the two
+/// steps end 0 to 3 below `v`, `|e|` stays below `2^56`, and the first
+/// step falls below zero only for `d` within `2^12` of `2^32` (clamped
+/// to 0, the second then starts from `y = 2^32`).
+fn newton_inverse(d: u32) -> u32 {
+    use crate::product::mul_u32;
+    // 2^32 − d, in [1, 2^31].
+    let complement = u64::from(d.wrapping_neg());
+    let step = |v: u32| -> u32 {
+        // e = (2^32 − d)·2^32 − d·v, modulo 2^64: the true |e| < 2^56.
+        let e = (complement << 32).wrapping_sub(mul_u32(d, v)) as i64;
+        // y·e/2^64 = e/2^32 + v·e/2^64, from e's top 32 bits (|high| <
+        // 2^24): v·|high| < 2^56 fits.
+        let high = e >> 32;
+        let scaled = mul_u32(v, high.unsigned_abs() as u32) as i64;
+        let scaled = if high < 0 { -scaled } else { scaled };
+        let next = i64::from(v) + high + (scaled >> 32);
+        // Newton's step for a reciprocal lands at or below it, truncated
+        // too, so below 2^32; below zero only in the first step near
+        // d = 2^32, then clamped. A sign test, where a two-sided clamp was
+        // a tenth of this function on a Cortex-M0.
+        if next < 0 { 0 } else { next as u32 }
+    };
+    let seed = INVERSE_SEEDS[((d >> 23) & 0xff) as usize];
+    let mut v = step(step(u32::from(seed) << 16));
+    // The exact inverse is the v with 0 ≤ (2^64 − 1) − (2^32 + v)·d < d.
+    // The estimate is at most the inverse, so the rest is not negative
+    // (modulo 2^64: a larger estimate, which the check rules out, would
+    // wrap and fall to the long division below).
+    let numerator = (u64::from(!d) << 32) | u64::from(u32::MAX);
+    let mut rest = numerator.wrapping_sub(mul_u32(v, d));
+    for _ in 0..4 {
+        if rest < u64::from(d) {
+            return v;
+        }
+        let Some(next) = v.checked_add(1) else {
+            break;
+        };
+        v = next;
+        rest -= u64::from(d);
+    }
+    divided_inverse(d)
 }
 
 /// A divisor prepared for several [`Real::checked_mul_div`]s by it, equal
@@ -2025,6 +2127,60 @@ mod tests {
             }
             for u in [limit, limit + 1, u64::MAX] {
                 assert_eq!(reciprocal.quotient(u), None, "{u}/{d}");
+            }
+        }
+    }
+
+    /// Normalized divisors at the seeds' interval edges, at both ends of
+    /// the range, and at random.
+    fn normalized_divisors() -> std::vec::Vec<u32> {
+        let mut next = xorshift(0x5851_f42d_4c95_7f2d);
+        let mut divisors = std::vec![1 << 31, (1 << 31) + 1, u32::MAX, u32::MAX - 1];
+        for i in 0..256u32 {
+            let start = (256 + i) << 23;
+            divisors.extend([start, start + 1, start.wrapping_sub(1), start | 0x3f_ffff]);
+        }
+        // The first Newton step's clamp: within 2^12 of 2^32.
+        divisors.extend((0..4096u32).map(|k| u32::MAX - k));
+        divisors.extend((0..20_000).map(|_| next() as u32 | 1 << 31));
+        divisors.retain(|&d| d >= 1 << 31);
+        divisors
+    }
+
+    #[test]
+    fn newtons_inverse_is_the_divided_inverse() {
+        for d in normalized_divisors() {
+            assert_eq!(newton_inverse(d), divided_inverse(d), "d = {d:#x}");
+        }
+        assert_eq!(divided_inverse(1 << 31), u32::MAX);
+        assert_eq!(divided_inverse(u32::MAX), 1);
+    }
+
+    /// Every normalized divisor, 2^31 of them: about 10 s in release
+    /// (`cargo test --release --lib -- --ignored every_divisor`).
+    #[test]
+    #[ignore = "exhaustive: run in release"]
+    fn newton_inverse_is_exact_for_every_divisor() {
+        for d in (1u32 << 31)..=u32::MAX {
+            let exact = (u64::MAX / u64::from(d) - (1 << 32)) as u32;
+            assert_eq!(newton_inverse(d), exact, "d = {d:#x}");
+        }
+    }
+
+    #[test]
+    fn division_by_reciprocal_is_the_64_bit_division() {
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
+        for _ in 0..200_000 {
+            let (a, b) = (next(), next());
+            // Every divisor width and quotient width.
+            let d = (b >> (b % 32)) as u32;
+            let n = a >> (a % 64);
+            let expected = (d != 0 && n >> 32 < u64::from(d))
+                .then(|| ((n / u64::from(d)) as u32, (n % u64::from(d)) as u32));
+            assert_eq!(div_u64_by_reciprocal(n, d), expected, "{n} / {d}");
+            if let Some(qr) = expected {
+                assert_eq!(div_u64_by_u32(n, d), qr, "{n} / {d}");
+                assert_eq!(div_u64_by_u32_long(n, d), qr, "{n} / {d}");
             }
         }
     }
