@@ -870,8 +870,13 @@ fn floor_sqrt_by_karatsuba(x: u128) -> u64 {
 }
 
 /// `⌊√x⌋` of a `u64` by [`sqrt_rem_64`], normalized as
-/// [`floor_sqrt_by_karatsuba`] does; the bitwise root below `2^32`.
+/// [`floor_sqrt_by_karatsuba`] does; the bitwise root below `2^32`. On a
+/// core without a divide ([`ROOTS_BY_NEWTON`]) by [`newton_root`], of any
+/// `x`.
 fn floor_sqrt_u64(x: u64) -> u32 {
+    if ROOTS_BY_NEWTON && let Some(root) = floor_sqrt_u64_by_newton(x) {
+        return root;
+    }
     if let Ok(small) = u32::try_from(x) {
         return sqrt_rem_u32(small).0;
     }
@@ -881,6 +886,92 @@ fn floor_sqrt_u64(x: u64) -> u32 {
         Some((root, _)) => (root >> (shift / 2)) as u32,
         None => x.isqrt() as u32,
     }
+}
+
+/// Whether [`floor_sqrt_u64`] goes by [`newton_root`]: on a core without
+/// a divide ([`crate::product::ARMV6_M`]), where [`sqrt_rem_64`]'s bitwise
+/// half and its 32-bit division took about 450 instructions and Newton's
+/// method takes ten 32 × 32 → 64-bit products, each four `muls`.
+const ROOTS_BY_NEWTON: bool = crate::product::ARMV6_M;
+
+/// The start of [`newton_root`]: `g/2^16` for `g = 2^47/√a` at the middle
+/// of each 1/256 of `a ∈ [2^30, 2^32)`, `⌊√(2^40/(4j + 2))⌋` for
+/// `j = a >> 24 ∈ [64, 256)`, within about `2^−8` of every `g/2^32` in its
+/// interval (the largest, `j = 64`, is below `2^16`).
+const ROOT_SEEDS: [u16; 192] = {
+    let mut seeds = [0u16; 192];
+    let mut i = 0;
+    while i < 192 {
+        let j = (64 + i) as u64;
+        // 2^20/√(4j + 2) ≤ 2^20/√258 < 2^16: the cast keeps it.
+        seeds[i] = ((1u64 << 40) / (4 * j + 2)).isqrt() as u16;
+        i += 1;
+    }
+    seeds
+};
+
+/// [`floor_sqrt_u64`] by [`newton_root`] of `x` normalized; `None` for 0.
+fn floor_sqrt_u64_by_newton(x: u64) -> Option<u32> {
+    if x == 0 {
+        return None;
+    }
+    // An even shift keeps every bit: ⌊√x⌋ = ⌊⌊√(x·4^k)⌋/2^k⌋.
+    let shift = x.leading_zeros() & !1;
+    Some(newton_root(x << shift)? >> (shift / 2))
+}
+
+/// `⌊√y⌋` for a normalized `y ∈ [2^62, 2^64)`, without a division: with
+/// `a = ⌊y/2^32⌋`, two Newton steps `g′ = g·(3 − a·g²/2^94)/2` for
+/// `g ≈ 2^47/√a` from [`ROOT_SEEDS`] (each lands at or below it, and is
+/// truncated), the root `r₀ = a·g/2^31` and one Newton step for the root,
+/// `r₁ = r₀ + (y − r₀²)/(2r₀)` with `1/(2r₀) ≈ g/2^64`; then the exact
+/// correction. Checked for every `a`, with the low half 0, `2^32 − 1` and
+/// a third value (the ignored test `newton_root_is_exact_for_every_top_half`):
+/// `r₀` is within 5 of the root, `|y − r₀²| < 2^35.5`, and `r₁` within 1.
+/// `None` only if the correction does not settle (a `y` not normalized).
+fn newton_root(y: u64) -> Option<u32> {
+    use crate::product::mul_u32;
+    let a = (y >> 32) as u32;
+    let step = |g: u32| -> u32 {
+        // g² < 2^64, and a·⌊g²/2^32⌋ ≈ 2^62, below 3·2^62 from any seed.
+        let square = (mul_u32(g, g) >> 32) as u32;
+        let rest = (3u64 << 62).saturating_sub(mul_u32(a, square));
+        // g·(3·2^62 − a·g²/2^32)/2^63: below 2^32 up to the clamp, as a
+        // step lands at or below 2^47/√a ≤ 2^32.
+        (mul_u32(g, (rest >> 32) as u32) >> 31).min(u64::from(u32::MAX)) as u32
+    };
+    let seed = ROOT_SEEDS.get(usize::try_from((a >> 24).checked_sub(64)?).ok()?)?;
+    let g = step(step(u32::from(*seed) << 16));
+    // a·g < 2^64, and the root is below 2^32.
+    let r0 = (mul_u32(a, g) >> 31) as u32;
+    // y − r₀² modulo 2^64: its true magnitude is below 2^35.5, so it is
+    // read as an i64, and |e|/2^5 fits 32 bits.
+    let e = y.wrapping_sub(mul_u32(r0, r0)) as i64;
+    // Rounded: |δ| ≤ 6, below 2^32.
+    let delta = ((mul_u32((e.unsigned_abs() >> 5) as u32, g) + (1 << 58)) >> 59) as u32;
+    // Saturated: the root is in [2^31, 2^32), and the correction below
+    // walks to it from either end.
+    let mut root = if e < 0 {
+        r0.saturating_sub(delta)
+    } else {
+        r0.saturating_add(delta)
+    };
+    // The root is the r with r² ≤ y < (r + 1)²: a step or none.
+    let mut square = mul_u32(root, root);
+    for _ in 0..4 {
+        if square > y {
+            square -= 2 * u64::from(root) - 1;
+            root -= 1;
+        } else if let Some(next) = square.checked_add(2 * u64::from(root) + 1)
+            && next <= y
+        {
+            square = next;
+            root = root.checked_add(1)?;
+        } else {
+            return Some(root);
+        }
+    }
+    None
 }
 
 /// `(⌊√x⌋, x − ⌊√x⌋²)` of a `u32`, a result bit per step (Hacker's
@@ -2145,6 +2236,58 @@ mod tests {
         divisors.extend((0..20_000).map(|_| next() as u32 | 1 << 31));
         divisors.retain(|&d| d >= 1 << 31);
         divisors
+    }
+
+    #[test]
+    fn newtons_root_is_the_integer_root() {
+        let mut next = xorshift(0x6a09_e667_f3bc_c908);
+        let mut values = std::vec![
+            1u64,
+            2,
+            3,
+            4,
+            u64::MAX,
+            u64::MAX - 1,
+            1 << 62,
+            (1 << 62) - 1
+        ];
+        for k in 1..32u64 {
+            // Squares and their neighbours, at every magnitude.
+            let r = (1u64 << k) + k;
+            values.extend([r * r, r * r - 1, r * r + 1]);
+        }
+        for _ in 0..200_000 {
+            let seed = next();
+            values.push(seed >> (seed % 64));
+            let root = next() >> 32;
+            values.extend([root * root, (root * root).wrapping_sub(1)]);
+        }
+        for x in values {
+            let expected = (x != 0).then(|| x.isqrt() as u32);
+            assert_eq!(floor_sqrt_u64_by_newton(x), expected, "{x}");
+            assert_eq!(floor_sqrt_u64(x), x.isqrt() as u32, "{x}");
+        }
+        // Each seed's interval at both ends, and the top of the range.
+        for j in 64..256u64 {
+            for y in [j << 56, (j << 56) | ((1 << 56) - 1)] {
+                assert_eq!(newton_root(y), Some(y.isqrt() as u32), "{y}");
+            }
+        }
+        assert_eq!(newton_root(1 << 61), None);
+    }
+
+    /// Every top half `a` of a normalized `y`, with three low halves:
+    /// about 4 min in release (`cargo test --release --lib -- --ignored
+    /// every_top_half`).
+    #[test]
+    #[ignore = "exhaustive: run in release"]
+    fn newton_root_is_exact_for_every_top_half() {
+        for a in (1u64 << 30)..(1 << 32) {
+            for low in [0, u64::from(u32::MAX), (a * 2_654_435_761) & 0xffff_ffff] {
+                let y = (a << 32) | low;
+                assert_eq!(newton_root(y), Some(y.isqrt() as u32), "{y}");
+            }
+        }
     }
 
     #[test]
