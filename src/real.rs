@@ -574,6 +574,39 @@ macro_rules! impl_fixed {
                 Self::from_bits(saturate_raw(round_shr(diff, shift)))
             }
 
+            /// [`Real::saturating_scaled_diff`] from zero, bit for bit, in
+            /// the raw width: no wide shift, which a 32-bit format on a
+            /// Cortex-M0 made a library call (and its saturation a
+            /// leading-zero count, another).
+            #[inline]
+            fn saturating_scale_down(self, shift: i32) -> Self {
+                let raw = self.to_bits();
+                let bits = <$Raw>::BITS;
+                let magnitude = shift.unsigned_abs();
+                let scaled = if shift > 0 {
+                    if magnitude >= bits {
+                        // |raw| ≤ 2^(bits − 1) ≤ 2^(shift − 1): rounds to 0.
+                        0
+                    } else {
+                        // ⌊(raw + 2^(s−1))/2^s⌋ = ⌊(⌊raw/2^(s−1)⌋ + 1)/2⌋,
+                        // and ⌊(v + 1)/2⌋ = (v >> 1) + (v & 1) cannot
+                        // overflow.
+                        let halves = raw >> (magnitude - 1);
+                        (halves >> 1) + (halves & 1)
+                    }
+                } else if magnitude < bits && (raw << magnitude) >> magnitude == raw {
+                    // Every shifted-out bit a copy of the sign: exact.
+                    raw << magnitude
+                } else if raw > 0 {
+                    <$Raw>::MAX
+                } else if raw < 0 {
+                    <$Raw>::MIN
+                } else {
+                    0
+                };
+                Self::from_bits(scaled)
+            }
+
             fn clamped_sqrt(self) -> Self {
                 if self <= Self::ZERO {
                     Self::ZERO
@@ -870,15 +903,15 @@ fn floor_sqrt_by_karatsuba(x: u128) -> u64 {
 }
 
 /// `⌊√x⌋` of a `u64` by [`sqrt_rem_64`], normalized as
-/// [`floor_sqrt_by_karatsuba`] does; the bitwise root below `2^32`. On a
-/// core without a divide ([`ROOTS_BY_NEWTON`]) by [`newton_root`], of any
-/// `x`.
+/// [`floor_sqrt_by_karatsuba`] does, or on a core without a divide
+/// ([`ROOTS_BY_NEWTON`]) by [`newton_root`]; the bitwise root below
+/// `2^32`, which is the faster there (16-bit formats' roots).
 fn floor_sqrt_u64(x: u64) -> u32 {
-    if ROOTS_BY_NEWTON && let Some(root) = floor_sqrt_u64_by_newton(x) {
-        return root;
-    }
     if let Ok(small) = u32::try_from(x) {
         return sqrt_rem_u32(small).0;
+    }
+    if ROOTS_BY_NEWTON && let Some(root) = floor_sqrt_u64_by_newton(x) {
+        return root;
     }
     let shift = x.leading_zeros() & !1;
     match sqrt_rem_64(x << shift) {
@@ -2236,6 +2269,40 @@ mod tests {
         divisors.extend((0..20_000).map(|_| next() as u32 | 1 << 31));
         divisors.retain(|&d| d >= 1 << 31);
         divisors
+    }
+
+    #[test]
+    fn scaling_down_is_the_scaled_difference_from_zero() {
+        macro_rules! check {
+            ($T:ty, $bits:expr) => {{
+                let mut next = xorshift(0x243f_6a88_85a3_08d3 ^ $bits);
+                let mut raws = std::vec![0i64, 1, -1, 2, -2, 3, -3];
+                raws.extend([i64::MAX >> (64 - $bits), i64::MIN >> (64 - $bits)]);
+                raws.extend([
+                    (i64::MAX >> (64 - $bits)) - 1,
+                    (i64::MIN >> (64 - $bits)) + 1,
+                ]);
+                for _ in 0..400 {
+                    let seed = next();
+                    raws.push((seed as i64) >> (64 - $bits) >> (seed % $bits));
+                }
+                for raw in raws {
+                    let x = <$T>::checked_from_raw_bits(raw).unwrap();
+                    for shift in -70..=70 {
+                        assert_eq!(
+                            x.saturating_scale_down(shift),
+                            x.saturating_scaled_diff(<$T>::ZERO, shift),
+                            "{raw} >> {shift}"
+                        );
+                    }
+                }
+            }};
+        }
+        check!(I8F8, 16);
+        check!(I0F16, 16);
+        check!(I16F16, 32);
+        check!(I16F0, 16);
+        check!(I32F32, 64);
     }
 
     #[test]
