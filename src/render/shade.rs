@@ -406,7 +406,7 @@ fn blocker_mask<S: Real>(spheres: &[crate::Sphere<S>], index: usize, light: Vec3
     let axis = q.minus(light);
     let distance = axis.length();
     let every = |count: usize| (0..count.min(MASK_BITS)).fold(0u64, |m, j| m | 1 << j);
-    if !(distance > r) {
+    if distance.is_nan() || distance <= r {
         return every(spheres.len()) & !(1u64.checked_shl(index as u32).unwrap_or(0));
     }
     // The cone's axis, the sine and cosine of its half-angle, and its
