@@ -949,7 +949,7 @@ fn floor_sqrt_u64_by_newton(x: u64) -> Option<u32> {
         return None;
     }
     // An even shift keeps every bit: ⌊√x⌋ = ⌊⌊√(x·4^k)⌋/2^k⌋.
-    let shift = x.leading_zeros() & !1;
+    let shift = leading_zeros_u64(x) & !1;
     Some(newton_root(x << shift)? >> (shift / 2))
 }
 
@@ -1484,7 +1484,7 @@ pub(crate) struct Reciprocal {
 impl Reciprocal {
     /// The reciprocal of `d`.
     pub(crate) fn new(d: core::num::NonZeroU32) -> Self {
-        let shift = d.leading_zeros();
+        let shift = leading_zeros_u32(d.get());
         let normalized = d.get() << shift;
         let inverse = if DIVISION_BY_NEWTON {
             newton_inverse(normalized)
@@ -1531,6 +1531,44 @@ impl Reciprocal {
 /// (its leading-zero counts are calls too) and Newton's method takes a
 /// table lookup and five 32 × 32 → 64-bit products, each four `muls`.
 const DIVISION_BY_NEWTON: bool = crate::product::ARMV6_M;
+
+/// `x.leading_zeros()`, inline on a core without a count-leading-zeros
+/// instruction ([`crate::product::ARMV6_M`]), where the library's
+/// `__clzsi2` is a call of about 38 instructions: three halving steps and
+/// a table of the top four bits, about 14.
+#[inline]
+fn leading_zeros_u32(x: u32) -> u32 {
+    if crate::product::ARMV6_M {
+        leading_zeros_by_halving(x)
+    } else {
+        x.leading_zeros()
+    }
+}
+
+/// [`leading_zeros_u32`]'s steps, on every core (the tests').
+#[inline]
+fn leading_zeros_by_halving(x: u32) -> u32 {
+    /// Leading zeros of each 4-bit value (4 for zero).
+    const NIBBLE: [u8; 16] = [4, 3, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0];
+    let (mut x, mut zeros) = (x, 0);
+    for width in [16, 8, 4] {
+        if x >> (32 - width) == 0 {
+            zeros += width;
+            x <<= width;
+        }
+    }
+    // x >> 28 < 16: in the table. Zero counts 28 + 4 = 32.
+    zeros + u32::from(NIBBLE[(x >> 28) as usize])
+}
+
+/// [`leading_zeros_u32`] of a `u64`.
+#[inline]
+fn leading_zeros_u64(x: u64) -> u32 {
+    match (x >> 32) as u32 {
+        0 => 32 + leading_zeros_u32(x as u32),
+        high => leading_zeros_u32(high),
+    }
+}
 
 /// `⌊(2^64 − 1)/d⌋ − 2^32` for a normalized `d ∈ [2^31, 2^32)` (below
 /// `2^32`), by one 64/32-bit long division.
@@ -2303,6 +2341,23 @@ mod tests {
         check!(I16F16, 32);
         check!(I16F0, 16);
         check!(I32F32, 64);
+    }
+
+    #[test]
+    fn leading_zeros_are_counted() {
+        let mut next = xorshift(0xb7e1_5162_8aed_2a6b);
+        let mut values = std::vec![0u64, 1, u64::MAX, 1 << 32, (1 << 32) - 1];
+        values.extend((0..64).flat_map(|k| [1u64 << k, (1u64 << k) - 1, (1u64 << k) + 1]));
+        values.extend((0..10_000).map(|_| {
+            let seed = next();
+            seed >> (seed % 64)
+        }));
+        for x in values {
+            assert_eq!(leading_zeros_u64(x), x.leading_zeros(), "{x:#x}");
+            assert_eq!(leading_zeros_u32(x as u32), (x as u32).leading_zeros(), "{x:#x}");
+            let halving = leading_zeros_by_halving(x as u32);
+            assert_eq!(halving, (x as u32).leading_zeros(), "{x:#x}");
+        }
     }
 
     #[test]
