@@ -1505,8 +1505,12 @@ impl Reciprocal {
         if (u >> 32) >= u64::from(self.normalized >> self.shift) {
             return None;
         }
-        let u = u << self.shift;
-        let (u1, u0) = ((u >> 32) as u32, u as u32);
+        // u·2^shift in 32-bit words (shift < 32): a 64-bit shift by a
+        // variable amount is a library call on a Cortex-M0.
+        let (high, low) = ((u >> 32) as u32, u as u32);
+        let u1 = (high << self.shift) | low.checked_shr(32 - self.shift).unwrap_or(0);
+        let u0 = low << self.shift;
+        let u = (u64::from(u1) << 32) | u64::from(u0);
         // ⟨q1, q0⟩ = v·u1 + ⟨u1, u0⟩ (modulo 2^64, as the algorithm's
         // two-word sum; it does not wrap for u1 < d).
         let estimate = crate::product::mul_u32(self.inverse, u1).wrapping_add(u);
