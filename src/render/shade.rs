@@ -392,11 +392,15 @@ fn units(x: [f64; 3], y: [f64; 3]) -> [u32; 3] {
 /// `index` that faces it: those within their radius of the solid cone
 /// from the light to the circle where its rays touch the sphere. That
 /// part (`N·L > 0`) lies inside the cone and on the light's side of the
-/// circle's plane, and so does every segment from it to the light. The
-/// slack covers the rounding of this f64 test; a point just behind the
-/// circle that the format's rounding shades gets at most its cosine's
-/// error in light, which the colour bound holds. A light on or inside the
-/// sphere lights none of it (no [`LitTerm`]): every sphere, then.
+/// circle's plane, and so does every segment from it to the light. A
+/// sphere within its radius of that cone has its centre within the radius
+/// of each of three half-spaces that bound it (the distances to them are
+/// 1-Lipschitz): between the planes through the light and through the
+/// circle, and inside the cone's side. The test is those three, without a
+/// root; the slack covers its f64 rounding. A point just behind the circle
+/// that the format's rounding shades gets at most its cosine's error in
+/// light, which the colour bound holds. A light on or inside the sphere
+/// lights none of it (no [`LitTerm`]): every sphere, then.
 fn blocker_mask<S: Real>(spheres: &[crate::Sphere<S>], index: usize, light: Vec3<f64>) -> u64 {
     let Some(own) = spheres.get(index) else {
         return 0;
@@ -405,61 +409,35 @@ fn blocker_mask<S: Real>(spheres: &[crate::Sphere<S>], index: usize, light: Vec3
     let r = own.radius().to_f64();
     let axis = q.minus(light);
     let distance = axis.length();
-    let every = |count: usize| (0..count.min(MASK_BITS)).fold(0u64, |m, j| m | 1 << j);
     if distance.is_nan() || distance <= r {
-        return every(spheres.len()) & !(1u64.checked_shl(index as u32).unwrap_or(0));
+        let every = (0..spheres.len().min(MASK_BITS)).fold(0u64, |m, j| m | 1 << j);
+        return every & !(1u64.checked_shl(index as u32).unwrap_or(0));
     }
     // The cone's axis, the sine and cosine of its half-angle, and its
-    // height `h`: the circle's plane lies `d·cos²α` from the light, the
-    // circle's radius there is `h·tan α`.
+    // height: the circle's plane lies d·cos²α from the light.
     let toward = axis.scale(1.0 / distance);
     let sine = r / distance;
-    let cosine = libm::sqrt((1.0 - sine * sine).max(0.0));
-    let height = distance * cosine * cosine;
-    let rim = height * sine / cosine;
+    let cosine2 = (1.0 - sine * sine).max(0.0);
+    let height = distance * cosine2;
     let mut mask = 0u64;
     for (j, other) in spheres.iter().enumerate().take(MASK_BITS) {
         if j == index {
             continue;
         }
-        // The centre in the cone's half-plane: along the axis and off it.
+        // The centre along the axis (s) and its squared distance off it
+        // (ρ²).
         let offset = other.center().to_f64().minus(light);
         let along = offset.dot(toward);
-        let off = offset.minus(toward.scale(along)).length();
-        let point = (along, off);
-        // Distance to the cone's cross-section, the triangle (0, 0),
-        // (h, 0), (h, h·tan α): zero inside, else to its nearest side.
-        let inside = (0.0..=height).contains(&along) && off * height <= along * rim;
-        let distance_to_cone = if inside {
-            0.0
-        } else {
-            [
-                ((0.0, 0.0), (height, rim)),
-                ((height, 0.0), (height, rim)),
-                ((0.0, 0.0), (height, 0.0)),
-            ]
-            .iter()
-            .map(|&(a, b)| segment_distance(point, a, b))
-            .fold(f64::INFINITY, f64::min)
-        };
-        let reach = other.radius().to_f64();
-        let slack = 1e-9 * (reach + distance + offset.length() + r);
-        if distance_to_cone <= reach + slack {
+        let off2 = (offset.dot(offset) - along * along).max(0.0);
+        let size = offset.x.abs() + offset.y.abs() + offset.z.abs();
+        let reach = other.radius().to_f64() + 1e-9 * (other.radius().to_f64() + distance + size);
+        // Between the planes s = 0 and s = h, and ρ·cos α − s·sin α ≤ reach
+        // (inside the side, widened), each within `reach`.
+        let side = reach + along * sine;
+        let between = (-reach..=height + reach).contains(&along);
+        if between && side >= 0.0 && off2 * cosine2 <= side * side {
             mask |= 1 << j;
         }
     }
     mask
-}
-
-/// The distance from `p` to the segment from `a` to `b`, in a plane.
-fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
-    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-    let length2 = dx * dx + dy * dy;
-    let t = if length2 > 0.0 {
-        (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / length2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let (ex, ey) = (p.0 - a.0 - t * dx, p.1 - a.1 - t * dy);
-    libm::sqrt(ex * ex + ey * ey)
 }
