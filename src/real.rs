@@ -924,7 +924,8 @@ fn floor_sqrt_u64(x: u64) -> u32 {
 /// Whether [`floor_sqrt_u64`] goes by [`newton_root`]: on a core without
 /// a divide ([`crate::product::ARMV6_M`]), where [`sqrt_rem_64`]'s bitwise
 /// half and its 32-bit division took about 450 instructions and Newton's
-/// method takes ten 32 × 32 → 64-bit products, each four `muls`.
+/// method takes about 250: three single `muls` and seven 32 × 32 → 64-bit
+/// products of four each.
 const ROOTS_BY_NEWTON: bool = crate::product::ARMV6_M;
 
 /// The start of [`newton_root`]: `g/2^16` for `g = 2^47/√a` at the middle
@@ -954,34 +955,41 @@ fn floor_sqrt_u64_by_newton(x: u64) -> Option<u32> {
 }
 
 /// `⌊√y⌋` for a normalized `y ∈ [2^62, 2^64)`, without a division: with
-/// `a = ⌊y/2^32⌋`, two Newton steps `g′ = g·(3 − a·g²/2^94)/2` for
-/// `g ≈ 2^47/√a` from [`ROOT_SEEDS`] (each lands at or below it, and is
-/// truncated), the root `r₀ = a·g/2^31` and one Newton step for the root,
+/// `a = ⌊y/2^32⌋`, Newton's step `g′ = g·(3 − a·g²/2^94)/2` for
+/// `g ≈ 2^47/√a` from [`ROOT_SEEDS`], once in 16-bit halves (`a`'s top
+/// half and `g/2^16`: single 32-bit products) and once at full width
+/// (each step lands at or below the root's reciprocal, and is truncated),
+/// the root `r₀ = a·g/2^31` and one Newton step for the root,
 /// `r₁ = r₀ + (y − r₀²)/(2r₀)` with `1/(2r₀) ≈ g/2^64`; then the exact
-/// correction. Checked for every `a`, with the low half 0, `2^32 − 1` and
-/// a third value (the ignored test `newton_root_is_exact_for_every_top_half`):
-/// `r₀` is within 5 of the root, `|y − r₀²| < 2^35.5`, and `r₁` within 1.
-/// `None` only if the correction does not settle (a `y` not normalized).
+/// correction. Checked for every `a`, with five low halves (the ignored
+/// test `newton_root_is_exact_for_every_top_half` takes three): the first
+/// step stays below `2^16`, `r₀` is within 24 of the root,
+/// `|y − r₀²| < 2^37.7`, and `r₁` within 1. `None` only if the correction
+/// does not settle (a `y` not normalized).
 fn newton_root(y: u64) -> Option<u32> {
     use crate::product::mul_u32;
     let a = (y >> 32) as u32;
-    let step = |g: u32| -> u32 {
-        // g² < 2^64, and a·⌊g²/2^32⌋ ≈ 2^62, below 3·2^62 from any seed.
-        let square = (mul_u32(g, g) >> 32) as u32;
-        let rest = (3u64 << 62).saturating_sub(mul_u32(a, square));
-        // g·(3·2^62 − a·g²/2^32)/2^63: below 2^32 up to the clamp, as a
-        // step lands at or below 2^47/√a ≤ 2^32.
-        (mul_u32(g, (rest >> 32) as u32) >> 31).min(u64::from(u32::MAX)) as u32
-    };
     let seed = ROOT_SEEDS.get(usize::try_from((a >> 24).checked_sub(64)?).ok()?)?;
-    let g = step(step(u32::from(*seed) << 16));
+    // In 16-bit units: h = g/2^16 ≈ 2^23/√(a/2^16), below 2^16, so
+    // h² < 2^32, (a/2^16)·(h²/2^16) ≈ 2^30 and h·(3·2^30 − that)/2^16 <
+    // 3·2^30: each a 32-bit product.
+    let (top, h) = (a >> 16, u32::from(*seed));
+    let rest = (3u32 << 30).saturating_sub(top * ((h * h) >> 16));
+    let h = (h * (rest >> 16)) >> 15;
+    // At full width: g² < 2^64, and a·⌊g²/2^32⌋ ≈ 2^62, below 3·2^62.
+    let g = h << 16;
+    let square = (mul_u32(g, g) >> 32) as u32;
+    let rest = (3u64 << 62).saturating_sub(mul_u32(a, square));
+    // g·(3·2^62 − a·g²/2^32)/2^63: below 2^32 up to the clamp, as a step
+    // lands at or below 2^47/√a ≤ 2^32.
+    let g = (mul_u32(g, (rest >> 32) as u32) >> 31).min(u64::from(u32::MAX)) as u32;
     // a·g < 2^64, and the root is below 2^32.
     let r0 = (mul_u32(a, g) >> 31) as u32;
-    // y − r₀² modulo 2^64: its true magnitude is below 2^35.5, so it is
-    // read as an i64, and |e|/2^5 fits 32 bits.
+    // y − r₀² modulo 2^64: its true magnitude is below 2^37.7, so it is
+    // read as an i64, and |e|/2^8 fits 32 bits.
     let e = y.wrapping_sub(mul_u32(r0, r0)) as i64;
-    // Rounded: |δ| ≤ 6, below 2^32.
-    let delta = ((mul_u32((e.unsigned_abs() >> 5) as u32, g) + (1 << 58)) >> 59) as u32;
+    // Rounded: |δ| ≤ 25, below 2^32.
+    let delta = ((mul_u32((e.unsigned_abs() >> 8) as u32, g) + (1 << 55)) >> 56) as u32;
     // Saturated: the root is in [2^31, 2^32), and the correction below
     // walks to it from either end.
     let mut root = if e < 0 {
@@ -2358,7 +2366,11 @@ mod tests {
         }));
         for x in values {
             assert_eq!(leading_zeros_u64(x), x.leading_zeros(), "{x:#x}");
-            assert_eq!(leading_zeros_u32(x as u32), (x as u32).leading_zeros(), "{x:#x}");
+            assert_eq!(
+                leading_zeros_u32(x as u32),
+                (x as u32).leading_zeros(),
+                "{x:#x}"
+            );
             let halving = leading_zeros_by_halving(x as u32);
             assert_eq!(halving, (x as u32).leading_zeros(), "{x:#x}");
         }
