@@ -2415,7 +2415,7 @@ mod tests {
     }
 
     /// Every top half `a` of a normalized `y`, with three low halves:
-    /// about 4 min in release (`cargo test --release --lib -- --ignored
+    /// about 5 min in release (`cargo test --release --lib -- --ignored
     /// every_top_half`).
     #[test]
     #[ignore = "exhaustive: run in release"]
