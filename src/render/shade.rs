@@ -74,7 +74,8 @@ struct LitTerm<S> {
     gain: [u32; 3],
     /// `round(255·256·Ia·ρa)` per channel: the ambient base.
     base: [u32; 3],
-    /// Bit `j`: sphere `j` can block this light somewhere on this sphere.
+    /// Bit `j`: sphere `j` can block this light somewhere on the part of
+    /// this sphere that faces it ([`blocker_mask`]).
     blockers: u64,
     /// The sphere's scale exponent minus the light frame's.
     shift: i32,
@@ -440,4 +441,74 @@ fn blocker_mask<S: Real>(spheres: &[crate::Sphere<S>], index: usize, light: Vec3
         }
     }
     mask
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Sphere;
+
+    /// Whether the segment from `p` to `light` meets the ball (`c`, `r`)
+    /// at some `0 < t < 1`, plainly in f64.
+    fn segment_meets(p: Vec3<f64>, light: Vec3<f64>, c: Vec3<f64>, r: f64) -> bool {
+        let d = light.minus(p);
+        let f = p.minus(c);
+        let (a, b, k) = (d.dot(d), f.dot(d), f.dot(f) - r * r);
+        let disc = b * b - a * k;
+        if disc < 0.0 {
+            return false;
+        }
+        let root = libm::sqrt(disc);
+        let (t0, t1) = ((-b - root) / a, (-b + root) / a);
+        (t0 > 0.0 && t0 < 1.0) || (t1 > 0.0 && t1 < 1.0) || (t0 <= 0.0 && t1 >= 1.0)
+    }
+
+    /// Every sphere that shadows a point of another's lit side, at random,
+    /// is in that sphere's mask: the mask may keep more, never less.
+    #[test]
+    fn a_blocker_mask_holds_every_sphere_that_blocks() {
+        let mut seed = 0x853c_49e6_748f_ea9bu64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut blocked = 0;
+        for _ in 0..300 {
+            let mut spheres = std::vec::Vec::new();
+            for _ in 0..6 {
+                let c = Vec3::new(4.0 * next() - 2.0, 4.0 * next() - 2.0, 4.0 * next() + 2.0);
+                spheres.push(Sphere::new(c, 0.2 + 0.8 * next(), [0.5; 3]).unwrap());
+            }
+            let light = Vec3::new(
+                10.0 * next() - 5.0,
+                10.0 * next() - 5.0,
+                10.0 * next() - 3.0,
+            );
+            for (i, own) in spheres.iter().enumerate() {
+                let (q, r) = (own.center(), own.radius());
+                if light.minus(q).length() <= r {
+                    continue;
+                }
+                let mask = blocker_mask(&spheres, i, light);
+                for _ in 0..200 {
+                    // A point of the sphere that faces the light.
+                    let n = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5);
+                    let n = n.scale(1.0 / n.length());
+                    let p = q.plus(n.scale(r));
+                    if n.dot(light.minus(p)) <= 0.0 {
+                        continue;
+                    }
+                    for (j, other) in spheres.iter().enumerate() {
+                        if j != i && segment_meets(p, light, other.center(), other.radius()) {
+                            blocked += 1;
+                            assert!(mask & (1 << j) != 0, "sphere {j} shadows {i}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(blocked > 1000, "{blocked}");
+    }
 }
