@@ -1582,13 +1582,17 @@ fn leading_zeros_u64(x: u64) -> u32 {
     }
 }
 
+/// `(2^64 − 1) − 2^32·d = (2^32 − 1 − d)·2^32 + (2^32 − 1)` for a
+/// normalized `d`: the inverse `⌊(2^64 − 1)/d⌋ − 2^32` is this over `d`,
+/// below `2^32` as the numerator is below `d·2^32` (`d ≥ 2^31`).
+fn inverse_numerator(d: u32) -> u64 {
+    (u64::from(!d) << 32) | u64::from(u32::MAX)
+}
+
 /// `⌊(2^64 − 1)/d⌋ − 2^32` for a normalized `d ∈ [2^31, 2^32)` (below
 /// `2^32`), by one 64/32-bit long division.
 fn divided_inverse(d: u32) -> u32 {
-    // (2^64 − 1) − 2^32·d = (2^32 − 1 − d)·2^32 + (2^32 − 1), below d·2^32
-    // as d ≥ 2^31: the quotient fits 32 bits.
-    let numerator = (u64::from(!d) << 32) | u64::from(u32::MAX);
-    div_u64_by_u32_long(numerator, d).0
+    div_u64_by_u32_long(inverse_numerator(d), d).0
 }
 
 /// The start of [`newton_inverse`]: `v/2^16` at the middle of each 1/256
@@ -1642,8 +1646,7 @@ fn newton_inverse(d: u32) -> u32 {
     // The estimate is at most the inverse, so the rest is not negative
     // (modulo 2^64: a larger estimate, which the check rules out, would
     // wrap and fall to the long division below).
-    let numerator = (u64::from(!d) << 32) | u64::from(u32::MAX);
-    let mut rest = numerator.wrapping_sub(mul_u32(v, d));
+    let mut rest = inverse_numerator(d).wrapping_sub(mul_u32(v, d));
     for _ in 0..4 {
         if rest < u64::from(d) {
             return v;
