@@ -1171,8 +1171,9 @@ impl DivRem for i64 {
         // A 32-bit core has no 64-bit divide: the library routine's loop
         // costs about 100 instructions on a Cortex-M4F. Every division of
         // the render has a divisor and a quotient that fit 32 bits, which
-        // two 32-bit divisions settle ([`div_u64_by_u32`]); a 64-bit core
-        // divides directly.
+        // two 32-bit divisions settle ([`div_u64_by_u32`]; without a
+        // divide, the divisor's reciprocal); a 64-bit core divides
+        // directly.
         if cfg!(not(target_pointer_width = "64"))
             && let Some(qr) = div_rem_narrow_64(self, den)
         {
@@ -1476,10 +1477,11 @@ const RECIPROCAL_DIVISION: bool = cfg!(not(target_pointer_width = "64"));
 /// quotient below `2^32`: Möller and Granlund's division by an invariant
 /// integer (*Improved division by invariant integers*, IEEE Trans.
 /// Computers 60(2), 2011, algorithm 4), with `d` normalized (top bit set)
-/// and its reciprocal `v = ⌊(2^64 − 1)/d⌋ − 2^32` found once by a 64/32
-/// division. A quotient then takes one 32 × 32 → 64-bit product and two
-/// corrections: exact, and on a core without a divide instruction a
-/// fraction of [`div_u64_by_u32`]'s two software divisions.
+/// and its reciprocal `v = ⌊(2^64 − 1)/d⌋ − 2^32` found once, by a 64/32
+/// division or, on a core without a divide instruction, by Newton's
+/// method ([`newton_inverse`]). A quotient then takes one 32 × 32 → 64-bit
+/// product and two corrections: exact, and there a fraction of long
+/// division's two software divisions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Reciprocal {
     /// `d·2^shift`, in `[2^31, 2^32)`.
