@@ -57,7 +57,7 @@ trait Tracer<const N: usize> {
 }
 
 /// The colour of a pixel whose visible sphere a light can reach: the one
-/// seam between the paths and the lights ([`shade`]).
+/// seam between the paths and the lights ([`mod@shade`]).
 trait Shader {
     /// What a row's pixels share (the row's part of the ray direction),
     /// as a draw keeps it: empty at first.

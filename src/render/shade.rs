@@ -32,7 +32,7 @@
 //! - **Colour.** Each light adds `⌊K·⌊2^16·cos⌋/2^16⌋` to the channel, with
 //!   `K = round(255·256·Ip·ρd)`, on top of `round(255·256·Ia·ρa)`: an
 //!   integer sum in 1/256 of a level, clamped to 255 levels and rounded.
-//!   The colour error bound is [`crate::Analysis::color_error`].
+//!   The colour error bound is [`crate::Analysis::color_bound`].
 
 use embedded_graphics_core::pixelcolor::Rgb888;
 use heapless::Vec;
