@@ -2442,7 +2442,7 @@ mod tests {
         assert_eq!(divided_inverse(u32::MAX), 1);
     }
 
-    /// Every normalized divisor, 2^31 of them: about 10 s in release
+    /// Every normalized divisor, 2^31 of them: about 20 s in release
     /// (`cargo test --release --lib -- --ignored every_divisor`).
     #[test]
     #[ignore = "exhaustive: run in release"]
