@@ -1751,12 +1751,13 @@ fn scaled_lt_raw<R: RawInt>(a: R, ea: i32, b: R, eb: i32) -> bool {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use fixed::types::{I0F16, I8F8, I16F0, I16F16, I32F32};
 
-    /// Marsaglia's xorshift64 from `seed`: the tests' reproducible inputs.
-    fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
+    /// Marsaglia's xorshift64 from `seed`: the tests' reproducible inputs
+    /// (the shading's tests' too).
+    pub(crate) fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
         move || {
             seed ^= seed << 13;
             seed ^= seed >> 7;

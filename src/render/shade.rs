@@ -467,13 +467,9 @@ mod tests {
     /// is in that sphere's mask: the mask may keep more, never less.
     #[test]
     fn a_blocker_mask_holds_every_sphere_that_blocks() {
-        let mut seed = 0x853c_49e6_748f_ea9bu64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut bits = crate::real::tests::xorshift(0x853c_49e6_748f_ea9b);
+        // Uniform in [0, 1), from the top 53 bits.
+        let mut next = move || (bits() >> 11) as f64 / (1u64 << 53) as f64;
         let mut blocked = 0;
         for _ in 0..300 {
             let mut spheres = std::vec::Vec::new();
