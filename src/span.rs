@@ -755,9 +755,20 @@ impl<const N: usize> Spans<N> {
     }
 
     /// Every sphere's [`Spans::row_range`].
+    #[cfg(test)]
     pub(crate) fn row_ranges(&self) -> RowRanges<N> {
-        let mut spheres = Vec::new();
-        let mut by_first = Vec::new();
+        let mut ranges = RowRanges::EMPTY;
+        self.fill_row_ranges(&mut ranges);
+        ranges
+    }
+
+    /// Makes `ranges` every sphere's [`Spans::row_range`], in place: the
+    /// draw's own field, since a value returned was copied twice on the
+    /// draw's stack (272 B each for eight spheres on a Cortex-M0).
+    pub(crate) fn fill_row_ranges(&self, ranges: &mut RowRanges<N>) {
+        let RowRanges { spheres, by_first } = ranges;
+        spheres.clear();
+        by_first.clear();
         for (index, s) in self.spheres.iter().enumerate() {
             let terms = self.sphere_terms(s);
             let (first, last) = self.row_range(s, terms);
@@ -774,7 +785,7 @@ impl<const N: usize> Spans<N> {
         }
         // Rows below 2^16, keyed.
         let mut keys: Vec<i64, N> = Vec::new();
-        for &index in &by_first {
+        for &index in by_first.iter() {
             let first = spheres.get(usize::from(index)).map_or(0, |r| r.first);
             // One entry per sphere: the push cannot fail.
             let _ = keys.push(keyed(i64::from(first), index));
@@ -783,7 +794,6 @@ impl<const N: usize> Spans<N> {
         for (slot, &key) in by_first.iter_mut().zip(&keys) {
             *slot = index_of(key);
         }
-        RowRanges { spheres, by_first }
     }
 
     /// The columns `lo..=hi` that sphere `index` covers in `row`, exactly.
@@ -1280,6 +1290,12 @@ struct SphereTerms {
 }
 
 impl<const N: usize> RowRanges<N> {
+    /// No spheres: what [`Spans::fill_row_ranges`] fills.
+    pub(crate) const EMPTY: Self = Self {
+        spheres: Vec::new(),
+        by_first: Vec::new(),
+    };
+
     /// Sphere `index`'s rows and terms.
     fn get(&self, index: u16) -> Option<&SphereRows> {
         self.spheres.get(usize::from(index))

@@ -140,8 +140,12 @@ fn main() -> ! {
 fn frame() -> Result<(u32, u32), Failure> {
     #[cfg(not(baseline))]
     {
-        let renderer = prepare_bench()?;
-        draw(&renderer)
+        let prepared = prepare_bench()?;
+        draw(
+            prepared
+                .as_ref()
+                .map_err(|&refusal| Failure::from(refusal))?,
+        )
     }
     #[cfg(baseline)]
     {
@@ -205,7 +209,8 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
     let setup_stack = painted.peak();
     // Borrowed, not moved: a move would copy the renderer on the stack.
     let renderer = match &prepared {
-        Some(Ok(renderer)) => renderer,
+        Some(Ok(Ok(renderer))) => renderer,
+        Some(Ok(Err(refusal))) => return Err(Failure::from(*refusal)),
         Some(Err(failure)) => return Err(*failure),
         None => return Err(Failure::NoSetup),
     };
@@ -244,19 +249,19 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
 /// add up, and each returns the renderer's `Result` type as it is, so that
 /// the renderer is written once, in the caller's place.
 #[inline(never)]
-fn prepare_bench() -> Result<Renderer<Num, CAPACITY, LIGHTS, Shade>, Failure> {
+fn prepare_bench() -> Result<Prepared, Failure> {
     let scene = validate(&BENCH)?;
-    prepare_renderer(&scene)
+    Ok(prepare_renderer(&scene))
 }
 
 /// A changing scene's setup (the animated bench's steps): validation,
 /// analysis and preparation, all at run time.
 #[cfg(feature = "animated")]
 #[inline(never)]
-fn prepare(data: &SceneData) -> Result<Renderer<Num, CAPACITY, LIGHTS, Shade>, Failure> {
+fn prepare(data: &SceneData) -> Result<Prepared, Failure> {
     let scene = validate(data)?;
     analyse(&scene)?;
-    prepare_renderer(&scene)
+    Ok(prepare_renderer(&scene))
 }
 
 /// The bench scene in the render's format, validated (with room for the
@@ -278,25 +283,50 @@ fn analyse(scene: &Scene<Num, CAPACITY, LIGHTS>) -> Result<(), Failure> {
     }
 }
 
+/// Why this build's constructor ([`prepare_renderer`]) can refuse the
+/// scene: the span path's reason, the shading format's conversion error,
+/// or both, as the library returns them.
+#[cfg(all(not(feature = "per-pixel"), shaded))]
+type Refusal = ShadedRefusal;
+#[cfg(all(not(feature = "per-pixel"), not(shaded)))]
+type Refusal = SpanRefusal;
+#[cfg(feature = "per-pixel")]
+type Refusal = SceneError;
+
+/// A prepared renderer, or the constructor's refusal, in the library's own
+/// result type: converted into another (`map_err`), the renderer was
+/// copied on the setup's stack (2.3 KB for the lit bench on a Cortex-M0).
+/// Only a refusal is converted, by [`Failure::from`].
+type Prepared = Result<Renderer<Num, CAPACITY, LIGHTS, Shade>, Refusal>;
+
+impl From<Refusal> for Failure {
+    fn from(refusal: Refusal) -> Self {
+        #[cfg(all(not(feature = "per-pixel"), shaded))]
+        return match refusal {
+            ShadedRefusal::Spans(reason) => Failure::NotOnSpans(reason),
+            ShadedRefusal::Shading(error) => Failure::Scene(error),
+        };
+        #[cfg(all(not(feature = "per-pixel"), not(shaded)))]
+        return Failure::NotOnSpans(refusal);
+        #[cfg(feature = "per-pixel")]
+        return Failure::Scene(refusal);
+    }
+}
+
 /// The eye-relative, rescaled scene, on the span path (a build without
 /// the feature `per-pixel` links no other) or on the path the library
 /// picks.
 #[inline(never)]
-fn prepare_renderer(
-    scene: &Scene<Num, CAPACITY, LIGHTS>,
-) -> Result<Renderer<Num, CAPACITY, LIGHTS, Shade>, Failure> {
+fn prepare_renderer(scene: &Scene<Num, CAPACITY, LIGHTS>) -> Prepared {
     // Shaded in another format (`cfg(shaded)`, build.rs), the lights are
     // prepared from a converted copy of the scene; in `Num` itself, from
     // the scene.
     #[cfg(all(not(feature = "per-pixel"), shaded))]
-    return Renderer::try_spans_shaded(scene).map_err(|refusal| match refusal {
-        ShadedRefusal::Spans(reason) => Failure::NotOnSpans(reason),
-        ShadedRefusal::Shading(error) => Failure::Scene(error),
-    });
+    return Renderer::try_spans_shaded(scene);
     #[cfg(all(not(feature = "per-pixel"), not(shaded)))]
-    return Renderer::try_spans(scene).map_err(Failure::NotOnSpans);
+    return Renderer::try_spans(scene);
     #[cfg(all(feature = "per-pixel", shaded))]
-    return Renderer::shaded(scene).map_err(Failure::Scene);
+    return Renderer::shaded(scene);
     #[cfg(all(feature = "per-pixel", not(shaded)))]
     Ok(Renderer::new(scene))
 }
@@ -353,8 +383,11 @@ fn animate(counter: &Counter) -> Result<Animated, Failure> {
     };
     for data in &fixray_firmware::BENCH_ANIMATION {
         let (prepared, setup) = counter.measure(|| prepare(data));
-        let renderer = prepared?;
-        let (drawn, frame) = counter.measure(|| draw(&renderer));
+        let prepared = prepared?;
+        let renderer = prepared
+            .as_ref()
+            .map_err(|&refusal| Failure::from(refusal))?;
+        let (drawn, frame) = counter.measure(|| draw(renderer));
         animated.checksum = drawn?.0;
         animated.setup += setup;
         animated.frames += frame;

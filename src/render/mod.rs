@@ -263,7 +263,9 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
     /// the constructor.
     #[cfg(feature = "per-pixel")]
     pub fn new(scene: &Scene<S, N, L>) -> Self {
-        Self::on_path(scene, Self::path_of(scene), Lighting::new(scene))
+        let mut renderer = Self::on_path(scene, Self::path_of(scene));
+        renderer.lighting.light(scene);
+        renderer
     }
 
     /// Prepares `scene` on the span path, or returns why that path refuses
@@ -288,11 +290,13 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
     /// ```
     pub fn try_spans(scene: &Scene<S, N, L>) -> Result<Self, SpanRefusal> {
         let spans = Spans::for_scene(scene, S::FORMAT)?;
-        Ok(Self::on_path(
-            scene,
-            Path::Spans(spans),
-            Lighting::new(scene),
-        ))
+        // Lit in the returned value itself: a renderer local, then moved
+        // into the `Ok`, was a second copy on the setup's stack.
+        let mut prepared = Ok(Self::on_path(scene, Path::Spans(spans)));
+        if let Ok(renderer) = &mut prepared {
+            renderer.lighting.light(scene);
+        }
+        prepared
     }
 }
 
@@ -322,19 +326,22 @@ impl<S: Real, const N: usize, const L: usize, H: Real> Renderer<S, N, L, H> {
     /// ```
     #[cfg(feature = "per-pixel")]
     pub fn shaded(scene: &Scene<S, N, L>) -> Result<Self, crate::SceneError> {
-        let lighting = Lighting::converted(scene)?;
-        Ok(Self::on_path(scene, Self::path_of(scene), lighting))
+        let mut renderer = Self::on_path(scene, Self::path_of(scene));
+        renderer.lighting.light_converted(scene)?;
+        Ok(renderer)
     }
 
     /// [`Renderer::try_spans`], with the lit pixels shaded in `H`, as
     /// [`Renderer::shaded`]: the constructor of a build without the
     /// feature `per-pixel` that shades in another format.
     pub fn try_spans_shaded(scene: &Scene<S, N, L>) -> Result<Self, ShadedRefusal> {
-        // The lights first: their converted scene is off the stack before
-        // the span path's integer scene is built.
-        let lighting = Lighting::converted(scene).map_err(ShadedRefusal::Shading)?;
         let spans = Spans::for_scene(scene, S::FORMAT).map_err(ShadedRefusal::Spans)?;
-        Ok(Self::on_path(scene, Path::Spans(spans), lighting))
+        let mut renderer = Self::on_path(scene, Path::Spans(spans));
+        renderer
+            .lighting
+            .light_converted(scene)
+            .map_err(ShadedRefusal::Shading)?;
+        Ok(renderer)
     }
 
     /// The path [`Renderer::new`] takes for `scene`.
@@ -346,8 +353,10 @@ impl<S: Real, const N: usize, const L: usize, H: Real> Renderer<S, N, L, H> {
         }
     }
 
-    /// The renderer of `scene` on `path`, with `lighting`: its palette.
-    fn on_path(scene: &Scene<S, N, L>, path: Path<S, N>, lighting: Lighting<H, N, L>) -> Self {
+    /// The renderer of `scene` on `path`, its palette, and no lights yet:
+    /// each constructor then prepares them in place
+    /// ([`Lighting::light`]).
+    fn on_path(scene: &Scene<S, N, L>, path: Path<S, N>) -> Self {
         let mut colors = Vec::new();
         for sphere in scene.spheres() {
             // Same capacity as the scene: this push cannot fail.
@@ -360,7 +369,7 @@ impl<S: Real, const N: usize, const L: usize, H: Real> Renderer<S, N, L, H> {
                 background: quantize_rgb(scene.background()),
             },
             path,
-            lighting,
+            lighting: Lighting::none(),
         }
     }
 
@@ -497,7 +506,7 @@ impl<S: Real, const N: usize, const L: usize, H: Real> Renderer<S, N, L, H> {
         let palette = self.palette.converted::<D::Color>();
         // Built in the call's argument, not in a `let` first: on thumbv6m
         // the local was a second copy of the span path's pixels (their row
-        // ranges and walk), 272 B more draw stack (3100 → 3372 B for auto).
+        // ranges and walk), 272 B more draw stack for auto.
         target.fill_contiguous(area, path.pixels(palette, &self.lighting, area))
     }
 

@@ -422,12 +422,18 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         self.spheres.get(index).map(|s| s.exp)
     }
 
+    /// Sphere `index`'s radius, in its scale (the length of
+    /// [`PerPixel::surface`]'s `m`).
+    pub(super) fn sphere_radius(&self, index: usize) -> Option<S> {
+        self.spheres.get(index).map(|s| s.radius)
+    }
+
     /// Where direction `u` (length `W`) hits sphere `index`: the hit point
-    /// relative to the centre, `m = −p ∓ √Δ·u/W` (of length `r`), and the
-    /// radius, both in the sphere's scale. `m` is formed from the small
+    /// relative to the centre, `m = −p ∓ √Δ·u/W` (of length `r`), in the
+    /// sphere's scale ([`PerPixel::sphere_radius`]). `m` is formed from the small
     /// terms `p` and `√Δ`, not as `τ·u − f`, which would lose `|f|/r` of the
     /// precision on a far sphere.
-    pub(super) fn surface(&self, index: usize, u: Vec3<S>) -> Option<(Vec3<S>, S)> {
+    pub(super) fn surface(&self, index: usize, u: Vec3<S>) -> Option<Vec3<S>> {
         let sphere = self.spheres.get(index)?;
         let hit = Self::hit_parts(sphere, u)?;
         // √Δ ≤ r ≤ W and |u_i| ≤ W: each product over W is at most r.
@@ -443,7 +449,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
                 minus_p.saturating_add(ai)
             }
         });
-        Some((m, sphere.radius))
+        Some(m)
     }
 
     /// The hit test's parts: `τ`, `p` and `√Δ`, and whether `τ` is the near

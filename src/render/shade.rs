@@ -79,6 +79,10 @@ struct LitTerm<S> {
     blockers: u64,
     /// The sphere's scale exponent minus the light frame's.
     shift: i32,
+    /// The sphere's radius `r` in its scale, prepared for the cosine's
+    /// quotient by it: once here, where a lit pixel preparing it paid a
+    /// reciprocal (about 200 instructions on a Cortex-M0).
+    radius: Divisor<S>,
 }
 
 /// One light: every sphere in its frame, and its term for each sphere it
@@ -120,45 +124,70 @@ pub(super) struct Lighting<S, const N: usize, const L: usize> {
 
 impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     /// No lights.
-    const fn none() -> Self {
+    pub(super) const fn none() -> Self {
         Self {
             eye: Vec::new(),
             frames: Vec::new(),
         }
     }
 
-    /// The lights of `scene` (in any format), prepared in `S`: `scene`'s
-    /// values converted into `S` ([`Scene::to_format`]'s error if one does
-    /// not fit), where it is lit. Out of line, so that the converted copy
-    /// is off the stack before the caller builds its path; an unlit scene
-    /// converts nothing.
-    #[inline(never)]
-    pub(super) fn converted<T: Real>(scene: &Scene<T, N, L>) -> Result<Self, crate::SceneError> {
-        if L == 0 || !scene.is_lit() {
-            return Ok(Self::none());
-        }
-        Ok(Self::new(&scene.to_format::<S, N>()?))
+    /// No lights any more.
+    fn clear(&mut self) {
+        self.eye.clear();
+        self.frames.clear();
     }
 
-    /// Prepares the lights of `scene`, in `O(N²·L)` (the blocker masks).
-    pub(super) fn new(scene: &Scene<S, N, L>) -> Self {
-        let mut lighting = Self::none();
+    /// Prepares the lights of `scene` (in any format) in place, in `S`:
+    /// `scene`'s values converted into `S` ([`Scene::to_format`]'s error if
+    /// one does not fit, and then no lights), where it is lit. Out of line,
+    /// so that the converted copy is off the stack once it returns; an
+    /// unlit scene converts nothing.
+    #[inline(never)]
+    pub(super) fn light_converted<T: Real>(
+        &mut self,
+        scene: &Scene<T, N, L>,
+    ) -> Result<(), crate::SceneError> {
+        self.clear();
         if L == 0 || !scene.is_lit() {
-            return lighting;
+            return Ok(());
         }
-        // The normal's geometry only: no pixel is traced with it.
-        let eye = PerPixel::new(scene);
+        self.light(&scene.to_format::<S, N>()?);
+        Ok(())
+    }
+
+    /// Prepares the lights of `scene` in place, in `O(N²·L)` (the blocker
+    /// masks): in the renderer's own storage, since a lit scene's frames
+    /// are kilobytes (2.3 KB for the lit bench on a Cortex-M0), and each
+    /// copy of them through a return value was on the setup's stack.
+    pub(super) fn light(&mut self, scene: &Scene<S, N, L>) {
+        self.clear();
+        if L == 0 || !scene.is_lit() {
+            return;
+        }
+        let Self { eye, frames } = self;
+        // The normal's geometry only: no pixel is traced with it. Capacity
+        // L ≥ 1 here, as the scene has a light: the push cannot fail.
+        if eye.push(PerPixel::new(scene)).is_err() {
+            return;
+        }
+        let Some(eye) = eye.first() else {
+            return;
+        };
         let w = pow2_f64(S::WORK_EXP);
         let spheres = scene.spheres();
         let ia = scene.ambient();
         for light in scene.lights() {
+            // As many frames as lights: the push cannot fail.
+            let pushed = frames.push(LightFrame {
+                occluders: Vec::new(),
+                terms: Vec::new(),
+            });
+            let Some(frame) = frames.last_mut().filter(|_| pushed.is_ok()) else {
+                break;
+            };
             let at = light.position();
             let origin = at.to_f64();
             let exp = fit_shift(light_reach(spheres, origin), S::WORK_EXP);
-            let mut frame = LightFrame {
-                occluders: Vec::new(),
-                terms: Vec::new(),
-            };
             for sphere in spheres {
                 let center = sphere.center().saturating_scaled_diff(at, exp);
                 let g = center.to_f64();
@@ -180,15 +209,16 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
                         .scale(w / distance)
                         .try_map(|c| S::checked_from_f64(c).ok_or(()));
                     let near = S::checked_from_f64(w * r / distance);
-                    let scale_exp = eye.sphere_exp(i);
-                    match (toward, near, scale_exp) {
-                        (Ok(toward), Some(near), Some(sphere_exp)) => Some(LitTerm {
+                    let scale = eye.sphere_exp(i).zip(eye.sphere_radius(i));
+                    match (toward, near, scale) {
+                        (Ok(toward), Some(near), Some((sphere_exp, radius))) => Some(LitTerm {
                             toward,
                             near,
                             gain: units(light.intensity(), sphere.diffuse()),
                             base: units(ia, sphere.ambient()),
                             blockers: blocker_mask(spheres, i, origin),
                             shift: sphere_exp - exp,
+                            radius: Divisor::new(radius),
                         }),
                         _ => None,
                     }
@@ -197,10 +227,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
                 };
                 let _ = frame.terms.push(term);
             }
-            let _ = lighting.frames.push(frame);
         }
-        let _ = lighting.eye.push(eye);
-        lighting
     }
 
     /// Whether a pixel showing sphere `index` can be shaded at all: some
@@ -247,9 +274,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
         let eye = self.eye.first()?;
         let rays = rays.first()?;
         let u = eye.direction_in_row(rays.term, &rays.columns, col)?;
-        let (m, radius) = eye.surface(index, u)?;
-        // One quotient by r a light: prepared once.
-        let radius = Divisor::new(radius);
+        let m = eye.surface(index, u)?;
         let w = S::saturating_pow2(S::WORK_EXP);
         let mut sum = [0u32; 3];
         let mut base = None;
@@ -261,7 +286,10 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             // the dot is at most r·W and the quotient by r, times W, at most
             // W². One division a light, where the unit normal W·m/r would
             // take three a pixel.
-            let Some(s_w2) = radius.checked_mul_div(m.saturating_dot(term.toward), w) else {
+            let Some(s_w2) = term
+                .radius
+                .checked_mul_div(m.saturating_dot(term.toward), w)
+            else {
                 continue;
             };
             let s = s_w2.saturating_scale_down(S::WORK_EXP);

@@ -20,8 +20,10 @@ pub(super) struct SpanPixels<'a, C, Sh: Shader, const N: usize> {
     lit: usize,
     lit_left: u32,
     lit_row: Sh::Row,
-    /// The rows each sphere can cover, computed once per draw.
+    /// The rows each sphere can cover, computed once per draw, before its
+    /// first row (`ranges_filled`).
     ranges: RowRanges<N>,
+    ranges_filled: bool,
     palette: Palette<C, N>,
     left: u32,
     right: u32,
@@ -57,7 +59,10 @@ impl<const N: usize> Tracer<N> for Spans<N> {
             // Started on the first row by `next_run`.
             walk: RowWalk::empty(),
             row_started: false,
-            ranges: self.row_ranges(),
+            // Filled in place by the first row: a value built here was
+            // copied twice on the draw's stack.
+            ranges: RowRanges::EMPTY,
+            ranges_filled: false,
             palette,
             left: cursor.left,
             right: cursor.right,
@@ -96,6 +101,10 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N
         let (spans, row, left, right) = (self.spans, self.row, self.left, self.right);
         let walk = &mut self.walk;
         if !self.row_started {
+            if !self.ranges_filled {
+                spans.fill_row_ranges(&mut self.ranges);
+                self.ranges_filled = true;
+            }
             walk.next_row(spans, &self.ranges, row, left, right);
             self.row_started = true;
         }
