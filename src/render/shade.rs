@@ -157,8 +157,9 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
 
     /// Prepares the lights of `scene` in place, in `O(N²·L)` (the blocker
     /// masks): in the renderer's own storage, since a lit scene's frames
-    /// are kilobytes (2.3 KB for the lit bench on a Cortex-M0), and each
-    /// copy of them through a return value was on the setup's stack.
+    /// are kilobytes (most of the lit bench's 2.4 KB renderer on a
+    /// Cortex-M0), and each copy of them through a return value was on the
+    /// setup's stack.
     pub(super) fn light(&mut self, scene: &Scene<S, N, L>) {
         self.clear();
         if L == 0 || !scene.is_lit() {
