@@ -290,8 +290,8 @@ impl<S: Real, const N: usize, const L: usize> Renderer<S, N, L> {
     /// ```
     pub fn try_spans(scene: &Scene<S, N, L>) -> Result<Self, SpanRefusal> {
         let spans = Spans::for_scene(scene, S::FORMAT)?;
-        // Lit in the returned value itself: a renderer local, then moved
-        // into the `Ok`, was a second copy on the setup's stack.
+        // Lit inside the `Ok` rather than in a local moved into one: on a
+        // Cortex-M0 that was 128 B more of the lit bench's setup stack.
         let mut prepared = Ok(Self::on_path(scene, Path::Spans(spans)));
         if let Ok(renderer) = &mut prepared {
             renderer.lighting.light(scene);

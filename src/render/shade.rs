@@ -160,11 +160,21 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     /// are kilobytes (most of the lit bench's 2.4 KB renderer on a
     /// Cortex-M0), and each copy of them through a return value was on the
     /// setup's stack.
+    #[inline]
     pub(super) fn light(&mut self, scene: &Scene<S, N, L>) {
         self.clear();
         if L == 0 || !scene.is_lit() {
             return;
         }
+        self.light_lit(scene);
+    }
+
+    /// [`Lighting::light`] for a lit scene. Out of line, so that its
+    /// temporaries (the eye's geometry, the f64 terms) are not on the
+    /// stack frame that holds the renderer being built: 400 B less of the
+    /// lit bench's setup stack on a Cortex-M0 (8148 → 7748 B).
+    #[inline(never)]
+    fn light_lit(&mut self, scene: &Scene<S, N, L>) {
         let Self { eye, frames } = self;
         // The normal's geometry only: no pixel is traced with it. Capacity
         // L ≥ 1 here, as the scene has a light: the push cannot fail.
