@@ -151,7 +151,9 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
         if L == 0 || !scene.is_lit() {
             return Ok(());
         }
-        self.light(&scene.to_format::<S, N>()?);
+        // Inline here: this frame already holds only the converted copy,
+        // and an out-of-line call added 280 B to the Cortex-M4F's lit setup.
+        self.light_lit_inline(&scene.to_format::<S, N>()?);
         Ok(())
     }
 
@@ -175,6 +177,13 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     /// lit bench's setup stack on a Cortex-M0 (8148 → 7748 B).
     #[inline(never)]
     fn light_lit(&mut self, scene: &Scene<S, N, L>) {
+        self.light_lit_inline(scene);
+    }
+
+    /// The body of [`Lighting::light_lit`], for a caller whose own frame
+    /// is small ([`Lighting::light_converted`]).
+    #[inline(always)]
+    fn light_lit_inline(&mut self, scene: &Scene<S, N, L>) {
         let Self { eye, frames } = self;
         // The normal's geometry only: no pixel is traced with it. Capacity
         // L ≥ 1 here, as the scene has a light: the push cannot fail.
