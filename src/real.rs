@@ -1425,6 +1425,76 @@ impl RawRatio {
     }
 }
 
+impl RawRatio {
+    /// [`RawRatio::nearest`] of `num`, `num + 2`, `num + 4`, … by one
+    /// addition each ([`RatioWalk`]); `None` for a zero `den` or one of
+    /// `2^29` or more, or a `num` beyond `den`.
+    pub(crate) fn walk_from(self, num: u32) -> Option<RatioWalk> {
+        if self.den == 0 || self.den >= 1 << 29 || num > self.den {
+            return None;
+        }
+        // rest < den < 2^29 and num ≤ den: 2·rest·num + den < 2^59, and
+        // 4·rest < 2^31. nearest(num) = quotient·num + ⌊that/(2·den)⌋.
+        let den2 = 2 * u64::from(self.den);
+        let start = 2 * u64::from(self.rest) * u64::from(num) + u64::from(self.den);
+        let whole = crate::product::wrapping_mul_i64(self.quotient, i64::from(num));
+        // From one num to the next, 2·raw·num + den grows by
+        // 4·raw = 2·den·(2·quotient) + 4·rest, with 4·rest < 4·den: the
+        // quotient grows by 2·quotient and 0 or 1 more.
+        let step_rest = 4 * u64::from(self.rest);
+        let carry = u64::from(step_rest >= den2);
+        Some(RatioWalk {
+            // start/den2 < num + 1 (as rest < den): the cast keeps it.
+            value: whole.wrapping_add((start / den2) as i64),
+            // Below den2 ≤ 2^30.
+            rest: (start % den2) as u32,
+            step: self.quotient.wrapping_mul(2).wrapping_add(carry as i64),
+            step_rest: (step_rest - carry * den2) as u32,
+            den2: den2 as u32,
+        })
+    }
+}
+
+/// [`RawRatio::nearest`] along `num`, `num + 2`, …: the value
+/// `⌊(2·raw·num + den)/(2·den)⌋` and the rest of that division, moved on
+/// by the exact step of `4·raw` each time (a draw's column terms along a
+/// run of pixels, where each `nearest` was a 64-bit product and a
+/// division). Equal to `nearest` at every step, bit for bit; the tests
+/// check it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct RatioWalk {
+    value: i64,
+    /// Below `den2`.
+    rest: u32,
+    step: i64,
+    /// Below `den2`.
+    step_rest: u32,
+    /// `2·den`, below `2^30`: `rest + step_rest` fits.
+    den2: u32,
+}
+
+impl RatioWalk {
+    /// `raw·num/den` rounded, at the current `num`: the raw bits of the
+    /// term (as [`RawRatio::nearest`], which is at most `|raw|` for
+    /// `num ≤ den`).
+    pub(crate) fn value(&self) -> i64 {
+        self.value
+    }
+
+    /// On to `num + 2`. The value stays within `|raw|` while `num ≤ den`
+    /// (a walk past its last pixel only wraps, and is not read).
+    #[inline]
+    pub(crate) fn advance(&mut self) {
+        let rest = self.rest + self.step_rest;
+        let carry = rest >= self.den2;
+        self.rest = if carry { rest - self.den2 } else { rest };
+        self.value = self
+            .value
+            .wrapping_add(self.step)
+            .wrapping_add(i64::from(carry));
+    }
+}
+
 /// `value·num/den` for one `value` and `den` and many `num`, equal to
 /// [`Real::saturating_mul_ratio`] bit for bit: for fixed point the wide
 /// division by `den` is done once ([`RawRatio`]); floating point divides at
@@ -1445,6 +1515,16 @@ impl<S: Real> MulRatio<S> {
         match value.raw_bits() {
             Some(raw) => Self::Fixed(RawRatio::new(raw, den)),
             None => Self::Float(value, den),
+        }
+    }
+
+    /// A fixed-point ratio's [`RatioWalk`] from `num` ([`RawRatio::walk_from`]):
+    /// where its value fits the format, it is [`MulRatio::saturating_at`]
+    /// at each step. Floating point has none.
+    pub(crate) fn walk_from(&self, num: u32) -> Option<RatioWalk> {
+        match *self {
+            Self::Fixed(split) => split.walk_from(num),
+            Self::Float(..) => None,
         }
     }
 
@@ -2601,6 +2681,45 @@ pub(crate) mod tests {
         }
         assert!(cases > 3000);
         assert_eq!(RawRatio::new(5, 0).nearest(3), 0);
+    }
+
+    /// A walk from any start is `nearest` at every step: odd starts (a
+    /// pixel's `2·col + 1`) and even ones, across and past `den`, for raws
+    /// of either sign and every size; and it refuses the `den`s it does
+    /// not cover.
+    #[test]
+    fn a_ratio_walk_is_nearest_at_every_step() {
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
+        let mut steps = 0;
+        for den in [1u32, 2, 3, 7, 256, 255, 2 * 128, 2 * 16384, (1 << 29) - 1] {
+            for _ in 0..40 {
+                let raw = next() as i64 >> (next() % 64);
+                let split = RawRatio::new(raw, den);
+                let start = (next() as u32) % (den + 1);
+                let Some(mut walk) = split.walk_from(start) else {
+                    panic!("no walk for {raw}/{den} from {start}");
+                };
+                // Up to 300 steps, past den only while the term fits
+                // an i64 (it is at most |raw| up to den).
+                for k in 0..300 {
+                    let num = start + 2 * k;
+                    if num > den && raw.unsigned_abs() >= 1 << 40 {
+                        break;
+                    }
+                    assert_eq!(
+                        i128::from(walk.value()),
+                        split.nearest(num),
+                        "{raw}·{num}/{den}"
+                    );
+                    walk.advance();
+                    steps += 1;
+                }
+            }
+        }
+        assert!(steps > 10_000, "{steps}");
+        assert_eq!(RawRatio::new(5, 0).walk_from(1), None);
+        assert_eq!(RawRatio::new(5, 1 << 29).walk_from(1), None);
+        assert_eq!(RawRatio::new(5, 8).walk_from(9), None);
     }
 
     #[test]

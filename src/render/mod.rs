@@ -77,7 +77,7 @@ trait Shader {
 
     /// The colour at column `col` of `row`, showing sphere `index`; `None`
     /// for its ambient colour.
-    fn shade(&self, row: &Self::Row, col: u32, index: usize) -> Option<Rgb888>;
+    fn shade(&self, row: &mut Self::Row, col: u32, index: usize) -> Option<Rgb888>;
 
     /// The colour of column `col` of `row` showing `visible`, in the
     /// target's type.
@@ -85,7 +85,7 @@ trait Shader {
     fn color<C: Copy + From<Rgb888>, const N: usize>(
         &self,
         palette: &Palette<C, N>,
-        row: &Self::Row,
+        row: &mut Self::Row,
         col: u32,
         visible: Option<usize>,
     ) -> C {
@@ -112,7 +112,7 @@ impl<S: Real, const N: usize, const L: usize> Shader for Lighting<S, N, L> {
         Lighting::row(self, row, cached);
     }
 
-    fn shade(&self, row: &Self::Row, col: u32, index: usize) -> Option<Rgb888> {
+    fn shade(&self, row: &mut Self::Row, col: u32, index: usize) -> Option<Rgb888> {
         Lighting::shade(self, row, col, index)
     }
 }
@@ -423,7 +423,7 @@ impl<S: Real, const N: usize, const L: usize, H: Real> Renderer<S, N, L, H> {
         let visible = self.trace(row, col);
         let mut rays = Default::default();
         self.lighting.row(row, &mut rays);
-        self.lighting.color(&self.palette, &rays, col, visible)
+        self.lighting.color(&self.palette, &mut rays, col, visible)
     }
 
     /// Whether any pixel can be shaded ([`Scene::is_lit`]).

@@ -335,7 +335,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         }
     }
 
-    /// The part of [`PerPixel::direction_in_row`] that depends on the row
+    /// The part of [`PerPixel::direction`] that depends on the row
     /// alone, `(BL − TL)·(2i + 1)/(2·rows)`, for a row's pixels to share.
     pub(super) fn row_term(&self, row: u32) -> Vec3<S> {
         // (2i + 1)/(2·rows) ≤ 1, so the term cannot exceed its edge vector.
@@ -375,23 +375,12 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         }
     }
 
-    /// The ray direction through the centre of cell (`row`, `col`), with
-    /// `row_term` the row's [`PerPixel::row_term`] and `columns` a draw's
-    /// [`PerPixel::column_ratios`], normalized to length `W`; `None` if it
-    /// rounds to zero. The tracer and the shading form it from the same
-    /// terms, so they see the same ray.
-    pub(super) fn direction_in_row(
-        &self,
-        row_term: Vec3<S>,
-        columns: &Vec3<MulRatio<S>>,
-        col: u32,
-    ) -> Option<Vec3<S>> {
-        self.direction(row_term, self.column_term_prepared(columns, col))
-    }
-
     /// The ray direction of a sample from its row's and its column's
-    /// terms, normalized to length `W`; `None` if it rounds to zero.
-    fn direction(&self, row_term: Vec3<S>, column_term: Vec3<S>) -> Option<Vec3<S>> {
+    /// terms, normalized to length `W`; `None` if it rounds to zero. The
+    /// tracer and the shading form it from the same terms (the shading's
+    /// walked along a run, [`crate::real::MulWalk`], bit for bit the
+    /// same), so they see the same ray.
+    pub(super) fn direction(&self, row_term: Vec3<S>, column_term: Vec3<S>) -> Option<Vec3<S>> {
         // Neither term can exceed its edge vector, and their sum with the
         // origin is a sample inside the corners' reach.
         let d = self
@@ -592,7 +581,7 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
         self.shader.row(row, &mut self.row);
         Some(
             self.shader
-                .color(&self.palette, &self.row, col, Some(index)),
+                .color(&self.palette, &mut self.row, col, Some(index)),
         )
     }
 }
@@ -678,6 +667,8 @@ mod tests {
         let mut tests = (0, 0);
         for row in 0..size.height {
             let term = full.row_term(row);
+            // A fixed-point format's ratios walk from column 0.
+            let mut walk = columns.map(|ratio| ratio.walk_from(1));
             for col in 0..size.width {
                 assert_eq!(
                     culled.trace(row, col),
@@ -692,7 +683,17 @@ mod tests {
                     "{} at column {col}",
                     S::FORMAT
                 );
-                let Some(u) = full.direction_in_row(term, &columns, col) else {
+                // And so are the terms walked along the row from its start.
+                assert_eq!(
+                    walk.map(|t| t.and_then(|t| S::checked_from_raw_bits(t.value()))),
+                    full.column_term(col).map(|t| S::FORMAT.is_fixed().then_some(t)),
+                    "{} walked to column {col}",
+                    S::FORMAT
+                );
+                for t in [&mut walk.x, &mut walk.y, &mut walk.z].into_iter().flatten() {
+                    t.advance();
+                }
+                let Some(u) = full.direction(term, full.column_term(col)) else {
                     continue;
                 };
                 for (sphere, kept) in full.spheres.iter().zip(&culled.spheres) {

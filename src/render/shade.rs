@@ -38,7 +38,7 @@ use embedded_graphics_core::pixelcolor::Rgb888;
 use heapless::Vec;
 
 use super::per_pixel::{PerPixel, fit_shift};
-use crate::real::{Divisor, MulRatio, Real, pow2_f64};
+use crate::real::{Divisor, MulRatio, RatioWalk, Real, pow2_f64};
 use crate::scene::Scene;
 use crate::vector::Vec3;
 
@@ -61,6 +61,31 @@ struct Occluder<S> {
     /// `(|g|² − r²)/(2W)` of the scaled centre `g` and radius: the sign
     /// says whether the light is outside the sphere.
     half_power: S,
+    /// The pixels whose points the sphere can shadow from this light.
+    wedge: ShadowWedge,
+}
+
+/// The pixels whose rays can meet a sphere's shadow cone from a light
+/// (the rays from the light through the sphere): those on the inner side
+/// of both planes through the eye and the light that touch the sphere.
+/// Each plane's side is a sign of a function linear in the pixel centre,
+/// `(2·col + 1, 2·row + 1)`, taken in integers: a pixel test of two
+/// products and sums each, where the shadow test it spares is a dozen
+/// wide products ([`ShadowWedge::new`]). A sphere that the line from the
+/// eye to the light meets (or comes within rounding of) shadows from
+/// everywhere: then both sides are zero and hold every pixel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+struct ShadowWedge {
+    sides: [PixelSide; 2],
+}
+
+/// `base + per_col·(2·col + 1) + per_row·(2·row + 1) ≥ 0`: a half-plane of
+/// pixel centres (`base` carries the margin).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+struct PixelSide {
+    base: i32,
+    per_col: i32,
+    per_row: i32,
 }
 
 /// What one light adds to one sphere.
@@ -102,6 +127,58 @@ pub(super) struct RowRays<S> {
     row: u32,
     term: Vec3<S>,
     columns: Vec3<MulRatio<S>>,
+    /// The column terms walked along the latest run, at column `next`:
+    /// a run's next pixel takes them by additions ([`RatioWalk`]).
+    walk: Option<ColumnWalk>,
+}
+
+/// [`RowRays`]'s column terms at column `next`, in a fixed-point format.
+#[derive(Debug, Clone, Copy)]
+struct ColumnWalk {
+    next: u32,
+    terms: [RatioWalk; 3],
+}
+
+impl<S: Real> RowRays<S> {
+    /// The column term of column `col`, the same as
+    /// [`PerPixel::column_term_prepared`]'s: by the walk where `col` is the
+    /// next column of the latest run (a fixed-point format's ratios walk),
+    /// else from the ratios, and the walk starts there.
+    #[inline]
+    fn column_term(&mut self, col: u32) -> Vec3<S> {
+        let num = 2 * col + 1;
+        if !self.walk.is_some_and(|walk| walk.next == col) {
+            self.start_walk(num);
+        }
+        let Some(walk) = &mut self.walk else {
+            return self.columns.map(|ratio| ratio.saturating_at(num));
+        };
+        walk.next = col.wrapping_add(1);
+        let columns = self.columns.to_array();
+        let mut term = [S::ZERO; 3];
+        for ((t, step), ratio) in term.iter_mut().zip(&mut walk.terms).zip(columns) {
+            // A value beyond the format: the ratio's saturation, as the
+            // method's.
+            *t = S::checked_from_raw_bits(step.value()).unwrap_or_else(|| ratio.saturating_at(num));
+            step.advance();
+        }
+        Vec3::new(term[0], term[1], term[2])
+    }
+
+    /// The walk of the column terms from `num = 2·col + 1`, or none (a
+    /// floating-point format's ratios, or a `num` a walk does not cover).
+    /// Out of line: once a run.
+    #[inline(never)]
+    fn start_walk(&mut self, num: u32) {
+        let [x, y, z] = self.columns.to_array().map(|ratio| ratio.walk_from(num));
+        self.walk = match (x, y, z) {
+            (Some(x), Some(y), Some(z)) => Some(ColumnWalk {
+                next: num / 2,
+                terms: [x, y, z],
+            }),
+            _ => None,
+        };
+    }
 }
 
 /// A draw's [`RowRays`] of its latest row with a lit pixel, kept for the
@@ -214,8 +291,13 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
                 let r = sphere.radius().to_f64() * pow2_f64(-exp);
                 let half_power =
                     S::checked_from_f64((g.dot(g) - r * r) / (2.0 * w)).unwrap_or(S::ZERO);
+                let wedge = ShadowWedge::new(scene.camera(), origin, sphere);
                 // Same capacity as the scene: these pushes cannot fail.
-                let _ = frame.occluders.push(Occluder { center, half_power });
+                let _ = frame.occluders.push(Occluder {
+                    center,
+                    half_power,
+                    wedge,
+                });
             }
             for (i, sphere) in spheres.iter().enumerate() {
                 let q = sphere.center().to_f64();
@@ -281,6 +363,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
                 row,
                 term: eye.row_term(row),
                 columns: eye.column_ratios(),
+                walk: None,
             });
         }
     }
@@ -290,10 +373,10 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     /// light shadowed, behind the surface, or none can reach it). Callers
     /// ask [`Lighting::lights_sphere`] first ([`super::Shader::color`]): for
     /// a sphere no light reaches this is `None` too, after a wasted hit.
-    pub(super) fn shade(&self, rays: &Row<S, L>, col: u32, index: usize) -> Option<Rgb888> {
+    pub(super) fn shade(&self, rays: &mut Row<S, L>, col: u32, index: usize) -> Option<Rgb888> {
         let eye = self.eye.first()?;
-        let rays = rays.first()?;
-        let u = eye.direction_in_row(rays.term, &rays.columns, col)?;
+        let rays = rays.first_mut()?;
+        let u = eye.direction(rays.term, rays.column_term(col))?;
         let m = eye.surface(index, u)?;
         let w = S::saturating_pow2(S::WORK_EXP);
         let mut sum = [0u32; 3];
@@ -316,7 +399,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             if s <= term.near {
                 continue; // N·L ≤ 0: the point faces away from the light
             }
-            if frame.blocks(index, term, m) {
+            if frame.blocks(index, term, m, [2 * col + 1, 2 * rays.row + 1]) {
                 continue;
             }
             // D² = (1 − w)² + 2w(1 − s) ≤ 3/2 for s > w ≥ 0, in units of W².
@@ -352,29 +435,35 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
 impl<S: Real, const N: usize> LightFrame<S, N> {
     /// Whether a sphere other than `index` blocks the segment from the hit
     /// point `m` (relative to sphere `index`'s centre, in its scale) to
-    /// the light.
-    fn blocks(&self, index: usize, term: &LitTerm<S>, m: Vec3<S>) -> bool {
+    /// the light, for the pixel whose centre is at `pixel`, `(2·col + 1,
+    /// 2·row + 1)`.
+    fn blocks(&self, index: usize, term: &LitTerm<S>, m: Vec3<S>, pixel: [u32; 2]) -> bool {
         if term.blockers == 0 && self.occluders.len() <= MASK_BITS {
             return false;
         }
         let Some(own) = self.occluders.get(index) else {
             return false;
         };
+        // The mask's spheres whose wedge holds the pixel, in 32-bit halves:
+        // a Cortex-M's 64-bit bit scan is two, and a scene type of at most
+        // 32 spheres has no high half.
+        let halves = [
+            (term.blockers as u32, 0),
+            ((term.blockers >> 32) as u32, 32),
+        ]
+        .map(|(mask, first)| (self.in_wedges(mask, first, pixel), first));
+        let beyond_mask = self.occluders.len() > MASK_BITS;
+        if halves.iter().all(|&(mask, _)| mask == 0) && !beyond_mask {
+            return false;
+        }
         // The hit point seen from the light: |P| ≤ W, as every sphere is
         // within W of the light in its frame.
         let p = own
             .center
             .saturating_add(m.map(|c| c.saturating_scale_down(-term.shift)));
-        let over = S::WORK_EXP + 1;
-        let a = p.saturating_dot(p).saturating_scale_down(over);
-        // The mask's spheres, one set bit at a time (no test per sphere
-        // that cannot block), in 32-bit halves: a Cortex-M's 64-bit bit
-        // scan is two, and a scene type of at most 32 spheres has no high
-        // half. Then every sphere past the mask's reach.
-        let halves = [
-            (term.blockers as u32, 0),
-            ((term.blockers >> 32) as u32, 32),
-        ];
+        let a = p.saturating_dot(p).saturating_scale_down(S::WORK_EXP + 1);
+        // Those spheres, one set bit at a time; then every sphere past the
+        // mask's reach.
         for (mut candidates, first) in halves.into_iter().take(N.div_ceil(32)) {
             while candidates != 0 {
                 let j = first + candidates.trailing_zeros() as usize;
@@ -384,11 +473,132 @@ impl<S: Real, const N: usize> LightFrame<S, N> {
                 }
             }
         }
-        self.occluders
-            .iter()
-            .enumerate()
-            .skip(MASK_BITS)
-            .any(|(j, occluder)| j != index && occluder.blocks(p, a))
+        beyond_mask
+            && self
+                .occluders
+                .iter()
+                .enumerate()
+                .skip(MASK_BITS)
+                .any(|(j, o)| j != index && o.wedge.holds(pixel) && o.blocks(p, a))
+    }
+
+    /// The bits of `mask` (sphere `first + k` at bit `k`) whose sphere's
+    /// [`ShadowWedge`] holds the pixel: the spheres that can shadow its
+    /// point at all.
+    #[inline(always)]
+    fn in_wedges(&self, mask: u32, first: usize, pixel: [u32; 2]) -> u32 {
+        let (mut rest, mut held) = (mask, 0);
+        while rest != 0 {
+            let bit = rest & rest.wrapping_neg();
+            rest &= rest - 1;
+            let j = first + bit.trailing_zeros() as usize;
+            if self.occluders.get(j).is_some_and(|o| o.wedge.holds(pixel)) {
+                held |= bit;
+            }
+        }
+        held
+    }
+}
+
+impl ShadowWedge {
+    /// The scale of the sides' coefficients: their terms' magnitudes sum
+    /// to at most `2^29`, and the margin to at most `2^21` more, so each
+    /// side's value stays below `2^30` in magnitude.
+    const SCALE: f64 = (1u32 << 29) as f64;
+
+    /// The margin on the f64 rounding, relative to [`ShadowWedge::SCALE`]:
+    /// the geometry below is kept to where its relative error is below
+    /// `2^−29` (the guards on the distances), far inside this.
+    const SLACK: f64 = 1.0 / (1u32 << 20) as f64;
+
+    /// The wedge of `sphere`'s shadow from the light at `light`, for the
+    /// pixels of `camera`. The planes through the eye `e` and the light
+    /// that touch the sphere bound half-spaces that hold the sphere and the
+    /// light, and so every ray from the light through the sphere: a point
+    /// `e + t·d` (`t > 0`) of the pixel's ray in the shadow cone has
+    /// `n·d ≥ 0` for both planes' normals `n`. Where a segment from a hit
+    /// point to the light meets the sphere, the hit point is in that cone,
+    /// so a pixel outside the wedge needs no shadow test of the sphere.
+    #[inline(never)]
+    fn new<S: Real>(camera: &crate::Camera<S>, light: Vec3<f64>, sphere: &crate::Sphere<S>) -> Self {
+        let every = Self::default();
+        let eye = camera.eye().to_f64();
+        let [tl, tr, _, bl] = camera.view_plane().map(Vec3::to_f64);
+        let (origin, across, down) = (tl.minus(eye), tr.minus(tl), bl.minus(tl));
+        let to_light = light.minus(eye);
+        let to_center = sphere.center().to_f64().minus(eye);
+        let radius = sphere.radius().to_f64();
+        let (light_distance, center_distance) = (to_light.length(), to_center.length());
+        // The line's direction, to 2^−29 of it: the eye and the light apart
+        // by more than 2^−24 of their size (their difference is rounded to
+        // 2^−53 of that).
+        let size = eye.max_abs().max(light.max_abs());
+        if !(light_distance > size / f64::from(1u32 << 24)) {
+            return every;
+        }
+        let axis = to_light.scale(1.0 / light_distance);
+        // The centre off the line: beyond the radius, and by more than
+        // 2^−20 of its distance from the eye and of the radius, so that
+        // its direction and the planes' angle are good to 2^−29.
+        let off = to_center.minus(axis.scale(to_center.dot(axis)));
+        let apart = off.length();
+        let guard = f64::from(1u32 << 20);
+        if !(apart > radius * (1.0 + 1.0 / guard) && apart > center_distance / guard) {
+            return every;
+        }
+        let outward = off.scale(1.0 / apart);
+        let turned = axis.cross(outward);
+        // n = cos φ·outward ± sin φ·turned, cos φ = r/|off|: n ⊥ axis, and
+        // n·(centre − e) = r, so each plane touches the sphere and holds
+        // it on its positive side.
+        let cosine = radius / apart;
+        let sine = libm::sqrt((1.0 - cosine * cosine).max(0.0));
+        let (width, height) = (f64::from(camera.width()), f64::from(camera.height()));
+        // |n·v| ≤ |v| for a unit n: the terms sum to at most SCALE.
+        let total = origin.length() + across.length() + down.length();
+        if !(total > 0.0 && total.is_finite()) {
+            return every;
+        }
+        let unit = Self::SCALE / total;
+        // Each coefficient rounds by ½ and the pixel's terms multiply it
+        // by at most 2·width and 2·height: with the f64 slack, the margin.
+        let margin = 0.5 * (1.0 + 2.0 * width + 2.0 * height) + Self::SLACK * Self::SCALE + 2.0;
+        let side = |sign: f64| {
+            let n = outward.scale(cosine).plus(turned.scale(sign * sine));
+            // n·d for d = origin + across·u/(2·width) + down·v/(2·height):
+            // each term at most SCALE in magnitude, so each fits i32.
+            let coefficient = |x: f64| libm::round(x) as i32;
+            PixelSide {
+                base: coefficient(unit * n.dot(origin) + margin),
+                per_col: coefficient(unit * n.dot(across) / (2.0 * width)),
+                per_row: coefficient(unit * n.dot(down) / (2.0 * height)),
+            }
+        };
+        Self {
+            sides: [side(1.0), side(-1.0)],
+        }
+    }
+
+    /// Whether the pixel whose centre is at `(u, v) = (2·col + 1, 2·row +
+    /// 1)` is inside the wedge: on both sides' inner half.
+    #[inline(always)]
+    fn holds(&self, [u, v]: [u32; 2]) -> bool {
+        self.sides.iter().all(|side| side.value(u, v) >= 0)
+    }
+}
+
+impl PixelSide {
+    /// The side's value at the pixel centre `(u, v)`, with `u` at most
+    /// twice the width and `v` twice the height: each term is at most
+    /// [`ShadowWedge::SCALE`] and the base a margin more, below `2^31`, so
+    /// no sum wraps.
+    #[inline(always)]
+    fn value(&self, u: u32, v: u32) -> i32 {
+        // u, v ≤ 2·MAX_RESOLUTION: the casts keep them.
+        let (u, v) = (u as i32, v as i32);
+        self.base
+            .wrapping_add(self.per_col.wrapping_mul(u))
+            .wrapping_add(self.per_row.wrapping_mul(v))
     }
 }
 

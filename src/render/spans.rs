@@ -136,7 +136,7 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N
         self.lit_left -= 1;
         let visible = Some(self.lit);
         self.shader
-            .color(&self.palette, &self.lit_row, col, visible)
+            .color(&self.palette, &mut self.lit_row, col, visible)
     }
 }
 
