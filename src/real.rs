@@ -140,6 +140,18 @@ pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
     /// `W·cos`) leaves the format for the integer colour sum.
     fn unit_fraction_q16(self) -> u32;
 
+    /// [`Real::unit_fraction_q16`] of `self·num/√radicand`, with the root
+    /// and the quotient as [`Real::clamped_sqrt`] and
+    /// [`Real::checked_mul_div`] round them; `None` where that quotient is
+    /// `None`. One step for a shading term's cosine, so that a format can
+    /// take the quotient from its root's own reciprocal (a 32-bit format on
+    /// a Cortex-M0, [`fraction_by_root`]) with the same result.
+    #[inline]
+    fn unit_fraction_of_ratio_to_root(self, num: Self, radicand: Self) -> Option<u32> {
+        self.checked_mul_div(num, radicand.clamped_sqrt())
+            .map(Self::unit_fraction_q16)
+    }
+
     /// The raw integer of a fixed-point value (`value·2^F`), exact even
     /// where [`Real::to_f64`] rounds (64-bit values beyond 2^53 units);
     /// `None` for floating point.
@@ -671,6 +683,27 @@ macro_rules! impl_fixed {
                 q.clamp(0, 65536) as u32
             }
 
+            #[inline]
+            fn unit_fraction_of_ratio_to_root(self, num: Self, radicand: Self) -> Option<u32> {
+                // A 32-bit format on a core without a divide: the root's
+                // reciprocal gives the quotient (the same one), where a
+                // division cost a reciprocal of its own. The method's
+                // steps where that does not settle, and everywhere else.
+                if $bits == 32
+                    && ROOTS_BY_NEWTON
+                    && let Some(fraction) = fraction_by_root(
+                        i64::from(self.to_bits()) * i64::from(num.to_bits()),
+                        i64::from(radicand.to_bits()),
+                        Self::FRAC_NBITS,
+                        Self::FRAC_NBITS as i32 + Self::WORK_EXP - 16,
+                    )
+                {
+                    return Some(fraction);
+                }
+                self.checked_mul_div(num, radicand.clamped_sqrt())
+                    .map(Self::unit_fraction_q16)
+            }
+
             fn raw_bits(self) -> Option<i64> {
                 Some(i64::from(self.to_bits()))
             }
@@ -944,6 +977,20 @@ const ROOT_SEEDS: [u16; 192] = {
     seeds
 };
 
+/// `(⌊√x⌋, g, even)` for `x ≥ 2^32`: the root by [`newton_root_and_inverse`]
+/// of `x·2^even` (normalized, `even` even), and that root's reciprocal
+/// `g ≈ 2^63/√(x·2^even)`, for a quotient by the root without a
+/// reciprocal of its own; `None` below `2^32` or where Newton's root does
+/// not settle.
+fn floor_sqrt_u64_and_inverse(x: u64) -> Option<(u32, u32, u32)> {
+    if x >> 32 == 0 {
+        return None;
+    }
+    let even = leading_zeros_u64(x) & !1;
+    let (root, g) = newton_root_and_inverse(x << even)?;
+    Some((root >> (even / 2), g, even))
+}
+
 /// [`floor_sqrt_u64`] by [`newton_root`] of `x` normalized; `None` for 0.
 fn floor_sqrt_u64_by_newton(x: u64) -> Option<u32> {
     if x == 0 {
@@ -967,6 +1014,13 @@ fn floor_sqrt_u64_by_newton(x: u64) -> Option<u32> {
 /// `|y − r₀²| < 2^37.7`, and `r₁` within 1. `None` only if the correction
 /// does not settle (a `y` not normalized).
 fn newton_root(y: u64) -> Option<u32> {
+    newton_root_and_inverse(y).map(|(root, _)| root)
+}
+
+/// [`newton_root`] and the reciprocal root it is found from,
+/// `g ≈ 2^63/√y` (`2^47/√a`, to about `2^−26`), for a quotient by the root
+/// ([`fraction_by_root`]).
+fn newton_root_and_inverse(y: u64) -> Option<(u32, u32)> {
     use crate::product::mul_u32;
     let a = (y >> 32) as u32;
     let seed = ROOT_SEEDS.get(usize::try_from((a >> 24).checked_sub(64)?).ok()?)?;
@@ -1009,7 +1063,61 @@ fn newton_root(y: u64) -> Option<u32> {
             square = next;
             root = root.checked_add(1)?;
         } else {
-            return Some(root);
+            return Some((root, g));
+        }
+    }
+    None
+}
+
+/// `⌊p/(⌊√(r·2^frac)⌋·2^shift)⌋`, the [`Real::unit_fraction_q16`] of the
+/// quotient `p/⌊√(r·2^frac)⌋` in raw units (`p` the raw product of the
+/// dividend and `num`, `r` the raw radicand) as the method's steps
+/// compute it, where that is below `2^16` and the raw quotient fits an
+/// `i32`; `None` where it is not, or where the steps below do not settle
+/// (then the method's steps decide). The root is [`newton_root`]'s, exact;
+/// the quotient starts from the root's reciprocal `g` and is made exact by
+/// its remainder: `q·m ≤ p < (q + 1)·m` for `m = root·2^shift`.
+fn fraction_by_root(p: i64, r: i64, frac: u32, shift: i32) -> Option<u32> {
+    use crate::product::mul_u32;
+    // A positive quotient, a root of at least 2^16 (radicand ≥ 2^32, the
+    // Newton root's range), and m·2^17 within u64.
+    let shift = u32::try_from(shift).ok().filter(|&s| s <= 16)?;
+    let p = u64::try_from(p).ok().filter(|&p| p > 0)?;
+    // The method's radicand r·2^frac, whole (a 32-bit raw value and at
+    // most 32 fraction bits: below 2^63).
+    let x = u64::try_from(r)
+        .ok()
+        .filter(|&r| frac < 64 && r >> (63 - frac) == 0)?
+        << frac;
+    let (root, g, even) = floor_sqrt_u64_and_inverse(x)?;
+    // The method's root saturates past i32::MAX: not this path.
+    if root > i32::MAX as u32 {
+        return None;
+    }
+    // p/(root·2^shift) ≈ p·g/2^(63 + shift − even/2), from p's top 32 bits:
+    // within a few units of the quotient (g to 2^−26, the root's floor
+    // to 2^−16, p's truncation 2^−31, for a quotient near 2^16).
+    let dropped = 32u32.saturating_sub(leading_zeros_u64(p));
+    let k = 63 + shift - even / 2 - dropped;
+    let estimate = mul_u32((p >> dropped) as u32, g).checked_shr(k).unwrap_or(0);
+    // A fraction of 2^16 or more is the method's (it clamps there); an
+    // estimate this close to it leaves room for the steps.
+    let mut q = u32::try_from(estimate).ok().filter(|&q| q < (1 << 16) + 8)?;
+    // root < 2^31 and shift ≤ 16: m < 2^47, and q·m < 2^64 for q < 2^16 + 12.
+    let m = u64::from(root) << shift;
+    let mut qm = mul_u32(q, root) << shift;
+    for _ in 0..4 {
+        if qm > p {
+            q = q.checked_sub(1)?;
+            qm -= m;
+        } else if p - qm >= m {
+            q += 1;
+            qm += m;
+        } else {
+            // The raw quotient ⌊p/root⌋ < (q + 1)·2^shift must fit i32, and
+            // the fraction be below 2^16 (the method clamps at 2^16).
+            let fits = u64::from(q + 1) << shift <= 1 << 31;
+            return (fits && q < 1 << 16).then_some(q);
         }
     }
     None
@@ -1588,6 +1696,30 @@ impl Reciprocal {
         }
     }
 
+    /// [`Reciprocal::new`] of a root `⌊√x⌋` found by
+    /// [`floor_sqrt_u64_and_inverse`], from that root's reciprocal `g`
+    /// (`x` normalized by `even`): the same reciprocal, by one Newton step
+    /// where `new` takes a table's seed and two. The normalized root is
+    /// about `2^63/g`, so its inverse `2^64/d − 2^32` about `2g − 2^32`,
+    /// within `2^−16` (the root's reciprocal to `2^−26`, the root's low
+    /// bits, cleared by its floor at `x`'s scale, to `2^(even/2 − 31)`).
+    pub(crate) fn from_root(root: core::num::NonZeroU32, g: u32, even: u32) -> Self {
+        let shift = leading_zeros_u32(root.get());
+        let normalized = root.get() << shift;
+        // A root whose top bit moved past the normalized one (just below a
+        // power of four) has no such estimate: the table's.
+        let inverse = if shift == even / 2 && g >= 1 << 31 {
+            settle_inverse(normalized, inverse_step(normalized, g.wrapping_mul(2)))
+        } else {
+            newton_inverse(normalized)
+        };
+        Self {
+            normalized,
+            shift,
+            inverse,
+        }
+    }
+
     /// `⌊u/d⌋`, or `None` where it is `2^32` or more.
     #[inline]
     pub(crate) fn quotient(self, u: u64) -> Option<u32> {
@@ -1704,27 +1836,37 @@ const INVERSE_SEEDS: [u16; 256] = {
 /// step falls below zero only for `d` within `2^12` of `2^32` (clamped
 /// to 0, the second then starts from `y = 2^32`).
 fn newton_inverse(d: u32) -> u32 {
+    let seed = INVERSE_SEEDS[((d >> 23) & 0xff) as usize];
+    settle_inverse(d, inverse_step(d, inverse_step(d, u32::from(seed) << 16)))
+}
+
+/// One step of [`newton_inverse`]'s iteration for a normalized `d`, from
+/// an estimate `v` of the inverse within `2^−8` of it (relatively).
+fn inverse_step(d: u32, v: u32) -> u32 {
     use crate::product::mul_u32;
     // 2^32 − d, in [1, 2^31].
     let complement = u64::from(d.wrapping_neg());
-    let step = |v: u32| -> u32 {
-        // e = (2^32 − d)·2^32 − d·v, modulo 2^64: the true |e| < 2^56.
-        let e = (complement << 32).wrapping_sub(mul_u32(d, v)) as i64;
-        // y·e/2^64 = e/2^32 + v·e/2^64, from e's top 32 bits (|high| <
-        // 2^24): v·|high| < 2^56 fits.
-        let high = e >> 32;
-        let scaled = mul_u32(v, high.unsigned_abs() as u32) as i64;
-        let scaled = if high < 0 { -scaled } else { scaled };
-        let next = i64::from(v) + high + (scaled >> 32);
-        // Newton's step for a reciprocal lands at or below it, truncated
-        // too, so below 2^32; below zero only in the first step near
-        // d = 2^32, then clamped. A sign test, where a two-sided clamp was
-        // a tenth of this function on a Cortex-M0.
-        if next < 0 { 0 } else { next as u32 }
-    };
-    let seed = INVERSE_SEEDS[((d >> 23) & 0xff) as usize];
-    let mut v = step(step(u32::from(seed) << 16));
-    // The exact inverse is the v with 0 ≤ (2^64 − 1) − (2^32 + v)·d < d.
+    // e = (2^32 − d)·2^32 − d·v, modulo 2^64: the true |e| < 2^56.
+    let e = (complement << 32).wrapping_sub(mul_u32(d, v)) as i64;
+    // y·e/2^64 = e/2^32 + v·e/2^64, from e's top 32 bits (|high| <
+    // 2^24): v·|high| < 2^56 fits.
+    let high = e >> 32;
+    let scaled = mul_u32(v, high.unsigned_abs() as u32) as i64;
+    let scaled = if high < 0 { -scaled } else { scaled };
+    let next = i64::from(v) + high + (scaled >> 32);
+    // Newton's step for a reciprocal lands at or below it, truncated
+    // too, so below 2^32; below zero only in the first step near
+    // d = 2^32, then clamped. A sign test, where a two-sided clamp was
+    // a tenth of this function on a Cortex-M0.
+    if next < 0 { 0 } else { next as u32 }
+}
+
+/// The inverse of a normalized `d` from an estimate `v` at or below it
+/// (a Newton step's): the exact inverse is the `v` with
+/// `0 ≤ (2^64 − 1) − (2^32 + v)·d < d`, a few steps up; the long division
+/// if it is not within four.
+fn settle_inverse(d: u32, mut v: u32) -> u32 {
+    use crate::product::mul_u32;
     // The estimate is at most the inverse, so the rest is not negative
     // (modulo 2^64: a larger estimate, which the check rules out, would
     // wrap and fall to the long division below).
@@ -1759,6 +1901,46 @@ impl<S: Real> Divisor<S> {
     #[inline]
     pub(crate) fn new(den: S) -> Self {
         Self::with_reciprocal(den, RECIPROCAL_DIVISION)
+    }
+
+    /// [`Divisor::new`] of `radicand.clamped_sqrt()`, bit for bit: on a
+    /// core that takes roots by Newton's method ([`ROOTS_BY_NEWTON`]), the
+    /// reciprocal from the root's own ([`Reciprocal::from_root`]), a
+    /// Newton step where a reciprocal of its own took two and a table.
+    #[inline]
+    pub(crate) fn of_root(radicand: S) -> Self {
+        if Self::FORMAT_USES_RECIPROCALS
+            && RECIPROCAL_DIVISION
+            && ROOTS_BY_NEWTON
+            && let Some(divisor) = Self::of_root_by_newton(radicand)
+        {
+            return divisor;
+        }
+        Self::new(radicand.clamped_sqrt())
+    }
+
+    /// [`Divisor::of_root`]'s Newton path, on every core (the tests'):
+    /// `None` where the root is not Newton's (a radicand below `2^32` in
+    /// raw units, or one whose root the method saturates).
+    fn of_root_by_newton(radicand: S) -> Option<Self> {
+        let frac = u32::from(S::FORMAT.frac_bits()?);
+        // A 32-bit raw value and at most 32 fraction bits: the method's
+        // radicand raw·2^frac is below 2^63.
+        let raw = u64::try_from(radicand.raw_bits()?).ok()?;
+        let x = raw.checked_shl(frac).filter(|_| raw >> (63 - frac.min(63)) == 0)?;
+        let (root, g, even) = floor_sqrt_u64_and_inverse(x)?;
+        let den = S::checked_from_raw_bits(i64::from(root))?;
+        let root = core::num::NonZeroU32::new(root)?;
+        Some(Self {
+            den,
+            reciprocal: Some(Reciprocal::from_root(root, g, even)),
+        })
+    }
+
+    /// Whether the divisor is zero (every quotient by it `None`).
+    #[inline]
+    pub(crate) fn is_zero(&self) -> bool {
+        self.den == S::ZERO
     }
 
     /// Whether the format divides by reciprocals at all: 32-bit fixed
@@ -2681,6 +2863,108 @@ pub(crate) mod tests {
         }
         assert!(cases > 3000);
         assert_eq!(RawRatio::new(5, 0).nearest(3), 0);
+    }
+
+    /// The quotient by a root from the root's reciprocal is the method's
+    /// steps' (root, quotient, fraction) wherever it answers, in 32-bit
+    /// formats of every split, on shading-like terms (a cosine's dividend
+    /// and radicand near `W` and `W²`) and on random raw values; and it
+    /// answers for nearly all of the former.
+    #[test]
+    fn a_fraction_by_root_is_the_methods() {
+        fn check<S: Real>(next: &mut impl FnMut() -> u64) -> (usize, usize) {
+            let (mut answered, mut cases) = (0, 0);
+            let w = S::saturating_pow2(S::WORK_EXP).to_f64();
+            let frac = S::FORMAT.frac_bits().map_or(0, u32::from);
+            let shift = frac as i32 + S::WORK_EXP - 16;
+            for k in 0..4000 {
+                let bits = [next(), next(), next()];
+                let (a, b, c) = if k % 2 == 0 {
+                    // cos = a·W/√c with c in [(1 − w)², 3/2]·W², a ≤ √c.
+                    let [u, v, _] = bits.map(|x| (x >> 11) as f64 / (1u64 << 53) as f64);
+                    let c = w * w * (0.01 + 1.49 * u);
+                    (libm::sqrt(c) * v, w, c)
+                } else {
+                    let [a, b, c] = bits.map(|x| {
+                        S::checked_from_raw_bits(i64::from(x as i32)).map_or(0.0, S::to_f64)
+                    });
+                    (a, b, c)
+                };
+                let [Some(a), Some(b), Some(c)] = [a, b, c].map(S::checked_from_f64) else {
+                    continue;
+                };
+                cases += 1;
+                let expected = a
+                    .checked_mul_div(b, c.clamped_sqrt())
+                    .map(S::unit_fraction_q16);
+                let (Some(ar), Some(br), Some(cr)) = (a.raw_bits(), b.raw_bits(), c.raw_bits())
+                else {
+                    continue;
+                };
+                if let Some(fraction) = fraction_by_root(ar * br, cr, frac, shift) {
+                    assert_eq!(Some(fraction), expected, "{}: {a:?}·{b:?}/√{c:?}", S::FORMAT);
+                    answered += usize::from(k % 2 == 0);
+                }
+            }
+            (answered, cases)
+        }
+        use fixed::types::{I0F32, I8F24, I11F21, I20F12};
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
+        for (answered, cases) in [
+            check::<I11F21>(&mut next),
+            check::<I16F16>(&mut next),
+            check::<I8F24>(&mut next),
+            check::<I20F12>(&mut next),
+            check::<I0F32>(&mut next),
+        ] {
+            assert!(cases > 3000, "{cases}");
+            // Of the ~2000 cosine-like cases, nearly all are answered here
+            // (the rest are fractions at 2^16 and roots below 2^16).
+            assert!(answered > 1800, "{answered} of {cases}");
+        }
+    }
+
+    /// A divisor prepared with its root is the divisor of the method's
+    /// root, reciprocal and all, in 32-bit formats of every split: for
+    /// radicands of every size (most of them Newton's), and the
+    /// reciprocal from a root's own is `Reciprocal::new`'s.
+    #[test]
+    fn a_divisor_of_a_root_is_the_divisor_of_the_methods_root() {
+        fn check<S: Real>(next: &mut impl FnMut() -> u64) -> usize {
+            let mut newton = 0;
+            for k in 0..3000 {
+                // Every magnitude: a random raw value shifted right.
+                let raw = (next() as u32 >> (k % 31)) as i64;
+                let Some(radicand) = S::checked_from_raw_bits(raw) else {
+                    continue;
+                };
+                let expected = Divisor::with_reciprocal(radicand.clamped_sqrt(), true);
+                if let Some(divisor) = Divisor::of_root_by_newton(radicand) {
+                    assert_eq!(divisor, expected, "{}: √{radicand:?}", S::FORMAT);
+                    newton += 1;
+                }
+                assert_eq!(Divisor::of_root(radicand), Divisor::new(radicand.clamped_sqrt()));
+            }
+            newton
+        }
+        use fixed::types::{I0F32, I8F24, I11F21, I20F12};
+        let mut next = xorshift(0xda94_2042_e4dd_58b5);
+        for newton in [
+            check::<I11F21>(&mut next),
+            check::<I16F16>(&mut next),
+            check::<I8F24>(&mut next),
+            check::<I20F12>(&mut next),
+            check::<I0F32>(&mut next),
+        ] {
+            assert!(newton > 1000, "{newton}");
+        }
+        // Roots just below a power of four, whose reciprocal takes the
+        // table's start, and the largest.
+        for x in [(1u64 << 62) - 1, (1 << 34) - 1, u64::MAX >> 1, 1 << 32] {
+            let (root, g, even) = floor_sqrt_u64_and_inverse(x).unwrap();
+            let root = core::num::NonZeroU32::new(root).unwrap();
+            assert_eq!(Reciprocal::from_root(root, g, even), Reciprocal::new(root), "{x}");
+        }
     }
 
     /// A walk from any start is `nearest` at every step: odd starts (a

@@ -388,14 +388,14 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
             .saturating_add(column_term)
             .saturating_add(row_term);
         // |d| ≤ W (every sample is inside the corners' reach), so d·d ≤ W².
-        let length = d.saturating_dot(d).clamped_sqrt();
-        if length == S::ZERO {
+        // Three quotients by its root, |d| floored: one divisor, prepared
+        // with the root.
+        let length = Divisor::of_root(d.saturating_dot(d));
+        if length.is_zero() {
             return None;
         }
         let w = S::saturating_pow2(S::WORK_EXP);
-        // |c| ≤ |d|, so c·W/|d| ≤ W (up to the root's rounding). Three
-        // quotients by one divisor: prepared once.
-        let length = Divisor::new(length);
+        // |c| ≤ |d|, so c·W/|d| ≤ W (up to the root's rounding).
         Some(d.map(|c| length.checked_mul_div(c, w).unwrap_or(S::ZERO)))
     }
 

@@ -409,13 +409,16 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
                 .saturating_mul_nearest(one_minus_w)
                 .saturating_add(cross)
                 .saturating_add(cross);
-            let d = d2.clamped_sqrt();
-            // (s − w)/D = N·L ≤ 1: the quotient fits (a zero D is a light
-            // at the point itself, which lights nothing).
-            let Some(cos) = s.saturating_sub(term.near).checked_mul_div(w, d) else {
+            // (s − w)/D = N·L ≤ 1 for D = √D² floored: the quotient fits (a
+            // zero D is a light at the point itself, which lights nothing).
+            // In one step, which a format may take from its root's
+            // reciprocal.
+            let Some(fraction) = s
+                .saturating_sub(term.near)
+                .unit_fraction_of_ratio_to_root(w, d2)
+            else {
                 continue;
             };
-            let fraction = cos.unit_fraction_q16();
             for (acc, gain) in sum.iter_mut().zip(term.gain) {
                 // gain < 2^16 and fraction ≤ 2^16: the product fits u32.
                 *acc += (gain * fraction) >> 16;
