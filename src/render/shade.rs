@@ -724,6 +724,65 @@ mod tests {
         (t0 > 0.0 && t0 < 1.0) || (t1 > 0.0 && t1 < 1.0) || (t0 <= 0.0 && t1 >= 1.0)
     }
 
+    /// A random camera: the eye near the origin, looking along +z at a
+    /// slanted view plane, of `width × height` pixels.
+    fn random_camera(next: &mut impl FnMut() -> f64, width: u32, height: u32) -> crate::Camera<f64> {
+        let eye = Vec3::new(next() - 0.5, next() - 0.5, -1.0 - next());
+        let (tilt, lift) = (0.4 * (next() - 0.5), 0.4 * (next() - 0.5));
+        let corner = |x: f64, y: f64| Vec3::new(x, y, x * tilt + y * lift);
+        let plane = [corner(-1.0, 1.0), corner(1.0, 1.0), corner(1.0, -1.0), corner(-1.0, -1.0)];
+        crate::Camera::from_f64_values(eye, plane, width, height).unwrap()
+    }
+
+    /// The f64 ray direction through the centre of pixel (`row`, `col`).
+    fn pixel_ray(camera: &crate::Camera<f64>, row: u32, col: u32) -> Vec3<f64> {
+        let [tl, tr, _, bl] = camera.view_plane();
+        let (u, v) = (
+            f64::from(2 * col + 1) / f64::from(2 * camera.width()),
+            f64::from(2 * row + 1) / f64::from(2 * camera.height()),
+        );
+        tl.minus(camera.eye())
+            .plus(tr.minus(tl).scale(u))
+            .plus(bl.minus(tl).scale(v))
+    }
+
+    /// Every point of a pixel's ray that a sphere shadows from a light lies
+    /// in a pixel its wedge holds, at random (the wedge may hold more, never
+    /// less); and the wedges hold few of the pixels, so they spare tests.
+    #[test]
+    fn a_shadow_wedge_holds_every_pixel_the_sphere_shadows() {
+        let mut bits = crate::real::tests::xorshift(0x4f1b_bdcd_bed4_6d4d);
+        let mut next = move || (bits() >> 11) as f64 / (1u64 << 53) as f64;
+        let (width, height) = (40, 30);
+        let (mut shadowed, mut held, mut pixels) = (0, 0, 0);
+        for _ in 0..60 {
+            let camera = random_camera(&mut next, width, height);
+            let c = Vec3::new(3.0 * next() - 1.5, 3.0 * next() - 1.5, 4.0 * next() + 2.0);
+            let sphere = Sphere::new(c, 0.2 + 0.8 * next(), [0.5; 3]).unwrap();
+            let light = Vec3::new(10.0 * next() - 5.0, 10.0 * next() - 5.0, 10.0 * next() - 4.0);
+            let wedge = ShadowWedge::new(&camera, light, &sphere);
+            for row in 0..height {
+                for col in 0..width {
+                    let holds = wedge.holds([2 * col + 1, 2 * row + 1]);
+                    pixels += 1;
+                    held += usize::from(holds);
+                    let d = pixel_ray(&camera, row, col);
+                    for _ in 0..8 {
+                        // A point of the ray, near or far.
+                        let t = 10.0 * next() * next();
+                        let p = camera.eye().plus(d.scale(t));
+                        if segment_meets(p, light, c, sphere.radius()) {
+                            shadowed += 1;
+                            assert!(holds, "({row}, {col}) at t = {t} is shadowed");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(shadowed > 2000, "{shadowed}");
+        assert!(held < pixels / 2, "{held} of {pixels}");
+    }
+
     /// Every sphere that shadows a point of another's lit side, at random,
     /// is in that sphere's mask: the mask may keep more, never less.
     #[test]
