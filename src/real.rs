@@ -987,7 +987,7 @@ fn floor_sqrt_u64_and_inverse(x: u64) -> Option<(u32, u32, u32)> {
         return None;
     }
     let even = leading_zeros_u64(x) & !1;
-    let (root, g) = newton_root_and_inverse(x << even)?;
+    let (root, g) = newton_root_and_inverse(shl_u64(x, even))?;
     Some((root >> (even / 2), g, even))
 }
 
@@ -998,7 +998,7 @@ fn floor_sqrt_u64_by_newton(x: u64) -> Option<u32> {
     }
     // An even shift keeps every bit: ⌊√x⌋ = ⌊⌊√(x·4^k)⌋/2^k⌋.
     let shift = leading_zeros_u64(x) & !1;
-    Some(newton_root(x << shift)? >> (shift / 2))
+    Some(newton_root(shl_u64(x, shift))? >> (shift / 2))
 }
 
 /// `⌊√y⌋` for a normalized `y ∈ [2^62, 2^64)`, without a division: with
@@ -1077,6 +1077,7 @@ fn newton_root_and_inverse(y: u64) -> Option<(u32, u32)> {
 /// (then the method's steps decide). The root is [`newton_root`]'s, exact;
 /// the quotient starts from the root's reciprocal `g` and is made exact by
 /// its remainder: `q·m ≤ p < (q + 1)·m` for `m = root·2^shift`.
+#[inline]
 fn fraction_by_root(p: i64, r: i64, frac: u32, shift: i32) -> Option<u32> {
     use crate::product::mul_u32;
     // A positive quotient, a root of at least 2^16 (radicand ≥ 2^32, the
@@ -1099,7 +1100,7 @@ fn fraction_by_root(p: i64, r: i64, frac: u32, shift: i32) -> Option<u32> {
     // to 2^−16, p's truncation 2^−31, for a quotient near 2^16).
     let dropped = 32u32.saturating_sub(leading_zeros_u64(p));
     let k = 63 + shift - even / 2 - dropped;
-    let estimate = mul_u32((p >> dropped) as u32, g).checked_shr(k).unwrap_or(0);
+    let estimate = shr_u64(mul_u32(shr_u64(p, dropped) as u32, g), k);
     // A fraction of 2^16 or more is the method's (it clamps there); an
     // estimate this close to it leaves room for the steps.
     let mut q = u32::try_from(estimate).ok().filter(|&q| q < (1 << 16) + 8)?;
@@ -1794,6 +1795,31 @@ fn leading_zeros_u64(x: u64) -> u32 {
         0 => 32 + leading_zeros_u32(x as u32),
         high => leading_zeros_u32(high),
     }
+}
+
+/// `x << n` for `n < 64`, in 32-bit words: a 64-bit shift by a variable
+/// amount is a library call on a Cortex-M0 (about 20 instructions).
+#[inline]
+fn shl_u64(x: u64, n: u32) -> u64 {
+    let (high, low) = ((x >> 32) as u32, x as u32);
+    let (high, low) = match n {
+        0 => (high, low),
+        1..32 => ((high << n) | (low >> (32 - n)), low << n),
+        _ => (low.checked_shl(n - 32).unwrap_or(0), 0),
+    };
+    (u64::from(high) << 32) | u64::from(low)
+}
+
+/// `x >> n` for any `n` (0 from 64 on), in 32-bit words ([`shl_u64`]).
+#[inline]
+fn shr_u64(x: u64, n: u32) -> u64 {
+    let (high, low) = ((x >> 32) as u32, x as u32);
+    let (high, low) = match n {
+        0 => (high, low),
+        1..32 => (high >> n, (low >> n) | (high << (32 - n))),
+        _ => (0, high.checked_shr(n - 32).unwrap_or(0)),
+    };
+    (u64::from(high) << 32) | u64::from(low)
 }
 
 /// `(2^64 − 1) − 2^32·d = (2^32 − 1 − d)·2^32 + (2^32 − 1)` for a
@@ -2964,6 +2990,21 @@ pub(crate) mod tests {
             let (root, g, even) = floor_sqrt_u64_and_inverse(x).unwrap();
             let root = core::num::NonZeroU32::new(root).unwrap();
             assert_eq!(Reciprocal::from_root(root, g, even), Reciprocal::new(root), "{x}");
+        }
+    }
+
+    /// The word-wise shifts are the plain ones, at every amount.
+    #[test]
+    fn word_shifts_are_shifts() {
+        let mut next = xorshift(0x1234_5678_9abc_def1);
+        for _ in 0..200 {
+            let x = next();
+            for n in 0..80 {
+                assert_eq!(shr_u64(x, n), x.checked_shr(n).unwrap_or(0), "{x:#x} >> {n}");
+                if n < 64 {
+                    assert_eq!(shl_u64(x, n), x << n, "{x:#x} << {n}");
+                }
+            }
         }
     }
 

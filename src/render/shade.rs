@@ -150,19 +150,20 @@ impl<S: Real> RowRays<S> {
         if !self.walk.is_some_and(|walk| walk.next == col) {
             self.start_walk(num);
         }
-        let Some(walk) = &mut self.walk else {
-            return self.columns.map(|ratio| ratio.saturating_at(num));
-        };
-        walk.next = col.wrapping_add(1);
-        let columns = self.columns.to_array();
-        let mut term = [S::ZERO; 3];
-        for ((t, step), ratio) in term.iter_mut().zip(&mut walk.terms).zip(columns) {
-            // A value beyond the format: the ratio's saturation, as the
-            // method's.
-            *t = S::checked_from_raw_bits(step.value()).unwrap_or_else(|| ratio.saturating_at(num));
-            step.advance();
+        if let Some(walk) = &mut self.walk {
+            walk.next = col.wrapping_add(1);
+            let term = walk.terms.each_mut().map(|step| {
+                let value = step.value();
+                step.advance();
+                S::checked_from_raw_bits(value)
+            });
+            if let [Some(x), Some(y), Some(z)] = term {
+                return Vec3::new(x, y, z);
+            }
         }
-        Vec3::new(term[0], term[1], term[2])
+        // No walk, or a value beyond the format: the ratios' own (which
+        // saturate, as the method does).
+        self.columns.map(|ratio| ratio.saturating_at(num))
     }
 
     /// The walk of the column terms from `num = 2·col + 1`, or none (a
