@@ -95,6 +95,9 @@ struct LitTerm<S> {
     toward: Vec3<S>,
     /// `W·r/|light − q|`, below `W`: the light is outside the sphere.
     near: S,
+    /// `(W − near)²`, rounded as a pixel's other products: its part of
+    /// the cosine's `D²` that is the same at every pixel.
+    gap2: S,
     /// `round(255·256·Ip·ρd)` per channel.
     gain: [u32; 3],
     /// `round(255·256·Ia·ρa)` per channel: the ambient base.
@@ -317,6 +320,10 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
                         (Ok(toward), Some(near), Some((sphere_exp, radius))) => Some(LitTerm {
                             toward,
                             near,
+                            gap2: {
+                                let gap = S::saturating_pow2(S::WORK_EXP).saturating_sub(near);
+                                gap.saturating_mul_nearest(gap)
+                            },
                             gain: units(light.intensity(), sphere.diffuse()),
                             base: units(ia, sphere.ambient()),
                             blockers: blocker_mask(spheres, i, origin),
@@ -404,12 +411,8 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
                 continue;
             }
             // D² = (1 − w)² + 2w(1 − s) ≤ 3/2 for s > w ≥ 0, in units of W².
-            let (one_minus_w, one_minus_s) = (w.saturating_sub(term.near), w.saturating_sub(s));
-            let cross = term.near.saturating_mul_nearest(one_minus_s);
-            let d2 = one_minus_w
-                .saturating_mul_nearest(one_minus_w)
-                .saturating_add(cross)
-                .saturating_add(cross);
+            let cross = term.near.saturating_mul_nearest(w.saturating_sub(s));
+            let d2 = term.gap2.saturating_add(cross).saturating_add(cross);
             // (s − w)/D = N·L ≤ 1 for D = √D² floored: the quotient fits (a
             // zero D is a light at the point itself, which lights nothing).
             // In one step, which a format may take from its root's
