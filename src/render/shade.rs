@@ -289,13 +289,14 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             let at = light.position();
             let origin = at.to_f64();
             let exp = fit_shift(light_reach(spheres, origin), S::WORK_EXP);
+            let view = WedgeView::new(scene.camera(), origin);
             for sphere in spheres {
                 let center = sphere.center().saturating_scaled_diff(at, exp);
                 let g = center.to_f64();
                 let r = sphere.radius().to_f64() * pow2_f64(-exp);
                 let half_power =
                     S::checked_from_f64((g.dot(g) - r * r) / (2.0 * w)).unwrap_or(S::ZERO);
-                let wedge = ShadowWedge::new(scene.camera(), origin, sphere);
+                let wedge = ShadowWedge::new(&view, sphere);
                 // Same capacity as the scene: these pushes cannot fail.
                 let _ = frame.occluders.push(Occluder {
                     center,
@@ -507,6 +508,61 @@ impl<S: Real, const N: usize> LightFrame<S, N> {
     }
 }
 
+/// What the wedges of one light share ([`ShadowWedge::new`]): the eye,
+/// the line's direction to the light, and the camera's pixel terms
+/// (`origin`, `across/(2·width)`, `down/(2·height)`, scaled so that their
+/// lengths sum to [`ShadowWedge::SCALE`]) as they are and crossed with the
+/// line, with the sides' margin. Set up once a light.
+#[derive(Debug, Clone, Copy)]
+struct WedgeView {
+    eye: Vec3<f64>,
+    /// `None` for a light within rounding of the eye: no wedges then.
+    axis: Option<Vec3<f64>>,
+    terms: [Vec3<f64>; 3],
+    crossed: [Vec3<f64>; 3],
+    margin: f64,
+}
+
+impl WedgeView {
+    /// The view of the light at `light` from `camera`'s eye.
+    #[inline(never)]
+    fn new<S: Real>(camera: &crate::Camera<S>, light: Vec3<f64>) -> Self {
+        let eye = camera.eye().to_f64();
+        let [tl, tr, _, bl] = camera.view_plane().map(Vec3::to_f64);
+        let (origin, across, down) = (tl.minus(eye), tr.minus(tl), bl.minus(tl));
+        let (width, height) = (f64::from(camera.width()), f64::from(camera.height()));
+        // |n·v| ≤ |v| for a unit n: the terms sum to at most SCALE.
+        let total = origin.length() + across.length() + down.length();
+        let unit = ShadowWedge::SCALE / total;
+        let terms = [
+            origin.scale(unit),
+            across.scale(unit / (2.0 * width)),
+            down.scale(unit / (2.0 * height)),
+        ];
+        // Each coefficient rounds by ½ and the pixel's terms multiply it
+        // by at most 2·width and 2·height: with the f64 slack, the margin.
+        let margin = 0.5 * (1.0 + 2.0 * width + 2.0 * height)
+            + ShadowWedge::SLACK * ShadowWedge::SCALE
+            + 2.0;
+        // The line's direction, to 2^−29 of it: the eye and the light apart
+        // by more than 2^−24 of their size (their difference is rounded to
+        // 2^−53 of that).
+        let to_light = light.minus(eye);
+        let distance = to_light.length();
+        let size = eye.max_abs().max(light.max_abs());
+        let axis = (distance > size / f64::from(1u32 << 24) && total > 0.0 && total.is_finite())
+            .then(|| to_light.scale(1.0 / distance));
+        let crossed = terms.map(|v| axis.map_or(v, |axis| v.cross(axis)));
+        Self {
+            eye,
+            axis,
+            terms,
+            crossed,
+            margin,
+        }
+    }
+}
+
 impl ShadowWedge {
     /// The scale of the sides' coefficients: their terms' magnitudes sum
     /// to at most `2^29`, and the margin to at most `2^21` more, so each
@@ -518,67 +574,50 @@ impl ShadowWedge {
     /// `2^−29` (the guards on the distances), far inside this.
     const SLACK: f64 = 1.0 / (1u32 << 20) as f64;
 
-    /// The wedge of `sphere`'s shadow from the light at `light`, for the
-    /// pixels of `camera`. The planes through the eye `e` and the light
-    /// that touch the sphere bound half-spaces that hold the sphere and the
-    /// light, and so every ray from the light through the sphere: a point
-    /// `e + t·d` (`t > 0`) of the pixel's ray in the shadow cone has
-    /// `n·d ≥ 0` for both planes' normals `n`. Where a segment from a hit
-    /// point to the light meets the sphere, the hit point is in that cone,
-    /// so a pixel outside the wedge needs no shadow test of the sphere.
+    /// The wedge of `sphere`'s shadow from the light of `view`. The planes
+    /// through the eye `e` and the light that touch the sphere bound
+    /// half-spaces that hold the sphere and the light, and so every ray
+    /// from the light through the sphere: a point `e + t·d` (`t > 0`) of
+    /// the pixel's ray in the shadow cone has `n·d ≥ 0` for both planes'
+    /// normals `n`. Where a segment from a hit point to the light meets the
+    /// sphere, the hit point is in that cone, so a pixel outside the wedge
+    /// needs no shadow test of the sphere.
+    ///
+    /// With `f` the centre off the line (`|f| > r`), the normals are
+    /// `n = cos φ·f/|f| ± sin φ·(axis × f)/|f|`, `cos φ = r/|f|`: so
+    /// `n·v = (r·(f·v) ± √(|f|² − r²)·(f·(v × axis)))/|f|²` for each of the
+    /// view's vectors, one root and one division a sphere.
     #[inline(never)]
-    fn new<S: Real>(camera: &crate::Camera<S>, light: Vec3<f64>, sphere: &crate::Sphere<S>) -> Self {
+    fn new<S: Real>(view: &WedgeView, sphere: &crate::Sphere<S>) -> Self {
         let every = Self::default();
-        let eye = camera.eye().to_f64();
-        let [tl, tr, _, bl] = camera.view_plane().map(Vec3::to_f64);
-        let (origin, across, down) = (tl.minus(eye), tr.minus(tl), bl.minus(tl));
-        let to_light = light.minus(eye);
-        let to_center = sphere.center().to_f64().minus(eye);
-        let radius = sphere.radius().to_f64();
-        let (light_distance, center_distance) = (to_light.length(), to_center.length());
-        // The line's direction, to 2^−29 of it: the eye and the light apart
-        // by more than 2^−24 of their size (their difference is rounded to
-        // 2^−53 of that).
-        let size = eye.max_abs().max(light.max_abs());
-        if !(light_distance > size / f64::from(1u32 << 24)) {
+        let Some(axis) = view.axis else {
             return every;
-        }
-        let axis = to_light.scale(1.0 / light_distance);
+        };
+        let to_center = sphere.center().to_f64().minus(view.eye);
+        let radius = sphere.radius().to_f64();
         // The centre off the line: beyond the radius, and by more than
         // 2^−20 of its distance from the eye and of the radius, so that
         // its direction and the planes' angle are good to 2^−29.
         let off = to_center.minus(axis.scale(to_center.dot(axis)));
-        let apart = off.length();
+        let apart2 = off.dot(off);
         let guard = f64::from(1u32 << 20);
-        if !(apart > radius * (1.0 + 1.0 / guard) && apart > center_distance / guard) {
+        let least = radius * (1.0 + 1.0 / guard);
+        if !(apart2 > least * least && apart2 * guard * guard > to_center.dot(to_center)) {
             return every;
         }
-        let outward = off.scale(1.0 / apart);
-        let turned = axis.cross(outward);
-        // n = cos φ·outward ± sin φ·turned, cos φ = r/|off|: n ⊥ axis, and
-        // n·(centre − e) = r, so each plane touches the sphere and holds
-        // it on its positive side.
-        let cosine = radius / apart;
-        let sine = libm::sqrt((1.0 - cosine * cosine).max(0.0));
-        let (width, height) = (f64::from(camera.width()), f64::from(camera.height()));
-        // |n·v| ≤ |v| for a unit n: the terms sum to at most SCALE.
-        let total = origin.length() + across.length() + down.length();
-        if !(total > 0.0 && total.is_finite()) {
-            return every;
-        }
-        let unit = Self::SCALE / total;
-        // Each coefficient rounds by ½ and the pixel's terms multiply it
-        // by at most 2·width and 2·height: with the f64 slack, the margin.
-        let margin = 0.5 * (1.0 + 2.0 * width + 2.0 * height) + Self::SLACK * Self::SCALE + 2.0;
+        let inverse = 1.0 / apart2;
+        let (along, across) = (radius * inverse, libm::sqrt(apart2 - radius * radius) * inverse);
+        let coefficient = |x: f64| libm::round(x) as i32;
         let side = |sign: f64| {
-            let n = outward.scale(cosine).plus(turned.scale(sign * sine));
-            // n·d for d = origin + across·u/(2·width) + down·v/(2·height):
-            // each term at most SCALE in magnitude, so each fits i32.
-            let coefficient = |x: f64| libm::round(x) as i32;
+            // n·v for each of the view's vectors: each at most SCALE in
+            // magnitude (|n·v| ≤ |v|), so each fits i32.
+            let [base, per_col, per_row] = [0, 1, 2].map(|k| {
+                along * off.dot(view.terms[k]) + sign * across * off.dot(view.crossed[k])
+            });
             PixelSide {
-                base: coefficient(unit * n.dot(origin) + margin),
-                per_col: coefficient(unit * n.dot(across) / (2.0 * width)),
-                per_row: coefficient(unit * n.dot(down) / (2.0 * height)),
+                base: coefficient(base + view.margin),
+                per_col: coefficient(per_col),
+                per_row: coefficient(per_row),
             }
         };
         Self {
@@ -764,7 +803,7 @@ mod tests {
             let c = Vec3::new(3.0 * next() - 1.5, 3.0 * next() - 1.5, 4.0 * next() + 2.0);
             let sphere = Sphere::new(c, 0.2 + 0.8 * next(), [0.5; 3]).unwrap();
             let light = Vec3::new(10.0 * next() - 5.0, 10.0 * next() - 5.0, 10.0 * next() - 4.0);
-            let wedge = ShadowWedge::new(&camera, light, &sphere);
+            let wedge = ShadowWedge::new(&WedgeView::new(&camera, light), &sphere);
             for row in 0..height {
                 for col in 0..width {
                     let holds = wedge.holds([2 * col + 1, 2 * row + 1]);
@@ -785,6 +824,53 @@ mod tests {
         }
         assert!(shadowed > 2000, "{shadowed}");
         assert!(held < pixels / 2, "{held} of {pixels}");
+    }
+
+    /// Every point of a sphere's shadow volume from a light (on rays from
+    /// the light through the sphere, past it; most on its rim, where the
+    /// wedge is tight), where it is in view, is on the inner side of both
+    /// of the wedge's sides, taken as linear functions of the continuous
+    /// pixel coordinates: a wedge a hair too narrow fails here.
+    #[test]
+    fn a_shadow_wedge_holds_the_whole_shadow_volume() {
+        let mut bits = crate::real::tests::xorshift(0x6a09_e667_f3bc_c909);
+        let mut next = move || (bits() >> 11) as f64 / (1u64 << 53) as f64;
+        let (width, height) = (40, 30);
+        let mut seen = 0;
+        for _ in 0..200 {
+            let camera = random_camera(&mut next, width, height);
+            let c = Vec3::new(3.0 * next() - 1.5, 3.0 * next() - 1.5, 4.0 * next() + 2.0);
+            let r = 0.2 + 0.8 * next();
+            let sphere = Sphere::new(c, r, [0.5; 3]).unwrap();
+            let light = Vec3::new(10.0 * next() - 5.0, 10.0 * next() - 5.0, 10.0 * next() - 4.0);
+            let wedge = ShadowWedge::new(&WedgeView::new(&camera, light), &sphere);
+            let eye = camera.eye();
+            let [tl, tr, _, bl] = camera.view_plane();
+            let (o, a, b) = (tl.minus(eye), tr.minus(tl), bl.minus(tl));
+            // X − e = t·(o + α·a + β·b), by Cramer's rule.
+            let det = o.dot(a.cross(b));
+            for _ in 0..400 {
+                let n = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5);
+                let depth = if next() < 0.8 { 1.0 } else { next() };
+                let y = c.plus(n.scale(r * depth / n.length()));
+                let x = light.plus(y.minus(light).scale(1.0 + 10.0 * next()));
+                let d = x.minus(eye);
+                let t = d.dot(a.cross(b)) / det;
+                let (alpha, beta) = (o.dot(d.cross(b)) / det / t, o.dot(a.cross(d)) / det / t);
+                if !(t > 0.0 && (0.0..=1.0).contains(&alpha) && (0.0..=1.0).contains(&beta)) {
+                    continue;
+                }
+                seen += 1;
+                let (u, v) = (2.0 * f64::from(width) * alpha, 2.0 * f64::from(height) * beta);
+                for side in wedge.sides {
+                    let value = f64::from(side.base)
+                        + f64::from(side.per_col) * u
+                        + f64::from(side.per_row) * v;
+                    assert!(value >= 0.0, "{side:?} at ({u}, {v}): {value}");
+                }
+            }
+        }
+        assert!(seen > 5000, "{seen}");
     }
 
     /// Every sphere that shadows a point of another's lit side, at random,
