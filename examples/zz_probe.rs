@@ -7,6 +7,11 @@ fn main() {
     println!("geometry for i11f21 shading: {g}");
     for f in ["i5f11", "i11f21", "i8f8"] {
         let a = Analysis::shaded(&scene, f.parse().unwrap(), shading);
-        println!("{f}: correct={} color_bound={:?} path={:?}", a.correct(), a.color_bound, a.path);
+        println!(
+            "{f}: correct={} color_bound={:?} path={:?}",
+            a.correct(),
+            a.color_bound,
+            a.path
+        );
     }
 }

@@ -982,6 +982,7 @@ const ROOT_SEEDS: [u16; 192] = {
 /// `g ≈ 2^63/√(x·2^even)`, for a quotient by the root without a
 /// reciprocal of its own; `None` below `2^32` or where Newton's root does
 /// not settle.
+#[inline]
 fn floor_sqrt_u64_and_inverse(x: u64) -> Option<(u32, u32, u32)> {
     if x >> 32 == 0 {
         return None;
@@ -1103,7 +1104,9 @@ fn fraction_by_root(p: i64, r: i64, frac: u32, shift: i32) -> Option<u32> {
     let estimate = shr_u64(mul_u32(shr_u64(p, dropped) as u32, g), k);
     // A fraction of 2^16 or more is the method's (it clamps there); an
     // estimate this close to it leaves room for the steps.
-    let mut q = u32::try_from(estimate).ok().filter(|&q| q < (1 << 16) + 8)?;
+    let mut q = u32::try_from(estimate)
+        .ok()
+        .filter(|&q| q < (1 << 16) + 8)?;
     // root < 2^31 and shift ≤ 16: m < 2^47, and q·m < 2^64 for q < 2^16 + 12.
     let m = u64::from(root) << shift;
     let mut qm = mul_u32(q, root) << shift;
@@ -1953,7 +1956,9 @@ impl<S: Real> Divisor<S> {
         // A 32-bit raw value and at most 32 fraction bits: the method's
         // radicand raw·2^frac is below 2^63.
         let raw = u64::try_from(radicand.raw_bits()?).ok()?;
-        let x = raw.checked_shl(frac).filter(|_| raw >> (63 - frac.min(63)) == 0)?;
+        let x = raw
+            .checked_shl(frac)
+            .filter(|_| raw >> (63 - frac.min(63)) == 0)?;
         let (root, g, even) = floor_sqrt_u64_and_inverse(x)?;
         let den = S::checked_from_raw_bits(i64::from(root))?;
         let root = core::num::NonZeroU32::new(root)?;
@@ -2928,7 +2933,12 @@ pub(crate) mod tests {
                     continue;
                 };
                 if let Some(fraction) = fraction_by_root(ar * br, cr, frac, shift) {
-                    assert_eq!(Some(fraction), expected, "{}: {a:?}·{b:?}/√{c:?}", S::FORMAT);
+                    assert_eq!(
+                        Some(fraction),
+                        expected,
+                        "{}: {a:?}·{b:?}/√{c:?}",
+                        S::FORMAT
+                    );
                     answered += usize::from(k % 2 == 0);
                 }
             }
@@ -2969,7 +2979,10 @@ pub(crate) mod tests {
                     assert_eq!(divisor, expected, "{}: √{radicand:?}", S::FORMAT);
                     newton += 1;
                 }
-                assert_eq!(Divisor::of_root(radicand), Divisor::new(radicand.clamped_sqrt()));
+                assert_eq!(
+                    Divisor::of_root(radicand),
+                    Divisor::new(radicand.clamped_sqrt())
+                );
             }
             newton
         }
@@ -2989,7 +3002,11 @@ pub(crate) mod tests {
         for x in [(1u64 << 62) - 1, (1 << 34) - 1, u64::MAX >> 1, 1 << 32] {
             let (root, g, even) = floor_sqrt_u64_and_inverse(x).unwrap();
             let root = core::num::NonZeroU32::new(root).unwrap();
-            assert_eq!(Reciprocal::from_root(root, g, even), Reciprocal::new(root), "{x}");
+            assert_eq!(
+                Reciprocal::from_root(root, g, even),
+                Reciprocal::new(root),
+                "{x}"
+            );
         }
     }
 
@@ -3000,7 +3017,11 @@ pub(crate) mod tests {
         for _ in 0..200 {
             let x = next();
             for n in 0..80 {
-                assert_eq!(shr_u64(x, n), x.checked_shr(n).unwrap_or(0), "{x:#x} >> {n}");
+                assert_eq!(
+                    shr_u64(x, n),
+                    x.checked_shr(n).unwrap_or(0),
+                    "{x:#x} >> {n}"
+                );
                 if n < 64 {
                     assert_eq!(shl_u64(x, n), x << n, "{x:#x} << {n}");
                 }

@@ -686,11 +686,15 @@ mod tests {
                 // And so are the terms walked along the row from its start.
                 assert_eq!(
                     walk.map(|t| t.and_then(|t| S::checked_from_raw_bits(t.value()))),
-                    full.column_term(col).map(|t| S::FORMAT.is_fixed().then_some(t)),
+                    full.column_term(col)
+                        .map(|t| S::FORMAT.is_fixed().then_some(t)),
                     "{} walked to column {col}",
                     S::FORMAT
                 );
-                for t in [&mut walk.x, &mut walk.y, &mut walk.z].into_iter().flatten() {
+                for t in [&mut walk.x, &mut walk.y, &mut walk.z]
+                    .into_iter()
+                    .flatten()
+                {
                     t.advance();
                 }
                 let Some(u) = full.direction(term, full.column_term(col)) else {

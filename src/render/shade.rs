@@ -606,14 +606,19 @@ impl ShadowWedge {
             return every;
         }
         let inverse = 1.0 / apart2;
-        let (along, across) = (radius * inverse, libm::sqrt(apart2 - radius * radius) * inverse);
+        let (along, across) = (
+            radius * inverse,
+            libm::sqrt(apart2 - radius * radius) * inverse,
+        );
         let coefficient = |x: f64| libm::round(x) as i32;
+        let (toward, turned) = (
+            view.terms.map(|v| along * off.dot(v)),
+            view.crossed.map(|v| across * off.dot(v)),
+        );
         let side = |sign: f64| {
             // n·v for each of the view's vectors: each at most SCALE in
             // magnitude (|n·v| ≤ |v|), so each fits i32.
-            let [base, per_col, per_row] = [0, 1, 2].map(|k| {
-                along * off.dot(view.terms[k]) + sign * across * off.dot(view.crossed[k])
-            });
+            let [base, per_col, per_row] = [0, 1, 2].map(|k| toward[k] + sign * turned[k]);
             PixelSide {
                 base: coefficient(base + view.margin),
                 per_col: coefficient(per_col),
@@ -769,11 +774,20 @@ mod tests {
 
     /// A random camera: the eye near the origin, looking along +z at a
     /// slanted view plane, of `width × height` pixels.
-    fn random_camera(next: &mut impl FnMut() -> f64, width: u32, height: u32) -> crate::Camera<f64> {
+    fn random_camera(
+        next: &mut impl FnMut() -> f64,
+        width: u32,
+        height: u32,
+    ) -> crate::Camera<f64> {
         let eye = Vec3::new(next() - 0.5, next() - 0.5, -1.0 - next());
         let (tilt, lift) = (0.4 * (next() - 0.5), 0.4 * (next() - 0.5));
         let corner = |x: f64, y: f64| Vec3::new(x, y, x * tilt + y * lift);
-        let plane = [corner(-1.0, 1.0), corner(1.0, 1.0), corner(1.0, -1.0), corner(-1.0, -1.0)];
+        let plane = [
+            corner(-1.0, 1.0),
+            corner(1.0, 1.0),
+            corner(1.0, -1.0),
+            corner(-1.0, -1.0),
+        ];
         crate::Camera::from_f64_values(eye, plane, width, height).unwrap()
     }
 
@@ -802,7 +816,11 @@ mod tests {
             let camera = random_camera(&mut next, width, height);
             let c = Vec3::new(3.0 * next() - 1.5, 3.0 * next() - 1.5, 4.0 * next() + 2.0);
             let sphere = Sphere::new(c, 0.2 + 0.8 * next(), [0.5; 3]).unwrap();
-            let light = Vec3::new(10.0 * next() - 5.0, 10.0 * next() - 5.0, 10.0 * next() - 4.0);
+            let light = Vec3::new(
+                10.0 * next() - 5.0,
+                10.0 * next() - 5.0,
+                10.0 * next() - 4.0,
+            );
             let wedge = ShadowWedge::new(&WedgeView::new(&camera, light), &sphere);
             for row in 0..height {
                 for col in 0..width {
@@ -842,7 +860,11 @@ mod tests {
             let c = Vec3::new(3.0 * next() - 1.5, 3.0 * next() - 1.5, 4.0 * next() + 2.0);
             let r = 0.2 + 0.8 * next();
             let sphere = Sphere::new(c, r, [0.5; 3]).unwrap();
-            let light = Vec3::new(10.0 * next() - 5.0, 10.0 * next() - 5.0, 10.0 * next() - 4.0);
+            let light = Vec3::new(
+                10.0 * next() - 5.0,
+                10.0 * next() - 5.0,
+                10.0 * next() - 4.0,
+            );
             let wedge = ShadowWedge::new(&WedgeView::new(&camera, light), &sphere);
             let eye = camera.eye();
             let [tl, tr, _, bl] = camera.view_plane();
@@ -861,7 +883,10 @@ mod tests {
                     continue;
                 }
                 seen += 1;
-                let (u, v) = (2.0 * f64::from(width) * alpha, 2.0 * f64::from(height) * beta);
+                let (u, v) = (
+                    2.0 * f64::from(width) * alpha,
+                    2.0 * f64::from(height) * beta,
+                );
                 for side in wedge.sides {
                     let value = f64::from(side.base)
                         + f64::from(side.per_col) * u
