@@ -140,15 +140,15 @@ pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
     /// `W·cos`) leaves the format for the integer colour sum.
     fn unit_fraction_q16(self) -> u32;
 
-    /// [`Real::unit_fraction_q16`] of `self·num/√radicand`, with the root
-    /// and the quotient as [`Real::clamped_sqrt`] and
-    /// [`Real::checked_mul_div`] round them; `None` where that quotient is
-    /// `None`. One step for a shading term's cosine, so that a format can
-    /// take the quotient from its root's own reciprocal (a 32-bit format on
-    /// a Cortex-M0, [`fraction_by_root`]) with the same result.
+    /// [`Real::unit_fraction_q16`] of `self·W/√radicand`, with the root and
+    /// the quotient as [`Real::clamped_sqrt`] and [`Real::checked_mul_div`]
+    /// round them; `None` where that quotient is `None`. One step for a
+    /// shading term's cosine, so that a format can take the quotient from
+    /// its root's own reciprocal (a 32-bit format on a Cortex-M0,
+    /// [`fraction_over_root`]) with the same result.
     #[inline]
-    fn unit_fraction_of_ratio_to_root(self, num: Self, radicand: Self) -> Option<u32> {
-        self.checked_mul_div(num, radicand.clamped_sqrt())
+    fn unit_fraction_over_root(self, radicand: Self) -> Option<u32> {
+        self.checked_mul_div(Self::saturating_pow2(Self::WORK_EXP), radicand.clamped_sqrt())
             .map(Self::unit_fraction_q16)
     }
 
@@ -684,15 +684,15 @@ macro_rules! impl_fixed {
             }
 
             #[inline]
-            fn unit_fraction_of_ratio_to_root(self, num: Self, radicand: Self) -> Option<u32> {
+            fn unit_fraction_over_root(self, radicand: Self) -> Option<u32> {
                 // A 32-bit format on a core without a divide: the root's
                 // reciprocal gives the quotient (the same one), where a
                 // division cost a reciprocal of its own. The method's
                 // steps where that does not settle, and everywhere else.
                 if $bits == 32
                     && ROOTS_BY_NEWTON
-                    && let Some(fraction) = fraction_by_root(
-                        i64::from(self.to_bits()) * i64::from(num.to_bits()),
+                    && let Some(fraction) = fraction_over_root(
+                        i64::from(self.to_bits()),
                         i64::from(radicand.to_bits()),
                         Self::FRAC_NBITS,
                         Self::FRAC_NBITS as i32 + Self::WORK_EXP - 16,
@@ -700,7 +700,7 @@ macro_rules! impl_fixed {
                 {
                     return Some(fraction);
                 }
-                self.checked_mul_div(num, radicand.clamped_sqrt())
+                self.checked_mul_div(Self::saturating_pow2(Self::WORK_EXP), radicand.clamped_sqrt())
                     .map(Self::unit_fraction_q16)
             }
 
@@ -1070,21 +1070,23 @@ fn newton_root_and_inverse(y: u64) -> Option<(u32, u32)> {
     None
 }
 
-/// `⌊p/(⌊√(r·2^frac)⌋·2^shift)⌋`, the [`Real::unit_fraction_q16`] of the
-/// quotient `p/⌊√(r·2^frac)⌋` in raw units (`p` the raw product of the
-/// dividend and `num`, `r` the raw radicand) as the method's steps
-/// compute it, where that is below `2^16` and the raw quotient fits an
-/// `i32`; `None` where it is not, or where the steps below do not settle
-/// (then the method's steps decide). The root is [`newton_root`]'s, exact;
-/// the quotient starts from the root's reciprocal `g` and is made exact by
-/// its remainder: `q·m ≤ p < (q + 1)·m` for `m = root·2^shift`.
+/// The [`Real::unit_fraction_q16`] of `a·W/⌊√(r·2^frac)⌋` in raw units (`a`
+/// the dividend's raw value, `r` the radicand's, `W = 2^(16 + shift)` raw)
+/// as the method's steps compute it: `⌊a·2^16/root⌋`, the floor of the
+/// raw quotient's floor over `2^shift`, where that is below `2^16` and the
+/// raw quotient fits an `i32`; `None` where it is not, or where the steps
+/// below do not settle (then the method's steps decide). The root is
+/// [`newton_root`]'s, exact; the quotient starts from the root's
+/// reciprocal `g` and is made exact by its remainder:
+/// `q·root ≤ a·2^16 < (q + 1)·root`.
 #[inline]
-fn fraction_by_root(p: i64, r: i64, frac: u32, shift: i32) -> Option<u32> {
+fn fraction_over_root(a: i64, r: i64, frac: u32, shift: i32) -> Option<u32> {
     use crate::product::mul_u32;
-    // A positive quotient, a root of at least 2^16 (radicand ≥ 2^32, the
-    // Newton root's range), and m·2^17 within u64.
+    // W within 2^32 of raw units, a positive dividend of at most 31 bits,
+    // and a root of at least 2^16 (radicand ≥ 2^32, the Newton root's
+    // range).
     let shift = u32::try_from(shift).ok().filter(|&s| s <= 16)?;
-    let p = u64::try_from(p).ok().filter(|&p| p > 0)?;
+    let a = u32::try_from(a).ok().filter(|&a| a > 0 && a < 1 << 31)?;
     // The method's radicand r·2^frac, whole (a 32-bit raw value and at
     // most 32 fraction bits: below 2^63).
     let x = u64::try_from(r)
@@ -1096,20 +1098,20 @@ fn fraction_by_root(p: i64, r: i64, frac: u32, shift: i32) -> Option<u32> {
     if root > i32::MAX as u32 {
         return None;
     }
-    // p/(root·2^shift) ≈ p·g/2^(63 + shift − even/2), from p's top 32 bits:
-    // within a few units of the quotient (g to 2^−26, the root's floor
-    // to 2^−16, p's truncation 2^−31, for a quotient near 2^16).
-    let dropped = 32u32.saturating_sub(leading_zeros_u64(p));
-    let k = 63 + shift - even / 2 - dropped;
-    let estimate = shr_u64(mul_u32(shr_u64(p, dropped) as u32, g), k);
+    // a·2^16/root ≈ a·2^16·g/2^(63 − even/2) = a·g/2^(47 − even/2), the
+    // product's high word over 2^(15 − even/2) (even ≤ 30): within a few
+    // units of the quotient (g to 2^−26, the root's floor to 2^−16, for a
+    // quotient near 2^16, and the truncations).
+    let high = (mul_u32(a, g) >> 32) as u32;
+    let mut q = high >> (15 - even / 2);
     // A fraction of 2^16 or more is the method's (it clamps there); an
     // estimate this close to it leaves room for the steps.
-    let mut q = u32::try_from(estimate)
-        .ok()
-        .filter(|&q| q < (1 << 16) + 8)?;
-    // root < 2^31 and shift ≤ 16: m < 2^47, and q·m < 2^64 for q < 2^16 + 12.
-    let m = u64::from(root) << shift;
-    let mut qm = mul_u32(q, root) << shift;
+    if q >= (1 << 16) + 8 {
+        return None;
+    }
+    // a·2^16 < 2^47; q·root < 2^17·2^31.
+    let (p, m) = (u64::from(a) << 16, u64::from(root));
+    let mut qm = mul_u32(q, root);
     for _ in 0..4 {
         if qm > p {
             q = q.checked_sub(1)?;
@@ -1118,8 +1120,8 @@ fn fraction_by_root(p: i64, r: i64, frac: u32, shift: i32) -> Option<u32> {
             q += 1;
             qm += m;
         } else {
-            // The raw quotient ⌊p/root⌋ < (q + 1)·2^shift must fit i32, and
-            // the fraction be below 2^16 (the method clamps at 2^16).
+            // The raw quotient ⌊a·W/root⌋ < (q + 1)·2^shift must fit i32,
+            // and the fraction be below 2^16 (the method clamps at 2^16).
             let fits = u64::from(q + 1) << shift <= 1 << 31;
             return (fits && q < 1 << 16).then_some(q);
         }
@@ -1809,18 +1811,6 @@ fn shl_u64(x: u64, n: u32) -> u64 {
         0 => (high, low),
         1..32 => ((high << n) | (low >> (32 - n)), low << n),
         _ => (low.checked_shl(n - 32).unwrap_or(0), 0),
-    };
-    (u64::from(high) << 32) | u64::from(low)
-}
-
-/// `x >> n` for any `n` (0 from 64 on), in 32-bit words ([`shl_u64`]).
-#[inline]
-fn shr_u64(x: u64, n: u32) -> u64 {
-    let (high, low) = ((x >> 32) as u32, x as u32);
-    let (high, low) = match n {
-        0 => (high, low),
-        1..32 => (high >> n, (low >> n) | (high << (32 - n))),
-        _ => (0, high.checked_shr(n - 32).unwrap_or(0)),
     };
     (u64::from(high) << 32) | u64::from(low)
 }
@@ -2902,45 +2892,40 @@ pub(crate) mod tests {
     /// and radicand near `W` and `W²`) and on random raw values; and it
     /// answers for nearly all of the former.
     #[test]
-    fn a_fraction_by_root_is_the_methods() {
+    fn a_fraction_over_a_root_is_the_methods() {
         fn check<S: Real>(next: &mut impl FnMut() -> u64) -> (usize, usize) {
             let (mut answered, mut cases) = (0, 0);
-            let w = S::saturating_pow2(S::WORK_EXP).to_f64();
+            let w = S::saturating_pow2(S::WORK_EXP);
             let frac = S::FORMAT.frac_bits().map_or(0, u32::from);
             let shift = frac as i32 + S::WORK_EXP - 16;
             for k in 0..4000 {
-                let bits = [next(), next(), next()];
-                let (a, b, c) = if k % 2 == 0 {
+                let bits = [next(), next()];
+                let (a, c) = if k % 2 == 0 {
                     // cos = a·W/√c with c in [(1 − w)², 3/2]·W², a ≤ √c.
-                    let [u, v, _] = bits.map(|x| (x >> 11) as f64 / (1u64 << 53) as f64);
-                    let c = w * w * (0.01 + 1.49 * u);
-                    (libm::sqrt(c) * v, w, c)
+                    let [u, v] = bits.map(|x| (x >> 11) as f64 / (1u64 << 53) as f64);
+                    let c = w.to_f64() * w.to_f64() * (0.01 + 1.49 * u);
+                    (libm::sqrt(c) * v, c)
                 } else {
-                    let [a, b, c] = bits.map(|x| {
+                    let [a, c] = bits.map(|x| {
                         S::checked_from_raw_bits(i64::from(x as i32)).map_or(0.0, S::to_f64)
                     });
-                    (a, b, c)
+                    (a, c)
                 };
-                let [Some(a), Some(b), Some(c)] = [a, b, c].map(S::checked_from_f64) else {
+                let [Some(a), Some(c)] = [a, c].map(S::checked_from_f64) else {
                     continue;
                 };
                 cases += 1;
                 let expected = a
-                    .checked_mul_div(b, c.clamped_sqrt())
+                    .checked_mul_div(w, c.clamped_sqrt())
                     .map(S::unit_fraction_q16);
-                let (Some(ar), Some(br), Some(cr)) = (a.raw_bits(), b.raw_bits(), c.raw_bits())
-                else {
+                let (Some(ar), Some(cr)) = (a.raw_bits(), c.raw_bits()) else {
                     continue;
                 };
-                if let Some(fraction) = fraction_by_root(ar * br, cr, frac, shift) {
-                    assert_eq!(
-                        Some(fraction),
-                        expected,
-                        "{}: {a:?}·{b:?}/√{c:?}",
-                        S::FORMAT
-                    );
+                if let Some(fraction) = fraction_over_root(ar, cr, frac, shift) {
+                    assert_eq!(Some(fraction), expected, "{}: {a:?}·W/√{c:?}", S::FORMAT);
                     answered += usize::from(k % 2 == 0);
                 }
+                assert_eq!(a.unit_fraction_over_root(c), expected);
             }
             (answered, cases)
         }
@@ -3010,29 +2995,18 @@ pub(crate) mod tests {
         }
     }
 
-    /// The word-wise shifts are the plain ones, at every amount.
+    /// The word-wise shift is the plain one, at every amount.
     #[test]
-    fn word_shifts_are_shifts() {
+    fn a_word_shift_is_a_shift() {
         let mut next = xorshift(0x1234_5678_9abc_def1);
         for _ in 0..200 {
             let x = next();
-            for n in 0..80 {
-                assert_eq!(
-                    shr_u64(x, n),
-                    x.checked_shr(n).unwrap_or(0),
-                    "{x:#x} >> {n}"
-                );
-                if n < 64 {
-                    assert_eq!(shl_u64(x, n), x << n, "{x:#x} << {n}");
-                }
+            for n in 0..64 {
+                assert_eq!(shl_u64(x, n), x << n, "{x:#x} << {n}");
             }
         }
     }
 
-    /// A walk from any start is `nearest` at every step: odd starts (a
-    /// pixel's `2·col + 1`) and even ones, across and past `den`, for raws
-    /// of either sign and every size; and it refuses the `den`s it does
-    /// not cover.
     #[test]
     fn a_ratio_walk_is_nearest_at_every_step() {
         let mut next = xorshift(0x2545_f491_4f6c_dd1d);

@@ -420,7 +420,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             // reciprocal.
             let Some(fraction) = s
                 .saturating_sub(term.near)
-                .unit_fraction_of_ratio_to_root(w, d2)
+                .unit_fraction_over_root(d2)
             else {
                 continue;
             };
