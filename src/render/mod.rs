@@ -90,11 +90,24 @@ trait Shader {
         visible: Option<usize>,
     ) -> C {
         match visible {
-            Some(index) if self.lights_sphere(index) => self
-                .shade(row, col, index)
-                .map_or_else(|| palette.color(visible), C::from),
+            Some(index) if self.lights_sphere(index) => self.lit_color(palette, row, col, index),
             _ => palette.color(visible),
         }
+    }
+
+    /// [`Shader::color`] of a pixel showing sphere `index`, which
+    /// [`Shader::lights_sphere`] has said a light can reach (a lit run's
+    /// pixels, asked once a run).
+    #[inline]
+    fn lit_color<C: Copy + From<Rgb888>, const N: usize>(
+        &self,
+        palette: &Palette<C, N>,
+        row: &mut Self::Row,
+        col: u32,
+        index: usize,
+    ) -> C {
+        self.shade(row, col, index)
+            .map_or_else(|| palette.color(Some(index)), C::from)
     }
 }
 

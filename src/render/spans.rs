@@ -134,9 +134,9 @@ impl<C: Copy + From<Rgb888>, Sh: Shader, const N: usize> SpanPixels<'_, C, Sh, N
         let col = self.col;
         self.col += 1;
         self.lit_left -= 1;
-        let visible = Some(self.lit);
+        // The run's sphere is lit (`next_run` asked): no second question.
         self.shader
-            .color(&self.palette, &mut self.lit_row, col, visible)
+            .lit_color(&self.palette, &mut self.lit_row, col, self.lit)
     }
 }
 
