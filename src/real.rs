@@ -148,8 +148,11 @@ pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
     /// [`fraction_over_root`]) with the same result.
     #[inline]
     fn unit_fraction_over_root(self, radicand: Self) -> Option<u32> {
-        self.checked_mul_div(Self::saturating_pow2(Self::WORK_EXP), radicand.clamped_sqrt())
-            .map(Self::unit_fraction_q16)
+        self.checked_mul_div(
+            Self::saturating_pow2(Self::WORK_EXP),
+            radicand.clamped_sqrt(),
+        )
+        .map(Self::unit_fraction_q16)
     }
 
     /// The raw integer of a fixed-point value (`value·2^F`), exact even
@@ -700,8 +703,11 @@ macro_rules! impl_fixed {
                 {
                     return Some(fraction);
                 }
-                self.checked_mul_div(Self::saturating_pow2(Self::WORK_EXP), radicand.clamped_sqrt())
-                    .map(Self::unit_fraction_q16)
+                self.checked_mul_div(
+                    Self::saturating_pow2(Self::WORK_EXP),
+                    radicand.clamped_sqrt(),
+                )
+                .map(Self::unit_fraction_q16)
             }
 
             fn raw_bits(self) -> Option<i64> {
@@ -1702,30 +1708,6 @@ impl Reciprocal {
         }
     }
 
-    /// [`Reciprocal::new`] of a root `⌊√x⌋` found by
-    /// [`floor_sqrt_u64_and_inverse`], from that root's reciprocal `g`
-    /// (`x` normalized by `even`): the same reciprocal, by one Newton step
-    /// where `new` takes a table's seed and two. The normalized root is
-    /// about `2^63/g`, so its inverse `2^64/d − 2^32` about `2g − 2^32`,
-    /// within `2^−16` (the root's reciprocal to `2^−26`, the root's low
-    /// bits, cleared by its floor at `x`'s scale, to `2^(even/2 − 31)`).
-    pub(crate) fn from_root(root: core::num::NonZeroU32, g: u32, even: u32) -> Self {
-        let shift = leading_zeros_u32(root.get());
-        let normalized = root.get() << shift;
-        // A root whose top bit moved past the normalized one (just below a
-        // power of four) has no such estimate: the table's.
-        let inverse = if shift == even / 2 && g >= 1 << 31 {
-            settle_inverse(normalized, inverse_step(normalized, g.wrapping_mul(2)))
-        } else {
-            newton_inverse(normalized)
-        };
-        Self {
-            normalized,
-            shift,
-            inverse,
-        }
-    }
-
     /// `⌊u/d⌋`, or `None` where it is `2^32` or more.
     #[inline]
     pub(crate) fn quotient(self, u: u64) -> Option<u32> {
@@ -1855,37 +1837,27 @@ const INVERSE_SEEDS: [u16; 256] = {
 /// step falls below zero only for `d` within `2^12` of `2^32` (clamped
 /// to 0, the second then starts from `y = 2^32`).
 fn newton_inverse(d: u32) -> u32 {
-    let seed = INVERSE_SEEDS[((d >> 23) & 0xff) as usize];
-    settle_inverse(d, inverse_step(d, inverse_step(d, u32::from(seed) << 16)))
-}
-
-/// One step of [`newton_inverse`]'s iteration for a normalized `d`, from
-/// an estimate `v` of the inverse within `2^−8` of it (relatively).
-fn inverse_step(d: u32, v: u32) -> u32 {
     use crate::product::mul_u32;
     // 2^32 − d, in [1, 2^31].
     let complement = u64::from(d.wrapping_neg());
-    // e = (2^32 − d)·2^32 − d·v, modulo 2^64: the true |e| < 2^56.
-    let e = (complement << 32).wrapping_sub(mul_u32(d, v)) as i64;
-    // y·e/2^64 = e/2^32 + v·e/2^64, from e's top 32 bits (|high| <
-    // 2^24): v·|high| < 2^56 fits.
-    let high = e >> 32;
-    let scaled = mul_u32(v, high.unsigned_abs() as u32) as i64;
-    let scaled = if high < 0 { -scaled } else { scaled };
-    let next = i64::from(v) + high + (scaled >> 32);
-    // Newton's step for a reciprocal lands at or below it, truncated
-    // too, so below 2^32; below zero only in the first step near
-    // d = 2^32, then clamped. A sign test, where a two-sided clamp was
-    // a tenth of this function on a Cortex-M0.
-    if next < 0 { 0 } else { next as u32 }
-}
-
-/// The inverse of a normalized `d` from an estimate `v` at or below it
-/// (a Newton step's): the exact inverse is the `v` with
-/// `0 ≤ (2^64 − 1) − (2^32 + v)·d < d`, a few steps up; the long division
-/// if it is not within four.
-fn settle_inverse(d: u32, mut v: u32) -> u32 {
-    use crate::product::mul_u32;
+    let step = |v: u32| -> u32 {
+        // e = (2^32 − d)·2^32 − d·v, modulo 2^64: the true |e| < 2^56.
+        let e = (complement << 32).wrapping_sub(mul_u32(d, v)) as i64;
+        // y·e/2^64 = e/2^32 + v·e/2^64, from e's top 32 bits (|high| <
+        // 2^24): v·|high| < 2^56 fits.
+        let high = e >> 32;
+        let scaled = mul_u32(v, high.unsigned_abs() as u32) as i64;
+        let scaled = if high < 0 { -scaled } else { scaled };
+        let next = i64::from(v) + high + (scaled >> 32);
+        // Newton's step for a reciprocal lands at or below it, truncated
+        // too, so below 2^32; below zero only in the first step near
+        // d = 2^32, then clamped. A sign test, where a two-sided clamp was
+        // a tenth of this function on a Cortex-M0.
+        if next < 0 { 0 } else { next as u32 }
+    };
+    let seed = INVERSE_SEEDS[((d >> 23) & 0xff) as usize];
+    let mut v = step(step(u32::from(seed) << 16));
+    // The exact inverse is the v with 0 ≤ (2^64 − 1) − (2^32 + v)·d < d.
     // The estimate is at most the inverse, so the rest is not negative
     // (modulo 2^64: a larger estimate, which the check rules out, would
     // wrap and fall to the long division below).
@@ -1920,48 +1892,6 @@ impl<S: Real> Divisor<S> {
     #[inline]
     pub(crate) fn new(den: S) -> Self {
         Self::with_reciprocal(den, RECIPROCAL_DIVISION)
-    }
-
-    /// [`Divisor::new`] of `radicand.clamped_sqrt()`, bit for bit: on a
-    /// core that takes roots by Newton's method ([`ROOTS_BY_NEWTON`]), the
-    /// reciprocal from the root's own ([`Reciprocal::from_root`]), a
-    /// Newton step where a reciprocal of its own took two and a table.
-    #[inline]
-    pub(crate) fn of_root(radicand: S) -> Self {
-        if Self::FORMAT_USES_RECIPROCALS
-            && RECIPROCAL_DIVISION
-            && ROOTS_BY_NEWTON
-            && let Some(divisor) = Self::of_root_by_newton(radicand)
-        {
-            return divisor;
-        }
-        Self::new(radicand.clamped_sqrt())
-    }
-
-    /// [`Divisor::of_root`]'s Newton path, on every core (the tests'):
-    /// `None` where the root is not Newton's (a radicand below `2^32` in
-    /// raw units, or one whose root the method saturates).
-    fn of_root_by_newton(radicand: S) -> Option<Self> {
-        let frac = u32::from(S::FORMAT.frac_bits()?);
-        // A 32-bit raw value and at most 32 fraction bits: the method's
-        // radicand raw·2^frac is below 2^63.
-        let raw = u64::try_from(radicand.raw_bits()?).ok()?;
-        let x = raw
-            .checked_shl(frac)
-            .filter(|_| raw >> (63 - frac.min(63)) == 0)?;
-        let (root, g, even) = floor_sqrt_u64_and_inverse(x)?;
-        let den = S::checked_from_raw_bits(i64::from(root))?;
-        let root = core::num::NonZeroU32::new(root)?;
-        Some(Self {
-            den,
-            reciprocal: Some(Reciprocal::from_root(root, g, even)),
-        })
-    }
-
-    /// Whether the divisor is zero (every quotient by it `None`).
-    #[inline]
-    pub(crate) fn is_zero(&self) -> bool {
-        self.den == S::ZERO
     }
 
     /// Whether the format divides by reciprocals at all: 32-bit fixed
@@ -2005,6 +1935,135 @@ impl<S: Real> Divisor<S> {
             }
         }
         value.checked_mul_div(num, self.den)
+    }
+}
+
+/// A ray's length `⌊√radicand⌋` ([`Real::clamped_sqrt`]) prepared for the
+/// quotients `value·W/length` of its components, equal to
+/// [`Real::checked_mul_div`]`(value, W, length)` bit for bit. On a core
+/// that takes roots by Newton's method ([`ROOTS_BY_NEWTON`]), in a 32-bit
+/// format, a quotient starts from the root's own reciprocal and is made
+/// exact by its remainder ([`RootInverse::quotient`]): no reciprocal of
+/// its own, which cost a lit pixel on a Cortex-M0 about 130 instructions,
+/// and three quotients of about 60 where each was 110. Elsewhere, and
+/// where that does not settle, the method.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RootDivisor<S> {
+    length: S,
+    inverse: Option<RootInverse>,
+}
+
+/// A root `⌊√x⌋` and the reciprocal it was found from
+/// ([`floor_sqrt_u64_and_inverse`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct RootInverse {
+    root: u32,
+    /// `≈ 2^63/√(x·2^even)`.
+    g: u32,
+    even: u32,
+}
+
+impl<S: Real> RootDivisor<S> {
+    /// Whether a 32-bit format takes its quotients from the root's own
+    /// reciprocal here: a constant, so that no other format or core
+    /// compiles it.
+    const BY_INVERSE: bool = ROOTS_BY_NEWTON && S::FORMAT.is_fixed() && S::FORMAT.bits() == 32;
+
+    /// The root of `radicand`, prepared.
+    #[inline]
+    pub(crate) fn new(radicand: S) -> Self {
+        if Self::BY_INVERSE
+            && let Some(divisor) = Self::by_inverse(radicand)
+        {
+            return divisor;
+        }
+        Self {
+            length: radicand.clamped_sqrt(),
+            inverse: None,
+        }
+    }
+
+    /// [`RootDivisor::new`] by Newton's root and its reciprocal, on every
+    /// core (the tests'): `None` where the root is not Newton's (a
+    /// radicand below `2^32` in raw units, a 64-bit format) or one the
+    /// method saturates.
+    fn by_inverse(radicand: S) -> Option<Self> {
+        let frac = u32::from(S::FORMAT.frac_bits()?);
+        // A 32-bit raw value and at most 32 fraction bits: the method's
+        // radicand raw·2^frac is below 2^63.
+        let raw = u64::try_from(radicand.raw_bits()?)
+            .ok()
+            .filter(|&r| S::FORMAT.bits() == 32 && r >> (63 - frac.min(63)) == 0)?;
+        let (root, g, even) = floor_sqrt_u64_and_inverse(raw << frac)?;
+        let length = S::checked_from_raw_bits(i64::from(root))?;
+        Some(Self {
+            length,
+            inverse: Some(RootInverse { root, g, even }),
+        })
+    }
+
+    /// Whether the length is zero (every quotient `None`).
+    #[inline]
+    pub(crate) fn is_zero(&self) -> bool {
+        self.length == S::ZERO
+    }
+
+    /// `value·W/length`, as `value.checked_mul_div(W, length)`.
+    #[inline]
+    pub(crate) fn checked_quotient(&self, value: S) -> Option<S> {
+        let w = S::saturating_pow2(S::WORK_EXP);
+        if Self::BY_INVERSE
+            && let Some(inverse) = self.inverse
+            && let Some(raw) = value.raw_bits()
+            && let Some(frac) = S::FORMAT.frac_bits()
+            && let Ok(scale) = u32::try_from(i32::from(frac) + S::WORK_EXP)
+            && let Some(quotient) = inverse.quotient(raw, scale)
+        {
+            return S::checked_from_raw_bits(quotient);
+        }
+        value.checked_mul_div(w, self.length)
+    }
+}
+
+impl RootInverse {
+    /// `a·2^scale/root` truncated toward zero (the method's raw quotient,
+    /// `W = 2^scale` raw), for `|a| < 2^32` and `scale ≤ 30`: an estimate
+    /// from `g`, `a·g/2^(63 − even/2 − scale)`, within a few units (the
+    /// reciprocal to `2^−26`, the root's floor to `2^−16`, a quotient
+    /// below `2^32`), settled by the remainder. `None` where it does not
+    /// settle in four steps.
+    #[inline]
+    fn quotient(self, a: i64, scale: u32) -> Option<i64> {
+        use crate::product::mul_u32;
+        let magnitude = u32::try_from(a.unsigned_abs()).ok()?;
+        let k = 63u32
+            .checked_sub(self.even / 2 + scale)
+            .filter(|_| scale <= 30)?;
+        // The product's top bits, in 32-bit words: a 64-bit shift by a
+        // variable amount is a library call on a Cortex-M0.
+        let product = mul_u32(magnitude, self.g);
+        let (high, low) = ((product >> 32) as u32, product as u32);
+        let mut q = match k {
+            32..64 => high >> (k - 32),
+            1..32 if high >> k == 0 => (high << (32 - k)) | (low >> k),
+            _ => return None,
+        };
+        // |a|·2^scale < 2^62; q·root < 2^63.
+        let (p, m) = (u64::from(magnitude) << scale, u64::from(self.root));
+        let mut qm = mul_u32(q, self.root);
+        for _ in 0..4 {
+            if qm > p {
+                q = q.checked_sub(1)?;
+                qm -= m;
+            } else if p - qm >= m {
+                q = q.checked_add(1)?;
+                qm += m;
+            } else {
+                let q = i64::from(q);
+                return Some(if a < 0 { -q } else { q });
+            }
+        }
+        None
     }
 }
 
@@ -2945,53 +3004,78 @@ pub(crate) mod tests {
         }
     }
 
-    /// A divisor prepared with its root is the divisor of the method's
-    /// root, reciprocal and all, in 32-bit formats of every split: for
-    /// radicands of every size (most of them Newton's), and the
-    /// reciprocal from a root's own is `Reciprocal::new`'s.
+    /// A ray length's quotients from its root's reciprocal are the
+    /// method's (the root and `value·W/root`) wherever they answer, in
+    /// 32-bit formats of every split, for lengths of every size and
+    /// components of either sign; and they answer for nearly all.
     #[test]
-    fn a_divisor_of_a_root_is_the_divisor_of_the_methods_root() {
-        fn check<S: Real>(next: &mut impl FnMut() -> u64) -> usize {
-            let mut newton = 0;
+    fn a_root_divisors_quotients_are_the_methods() {
+        fn check<S: Real>(next: &mut impl FnMut() -> u64) -> (usize, usize) {
+            let (mut answered, mut cases) = (0, 0);
+            let w = S::saturating_pow2(S::WORK_EXP);
+            let w2 = w.to_f64() * w.to_f64();
             for k in 0..3000 {
-                // Every magnitude: a random raw value shifted right.
-                let raw = (next() as u32 >> (k % 31)) as i64;
-                let Some(radicand) = S::checked_from_raw_bits(raw) else {
+                // A ray's d·d (from a third of W² to W²) half the time, and
+                // every magnitude (a random raw value shifted right).
+                let unit = (next() >> 11) as f64 / (1u64 << 53) as f64;
+                let radicand = if k % 2 == 0 {
+                    S::checked_from_f64(w2 * (0.3 + 0.7 * unit))
+                } else {
+                    S::checked_from_raw_bits(i64::from(next() as u32 >> (1 + k % 31)))
+                };
+                let Some(radicand) = radicand else {
                     continue;
                 };
-                let expected = Divisor::with_reciprocal(radicand.clamped_sqrt(), true);
-                if let Some(divisor) = Divisor::of_root_by_newton(radicand) {
-                    assert_eq!(divisor, expected, "{}: √{radicand:?}", S::FORMAT);
-                    newton += 1;
+                let ray = k % 2 == 0;
+                let length = radicand.clamped_sqrt();
+                let divisor = RootDivisor::by_inverse(radicand);
+                if let Some(divisor) = divisor {
+                    assert_eq!(divisor.length, length, "{}: √{radicand:?}", S::FORMAT);
                 }
-                assert_eq!(
-                    Divisor::of_root(radicand),
-                    Divisor::new(radicand.clamped_sqrt())
-                );
+                assert_eq!(RootDivisor::new(radicand).length, length);
+                // Components up to the length, and beyond (None there).
+                for _ in 0..4 {
+                    let scale = 1 + (next() % 3) as i64;
+                    let c = length.raw_bits().unwrap_or(0) * scale / 2;
+                    let c = if next() % 2 == 0 { c } else { -c };
+                    let Some(c) = S::checked_from_raw_bits(c >> (next() % 8)) else {
+                        continue;
+                    };
+                    cases += usize::from(ray);
+                    let expected = c.checked_mul_div(w, length);
+                    if let Some(divisor) = divisor
+                        && let Some(inverse) = divisor.inverse
+                        && let Some(raw) = c.raw_bits()
+                    {
+                        let scale =
+                            (i32::from(S::FORMAT.frac_bits().unwrap()) + S::WORK_EXP) as u32;
+                        if let Some(q) = inverse.quotient(raw, scale) {
+                            assert_eq!(
+                                S::checked_from_raw_bits(q),
+                                expected,
+                                "{}: {c:?}·W/{length:?}",
+                                S::FORMAT
+                            );
+                            answered += usize::from(ray);
+                        }
+                    }
+                    assert_eq!(RootDivisor::new(radicand).checked_quotient(c), expected);
+                }
             }
-            newton
+            (answered, cases)
         }
         use fixed::types::{I0F32, I8F24, I11F21, I20F12};
         let mut next = xorshift(0xda94_2042_e4dd_58b5);
-        for newton in [
+        for (answered, cases) in [
             check::<I11F21>(&mut next),
             check::<I16F16>(&mut next),
             check::<I8F24>(&mut next),
             check::<I20F12>(&mut next),
             check::<I0F32>(&mut next),
         ] {
-            assert!(newton > 1000, "{newton}");
-        }
-        // Roots just below a power of four, whose reciprocal takes the
-        // table's start, and the largest.
-        for x in [(1u64 << 62) - 1, (1 << 34) - 1, u64::MAX >> 1, 1 << 32] {
-            let (root, g, even) = floor_sqrt_u64_and_inverse(x).unwrap();
-            let root = core::num::NonZeroU32::new(root).unwrap();
-            assert_eq!(
-                Reciprocal::from_root(root, g, even),
-                Reciprocal::new(root),
-                "{x}"
-            );
+            // Of the rays' components, nearly all are answered here.
+            assert!(cases > 4000, "{cases}");
+            assert!(answered * 100 > cases * 95, "{answered} of {cases}");
         }
     }
 

@@ -49,7 +49,7 @@ use heapless::Vec;
 use embedded_graphics_core::pixelcolor::Rgb888;
 
 use super::{Cursor, Palette, Shader, Tracer};
-use crate::real::{Divisor, MulRatio, Real};
+use crate::real::{MulRatio, Real, RootDivisor};
 use crate::scene::Scene;
 use crate::vector::Vec3;
 
@@ -390,13 +390,12 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         // |d| ≤ W (every sample is inside the corners' reach), so d·d ≤ W².
         // Three quotients by its root, |d| floored: one divisor, prepared
         // with the root.
-        let length = Divisor::of_root(d.saturating_dot(d));
+        let length = RootDivisor::new(d.saturating_dot(d));
         if length.is_zero() {
             return None;
         }
-        let w = S::saturating_pow2(S::WORK_EXP);
         // |c| ≤ |d|, so c·W/|d| ≤ W (up to the root's rounding).
-        Some(d.map(|c| length.checked_mul_div(c, w).unwrap_or(S::ZERO)))
+        Some(d.map(|c| length.checked_quotient(c).unwrap_or(S::ZERO)))
     }
 
     /// The ray parameter `τ > 0` at which direction `u` (length `W`) first

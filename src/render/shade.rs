@@ -418,10 +418,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             // zero D is a light at the point itself, which lights nothing).
             // In one step, which a format may take from its root's
             // reciprocal.
-            let Some(fraction) = s
-                .saturating_sub(term.near)
-                .unit_fraction_over_root(d2)
-            else {
+            let Some(fraction) = s.saturating_sub(term.near).unit_fraction_over_root(d2) else {
                 continue;
             };
             for (acc, gain) in sum.iter_mut().zip(term.gain) {
