@@ -144,8 +144,8 @@ pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
     /// the quotient as [`Real::clamped_sqrt`] and [`Real::checked_mul_div`]
     /// round them; `None` where that quotient is `None`. One step for a
     /// shading term's cosine, so that a format can take the quotient from
-    /// its root's own reciprocal (a 32-bit format on a Cortex-M0,
-    /// [`fraction_over_root`]) with the same result.
+    /// its root's own reciprocal (a 32-bit format on a Cortex-M0) with the
+    /// same result.
     #[inline]
     fn unit_fraction_over_root(self, radicand: Self) -> Option<u32> {
         self.checked_mul_div(
@@ -3037,7 +3037,7 @@ pub(crate) mod tests {
                 for _ in 0..4 {
                     let scale = 1 + (next() % 3) as i64;
                     let c = length.raw_bits().unwrap_or(0) * scale / 2;
-                    let c = if next() % 2 == 0 { c } else { -c };
+                    let c = if next().is_multiple_of(2) { c } else { -c };
                     let Some(c) = S::checked_from_raw_bits(c >> (next() % 8)) else {
                         continue;
                     };

@@ -29,6 +29,23 @@
 //!   decided by the signs of `c` and `c₁ = |P − g|² − r²` and, when both are
 //!   positive, by the vertex `0 < P·g < |P|²` and `(P·g)² ≥ |P|²c`; every
 //!   term is taken over `2W`, so it stays below `W`.
+//! - **Which spheres a pixel tests.** Those of the light's mask for the
+//!   visible sphere ([`blocker_mask`]: can block it somewhere) whose
+//!   [`ShadowWedge`] holds the pixel: the pixels whose rays can meet that
+//!   sphere's shadow at all, two integer sides linear in the pixel, set up
+//!   once a light and sphere. Both culls are decided on the scene's own
+//!   values (in f64, with margin), so a culled test is one the exact
+//!   geometry passes; the format's test could differ from it only within
+//!   its rounding of a shadow's edge, which the colour bound excludes.
+//! - **Roots and quotients.** The ray's length and the cosine's `D` are
+//!   floored roots and their quotients truncated, as
+//!   [`Real::clamped_sqrt`] and [`Real::checked_mul_div`] define them. A
+//!   32-bit format on a Cortex-M0 takes those quotients from the root's own
+//!   reciprocal, made exact by the remainder ([`crate::real::RootDivisor`],
+//!   [`Real::unit_fraction_over_root`]): the same values, without a
+//!   reciprocal or a division of their own. Along a run of lit pixels the
+//!   ray's column term is walked by additions ([`RatioWalk`]), the same
+//!   terms again.
 //! - **Colour.** Each light adds `⌊K·⌊2^16·cos⌋/2^16⌋` to the channel, with
 //!   `K = round(255·256·Ip·ρd)`, on top of `round(255·256·Ia·ρa)`: an
 //!   integer sum in 1/256 of a level, clamped to 255 levels and rounded.
@@ -150,7 +167,7 @@ impl<S: Real> RowRays<S> {
     #[inline]
     fn column_term(&mut self, col: u32) -> Vec3<S> {
         let num = 2 * col + 1;
-        if !self.walk.is_some_and(|walk| walk.next == col) {
+        if self.walk.is_none_or(|walk| walk.next != col) {
             self.start_walk(num);
         }
         if let Some(walk) = &mut self.walk {
@@ -608,10 +625,15 @@ impl ShadowWedge {
             libm::sqrt(apart2 - radius * radius) * inverse,
         );
         let coefficient = |x: f64| libm::round(x) as i32;
-        let (toward, turned) = (
+        let (toward, turned): ([f64; 3], [f64; 3]) = (
             view.terms.map(|v| along * off.dot(v)),
             view.crossed.map(|v| across * off.dot(v)),
         );
+        // Finite for the scene's finite values; anything else holds every
+        // pixel rather than round to a narrower wedge.
+        if !toward.iter().chain(&turned).all(|x| x.is_finite()) {
+            return every;
+        }
         let side = |sign: f64| {
             // n·v for each of the view's vectors: each at most SCALE in
             // magnitude (|n·v| ≤ |v|), so each fits i32.
