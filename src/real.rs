@@ -854,6 +854,22 @@ trait FloorSqrt {
     fn floor_sqrt(self) -> Self;
 }
 
+/// Whether `format` is a floating-point format this core computes in
+/// hardware: `f32` with a single-precision FPU (SSE2, AArch64, an ARM
+/// hard-float target such as the Cortex-M4F's), `f64` with a double one
+/// (SSE2, AArch64). Work that spares such arithmetic a few instructions
+/// (the shadow wedges) is not worth its own there.
+pub(crate) const fn hardware_float(format: Format) -> bool {
+    let double = cfg!(any(target_arch = "aarch64", target_feature = "sse2"));
+    if format.is_fixed() {
+        false
+    } else if format.bits() == 32 {
+        double || cfg!(target_abi = "eabihf")
+    } else {
+        double
+    }
+}
+
 /// Whether libm's f64 `sqrt` is the FPU's instruction here (as its own
 /// `select_implementation` decides: SSE2, or AArch64 with NEON). The
 /// integer roots then start from the f64 root; elsewhere (the MCUs' soft

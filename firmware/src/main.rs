@@ -140,12 +140,11 @@ fn main() -> ! {
 fn frame() -> Result<(u32, u32), Failure> {
     #[cfg(not(baseline))]
     {
-        let prepared = prepare_bench()?;
-        draw(
-            prepared
-                .as_ref()
-                .map_err(|&refusal| Failure::from(refusal))?,
-        )
+        // Borrowed where it was written: `?` would move the renderer out
+        // of the result, a second copy on this frame (4 KB for the lit
+        // i32f32 build, which then overran the micro:bit's 16 KiB).
+        let prepared = prepare_bench();
+        draw(renderer_of(&prepared)?)
     }
     #[cfg(baseline)]
     {
@@ -208,12 +207,7 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
     let ((), setup) = counter.measure(|| prepared = Some(prepare_bench()));
     let setup_stack = painted.peak();
     // Borrowed, not moved: a move would copy the renderer on the stack.
-    let renderer = match &prepared {
-        Some(Ok(Ok(renderer))) => renderer,
-        Some(Ok(Err(refusal))) => return Err(Failure::from(*refusal)),
-        Some(Err(failure)) => return Err(*failure),
-        None => return Err(Failure::NoSetup),
-    };
+    let renderer = renderer_of(prepared.as_ref().ok_or(Failure::NoSetup)?)?;
     // Paint again: the draw's own peak, the prepared renderer held here.
     let repainted = stack::paint();
     #[cfg(not(baseline))]
@@ -299,6 +293,18 @@ type Refusal = SceneError;
 /// Only a refusal is converted, by [`Failure::from`].
 type Prepared = Result<Renderer<Num, CAPACITY, LIGHTS, Shade>, Refusal>;
 
+/// The renderer a setup prepared, borrowed where it was written, or why
+/// there is none: the one place a setup's result becomes a renderer.
+fn renderer_of(
+    prepared: &Result<Prepared, Failure>,
+) -> Result<&Renderer<Num, CAPACITY, LIGHTS, Shade>, Failure> {
+    match prepared {
+        Ok(Ok(renderer)) => Ok(renderer),
+        Ok(Err(refusal)) => Err(Failure::from(*refusal)),
+        Err(failure) => Err(*failure),
+    }
+}
+
 impl From<Refusal> for Failure {
     fn from(refusal: Refusal) -> Self {
         #[cfg(all(not(feature = "per-pixel"), shaded))]
@@ -383,10 +389,7 @@ fn animate(counter: &Counter) -> Result<Animated, Failure> {
     };
     for data in &fixray_firmware::BENCH_ANIMATION {
         let (prepared, setup) = counter.measure(|| prepare(data));
-        let prepared = prepared?;
-        let renderer = prepared
-            .as_ref()
-            .map_err(|&refusal| Failure::from(refusal))?;
+        let renderer = renderer_of(&prepared)?;
         let (drawn, frame) = counter.measure(|| draw(renderer));
         animated.checksum = drawn?.0;
         animated.setup += setup;

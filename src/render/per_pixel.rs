@@ -365,7 +365,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     /// [`PerPixel::column_term`] from a draw's
     /// [`PerPixel::column_ratios`]: the same terms.
     #[inline]
-    fn column_term_prepared(&self, columns: &Vec3<MulRatio<S>>, col: u32) -> Vec3<S> {
+    pub(super) fn column_term_prepared(&self, columns: &Vec3<MulRatio<S>>, col: u32) -> Vec3<S> {
         // Floating point divides at each use either way: its own term, at
         // compile time, without the ratios' dispatch.
         if S::FORMAT.is_fixed() {

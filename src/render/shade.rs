@@ -160,15 +160,19 @@ struct ColumnWalk {
 }
 
 impl<S: Real> RowRays<S> {
-    /// The column term of column `col`, the same as
+    /// The column term of column `col` of `eye`'s rays, the same as
     /// [`PerPixel::column_term_prepared`]'s: by the walk where `col` is the
     /// next column of the latest run (a fixed-point format's ratios walk),
-    /// else from the ratios, and the walk starts there.
+    /// else by that method, and the walk starts there.
     #[inline]
-    fn column_term(&mut self, col: u32) -> Vec3<S> {
-        let num = 2 * col + 1;
+    fn column_term<const N: usize>(&mut self, eye: &PerPixel<S, N>, col: u32) -> Vec3<S> {
+        // Floating point divides at each use either way (its ratios have
+        // no walk): no walk to start at each pixel.
+        if !S::FORMAT.is_fixed() {
+            return eye.column_term_prepared(&self.columns, col);
+        }
         if self.walk.is_none_or(|walk| walk.next != col) {
-            self.start_walk(num);
+            self.start_walk(2 * col + 1);
         }
         if let Some(walk) = &mut self.walk {
             walk.next = col.wrapping_add(1);
@@ -181,9 +185,9 @@ impl<S: Real> RowRays<S> {
                 return Vec3::new(x, y, z);
             }
         }
-        // No walk, or a value beyond the format: the ratios' own (which
-        // saturate, as the method does).
-        self.columns.map(|ratio| ratio.saturating_at(num))
+        // No walk, or a value beyond the format: the method's own (which
+        // saturates).
+        eye.column_term_prepared(&self.columns, col)
     }
 
     /// The walk of the column terms from `num = 2·col + 1`, or none (a
@@ -306,14 +310,15 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             let at = light.position();
             let origin = at.to_f64();
             let exp = fit_shift(light_reach(spheres, origin), S::WORK_EXP);
-            let view = WedgeView::new(scene.camera(), origin);
+            let view = LightFrame::<S, N>::WEDGES.then(|| WedgeView::new(scene.camera(), origin));
             for sphere in spheres {
                 let center = sphere.center().saturating_scaled_diff(at, exp);
                 let g = center.to_f64();
                 let r = sphere.radius().to_f64() * pow2_f64(-exp);
                 let half_power =
                     S::checked_from_f64((g.dot(g) - r * r) / (2.0 * w)).unwrap_or(S::ZERO);
-                let wedge = ShadowWedge::new(&view, sphere);
+                let wedge =
+                    view.map_or_else(ShadowWedge::default, |view| ShadowWedge::new(&view, sphere));
                 // Same capacity as the scene: these pushes cannot fail.
                 let _ = frame.occluders.push(Occluder {
                     center,
@@ -402,7 +407,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     pub(super) fn shade(&self, rays: &mut Row<S, L>, col: u32, index: usize) -> Option<Rgb888> {
         let eye = self.eye.first()?;
         let rays = rays.first_mut()?;
-        let u = eye.direction(rays.term, rays.column_term(col))?;
+        let u = eye.direction(rays.term, rays.column_term(eye, col))?;
         let m = eye.surface(index, u)?;
         let w = S::saturating_pow2(S::WORK_EXP);
         let mut sum = [0u32; 3];
@@ -455,6 +460,13 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
 }
 
 impl<S: Real, const N: usize> LightFrame<S, N> {
+    /// Whether the frame's spheres have [`ShadowWedge`]s: where the shadow
+    /// test is software (fixed point, or a float without its FPU). A
+    /// hardware float's test is a few instructions, which the wedges' own
+    /// cost more than spared (the Cortex-M4F's f32-shaded lit bench took
+    /// 2 % more instructions with them).
+    const WEDGES: bool = !crate::real::hardware_float(S::FORMAT);
+
     /// Whether a sphere other than `index` blocks the segment from the hit
     /// point `m` (relative to sphere `index`'s centre, in its scale) to
     /// the light, for the pixel whose centre is at `pixel`, `(2·col + 1,
@@ -473,7 +485,14 @@ impl<S: Real, const N: usize> LightFrame<S, N> {
             (term.blockers as u32, 0),
             ((term.blockers >> 32) as u32, 32),
         ]
-        .map(|(mask, first)| (self.in_wedges(mask, first, pixel), first));
+        .map(|(mask, first)| {
+            let held = if Self::WEDGES {
+                self.in_wedges(mask, first, pixel)
+            } else {
+                mask
+            };
+            (held, first)
+        });
         let beyond_mask = self.occluders.len() > MASK_BITS;
         if halves.iter().all(|&(mask, _)| mask == 0) && !beyond_mask {
             return false;
@@ -501,7 +520,9 @@ impl<S: Real, const N: usize> LightFrame<S, N> {
                 .iter()
                 .enumerate()
                 .skip(MASK_BITS)
-                .any(|(j, o)| j != index && o.wedge.holds(pixel) && o.blocks(p, a))
+                .any(|(j, o)| {
+                    j != index && (!Self::WEDGES || o.wedge.holds(pixel)) && o.blocks(p, a)
+                })
     }
 
     /// The bits of `mask` (sphere `first + k` at bit `k`) whose sphere's
