@@ -388,14 +388,27 @@ fn animate(counter: &Counter) -> Result<Animated, Failure> {
         checksum: 0,
     };
     for data in &fixray_firmware::BENCH_ANIMATION {
-        let (prepared, setup) = counter.measure(|| prepare(data));
-        let renderer = renderer_of(&prepared)?;
-        let (drawn, frame) = counter.measure(|| draw(renderer));
-        animated.checksum = drawn?.0;
+        let (checksum, setup, frame) = animate_step(counter, data)?;
+        animated.checksum = checksum;
         animated.setup += setup;
         animated.frames += frame;
     }
     Ok(animated)
+}
+
+/// One step of [`animate`]: its setup and its frame measured, as `run`
+/// does, with the renderer written in place (`measure`'s tuple copied it
+/// twice) and on a frame of its own (in the loop, the renderer took two
+/// slots of `animate`'s frame: 8 KB for the lit i32f32 proof build, past
+/// the micro:bit's 16 KiB). Returns the checksum and both counts.
+#[cfg(all(feature = "animated", not(feature = "frame-only")))]
+#[inline(never)]
+fn animate_step(counter: &Counter, data: &SceneData) -> Result<(u32, u64, u64), Failure> {
+    let mut prepared = None;
+    let ((), setup) = counter.measure(|| prepared = Some(prepare(data)));
+    let renderer = renderer_of(prepared.as_ref().ok_or(Failure::NoSetup)?)?;
+    let (drawn, frame) = counter.measure(|| draw(renderer));
+    Ok((drawn?.0, setup, frame))
 }
 
 /// `animation steps=N setup=S frames=F setup_share=X%`: setup's share of
