@@ -289,7 +289,7 @@ type Refusal = SceneError;
 
 /// A prepared renderer, or the constructor's refusal, in the library's own
 /// result type: converted into another (`map_err`), the renderer was
-/// copied on the setup's stack (2.4 KB for the lit bench on a Cortex-M0).
+/// copied on the setup's stack (2.9 KB for the lit bench on a Cortex-M0).
 /// Only a refusal is converted, by [`Failure::from`].
 type Prepared = Result<Renderer<Num, CAPACITY, LIGHTS, Shade>, Refusal>;
 

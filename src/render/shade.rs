@@ -261,7 +261,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
 
     /// Prepares the lights of `scene` in place, in `O(N²·L)` (the blocker
     /// masks): in the renderer's own storage, since a lit scene's frames
-    /// are kilobytes (most of the lit bench's 2.4 KB renderer on a
+    /// are kilobytes (most of the lit bench's 2.9 KB renderer on a
     /// Cortex-M0), and each copy of them through a return value was on the
     /// setup's stack.
     #[inline]
