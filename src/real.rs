@@ -999,6 +999,15 @@ const ROOT_SEEDS: [u16; 192] = {
     seeds
 };
 
+/// The radicand `raw·2^frac` that a 32-bit fixed-point format's
+/// [`Real::clamped_sqrt`] takes the integer root of (`raw` its raw value,
+/// below `2^31`, and at most 32 fraction bits: below `2^63`); `None` for a
+/// negative or wider `raw`.
+fn root_radicand(raw: i64, frac: u32) -> Option<u64> {
+    let raw = u64::try_from(raw).ok()?;
+    (frac <= 32 && raw >> 31 == 0).then(|| raw << frac)
+}
+
 /// `(⌊√x⌋, g, even)` for `x ≥ 2^32`: the root by [`newton_root_and_inverse`]
 /// of `x·2^even` (normalized, `even` even), and that root's reciprocal
 /// `g ≈ 2^63/√(x·2^even)`, for a quotient by the root without a
@@ -1042,7 +1051,7 @@ fn newton_root(y: u64) -> Option<u32> {
 
 /// [`newton_root`] and the reciprocal root it is found from,
 /// `g ≈ 2^63/√y` (`2^47/√a`, to about `2^−26`), for a quotient by the root
-/// ([`fraction_by_root`]).
+/// ([`fraction_over_root`], [`RootDivisor`]).
 fn newton_root_and_inverse(y: u64) -> Option<(u32, u32)> {
     use crate::product::mul_u32;
     let a = (y >> 32) as u32;
@@ -1109,13 +1118,7 @@ fn fraction_over_root(a: i64, r: i64, frac: u32, shift: i32) -> Option<u32> {
     // range).
     let shift = u32::try_from(shift).ok().filter(|&s| s <= 16)?;
     let a = u32::try_from(a).ok().filter(|&a| a > 0 && a < 1 << 31)?;
-    // The method's radicand r·2^frac, whole (a 32-bit raw value and at
-    // most 32 fraction bits: below 2^63).
-    let x = u64::try_from(r)
-        .ok()
-        .filter(|&r| frac < 64 && r >> (63 - frac) == 0)?
-        << frac;
-    let (root, g, even) = floor_sqrt_u64_and_inverse(x)?;
+    let (root, g, even) = floor_sqrt_u64_and_inverse(root_radicand(r, frac)?)?;
     // The method's root saturates past i32::MAX: not this path.
     if root > i32::MAX as u32 {
         return None;
@@ -1533,35 +1536,6 @@ impl RawRatio {
             .wrapping_add(i64::from(self.rest))
     }
 
-    /// `raw·num/den` rounded to nearest (ties up), exactly.
-    pub(crate) fn nearest(self, num: u32) -> i128 {
-        if self.den == 0 {
-            return 0;
-        }
-        // The 32-bit form: 2·rest·num + den and 2·den fit u32. With
-        // num ≤ den the result lies between 0 and raw, so it fits i64
-        // and the products modulo 2^64 are exact.
-        let small = self
-            .rest
-            .checked_mul(num)
-            .and_then(|x| x.checked_mul(2))
-            .and_then(|x| x.checked_add(self.den))
-            .zip(self.den.checked_mul(2));
-        if let Some((x, den2)) = small
-            && num <= self.den
-            && let Some(den2) = core::num::NonZeroU32::new(den2)
-        {
-            let whole = crate::product::wrapping_mul_i64(self.quotient, i64::from(num));
-            return i128::from(whole.wrapping_add(i64::from(x / den2)));
-        }
-        // Any other `num`: raw·num/den at full width (raw·num < 2^95).
-        let den = i128::from(self.den);
-        let raw = i128::from(self.quotient) * den + i128::from(self.rest);
-        div_round(raw * i128::from(num), den)
-    }
-}
-
-impl RawRatio {
     /// [`RawRatio::nearest`] of `num`, `num + 2`, `num + 4`, … by one
     /// addition each ([`RatioWalk`]); `None` for a zero `den` or one of
     /// `2^29` or more, or a `num` beyond `den`.
@@ -1588,6 +1562,33 @@ impl RawRatio {
             step_rest: (step_rest - carry * den2) as u32,
             den2: den2 as u32,
         })
+    }
+
+    /// `raw·num/den` rounded to nearest (ties up), exactly.
+    pub(crate) fn nearest(self, num: u32) -> i128 {
+        if self.den == 0 {
+            return 0;
+        }
+        // The 32-bit form: 2·rest·num + den and 2·den fit u32. With
+        // num ≤ den the result lies between 0 and raw, so it fits i64
+        // and the products modulo 2^64 are exact.
+        let small = self
+            .rest
+            .checked_mul(num)
+            .and_then(|x| x.checked_mul(2))
+            .and_then(|x| x.checked_add(self.den))
+            .zip(self.den.checked_mul(2));
+        if let Some((x, den2)) = small
+            && num <= self.den
+            && let Some(den2) = core::num::NonZeroU32::new(den2)
+        {
+            let whole = crate::product::wrapping_mul_i64(self.quotient, i64::from(num));
+            return i128::from(whole.wrapping_add(i64::from(x / den2)));
+        }
+        // Any other `num`: raw·num/den at full width (raw·num < 2^95).
+        let den = i128::from(self.den);
+        let raw = i128::from(self.quotient) * den + i128::from(self.rest);
+        div_round(raw * i128::from(num), den)
     }
 }
 
@@ -2005,12 +2006,8 @@ impl<S: Real> RootDivisor<S> {
     /// method saturates.
     fn by_inverse(radicand: S) -> Option<Self> {
         let frac = u32::from(S::FORMAT.frac_bits()?);
-        // A 32-bit raw value and at most 32 fraction bits: the method's
-        // radicand raw·2^frac is below 2^63.
-        let raw = u64::try_from(radicand.raw_bits()?)
-            .ok()
-            .filter(|&r| S::FORMAT.bits() == 32 && r >> (63 - frac.min(63)) == 0)?;
-        let (root, g, even) = floor_sqrt_u64_and_inverse(raw << frac)?;
+        let raw = radicand.raw_bits().filter(|_| S::FORMAT.bits() == 32)?;
+        let (root, g, even) = floor_sqrt_u64_and_inverse(root_radicand(raw, frac)?)?;
         let length = S::checked_from_raw_bits(i64::from(root))?;
         Some(Self {
             length,
