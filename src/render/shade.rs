@@ -464,7 +464,7 @@ impl<S: Real, const N: usize> LightFrame<S, N> {
     /// test is software (fixed point, or a float without its FPU). A
     /// hardware float's test is a few instructions, which the wedges' own
     /// cost more than spared (the Cortex-M4F's f32-shaded lit bench took
-    /// 2 % more instructions with them).
+    /// 6 % more instructions with them: 4.81 against 4.54 M).
     const WEDGES: bool = !crate::real::hardware_float(S::FORMAT);
 
     /// Whether a sphere other than `index` blocks the segment from the hit
