@@ -213,6 +213,28 @@ fn gcd(mut a: u32, mut b: u32) -> u32 {
     a
 }
 
+/// The three coefficient vectors of D divided by the largest power of two
+/// that divides all nine (unchanged if they are all zero). A power of two,
+/// as the grid's values are multiples of the format's step `2^−F`: the
+/// factor is found by `trailing_zeros` and divided out by shifts, which
+/// are exact here, with no 64-bit division on a microcontroller.
+#[inline(never)]
+fn without_common_factor(
+    origin: [i64; 3],
+    across: [i64; 3],
+    down: [i64; 3],
+) -> ([i64; 3], [i64; 3], [i64; 3]) {
+    let shift = [origin, across, down]
+        .iter()
+        .flatten()
+        .fold(0, |bits, &c| bits | c)
+        .trailing_zeros()
+        // All zero: 64, no shift.
+        % 64;
+    let divided = |v: [i64; 3]| v.map(|c| c >> shift);
+    (divided(origin), divided(across), divided(down))
+}
+
 /// Whether two spheres are disjoint balls.
 // Kept out of line, for flash: the masks' loop would unroll it.
 #[inline(never)]
@@ -437,6 +459,14 @@ impl<const N: usize> Spans<N> {
         // the step out of the bounds below.
         let across = along.map(|c| if cols > 1 { 2 * kr * c } else { 0 });
         let down = over.map(|c| if rows > 1 { 2 * kc * c } else { 0 });
+        // Every test below is homogeneous in D: the hit test a² − A·C and
+        // the depth tests scale by λ² (λ⁴, λ⁶) for D → λ·D, and t by 1/λ
+        // for every sphere alike. So D divided by a common factor of its
+        // nine coefficients takes the same decisions, exactly, with
+        // products smaller by that factor's powers: a camera on the
+        // format's coarser grid (the lecture's, in i12f20 at 1024²) then
+        // fits the integers below instead of being refused.
+        let (origin, across, down) = without_common_factor(origin, across, down);
 
         // D is affine in (i, j), so each component is largest at a corner
         // of the grid; every step |across|, |down| is then at most 2·d_max.
@@ -1241,8 +1271,19 @@ impl Wide {
     }
 
     /// The value in f64, rounded (twice at most: `hi·2^128` is exact).
+    /// From the magnitude: a small negative value has `hi = −1` and `lo`
+    /// near 2^128, whose sum in f64 cancels to 0 (−2^75 came out as 0).
+    // Three calls a row range: one copy on a microcontroller, for flash.
+    #[cfg_attr(not(target_pointer_width = "64"), inline(never))]
     fn to_f64(self) -> f64 {
-        self.hi as f64 * crate::real::pow2_f64(128) + self.lo as f64
+        let (sign, magnitude) = if self.is_non_negative() {
+            (1.0, self)
+        } else {
+            (-1.0, self.negated())
+        };
+        // −2^255 negates to itself; as u128 its high half is 2^127, right.
+        let high = magnitude.hi as u128 as f64;
+        sign * (high * crate::real::pow2_f64(128) + magnitude.lo as f64)
     }
 
     const fn is_non_negative(self) -> bool {
@@ -1935,6 +1976,19 @@ mod tests {
         }
     }
 
+    /// A view plane whose right edge is one step of `2^−frac` further
+    /// out, so that D's coefficients share no factor of two: `decide`
+    /// divides that out, and the lecture's view plane would leave products
+    /// 2^13 times smaller at 4096² than the magnitudes suggest.
+    fn odd_view(frac: u32) -> SpanInput {
+        let step = crate::real::pow2_f64(-(frac as i32));
+        SpanInput {
+            frac,
+            tr: [1.0 + step, 1.0, 0.0],
+            ..input(1, 1)
+        }
+    }
+
     /// The f64 ray of the reference for (row, col).
     fn ray(inp: &SpanInput, row: u32, col: u32) -> [f64; 3] {
         let a = (f64::from(col) + 0.5) / f64::from(inp.size.width);
@@ -1952,6 +2006,90 @@ mod tests {
         let cc: f64 = (0..3).map(|k| f[k] * f[k]).sum::<f64>() - r * r;
         let disc = a * a - dd * cc;
         (disc >= 0.0 && a > 0.0).then(|| (a - libm::sqrt(disc)) / dd)
+    }
+
+    #[test]
+    fn a_common_factor_of_the_directions_changes_no_decision() {
+        // `decide` divides D by its coefficients' common power of two.
+        // Every test is homogeneous in D, so D times 2^5 traces the same
+        // frame, sphere by sphere and row range by row range.
+        let spheres = [
+            ([0.0, 0.0, 3.0], 1.0),
+            ([-1.25, 0.5, 4.0], 0.75),
+            ([0.25, 0.125, 2.5], 0.5), // in front of the first two
+            ([3.0, 0.0, 0.5], 1.0),    // partly beside the eye
+            ([0.0, 0.0, -4.0], 1.0),   // behind the eye
+            ([0.0, 0.5, 3.0], 0.5),    // tangent to the middle row of an odd grid
+        ];
+        for (w, h) in [(7, 5), (64, 48), (33, 128)] {
+            let s = Spans::<8>::new(&input(w, h), spheres).unwrap();
+            // No factor of two is left: some coefficient is odd.
+            let bits = [s.origin, s.across, s.down]
+                .iter()
+                .flatten()
+                .fold(0, |b, &c| b | c);
+            assert_eq!(bits & 1, 1, "{w}x{h}");
+            let up = |v: [i64; 3]| v.map(|c| c << 5);
+            let scaled = Spans {
+                origin: up(s.origin),
+                across: up(s.across),
+                down: up(s.down),
+                // The depth tests' terms grow by 2^30: the wide ones hold them.
+                pair_width: PairWidth::Wide,
+                ..s.clone()
+            };
+            // The rows, not the terms (which scale by 2^5 and 2^10).
+            let rows = |ranges: RowRanges<8>| {
+                let first_last: std::vec::Vec<_> =
+                    ranges.spheres.iter().map(|r| (r.first, r.last)).collect();
+                (first_last, ranges.by_first)
+            };
+            assert_eq!(rows(scaled.row_ranges()), rows(s.row_ranges()), "{w}x{h}");
+            for row in 0..h {
+                for col in 0..w {
+                    assert_eq!(
+                        scaled.trace(row, col),
+                        s.trace(row, col),
+                        "{w}x{h} ({row}, {col})"
+                    );
+                    for index in 0..s.len() {
+                        assert_eq!(scaled.covers(index, row, col), s.covers(index, row, col));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_lecture_camera_at_1024_squared_fits_twenty_fraction_bits() {
+        // Undivided, D's coefficients reach 2^32 in units of 2^−20 and
+        // A = D·D leaves i64: the fine trade-off scene in i12f20 was refused.
+        let inp = SpanInput {
+            frac: 20,
+            size: Size::new(1024, 1024),
+            ..input(1, 1)
+        };
+        let spheres = [([-0.5, 0.0, 3.0], 0.5), ([0.0, 0.0, 12.0], 6.0)];
+        assert!(Spans::<8>::new(&inp, spheres).is_ok());
+    }
+
+    #[test]
+    fn a_wide_value_converts_to_f64_from_its_magnitude() {
+        for v in [
+            0i128,
+            1,
+            -1,
+            -(1 << 75),
+            (1 << 75) + 1,
+            -(1 << 100) - 3,
+            i128::MIN,
+            i128::MAX,
+        ] {
+            assert_eq!(Wide::from(v).to_f64(), v as f64, "{v}");
+        }
+        let big = Wide::product(i64::MAX.into(), i64::MAX.into()).wrapping_times(1 << 40);
+        assert_eq!(big.to_f64(), (i64::MAX as f64).powi(2) * 2f64.powi(40));
+        assert_eq!(big.negated().to_f64(), -big.to_f64());
     }
 
     #[test]
@@ -2470,7 +2608,7 @@ mod tests {
         let at = |frac: u32| SpanInput {
             frac,
             size: Size::new(4096, 4096),
-            ..input(1, 1)
+            ..odd_view(frac)
         };
         let finest = (0..=24)
             .rev()
@@ -2513,9 +2651,8 @@ mod tests {
         assert_eq!(refusal(&inp, &[([0.001, 0.0, 3.0], 1.0)]), off_grid);
         // Products past LIMIT: far spheres at a fine resolution.
         let fine = SpanInput {
-            frac: 24,
             size: Size::new(4096, 4096),
-            ..inp
+            ..odd_view(24)
         };
         let large = Some(SpanRefusal::ProductsTooLarge);
         assert_eq!(refusal(&fine, &[([0.0, 0.0, 100.0], 1.0)]), large);

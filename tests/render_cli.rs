@@ -1048,21 +1048,21 @@ fn auto_shades_a_lit_scene_in_f64_and_says_so() {
     let checksum = |stdout: &str| stdout.lines().last().unwrap().to_owned();
     let auto = render(&[]);
     assert!(
-        auto.starts_with("format auto -> i11f21 shaded in f64: the cheapest format whose "),
+        auto.starts_with("format auto -> i5f27 shaded in f64: the cheapest format whose "),
         "{auto}"
     );
     assert!(
-        auto.contains("i11f21 shaded in f64 128x128 rendered in "),
+        auto.contains("i5f27 shaded in f64 128x128 rendered in "),
         "{auto}"
     );
     let same = render(&["--shading", "same"]);
-    assert!(same.starts_with("format auto -> i11f21: "), "{same}");
-    assert!(same.contains("\ni11f21 128x128 rendered in "), "{same}");
-    let explicit = render(&["--format", "i11f21"]);
+    assert!(same.starts_with("format auto -> i5f27: "), "{same}");
+    assert!(same.contains("\ni5f27 128x128 rendered in "), "{same}");
+    let explicit = render(&["--format", "i5f27"]);
     assert_eq!(checksum(&explicit), checksum(&same));
-    let f32_shaded = render(&["--format", "i11f21", "--shading", "f32"]);
+    let f32_shaded = render(&["--format", "i5f27", "--shading", "f32"]);
     assert!(
-        f32_shaded.starts_with("format i11f21 shaded in f32 (explicit, exact span path): "),
+        f32_shaded.starts_with("format i5f27 shaded in f32 (explicit, exact span path): "),
         "{f32_shaded}"
     );
     // An unlit scene has nothing to shade: the summary names no shading.
