@@ -2958,6 +2958,24 @@ pub(crate) mod tests {
         assert_eq!(RawRatio::new(5, 0).nearest(3), 0);
     }
 
+    /// `check::<S>(next)` in each 32-bit split that the roots' reciprocal
+    /// paths are tested in: the lit bench's `auto` formats (i5f27 now,
+    /// i11f21 before), the 16-bit integer part, and the extremes either
+    /// side.
+    macro_rules! each_32_bit_split {
+        ($check:ident, $next:expr) => {{
+            use fixed::types::{I0F32, I5F27, I8F24, I11F21, I16F16, I20F12};
+            [
+                $check::<I5F27>($next),
+                $check::<I11F21>($next),
+                $check::<I16F16>($next),
+                $check::<I8F24>($next),
+                $check::<I20F12>($next),
+                $check::<I0F32>($next),
+            ]
+        }};
+    }
+
     /// The quotient by a root from the root's reciprocal is the method's
     /// steps' (root, quotient, fraction) wherever it answers, in 32-bit
     /// formats of every split, on shading-like terms (a cosine's dividend
@@ -3001,15 +3019,8 @@ pub(crate) mod tests {
             }
             (answered, cases)
         }
-        use fixed::types::{I0F32, I8F24, I11F21, I20F12};
         let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
-        for (answered, cases) in [
-            check::<I11F21>(&mut next),
-            check::<I16F16>(&mut next),
-            check::<I8F24>(&mut next),
-            check::<I20F12>(&mut next),
-            check::<I0F32>(&mut next),
-        ] {
+        for (answered, cases) in each_32_bit_split!(check, &mut next) {
             assert!(cases > 3000, "{cases}");
             // Of the ~2000 cosine-like cases, nearly all are answered here
             // (the rest are fractions at 2^16 and roots below 2^16).
@@ -3077,15 +3088,8 @@ pub(crate) mod tests {
             }
             (answered, cases)
         }
-        use fixed::types::{I0F32, I8F24, I11F21, I20F12};
         let mut next = xorshift(0xda94_2042_e4dd_58b5);
-        for (answered, cases) in [
-            check::<I11F21>(&mut next),
-            check::<I16F16>(&mut next),
-            check::<I8F24>(&mut next),
-            check::<I20F12>(&mut next),
-            check::<I0F32>(&mut next),
-        ] {
+        for (answered, cases) in each_32_bit_split!(check, &mut next) {
             // Of the rays' components, nearly all are answered here.
             assert!(cases > 4000, "{cases}");
             assert!(answered * 100 > cases * 95, "{answered} of {cases}");

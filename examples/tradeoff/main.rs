@@ -314,7 +314,10 @@ fn run(options: Options) -> Result<(), String> {
     progress.set_message("scaling target: auto at the most spheres against the fewest");
     let sweep = scaling::sweep_target(&plan, options.runs);
     progress.set_message("whole processes at 2048²");
-    let process = targets::time_processes(&root, &targets::work_dir(&root), options.runs.min(5));
+    // Processes are cheap (a round of five takes about half a second) and
+    // noisier than frames (each writes and syncs 12.6 MB): more rounds.
+    let rounds = 2 * options.runs.min(5) + 1;
+    let process = targets::time_processes(&root, &targets::work_dir(&root), rounds);
     progress.finish_and_clear();
     println!("{}", report::scaling_markdown(&curves));
     let targets_md = targets::markdown(

@@ -39,7 +39,9 @@ const SWEEP_LIMIT: f64 = 2.0;
 /// The host target's frame size.
 pub const PROCESS_SIZE: u32 = 2048;
 
-/// Whole-process wall times, medians over alternating runs.
+/// Whole-process wall times, medians over alternating runs, and the
+/// medians of the ratios and differences within each round (the processes
+/// of a round run back to back, so a noisy neighbour hits them alike).
 #[derive(Debug, Clone, Copy)]
 pub struct ProcessTiming {
     /// `render SCENE --format auto --out F.ppm`, ms.
@@ -53,7 +55,19 @@ pub struct ProcessTiming {
     pub lit_auto_ms: f64,
     /// `textbook LIT --out F.ppm`: the f64 lit loop, ms.
     pub lit_textbook_ms: f64,
-    /// Timed runs of each.
+    /// The median of each round's `textbook` ÷ `auto` on the bench.
+    pub speedup: f64,
+    /// The same on the lit bench.
+    pub lit_speedup: f64,
+    /// The median of each round's `auto` − floor on the bench, ms.
+    pub auto_above_floor_ms: f64,
+    /// The median of each round's `textbook` − floor on the bench, ms.
+    pub textbook_above_floor_ms: f64,
+    /// The median of each round's `auto` − floor on the lit bench, ms.
+    pub lit_auto_above_floor_ms: f64,
+    /// The median of each round's `textbook` − floor on the lit bench, ms.
+    pub lit_textbook_above_floor_ms: f64,
+    /// Timed rounds.
     pub runs: usize,
 }
 
@@ -129,7 +143,24 @@ pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTi
         lit_textbook.push(time_scene(&lit, "textbook", &[])?);
     }
     let _ = std::fs::remove_file(&out);
+    // Within each round, paired as the host's frame timings are.
+    fn ratio(x: f64, y: f64) -> f64 {
+        x / y
+    }
+    fn minus(x: f64, y: f64) -> f64 {
+        x - y
+    }
+    let paired = |a: &[f64], b: &[f64], f: fn(f64, f64) -> f64| {
+        let mut v: Vec<f64> = a.iter().zip(b).map(|(&x, &y)| f(x, y)).collect();
+        median(&mut v)
+    };
     Ok(ProcessTiming {
+        speedup: paired(&textbook, &auto, ratio),
+        lit_speedup: paired(&lit_textbook, &lit_auto, ratio),
+        auto_above_floor_ms: paired(&auto, &floor, minus),
+        textbook_above_floor_ms: paired(&textbook, &floor, minus),
+        lit_auto_above_floor_ms: paired(&lit_auto, &floor, minus),
+        lit_textbook_above_floor_ms: paired(&lit_textbook, &floor, minus),
         auto_ms: median(&mut auto),
         textbook_ms: median(&mut textbook),
         floor_ms: median(&mut floor),
@@ -251,8 +282,13 @@ fn missing(report: Option<&SceneReport>, m: usize, build: &str) -> String {
 
 /// The whole-process row of one scene: `render --format auto` against
 /// `textbook`, faster by at least `needed`.
-fn process_row(what: &str, runs: usize, auto_ms: f64, textbook_ms: f64, needed: f64) -> String {
-    let ratio = textbook_ms / auto_ms;
+fn process_row(
+    what: &str,
+    runs: usize,
+    (auto_ms, textbook_ms): (f64, f64),
+    ratio: f64,
+    needed: f64,
+) -> String {
     let (need, ok) = if needed > 1.0 {
         (format!("≥ {needed}×"), ratio >= needed)
     } else {
@@ -264,9 +300,19 @@ fn process_row(what: &str, runs: usize, auto_ms: f64, textbook_ms: f64, needed: 
         format!("{:.2}× slower", 1.0 / ratio)
     };
     format!(
-        "| host, whole process, {what} at {PROCESS_SIZE}² to PPM (median of {runs}) | `render --format auto`: {auto_ms:.1} ms | `textbook`: {textbook_ms:.1} ms | {how} | {need} | {} |\n",
+        "| host, whole process, {what} at {PROCESS_SIZE}² to PPM (median of {runs} rounds) | `render --format auto`: {auto_ms:.1} ms | `textbook`: {textbook_ms:.1} ms | {how} | {need} | {} |\n",
         verdict(ok)
     )
+}
+
+/// How far a process took above the I/O floor, as "spends 9.8 ms above
+/// it"; at or below it (within the floor's own noise), says so.
+fn above_floor(ms: f64) -> String {
+    if ms > 0.0 {
+        format!("spends {ms:.1} ms above it")
+    } else {
+        format!("takes no longer than it ({ms:.1} ms: the floor's noise)")
+    }
 }
 
 /// The targets section of the report: issue 10's on the bench scene and
@@ -313,7 +359,13 @@ pub fn markdown(
     }
     md.push_str(&sweep_row(sweep));
     match process {
-        Ok(t) => md.push_str(&process_row("bench", t.runs, t.auto_ms, t.textbook_ms, 4.0)),
+        Ok(t) => md.push_str(&process_row(
+            "bench",
+            t.runs,
+            (t.auto_ms, t.textbook_ms),
+            t.speedup,
+            4.0,
+        )),
         Err(e) => md.push_str(&format!(
             "| host, whole process | not measured: {e} | | | ≥ 4× | |\n"
         )),
@@ -328,8 +380,8 @@ pub fn markdown(
         Ok(t) => md.push_str(&process_row(
             "lit-bench (`textbook` runs `lit_f64`)",
             t.runs,
-            t.lit_auto_ms,
-            t.lit_textbook_ms,
+            (t.lit_auto_ms, t.lit_textbook_ms),
+            t.lit_speedup,
             1.0,
         )),
         Err(e) => md.push_str(&format!(
@@ -338,16 +390,16 @@ pub fn markdown(
     }
     if let Ok(t) = process {
         md.push_str(&format!(
-            "\nThe I/O floor, the same `render` process on the scene without its spheres (parse, set up, write the {PROCESS_SIZE}² PPM), took {:.1} ms: `auto` spends {:.1} ms above it, the f64 loop {:.1} ms. No renderer can beat the f64 loop by more than {:.1}× as a whole process here.\n",
+            "\nThe I/O floor, the same `render` process on the scene without its spheres (parse, set up, write and sync the {PROCESS_SIZE}² PPM), took {:.1} ms. Round by round (medians), `auto` {}, and the f64 loop {}. No renderer can beat the f64 loop by more than {:.1}× as a whole process here.\n",
             t.floor_ms,
-            t.auto_ms - t.floor_ms,
-            t.textbook_ms - t.floor_ms,
+            above_floor(t.auto_above_floor_ms),
+            above_floor(t.textbook_above_floor_ms),
             t.textbook_ms / t.floor_ms
         ));
         md.push_str(&format!(
-            "\nOn the lit bench, above the same floor, `auto` spends {:.1} ms and the f64 lit loop {:.1} ms; no renderer can beat that loop by more than {:.1}× as a whole process here.\n",
-            t.lit_auto_ms - t.floor_ms,
-            t.lit_textbook_ms - t.floor_ms,
+            "\nOn the lit bench, against the same floor, `auto` {} and the f64 lit loop {}; no renderer can beat that loop by more than {:.1}× as a whole process here.\n",
+            above_floor(t.lit_auto_above_floor_ms),
+            above_floor(t.lit_textbook_above_floor_ms),
             t.lit_textbook_ms / t.floor_ms
         ));
     }
@@ -386,24 +438,35 @@ mod tests {
 
     #[test]
     fn process_rows_say_how_much_faster_and_whether_it_is_enough() {
-        let row = process_row("bench", 5, 50.0, 100.0, 4.0);
+        // The verdict is the rounds' paired ratio (1.9), not the medians'.
+        let row = process_row("bench", 5, (50.0, 100.0), 1.9, 4.0);
         assert_eq!(
             row,
-            "| host, whole process, bench at 2048² to PPM (median of 5) | `render --format auto`: 50.0 ms | `textbook`: 100.0 ms | 2.00× faster | ≥ 4× | **not met** |\n"
+            "| host, whole process, bench at 2048² to PPM (median of 5 rounds) | `render --format auto`: 50.0 ms | `textbook`: 100.0 ms | 1.90× faster | ≥ 4× | **not met** |\n"
         );
-        let lit = process_row("lit-bench", 3, 80.0, 120.0, 1.0);
+        let lit = process_row("lit-bench", 3, (80.0, 120.0), 1.5, 1.0);
         assert!(lit.ends_with("| 1.50× faster | > 1× | met |\n"), "{lit}");
         // Equal times are not faster; a slower one says by how much.
-        let same = process_row("x", 1, 10.0, 10.0, 1.0);
+        let same = process_row("x", 1, (10.0, 10.0), 1.0, 1.0);
         assert!(
             same.ends_with("| 1.00× faster | > 1× | **not met** |\n"),
             "{same}"
         );
-        let slower = process_row("x", 1, 550.0, 220.0, 1.0);
+        let slower = process_row("x", 1, (550.0, 220.0), 0.4, 1.0);
         assert!(
             slower.contains("| 2.50× slower | > 1× | **not met** |"),
             "{slower}"
         );
+    }
+
+    #[test]
+    fn a_process_at_or_below_the_floor_is_within_its_noise() {
+        assert_eq!(above_floor(9.84), "spends 9.8 ms above it");
+        assert_eq!(
+            above_floor(-10.2),
+            "takes no longer than it (-10.2 ms: the floor's noise)"
+        );
+        assert!(above_floor(0.0).starts_with("takes no longer"));
     }
 
     #[test]
