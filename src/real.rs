@@ -1686,8 +1686,8 @@ impl<S: Real> MulRatio<S> {
 /// Whether quotients by a divisor used more than once go by its
 /// [`Reciprocal`]: on a core without a 64-bit divide, as [`DivRem`]'s
 /// narrow path. A 64-bit core's divide instruction is the faster there
-/// (the host's per-pixel `i12f20` frame of `scenes/tradeoff/fine.toml`
-/// took 47 ms by reciprocals against 39 ms by `idiv`).
+/// (the host's `i12f20` frame of `scenes/tradeoff/fine.toml`, when it was
+/// per pixel, took 47 ms by reciprocals against 39 ms by `idiv`).
 const RECIPROCAL_DIVISION: bool = cfg!(not(target_pointer_width = "64"));
 
 /// `⌊u/d⌋` by multiplication, for one divisor `d` and many `u` with a
