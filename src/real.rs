@@ -120,6 +120,18 @@ pub trait Real: Copy + PartialOrd + fmt::Debug + Default + 'static {
     /// scaled to the working magnitude, would lose all precision.
     fn checked_root_of_squares_diff(self, p: [Self; 3]) -> Option<Self>;
 
+    /// Whether a ray at `b` along it from the centre's foot hits ahead:
+    /// `root = self.checked_root_of_squares_diff(p)` exists and
+    /// `b.saturating_sub(root)` or `b.saturating_add(root)` is positive,
+    /// exactly as those steps decide. A tracer needs the root itself only
+    /// once a second sphere is hit; fixed point answers without it.
+    #[inline]
+    fn hits_ahead(self, p: [Self; 3], b: Self) -> bool {
+        self.checked_root_of_squares_diff(p).is_some_and(|root| {
+            b.saturating_sub(root) > Self::ZERO || b.saturating_add(root) > Self::ZERO
+        })
+    }
+
     /// Whether `self · 2^self_exp < rhs · 2^rhs_exp`, exactly, for
     /// non-negative `self` and `rhs`.
     ///
@@ -658,6 +670,27 @@ macro_rules! impl_fixed {
                 // `diff` has 2·FRAC fraction bits, so its integer root has
                 // FRAC: rounded down and at most |self|, so it fits.
                 Some(Self::from_bits(saturate_raw(diff.floor_sqrt())))
+            }
+
+            #[inline]
+            fn hits_ahead(self, p: [Self; 3], b: Self) -> bool {
+                // Δ as `checked_root_of_squares_diff` forms it.
+                let sq = |x: Self| x.to_bits().wide_product(x.to_bits());
+                let sum = sq(p[0]).saturating_add(sq(p[1])).saturating_add(sq(p[2]));
+                let diff = sq(self) - sum;
+                if diff < 0 {
+                    return false;
+                }
+                // Saturating steps keep the exact sums' signs. With b > 0,
+                // b + ⌊√Δ⌋ > 0. Otherwise b − ⌊√Δ⌋ ≤ 0, and b + ⌊√Δ⌋ > 0 iff
+                // ⌊√Δ⌋ ≥ 1 − b iff Δ ≥ (1 − b)² (1 − b ≥ 1; below 2^(bits−1)
+                // + 2, so its square fits the double width, as Δ's units).
+                let b = b.to_bits();
+                if b > 0 {
+                    return true;
+                }
+                let gap = <$Wide>::from(1i8) - <$Wide>::from(b);
+                diff >= gap * gap
             }
 
             fn scaled_lt(self, self_exp: i32, rhs: Self, rhs_exp: i32) -> bool {
@@ -3265,6 +3298,73 @@ pub(crate) mod tests {
         assert_eq!(I16F16::from_num(4).clamped_sqrt(), I16F16::from_num(2));
         assert_eq!(I16F16::MAX.clamped_sqrt().to_bits(), 11_863_283); // floor(√(2^31−1)·2^8)... exact root of the raw value
         assert_eq!((-1.0f32).clamped_sqrt(), 0.0);
+    }
+
+    /// Fixed point's `hits_ahead` (no root) is the root's own decision, the
+    /// trait's default: on random raw values, on tangents (Δ a square, so
+    /// ⌊√Δ⌋ = −b + 1 exactly at the edge), at b = 0, ±1, MIN and MAX, and
+    /// with the squares' sum saturated.
+    #[test]
+    fn hitting_ahead_is_the_roots_decision() {
+        fn by_root<S: Real>(r: S, p: [S; 3], b: S) -> bool {
+            r.checked_root_of_squares_diff(p).is_some_and(|root| {
+                b.saturating_sub(root) > S::ZERO || b.saturating_add(root) > S::ZERO
+            })
+        }
+        macro_rules! check {
+            ($T:ty, $Raw:ty, $next:expr) => {{
+                let next = $next;
+                let raw = |v: u64| <$T>::from_bits(v as $Raw);
+                let (mut hits, mut misses) = (0, 0);
+                for k in 0..20_000u32 {
+                    // Narrowed magnitudes: tangents and near misses.
+                    let shift = (next() % u64::from(<$Raw>::BITS)) as u32;
+                    let small = |v: u64| raw(((v as $Raw) >> shift) as u64);
+                    let r = small(next()).abs();
+                    let p = [small(next()), small(next()), small(next())];
+                    let b = match k % 5 {
+                        0 => <$T>::ZERO,
+                        1 => <$T>::from_bits(-1),
+                        2 => <$T>::MIN,
+                        3 => <$T>::MAX,
+                        _ => small(next()),
+                    };
+                    // And b right at the far root's edge: −⌊√Δ⌋ and one past.
+                    let mut bs = std::vec![b];
+                    if let Some(root) = r.checked_root_of_squares_diff(p) {
+                        bs.extend([
+                            <$T>::ZERO.saturating_sub(root),
+                            <$T>::from_bits(1).saturating_sub(root),
+                        ]);
+                    }
+                    for b in bs {
+                        let expected = by_root(r, p, b);
+                        assert_eq!(r.hits_ahead(p, b), expected, "{r:?} {p:?} {b:?}");
+                        hits += usize::from(expected);
+                        misses += usize::from(!expected);
+                    }
+                }
+                assert!(hits > 2000 && misses > 2000, "{hits} {misses}");
+                // Saturated squares: a miss.
+                assert!(!<$T>::MAX.hits_ahead([<$T>::MIN; 3], <$T>::MAX));
+                assert!(
+                    <$T>::MAX.hits_ahead(
+                        [<$T>::ZERO; 3],
+                        <$T>::MIN.saturating_add(<$T>::from_bits(1))
+                    ) == by_root(
+                        <$T>::MAX,
+                        [<$T>::ZERO; 3],
+                        <$T>::MIN.saturating_add(<$T>::from_bits(1))
+                    )
+                );
+            }};
+        }
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
+        check!(I8F8, i16, &mut next);
+        check!(I16F16, i32, &mut next);
+        check!(I0F16, i16, &mut next);
+        check!(fixed::types::I32F32, i64, &mut next);
+        check!(I64F0, i64, &mut next);
     }
 
     #[test]

@@ -398,13 +398,6 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         Some(d.map(|c| length.checked_quotient(c).unwrap_or(S::ZERO)))
     }
 
-    /// The ray parameter `τ > 0` at which direction `u` (length `W`) first
-    /// hits `sphere`, in the sphere's scale.
-    #[inline]
-    fn hit(sphere: &PreparedSphere<S>, u: Vec3<S>) -> Option<S> {
-        Self::hit_parts(sphere, u).map(|hit| hit.tau)
-    }
-
     /// Sphere `index`'s scale exponent.
     pub(super) fn sphere_exp(&self, index: usize) -> Option<i32> {
         self.spheres.get(index).map(|s| s.exp)
@@ -444,6 +437,14 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     /// root (the eye outside the sphere) or the far one.
     #[inline]
     fn hit_parts(sphere: &PreparedSphere<S>, u: Vec3<S>) -> Option<HitParts<S>> {
+        let (b, p) = Self::foot(sphere, u);
+        Self::hit_parts_at(sphere, b, p)
+    }
+
+    /// `b = f·u/W`, how far along `u` the centre's foot lies, and
+    /// `p = f − b·u/W`, the centre seen from it.
+    #[inline]
+    fn foot(sphere: &PreparedSphere<S>, u: Vec3<S>) -> (S, Vec3<S>) {
         let f = sphere.offset;
         // |f|, |u| ≤ W: the dot product is at most W², /W gives |b| ≤ |f|.
         let b = f.saturating_dot(u).saturating_scale_down(S::WORK_EXP);
@@ -454,6 +455,12 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
                     .saturating_scale_down(S::WORK_EXP),
             )
         });
+        (b, p)
+    }
+
+    /// [`PerPixel::hit_parts`] from the ray's [`PerPixel::foot`] on the sphere.
+    #[inline]
+    fn hit_parts_at(sphere: &PreparedSphere<S>, b: S, p: Vec3<S>) -> Option<HitParts<S>> {
         // √Δ = √(r² − p·p), with Δ exact: a miss iff Δ < 0. √Δ ≤ r and
         // b ≤ |f|, so b + √Δ ≤ |f| + r ≤ W.
         let root = sphere.radius.checked_root_of_squares_diff(p.to_array())?;
@@ -524,19 +531,38 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
             .peekable();
         candidates.peek()?;
         let u = self.direction(row.term, column_term())?;
+        // The first sphere hit, by `hits_ahead`: its τ (a root) is taken
+        // only if a second one is hit. Then, as before, the nearest τ, the
+        // earlier sphere on a tie: the same answer in every format.
+        let mut first = None;
         let mut nearest: Option<(usize, S, i32)> = None;
         for (index, sphere) in candidates {
-            if let Some(tau) = Self::hit(sphere, u) {
-                let closer = match nearest {
-                    None => true,
-                    Some((_, best, best_exp)) => tau.scaled_lt(sphere.exp, best, best_exp),
-                };
-                if closer {
-                    nearest = Some((index, tau, sphere.exp));
+            let (b, p) = Self::foot(sphere, u);
+            if nearest.is_none() && first.is_none() {
+                if sphere.radius.hits_ahead(p.to_array(), b) {
+                    first = Some((index, sphere, b, p));
                 }
+                continue;
+            }
+            let Some(tau) = Self::hit_parts_at(sphere, b, p).map(|hit| hit.tau) else {
+                continue;
+            };
+            if let Some((index, sphere, b, p)) = first.take() {
+                // `hits_ahead` said so: its parts exist.
+                let tau = Self::hit_parts_at(sphere, b, p).map_or(S::ZERO, |hit| hit.tau);
+                nearest = Some((index, tau, sphere.exp));
+            }
+            let closer = match nearest {
+                None => true,
+                Some((_, best, best_exp)) => tau.scaled_lt(sphere.exp, best, best_exp),
+            };
+            if closer {
+                nearest = Some((index, tau, sphere.exp));
             }
         }
-        nearest.map(|(index, _, _)| index)
+        nearest
+            .map(|(index, _, _)| index)
+            .or(first.map(|(index, ..)| index))
     }
 }
 
@@ -705,7 +731,7 @@ mod tests {
                         tests.0 += 1;
                     } else {
                         assert!(
-                            PerPixel::<S, 8>::hit(sphere, u).is_none(),
+                            PerPixel::<S, 8>::hit_parts(sphere, u).is_none(),
                             "{}: a hit at ({row}, {col}) outside {:?}",
                             S::FORMAT,
                             kept.footprint
