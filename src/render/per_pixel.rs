@@ -531,14 +531,19 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
             .peekable();
         candidates.peek()?;
         let u = self.direction(row.term, column_term())?;
-        // The first sphere hit, by `hits_ahead`: its τ (a root) is taken
-        // only if a second one is hit. Then, as before, the nearest τ, the
-        // earlier sphere on a tie: the same answer in every format.
+        // In fixed point the first sphere hit is found by `hits_ahead`,
+        // without a root: its τ (a root) is taken only if a second one is
+        // hit. Then, as before, the nearest τ, the earlier sphere on a tie:
+        // the same answer. A float's `hits_ahead` takes the root itself, so
+        // there every hit's τ is taken at once (lazily, a two-hit pixel took
+        // its first root twice: 9 % more instructions for f32 on a
+        // Cortex-M0, 14 % on a Cortex-M4F).
+        let lazy = S::FORMAT.is_fixed();
         let mut first = None;
         let mut nearest: Option<(usize, S, i32)> = None;
         for (index, sphere) in candidates {
             let (b, p) = Self::foot(sphere, u);
-            if nearest.is_none() && first.is_none() {
+            if lazy && nearest.is_none() && first.is_none() {
                 if sphere.radius.hits_ahead(p.to_array(), b) {
                     first = Some((index, sphere, b, p));
                 }
