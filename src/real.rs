@@ -549,6 +549,22 @@ impl_float!(f64, Format::F64, 1000, libm::sqrt, f64_filtered_root);
 ///
 /// `$Wide` holds any product of two raw values; `$Ratio` holds a raw value
 /// times a sample index (`< 2^15`, see [`crate::MAX_RESOLUTION`]) doubled.
+/// `r² − |p|²` of fixed-point values, exactly, in raw units of their double
+/// width: the one place a ray's `Δ` is formed, for its root
+/// ([`Real::checked_root_of_squares_diff`]) and for its hit test
+/// ([`Real::hits_ahead`]), which must agree. A square of a raw value is
+/// below 2^(2·bits − 2), so it fits the double width. The sum saturates,
+/// which keeps the comparison with r² exact (a saturated sum exceeds every
+/// square); both terms are ≥ 0, so the difference cannot overflow.
+macro_rules! squares_diff {
+    ($r:expr, $p:expr) => {{
+        let sq = |x: Self| x.to_bits().wide_product(x.to_bits());
+        let p = $p;
+        let sum = sq(p[0]).saturating_add(sq(p[1])).saturating_add(sq(p[2]));
+        sq($r) - sum
+    }};
+}
+
 macro_rules! impl_fixed {
     ($Fixed:ident, $LeEq:ident, $bits:expr, $Raw:ty, $Wide:ty) => {
         impl<Frac: $LeEq> Real for $Fixed<Frac> {
@@ -657,13 +673,7 @@ macro_rules! impl_fixed {
             }
 
             fn checked_root_of_squares_diff(self, p: [Self; 3]) -> Option<Self> {
-                // A square of a raw value is below 2^(2·bits − 2): it fits
-                // $Wide. The sum saturates, which keeps the comparison with
-                // r² exact (a saturated sum exceeds every square).
-                let sq = |x: Self| x.to_bits().wide_product(x.to_bits());
-                let sum = sq(p[0]).saturating_add(sq(p[1])).saturating_add(sq(p[2]));
-                // Both terms are ≥ 0: the difference cannot overflow.
-                let diff = sq(self) - sum;
+                let diff = squares_diff!(self, p);
                 if diff < 0 {
                     return None;
                 }
@@ -674,10 +684,7 @@ macro_rules! impl_fixed {
 
             #[inline]
             fn hits_ahead(self, p: [Self; 3], b: Self) -> bool {
-                // Δ as `checked_root_of_squares_diff` forms it.
-                let sq = |x: Self| x.to_bits().wide_product(x.to_bits());
-                let sum = sq(p[0]).saturating_add(sq(p[1])).saturating_add(sq(p[2]));
-                let diff = sq(self) - sum;
+                let diff = squares_diff!(self, p);
                 if diff < 0 {
                     return false;
                 }

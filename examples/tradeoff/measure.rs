@@ -216,7 +216,7 @@ impl<F: FnMut() -> (u32, u64)> Batched<F> {
 }
 
 /// The median of `values` (NaN if empty), sorting them.
-fn median(values: &mut [f64]) -> f64 {
+pub fn median(values: &mut [f64]) -> f64 {
     values.sort_by(f64::total_cmp);
     values.get(values.len() / 2).copied().unwrap_or(f64::NAN)
 }

@@ -30,6 +30,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use crate::SceneReport;
+use crate::measure::median;
 use crate::scaling::SweepTarget;
 
 /// Issue 10's scaling target: `auto` at the sweep's most spheres costs at
@@ -144,16 +145,11 @@ pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTi
     }
     let _ = std::fs::remove_file(&out);
     // Within each round, paired as the host's frame timings are.
-    fn ratio(x: f64, y: f64) -> f64 {
-        x / y
-    }
-    fn minus(x: f64, y: f64) -> f64 {
-        x - y
-    }
-    let paired = |a: &[f64], b: &[f64], f: fn(f64, f64) -> f64| {
+    fn paired(a: &[f64], b: &[f64], f: impl Fn(f64, f64) -> f64) -> f64 {
         let mut v: Vec<f64> = a.iter().zip(b).map(|(&x, &y)| f(x, y)).collect();
         median(&mut v)
-    };
+    }
+    let (ratio, minus) = (|x: f64, y: f64| x / y, |x: f64, y: f64| x - y);
     Ok(ProcessTiming {
         speedup: paired(&textbook, &auto, ratio),
         lit_speedup: paired(&lit_textbook, &lit_auto, ratio),
@@ -168,11 +164,6 @@ pub fn time_processes(root: &Path, work: &Path, runs: usize) -> Result<ProcessTi
         lit_textbook_ms: median(&mut lit_textbook),
         runs: runs.max(1),
     })
-}
-
-fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
-    values.get(values.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 /// A per-pixel target: rows whose name starts with `build`, against the
