@@ -5,10 +5,11 @@
 //! size and the render time (with `--compare`, also the distance from the
 //! f64 reference). `render --help` lists the options.
 //!
-//! The frame is never held: each row is rendered ([`Renderer::draw_area`] into
-//! a one-row target) and handed to the encoder, so that memory is one row whatever
-//! the resolution. The reported time is the sum of the rows' render times,
-//! without the encoding and the I/O.
+//! The frame is never held: each band of rows (as many as fit 1 MiB) is
+//! rendered ([`Renderer::draw_area`] into a one-band target) and handed to the
+//! encoder, so that memory is one band whatever the resolution. The reported
+//! time is the sum of the bands' render times, without the encoding and the
+//! I/O.
 //!
 //! Exit status (see `shared/cli.rs`): 2 for a usage error, which includes a
 //! scene file that cannot be read or is invalid and a format that cannot
@@ -39,7 +40,7 @@ mod cli;
 mod image_file;
 
 use cli::{Failure, Resolution};
-use image_file::{image_kind, write_rows};
+use image_file::{Band, image_kind, write_bands};
 
 /// Renders a fixray scene file to a PNG or PPM image and prints the format,
 /// the size and the render time.
@@ -343,29 +344,32 @@ fn print(lines: &[String]) -> Result<(), Failure> {
         .map_err(|e| Failure::runtime(format_args!("stdout: {e}")))
 }
 
-/// Row `y` of the frame as a draw target over one row of RGB bytes: what
-/// `draw_area` draws of that row lands in it, and anything else is dropped.
-struct Row<'a> {
-    line: &'a mut [u8],
+/// A band of the frame's rows as a draw target over its RGB bytes: what
+/// `draw_area` draws of the band lands in it, and anything else is dropped.
+struct BandTarget<'a> {
+    bytes: &'a mut [u8],
     area: Rectangle,
 }
 
-impl<'a> Row<'a> {
-    fn new(line: &'a mut [u8], y: u32) -> Self {
+impl<'a> BandTarget<'a> {
+    fn new(bytes: &'a mut [u8], band: Band) -> Self {
         // 3 bytes a pixel; the frame is at most 16384 wide.
-        let width = u32::try_from(line.len() / 3).unwrap_or(u32::MAX);
-        let area = Rectangle::new(Point::zero() + Size::new(0, y), Size::new(width, 1));
-        Self { line, area }
+        let width = u32::try_from(bytes.len() / 3 / band.rows.max(1) as usize).unwrap_or(u32::MAX);
+        let area = Rectangle::new(
+            Point::zero() + Size::new(0, band.top),
+            Size::new(width, band.rows),
+        );
+        Self { bytes, area }
     }
 }
 
-impl Dimensions for Row<'_> {
+impl Dimensions for BandTarget<'_> {
     fn bounding_box(&self) -> Rectangle {
         self.area
     }
 }
 
-impl DrawTarget for Row<'_> {
+impl DrawTarget for BandTarget<'_> {
     type Color = Rgb888;
     type Error = std::convert::Infallible;
 
@@ -373,18 +377,22 @@ impl DrawTarget for Row<'_> {
         &mut self,
         pixels: I,
     ) -> Result<(), Self::Error> {
+        let width = self.area.size.width as usize;
         for Pixel(point, color) in pixels {
-            if point.y == self.area.top_left.y {
-                let at = usize::try_from(point.x).map_or(usize::MAX, |x| 3 * x);
-                if let Some(slot) = self.line.get_mut(at..at.saturating_add(3)) {
-                    slot.copy_from_slice(&[color.r(), color.g(), color.b()]);
-                }
+            if !self.area.contains(point) {
+                continue;
+            }
+            // Inside the band: both offsets are non-negative.
+            let (x, y) = (point.x as usize, (point.y - self.area.top_left.y) as usize);
+            let at = 3 * (y * width + x);
+            if let Some(slot) = self.bytes.get_mut(at..at + 3) {
+                slot.copy_from_slice(&[color.r(), color.g(), color.b()]);
             }
         }
         Ok(())
     }
 
-    /// The whole row, as `draw_area` sends it, is copied straight in.
+    /// The whole band, as `draw_area` sends it, is copied straight in.
     fn fill_contiguous<I>(&mut self, area: &Rectangle, colors: I) -> Result<(), Self::Error>
     where
         I: IntoIterator<Item = Rgb888>,
@@ -394,7 +402,7 @@ impl DrawTarget for Row<'_> {
         }
         // `for_each`, not a zip: the renderer's `fold` copies a run's pixels
         // in a loop of their own.
-        let mut slots = self.line.chunks_exact_mut(3);
+        let mut slots = self.bytes.chunks_exact_mut(3);
         colors.into_iter().for_each(|color| {
             if let Some(slot) = slots.next() {
                 slot.copy_from_slice(&[color.r(), color.g(), color.b()]);
@@ -416,7 +424,7 @@ struct Frame {
     checksum: Option<u32>,
 }
 
-/// Renders the scene in the visited format row by row into the output
+/// Renders the scene in the visited format band by band into the output
 /// file, timed, and (`compare`) compares it with the f64 reference.
 struct RenderIn<'a> {
     scene: &'a FileScene,
@@ -458,16 +466,16 @@ impl RenderIn<'_> {
         let size = renderer.size();
         let mut elapsed = Duration::ZERO;
         let mut checksum = self.checksum.then(FrameChecksum::new);
-        write_rows(self.out, size, |y, line| {
+        write_bands(self.out, size, |band, bytes| {
             let start = Instant::now();
-            let mut row = Row::new(line, y);
-            let area = row.bounding_box();
-            // `draw_area` streams the path's own iterator into the row.
-            let Ok(()) = renderer.draw_area(&mut row, &area);
+            let mut target = BandTarget::new(bytes, band);
+            let area = target.bounding_box();
+            // `draw_area` streams the path's own iterator into the band.
+            let Ok(()) = renderer.draw_area(&mut target, &area);
             elapsed += start.elapsed();
             if let Some(sum) = &mut checksum {
                 // Row-major, as the firmware streams it.
-                for pixel in line.chunks_exact(3) {
+                for pixel in bytes.chunks_exact(3) {
                     sum.push(Rgb565::from(Rgb888::new(pixel[0], pixel[1], pixel[2])));
                 }
             }

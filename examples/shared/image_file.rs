@@ -1,7 +1,7 @@
-//! Image files for the host tools: atomic PNG/PPM writing, row by row
-//! ([`write_rows`], so that `render` holds one row, never the frame), and an
-//! RGB frame buffer for the `textbook` baseline, which draws whole frames.
-//! Both tools share it so that both do the same I/O.
+//! Image files for the host tools: atomic PNG/PPM writing, a band of rows
+//! at a time ([`write_bands`], so that `render` holds one band, never the
+//! frame), and an RGB frame buffer for the `textbook` baseline, which draws
+//! whole frames. Both tools share it so that both do the same I/O.
 
 use std::convert::Infallible;
 use std::ffi::OsString;
@@ -17,18 +17,36 @@ use embedded_graphics::primitives::Rectangle;
 /// (see [`write_atomically`]).
 pub fn write_image(path: &Path, frame: &RgbBuffer) -> Result<(), String> {
     let stride = 3 * frame.size.width as usize;
-    write_rows(path, frame.size, |y, line| {
-        let start = y as usize * stride;
-        line.copy_from_slice(&frame.rgb[start..start + stride]);
+    write_bands(path, frame.size, |band, bytes| {
+        let start = band.top as usize * stride;
+        bytes.copy_from_slice(&frame.rgb[start..start + bytes.len()]);
     })
 }
 
+/// The most bytes of rows a band holds (at least one row, of at most
+/// 49 152 B at 16384 wide): a 2048-wide frame is 13 bands, so that
+/// `render`'s per-draw work (each sphere's row range) is paid 13 times,
+/// not 2048, for 1 MiB more memory at most.
+const BAND_BYTES: usize = 1 << 20;
+
+/// Rows `top..top + rows` of an image.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Band {
+    pub top: u32,
+    pub rows: u32,
+}
+
 /// Writes an image of `size` to `path` in the encoding its name asks for,
-/// atomically, one row at a time: `row(y, line)` fills row `y`'s RGB bytes
-/// (3 per pixel), top to bottom. Memory is one row and the encoder's
-/// state, whatever the height.
-pub fn write_rows(path: &Path, size: Size, row: impl FnMut(u32, &mut [u8])) -> Result<(), String> {
-    write_atomically(path, |file| encode(file, path, size, row))
+/// atomically, one band of rows at a time: `band(rows, bytes)` fills the
+/// band's RGB bytes (3 per pixel, row-major), top to bottom. Memory is one
+/// band of at most [`BAND_BYTES`] (or one row) and the encoder's state,
+/// whatever the height.
+pub fn write_bands(
+    path: &Path,
+    size: Size,
+    band: impl FnMut(Band, &mut [u8]),
+) -> Result<(), String> {
+    write_atomically(path, |file| encode(file, path, size, band))
 }
 
 /// The image encodings `render` writes.
@@ -129,23 +147,18 @@ impl DrawTarget for RgbBuffer {
     }
 }
 
-/// Encodes the rows as the output file's kind asks.
+/// Encodes the bands as the output file's kind asks.
 fn encode(
     file: &mut BufWriter<File>,
     path: &Path,
     size: Size,
-    mut row: impl FnMut(u32, &mut [u8]),
+    band: impl FnMut(Band, &mut [u8]),
 ) -> Result<(), String> {
-    let mut line = vec![0; 3 * size.width as usize];
     match image_kind(path) {
         Some(ImageKind::Ppm) => {
             // Binary P6, maxval 255: a header, then RGB bytes row-major.
             write!(file, "P6\n{} {}\n255\n", size.width, size.height).map_err(|e| e.to_string())?;
-            for y in 0..size.height {
-                row(y, &mut line);
-                file.write_all(&line).map_err(|e| e.to_string())?;
-            }
-            Ok(())
+            write_all_bands(file, size, band).map_err(|e| e.to_string())
         }
         Some(ImageKind::Png) => {
             let mut encoder = png::Encoder::new(file, size.width, size.height);
@@ -153,12 +166,10 @@ fn encode(
             encoder.set_depth(png::BitDepth::Eight);
             let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
             // The stream writer filters and compresses each row as it
-            // arrives: it holds the previous row, not the image.
+            // arrives, whatever the bands: it holds the previous row, not
+            // the image.
             let mut stream = writer.stream_writer().map_err(|e| e.to_string())?;
-            for y in 0..size.height {
-                row(y, &mut line);
-                stream.write_all(&line).map_err(|e| e.to_string())?;
-            }
+            write_all_bands(&mut stream, size, band).map_err(|e| e.to_string())?;
             stream.finish().map_err(|e| e.to_string())?;
             writer.finish().map_err(|e| e.to_string())
         }
@@ -167,6 +178,27 @@ fn encode(
             path.display()
         )),
     }
+}
+
+/// Fills every band of an image of `size`, top to bottom, and writes each
+/// to `out`: as many rows a band as fit [`BAND_BYTES`], at least one.
+fn write_all_bands(
+    out: &mut impl Write,
+    size: Size,
+    mut band: impl FnMut(Band, &mut [u8]),
+) -> std::io::Result<()> {
+    let stride = 3 * size.width as usize;
+    // A row is at most 49 152 B (16384 wide), so a band is 1..=16384 rows.
+    let band_rows = (BAND_BYTES / stride.max(1)).clamp(1, size.height.max(1) as usize);
+    let mut buffer = vec![0; stride * band_rows];
+    for top in (0..size.height).step_by(band_rows) {
+        // band_rows ≤ 16384: the cast keeps it.
+        let rows = (band_rows as u32).min(size.height - top);
+        let bytes = &mut buffer[..stride * rows as usize];
+        band(Band { top, rows }, bytes);
+        out.write_all(bytes)?;
+    }
+    Ok(())
 }
 
 /// The output buffer: 1 MiB, so that a 2048² PPM (12.6 MB) takes a dozen
