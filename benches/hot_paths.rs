@@ -11,7 +11,9 @@
 //!   scene's `auto`): `prepare` (the integer scene), `row-setup` (one row's
 //!   spans: the middle row clipped to one column), `row` (the same row in
 //!   full: setup plus 128 pixels, so `(row − row-setup)/127` is a pixel),
-//!   and `frame-{128,512,2048}` (the bench scene at three resolutions: the
+//!   `bands-{128,8,1}` (the whole frame drawn in bands of that many rows,
+//!   one call each: each call first finds every sphere's row range), and
+//!   `frame-{128,512,2048}` (the bench scene at three resolutions: the
 //!   time per pixel should stay flat).
 //!
 //! `cargo bench --features baselines` runs them in about a minute;
@@ -112,6 +114,21 @@ fn spans(c: &mut Criterion, bench: &FileScene) {
     c.bench_function("spans/row", |b| {
         b.iter(|| hash(&mut renderer.colors(black_box(&row))))
     });
+    // The whole frame in bands of `rows` rows, one call each: a call finds
+    // every sphere's row range first, so thin bands pay that per band.
+    for rows in [128, 8, 1] {
+        c.bench_function(&format!("spans/bands-{rows}"), |b| {
+            b.iter(|| {
+                (0..size.height)
+                    .step_by(rows as usize)
+                    .fold(0u32, |h, top| {
+                        let band =
+                            Rectangle::new(Point::new(0, top as i32), Size::new(size.width, rows));
+                        h ^ hash(&mut renderer.colors(black_box(&band)))
+                    })
+            })
+        });
+    }
     for side in [128, 512, 2048] {
         // i20f12 is auto's choice at 2048² (i5f11's bound passes 1 px).
         let Ok(frame) = bench

@@ -491,6 +491,13 @@ impl<S: Real, const N: usize, const L: usize, H: Real> Renderer<S, N, L, H> {
     /// clipped to the image) at the same coordinates of the target: a band
     /// or a tile, so that a frame can be split across calls, DMA buffers or
     /// cores. Each pixel is drawn exactly once.
+    ///
+    /// On the span path each call first finds every sphere's row range (a
+    /// few exact tests a sphere), so a frame split into thin bands costs
+    /// more than one drawn whole: `cargo bench --features baselines --
+    /// spans/bands` draws the bench frame whole, in 8-row bands and row by
+    /// row (on our host about 1.3× and 3.7× the whole frame's time). Draw
+    /// bands as tall as the buffer allows.
     pub fn draw_area<D>(&self, target: &mut D, area: &Rectangle) -> Result<(), D::Error>
     where
         D: DrawTarget,
