@@ -60,6 +60,12 @@ outlined_where_products_are_long! {
     const fn mul64_from_halves(a: u64, b: u64) -> u128 {
         let (a0, a1) = (a as u32, (a >> 32) as u32);
         let (b0, b1) = (b as u32, (b >> 32) as u32);
+        if a1 | b1 == 0 {
+            // Both below 2^32, as most factors of a narrow format's span
+            // path are (the bench's, on a Cortex-M0: 9 % of its frame's
+            // instructions): the one partial product is the whole.
+            return mul32_from_halves(a0, b0) as u128;
+        }
         let (low, high) = (mul32_from_halves(a0, b0), mul32_from_halves(a1, b1));
         // Each middle product is below 2^64, their sum below 2^65.
         let middle = mul32_from_halves(a0, b1) as u128 + mul32_from_halves(a1, b0) as u128;
