@@ -545,10 +545,6 @@ fn f64_filtered_root(_: f64, _: [f64; 3]) -> Filtered<f64> {
 impl_float!(f32, Format::F32, 100, libm::sqrtf, f32_filtered_root);
 impl_float!(f64, Format::F64, 1000, libm::sqrt, f64_filtered_root);
 
-/// Implements [`Real`] for one fixed-point width, for every `Frac`.
-///
-/// `$Wide` holds any product of two raw values; `$Ratio` holds a raw value
-/// times a sample index (`< 2^15`, see [`crate::MAX_RESOLUTION`]) doubled.
 /// `r² − |p|²` of fixed-point values, exactly, in raw units of their double
 /// width: the one place a ray's `Δ` is formed, for its root
 /// ([`Real::checked_root_of_squares_diff`]) and for its hit test
@@ -565,6 +561,10 @@ macro_rules! squares_diff {
     }};
 }
 
+/// Implements [`Real`] for one fixed-point width, for every `Frac`.
+///
+/// `$Wide` holds any product of two raw values; `$Ratio` holds a raw value
+/// times a sample index (`< 2^15`, see [`crate::MAX_RESOLUTION`]) doubled.
 macro_rules! impl_fixed {
     ($Fixed:ident, $LeEq:ident, $bits:expr, $Raw:ty, $Wide:ty) => {
         impl<Frac: $LeEq> Real for $Fixed<Frac> {
