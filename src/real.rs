@@ -936,21 +936,41 @@ impl FloorSqrt for i128 {
     }
 }
 
-/// `⌊√x⌋` for `x < 2^127` from the f64 root `r₀` (within `2^−52` of `√x`,
-/// so `2^11.5` below `2^63.5`) and one Newton step `(r₀ + ⌊x/r₀⌋)/2`, which
-/// is within `e²/(2r₀) + 1 < 2` of `√x`: a step or two settle it.
+/// `⌊√x⌋` for `x < 2^127` from the f64 root `r₀`. For `x ≥ 2^63`, `x`
+/// goes to f64 by its halves (the FPU's own conversions, where `x as f64`
+/// is a library call): the high half exactly below `2^104`, and either way
+/// `x̂` within `2^−51.4` of `x`, so `r₀` (one more rounding, then
+/// truncated) within `2^−51.6` of `√x`, and one below.
+/// - Below `2^102` (`√x < 2^51`) that is within two of `√x`: a step or
+///   two settle it. A 64-bit format with `I ≥ 26` integer bits takes its
+///   ray lengths and hit roots there: their radicands, at most `3·W²` in
+///   units of `2^−2F`, are below `2^(127 − I)` (`i32f32`: `2^95`).
+/// - Above, `r₀` is within `2^11.9` of `√x < 2^63.5`, and one Newton step
+///   `(r₀ + ⌊x/r₀⌋)/2` is within `e²/(2r₀) + 1 < 2` of `√x`.
 #[inline]
 fn floor_sqrt_128_by_float(x: u128) -> u64 {
     if let Ok(small) = i64::try_from(x) {
         return small.floor_sqrt() as u64;
     }
+    settle_root(root_estimate_128(x), x)
+}
+
+/// [`floor_sqrt_128_by_float`]'s estimate for `2^63 ≤ x < 2^127`, within
+/// two of `√x`.
+#[inline]
+fn root_estimate_128(x: u128) -> u64 {
     // x ≥ 2^63: r₀ ≥ 2^31, and ⌊x/r₀⌋ < 2^64 as r₀ is within 2^−50 of √x.
-    let r0 = libm::sqrt(x as f64) as u64;
-    let Some(quotient) = x.checked_div(u128::from(r0)) else {
-        return x.isqrt() as u64;
-    };
-    let root = ((u128::from(r0) + quotient) / 2).min(u128::from(u64::MAX)) as u64;
-    settle_root(root, x)
+    let (high, low) = ((x >> 64) as u64, x as u64);
+    // `as` saturates; this root is finite and below 2^64.
+    let r0 = libm::sqrt(high as f64 * pow2_f64(64) + low as f64) as u64;
+    if x < 1 << 102 {
+        return r0;
+    }
+    match x.checked_div(u128::from(r0)) {
+        Some(quotient) => ((u128::from(r0) + quotient) / 2).min(u128::from(u64::MAX)) as u64,
+        // Unreachable (r₀ ≥ 2^31): the library's root.
+        None => x.isqrt() as u64,
+    }
 }
 
 /// `⌊√x⌋` from an estimate `root` within a few units of it, for
@@ -2358,6 +2378,11 @@ pub(crate) mod tests {
         for x in values.into_iter().filter(|&x| x <= i128::MAX as u128) {
             assert_eq!(u128::from(floor_sqrt_by_karatsuba(x)), x.isqrt(), "{x}");
             assert_eq!(u128::from(floor_sqrt_128_by_float(x)), x.isqrt(), "{x}");
+            // The error analysis: settling takes a step or two, not a walk.
+            if x >= 1 << 63 {
+                let estimate = u128::from(root_estimate_128(x));
+                assert!(estimate.abs_diff(x.isqrt()) <= 2, "{x}: {estimate}");
+            }
         }
     }
 

@@ -244,8 +244,11 @@ fn run(counter: &Counter, painted: stack::Painted) -> Result<Measured, Failure> 
 /// the renderer is written once, in the caller's place.
 #[inline(never)]
 fn prepare_bench() -> Result<Prepared, Failure> {
-    let scene = validate(&BENCH)?;
-    Ok(prepare_renderer(&scene))
+    // Borrowed where `validate` wrote it: `?` would move the scene out of
+    // the result, a second copy on this frame (328 B for the bench).
+    let validated = validate(&BENCH);
+    let scene = validated.as_ref().map_err(|failure| *failure)?;
+    Ok(prepare_renderer(scene))
 }
 
 /// A changing scene's setup (the animated bench's steps): validation,
@@ -253,9 +256,11 @@ fn prepare_bench() -> Result<Prepared, Failure> {
 #[cfg(feature = "animated")]
 #[inline(never)]
 fn prepare(data: &SceneData) -> Result<Prepared, Failure> {
-    let scene = validate(data)?;
-    analyse(&scene)?;
-    Ok(prepare_renderer(&scene))
+    // Borrowed, as in `prepare_bench`.
+    let validated = validate(data);
+    let scene = validated.as_ref().map_err(|failure| *failure)?;
+    analyse(scene)?;
+    Ok(prepare_renderer(scene))
 }
 
 /// The bench scene in the render's format, validated (with room for the

@@ -49,7 +49,7 @@ use heapless::Vec;
 use embedded_graphics_core::pixelcolor::Rgb888;
 
 use super::{Cursor, Palette, Shader, Tracer};
-use crate::real::{MulRatio, Real, RootDivisor};
+use crate::real::{MulRatio, RatioWalk, Real, RootDivisor};
 use crate::scene::Scene;
 use crate::vector::Vec3;
 
@@ -571,6 +571,83 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     }
 }
 
+/// A draw's column terms ([`PerPixel::column_term_prepared`]) from its
+/// [`PerPixel::column_ratios`], the same terms bit for bit: in a
+/// fixed-point format walked by additions ([`RatioWalk`]) from column to
+/// column, where each was three wide divisions' worth (a 32-bit division
+/// each, and on a host a 64-bit format's `RawRatio::nearest` was a tenth
+/// of its frame). The walk serves a column that follows the latest one
+/// asked for; any other restarts it. The column terms do not depend on
+/// the row, so a walk may carry across rows. The per-pixel draw holds one,
+/// and so does a lit row's shading state ([`super::shade::RowRays`]).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ColumnTerms<S> {
+    ratios: Vec3<MulRatio<S>>,
+    walk: Option<ColumnWalk>,
+}
+
+/// [`ColumnTerms`]' walk, at column `next`.
+#[derive(Debug, Clone, Copy)]
+struct ColumnWalk {
+    next: u32,
+    terms: [RatioWalk; 3],
+}
+
+impl<S: Real> ColumnTerms<S> {
+    /// The column terms of `eye`'s rays, no walk started yet.
+    pub(super) fn new<const N: usize>(eye: &PerPixel<S, N>) -> Self {
+        Self {
+            ratios: eye.column_ratios(),
+            walk: None,
+        }
+    }
+
+    /// The column term of column `col` of `eye`'s rays (the `eye` these
+    /// terms were made from): by the walk where `col` follows the latest
+    /// column asked for, else by [`PerPixel::column_term_prepared`], and
+    /// the walk starts there.
+    #[inline]
+    pub(super) fn at<const N: usize>(&mut self, eye: &PerPixel<S, N>, col: u32) -> Vec3<S> {
+        // Floating point divides at each use either way (its ratios have
+        // no walk): no walk to start at each pixel.
+        if !S::FORMAT.is_fixed() {
+            return eye.column_term_prepared(&self.ratios, col);
+        }
+        if self.walk.is_none_or(|walk| walk.next != col) {
+            self.start_walk(2 * col + 1);
+        }
+        if let Some(walk) = &mut self.walk {
+            walk.next = col.wrapping_add(1);
+            let term = walk.terms.each_mut().map(|step| {
+                let value = step.value();
+                step.advance();
+                S::checked_from_raw_bits(value)
+            });
+            if let [Some(x), Some(y), Some(z)] = term {
+                return Vec3::new(x, y, z);
+            }
+        }
+        // No walk, or a value beyond the format: the method's own (which
+        // saturates).
+        eye.column_term_prepared(&self.ratios, col)
+    }
+
+    /// The walk of the column terms from `num = 2·col + 1`, or none (a
+    /// floating-point format's ratios, or a `num` a walk does not cover).
+    /// Out of line: once a run.
+    #[inline(never)]
+    fn start_walk(&mut self, num: u32) {
+        let [x, y, z] = self.ratios.to_array().map(|ratio| ratio.walk_from(num));
+        self.walk = match (x, y, z) {
+            (Some(x), Some(y), Some(z)) => Some(ColumnWalk {
+                next: num / 2,
+                terms: [x, y, z],
+            }),
+            _ => None,
+        };
+    }
+}
+
 /// The colours of an area on the per-pixel path, in the target's colour
 /// type: one pixel's state.
 pub(super) struct PerPixelPixels<'a, S, C, Sh: Shader, const N: usize> {
@@ -578,8 +655,8 @@ pub(super) struct PerPixelPixels<'a, S, C, Sh: Shader, const N: usize> {
     palette: Palette<C, N>,
     shader: &'a Sh,
     cursor: Cursor,
-    /// [`PerPixel::column_ratios`], for every row of the draw.
-    columns: Vec3<MulRatio<S>>,
+    /// The column terms, for every row of the draw.
+    columns: ColumnTerms<S>,
     /// The current row's candidate spheres and part of the ray direction.
     candidates: Option<RowCandidates<S, N>>,
     /// The shared shading state of the latest row with a lit pixel.
@@ -598,10 +675,8 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
             Some(candidates) if candidates.row == row => candidates,
             cached => cached.insert(per_pixel.row_candidates(row)),
         };
-        let columns = &self.columns;
-        let visible = per_pixel.trace_in_row(candidates, col, || {
-            per_pixel.column_term_prepared(columns, col)
-        });
+        let columns = &mut self.columns;
+        let visible = per_pixel.trace_in_row(candidates, col, || columns.at(per_pixel, col));
         let lit = visible.filter(|&index| self.shader.lights_sphere(index));
         let Some(index) = lit else {
             return Some(self.palette.color(visible));
@@ -633,7 +708,7 @@ impl<S: Real, const N: usize> Tracer<N> for PerPixel<S, N> {
             palette,
             shader,
             cursor: Cursor::new(area),
-            columns: self.column_ratios(),
+            columns: ColumnTerms::new(self),
             candidates: None,
             row: Sh::Row::default(),
         }
@@ -768,6 +843,52 @@ mod tests {
             footprints_hold::<I16F16>(scene),
         ];
         sums.iter().fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+    }
+
+    /// A draw's [`ColumnTerms`], asked for columns in the orders a draw
+    /// asks (runs, gaps, a new row from its left, backwards), give the
+    /// single pixel's terms; a scene the format cannot hold gives none.
+    fn column_terms_hold<S: Real>(scene: &Scene<f64, 8>) -> usize {
+        let Ok(scene) = scene.to_format::<S, 8>() else {
+            return 0;
+        };
+        let eye = PerPixel::new(&scene);
+        let width = scene.camera().size().width;
+        let last = width - 1;
+        // A run, a gap, the row's end and the next row's start, backwards.
+        let runs: [&[u32]; 4] = [
+            &[0, 1, 2, 3],
+            &[7, 8, 9],
+            &[last - 1, last, 0, 1],
+            &[5, 4, 3],
+        ];
+        let mut terms = ColumnTerms::new(&eye);
+        for &col in runs.iter().copied().flatten() {
+            assert_eq!(
+                terms.at(&eye, col),
+                eye.column_term(col),
+                "{} at column {col}",
+                S::FORMAT
+            );
+        }
+        runs.iter().map(|run| run.len()).sum()
+    }
+
+    #[test]
+    fn column_terms_walk_to_the_single_pixels_terms() {
+        let balls = [([0.0, 0.0, 3.0], 0.8)];
+        // An odd width, a skewed plane, and one the narrow formats cannot
+        // hold (then only the others count).
+        for (skew, scale) in [(0.0, 1.0), (0.37, 1.0), (0.1, 40.0)] {
+            let scene = scene(&balls, [0.0, 0.0, -1.0], skew, scale, 37);
+            let checked = column_terms_hold::<f64>(&scene)
+                + column_terms_hold::<f32>(&scene)
+                + column_terms_hold::<I32F32>(&scene)
+                + column_terms_hold::<I16F16>(&scene)
+                + column_terms_hold::<fixed::types::I8F8>(&scene)
+                + column_terms_hold::<fixed::types::I2F30>(&scene);
+            assert!(checked >= 4 * 14, "{checked} terms checked");
+        }
     }
 
     #[test]

@@ -44,7 +44,7 @@
 //!   reciprocal, made exact by the remainder ([`crate::real::RootDivisor`],
 //!   [`Real::unit_fraction_over_root`]): the same values, without a
 //!   reciprocal or a division of their own. Along a run of lit pixels the
-//!   ray's column term is walked by additions ([`RatioWalk`]), the same
+//!   ray's column term is walked by additions ([`crate::real::RatioWalk`]), the same
 //!   terms again.
 //! - **Colour.** Each light adds `⌊K·⌊2^16·cos⌋/2^16⌋` to the channel, with
 //!   `K = round(255·256·Ip·ρd)`, on top of `round(255·256·Ia·ρa)`: an
@@ -54,8 +54,8 @@
 use embedded_graphics_core::pixelcolor::Rgb888;
 use heapless::Vec;
 
-use super::per_pixel::{PerPixel, fit_shift};
-use crate::real::{Divisor, MulRatio, RatioWalk, Real, pow2_f64};
+use super::per_pixel::{ColumnTerms, PerPixel, fit_shift};
+use crate::real::{Divisor, Real, pow2_f64};
 use crate::scene::Scene;
 use crate::vector::Vec3;
 
@@ -146,64 +146,8 @@ struct LightFrame<S, const N: usize> {
 pub(super) struct RowRays<S> {
     row: u32,
     term: Vec3<S>,
-    columns: Vec3<MulRatio<S>>,
-    /// The column terms walked along the latest run, at column `next`:
-    /// a run's next pixel takes them by additions ([`RatioWalk`]).
-    walk: Option<ColumnWalk>,
-}
-
-/// [`RowRays`]'s column terms at column `next`, in a fixed-point format.
-#[derive(Debug, Clone, Copy)]
-struct ColumnWalk {
-    next: u32,
-    terms: [RatioWalk; 3],
-}
-
-impl<S: Real> RowRays<S> {
-    /// The column term of column `col` of `eye`'s rays, the same as
-    /// [`PerPixel::column_term_prepared`]'s: by the walk where `col` is the
-    /// next column of the latest run (a fixed-point format's ratios walk),
-    /// else by that method, and the walk starts there.
-    #[inline]
-    fn column_term<const N: usize>(&mut self, eye: &PerPixel<S, N>, col: u32) -> Vec3<S> {
-        // Floating point divides at each use either way (its ratios have
-        // no walk): no walk to start at each pixel.
-        if !S::FORMAT.is_fixed() {
-            return eye.column_term_prepared(&self.columns, col);
-        }
-        if self.walk.is_none_or(|walk| walk.next != col) {
-            self.start_walk(2 * col + 1);
-        }
-        if let Some(walk) = &mut self.walk {
-            walk.next = col.wrapping_add(1);
-            let term = walk.terms.each_mut().map(|step| {
-                let value = step.value();
-                step.advance();
-                S::checked_from_raw_bits(value)
-            });
-            if let [Some(x), Some(y), Some(z)] = term {
-                return Vec3::new(x, y, z);
-            }
-        }
-        // No walk, or a value beyond the format: the method's own (which
-        // saturates).
-        eye.column_term_prepared(&self.columns, col)
-    }
-
-    /// The walk of the column terms from `num = 2·col + 1`, or none (a
-    /// floating-point format's ratios, or a `num` a walk does not cover).
-    /// Out of line: once a run.
-    #[inline(never)]
-    fn start_walk(&mut self, num: u32) {
-        let [x, y, z] = self.columns.to_array().map(|ratio| ratio.walk_from(num));
-        self.walk = match (x, y, z) {
-            (Some(x), Some(y), Some(z)) => Some(ColumnWalk {
-                next: num / 2,
-                terms: [x, y, z],
-            }),
-            _ => None,
-        };
-    }
+    /// Its column terms, walked along a run ([`ColumnTerms`]).
+    columns: ColumnTerms<S>,
 }
 
 /// A draw's [`RowRays`] of its latest row with a lit pixel, kept for the
@@ -393,8 +337,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
             let _ = cached.push(RowRays {
                 row,
                 term: eye.row_term(row),
-                columns: eye.column_ratios(),
-                walk: None,
+                columns: ColumnTerms::new(eye),
             });
         }
     }
@@ -407,7 +350,7 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     pub(super) fn shade(&self, rays: &mut Row<S, L>, col: u32, index: usize) -> Option<Rgb888> {
         let eye = self.eye.first()?;
         let rays = rays.first_mut()?;
-        let u = eye.direction(rays.term, rays.column_term(eye, col))?;
+        let u = eye.direction(rays.term, rays.columns.at(eye, col))?;
         let m = eye.surface(index, u)?;
         let w = S::saturating_pow2(S::WORK_EXP);
         let mut sum = [0u32; 3];
