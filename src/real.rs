@@ -563,8 +563,8 @@ macro_rules! squares_diff {
 
 /// Implements [`Real`] for one fixed-point width, for every `Frac`.
 ///
-/// `$Wide` holds any product of two raw values; `$Ratio` holds a raw value
-/// times a sample index (`< 2^15`, see [`crate::MAX_RESOLUTION`]) doubled.
+/// `$Raw` is the raw integer and `$Wide` holds any product of two raw
+/// values.
 macro_rules! impl_fixed {
     ($Fixed:ident, $LeEq:ident, $bits:expr, $Raw:ty, $Wide:ty) => {
         impl<Frac: $LeEq> Real for $Fixed<Frac> {

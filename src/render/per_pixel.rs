@@ -377,9 +377,9 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
 
     /// The ray direction of a sample from its row's and its column's
     /// terms, normalized to length `W`; `None` if it rounds to zero. The
-    /// tracer and the shading form it from the same terms (the shading's
-    /// walked along a run, [`crate::real::MulWalk`], bit for bit the
-    /// same), so they see the same ray.
+    /// tracer and the shading form it from the same terms (both walked
+    /// along a row by [`ColumnTerms`], bit for bit the single pixel's), so
+    /// they see the same ray.
     pub(super) fn direction(&self, row_term: Vec3<S>, column_term: Vec3<S>) -> Option<Vec3<S>> {
         // Neither term can exceed its edge vector, and their sum with the
         // origin is a sample inside the corners' reach.
