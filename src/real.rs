@@ -924,8 +924,9 @@ impl FloorSqrt for i128 {
     fn floor_sqrt(self) -> Self {
         let x = self.max(0).unsigned_abs();
         // `isqrt`'s 128-bit steps were two fifths of an i32f32 frame on a
-        // Cortex-M4F and on an x86-64 host: one Newton step from the f64
-        // root, or Karatsuba's root from the top half's, is the same root.
+        // Cortex-M4F and on an x86-64 host: the f64 root (with a Newton
+        // step above 2^102), or Karatsuba's root from the top half's, is
+        // the same root.
         let root = if HARD_F64_SQRT {
             floor_sqrt_128_by_float(x)
         } else {
@@ -938,9 +939,9 @@ impl FloorSqrt for i128 {
 
 /// `⌊√x⌋` for `x < 2^127` from the f64 root `r₀`. For `x ≥ 2^63`, `x`
 /// goes to f64 by its halves (the FPU's own conversions, where `x as f64`
-/// is a library call): the high half exactly below `2^104`, and either way
-/// `x̂` within `2^−51.4` of `x`, so `r₀` (one more rounding, then
-/// truncated) within `2^−51.6` of `√x`, and one below.
+/// is a library call): `x̂` within `2^−51.4` of `x`, so its root (one more
+/// rounding) within `2^−51.6` of `√x`, and `r₀`, that root truncated, less
+/// than one below that.
 /// - Below `2^102` (`√x < 2^51`) that is within two of `√x`: a step or
 ///   two settle it. A 64-bit format with `I ≥ 26` integer bits takes its
 ///   ray lengths and hit roots there: their radicands, at most `3·W²` in

@@ -44,7 +44,7 @@
 //!   reciprocal, made exact by the remainder ([`crate::real::RootDivisor`],
 //!   [`Real::unit_fraction_over_root`]): the same values, without a
 //!   reciprocal or a division of their own. Along a run of lit pixels the
-//!   ray's column term is walked by additions ([`crate::real::RatioWalk`]), the same
+//!   ray's column term is walked by additions ([`ColumnTerms`]), the same
 //!   terms again.
 //! - **Colour.** Each light adds `⌊K·⌊2^16·cos⌋/2^16⌋` to the channel, with
 //!   `K = round(255·256·Ip·ρd)`, on top of `round(255·256·Ia·ρa)`: an
