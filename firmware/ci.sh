@@ -460,5 +460,9 @@ if [[ "${FORMATS[*]}" == "f32 i8f8 i16f16 i12f20 i32f32 auto" ]]; then
         diff <(echo "$committed") "$OUT/footprint.md" >&2 || true
         fail "README.md's footprint table differs from this run's; copy $OUT/footprint.md between its footprint markers"
     fi
+    # And so must its sentences on RAM (the table's and the lit runs' stacks).
+    if [[ "${LIT_FORMATS[*]}" == "$ALL_LIT_FORMATS" ]]; then
+        python3 "$FW/prose.py" --check "$ROOT/README.md" "$FW/README.md" || fail "the READMEs' RAM sentences are not this run's"
+    fi
 fi
 echo "firmware ci: all passed"

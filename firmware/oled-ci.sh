@@ -38,6 +38,8 @@ rustup target add "$TARGET" >/dev/null
 need_apt=()
 command -v qemu-system-arm >/dev/null || need_apt+=(qemu-system-arm)
 command -v python3 >/dev/null || need_apt+=(python3)
+# arm-none-eabi-size (footprint.sh) measures the ELF the README describes.
+command -v arm-none-eabi-size >/dev/null || need_apt+=(binutils-arm-none-eabi)
 # gcc builds the counting plugin.
 [ -z "${OLED_BASELINE:-}" ] || command -v gcc >/dev/null || need_apt+=(gcc libc6-dev)
 if ((${#need_apt[@]})); then
@@ -49,6 +51,10 @@ rm -f "$OUT"/*.ppm "$OUT"/*.pgm "$OUT"/*.log
 
 echo "== build"
 (cd "$FW" && cargo build --quiet --release --target "$TARGET" --bin oled)
+# firmware/README.md states this ELF's flash and static RAM: this build's.
+read -r flash static < <("$FW/footprint.sh" --sizes "$FW/target/$TARGET/release/oled")
+grep -qF "ELF has $flash B of flash (\`.text + .rodata\`) and $static B of static" "$FW/README.md" ||
+    fail "firmware/README.md should say the oled ELF has $flash B of flash and $static B of static RAM"
 # The host render in the dev profile: a 128×64 frame takes well under a
 # second there, and `cargo test` has built it; a release build would
 # compile the renderer in all 117 formats once more (over two minutes of
