@@ -141,6 +141,49 @@ fn lit_bench_within_the_bound_in_every_format() {
 /// [`Analysis::shaded`]'s bound, which counts the inputs' rounding into
 /// the format and then into the float (f32 rounds i11f21's 32-bit
 /// values once more).
+/// Whether `renderer`'s draw streams the colour each pixel has alone
+/// (`Renderer::color`): on the per-pixel path a draw shades a lit pixel
+/// with the tracer's ray where the shading is in the tracer's format, and
+/// forms the shading's own elsewhere; a single pixel always forms its own.
+fn draw_is_pixels<S: Real, const N: usize, const L: usize, H: Real>(
+    renderer: &fixray::Renderer<S, N, L, H>,
+) -> bool {
+    let size = renderer.size();
+    let pixels = (0..size.height)
+        .flat_map(|row| (0..size.width).map(move |col| (row, col)))
+        .map(|(row, col)| renderer.color(row, col));
+    renderer
+        .colors(&Rectangle::new(Point::zero(), size))
+        .eq(pixels)
+}
+
+#[test]
+fn a_lit_draw_shows_each_pixels_own_colour() {
+    fn check<S: Real, H: Real>(scene: &Lit) {
+        let converted = scene.to_format::<S, 8>().unwrap();
+        if let Some(renderer) = common::shaded_renderer::<S, 8, 4, H>(&converted) {
+            assert!(
+                draw_is_pixels(&renderer),
+                "{} shaded in {}",
+                S::FORMAT,
+                H::FORMAT
+            );
+        }
+    }
+    // 61 × 47: rows and columns of lit pixels at every silhouette and
+    // shadow edge, odd sizes for the column walk's restarts.
+    let scene = lit_bench(61).with_size(61, 47).unwrap();
+    check::<f64, f64>(&scene);
+    check::<f32, f32>(&scene);
+    check::<I32F32, I32F32>(&scene);
+    check::<I16F16, I16F16>(&scene);
+    check::<I8F8, I8F8>(&scene);
+    // Shaded in another format: the shading forms its own ray.
+    check::<I32F32, f64>(&scene);
+    check::<f32, f64>(&scene);
+    check::<I16F16, f32>(&scene);
+}
+
 #[test]
 fn float_shading_behind_the_span_path_is_within_its_bound() {
     use fixed::types::{I5F11, I11F21};
@@ -404,12 +447,12 @@ impl fixray::FormatVisitor for LitRender<'_> {
         let Ok(renderer) = common::renderer(&converted) else {
             return;
         };
-        let size = self.0.camera().size();
-        for row in 0..size.height {
-            for col in 0..size.width {
-                let _ = renderer.color(row, col);
-            }
-        }
+        // Every pixel's colour asked for, and a draw's the same.
+        assert!(
+            draw_is_pixels(&renderer),
+            "{}: a draw's colours are not its pixels'",
+            S::FORMAT
+        );
         if analysis.color_bound.is_finite() && analysis.silhouette_bound < 1.0 {
             check_bound::<S, SCENE_FILE_CAPACITY, SCENE_FILE_LIGHTS>(self.0);
         }

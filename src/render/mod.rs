@@ -23,6 +23,7 @@ use crate::color::{quantize_rgb, shade};
 use crate::real::Real;
 use crate::scene::Scene;
 use crate::span::{SpanRefusal, Spans};
+use crate::vector::Vec3;
 
 // Without the feature `per-pixel`, lit scenes still use its rays for the
 // normal at a hit (`shade`), but nothing traces or culls with it.
@@ -79,6 +80,19 @@ trait Shader {
     /// for its ambient colour.
     fn shade(&self, row: &mut Self::Row, col: u32, index: usize) -> Option<Rgb888>;
 
+    /// [`Shader::shade`] of a pixel whose ray the tracer has formed:
+    /// `ray`, of length `W` in the tracer's format `T` (the per-pixel
+    /// path's). A shading in that format takes it, the very ray it would
+    /// form from the same terms, instead of a root and three quotients of
+    /// its own; one in another format forms its own.
+    fn shade_along<T: Real>(
+        &self,
+        row: &mut Self::Row,
+        col: u32,
+        index: usize,
+        ray: Vec3<T>,
+    ) -> Option<Rgb888>;
+
     /// The colour of column `col` of `row` showing `visible`, in the
     /// target's type.
     #[inline]
@@ -109,6 +123,20 @@ trait Shader {
         self.shade(row, col, index)
             .map_or_else(|| palette.color(Some(index)), C::from)
     }
+
+    /// [`Shader::lit_color`] from the tracer's `ray` ([`Shader::shade_along`]).
+    #[inline]
+    fn lit_color_along<T: Real, C: Copy + From<Rgb888>, const N: usize>(
+        &self,
+        palette: &Palette<C, N>,
+        row: &mut Self::Row,
+        col: u32,
+        index: usize,
+        ray: Vec3<T>,
+    ) -> C {
+        self.shade_along(row, col, index, ray)
+            .map_or_else(|| palette.color(Some(index)), C::from)
+    }
 }
 
 impl<S: Real, const N: usize, const L: usize> Shader for Lighting<S, N, L> {
@@ -126,7 +154,21 @@ impl<S: Real, const N: usize, const L: usize> Shader for Lighting<S, N, L> {
     }
 
     fn shade(&self, row: &mut Self::Row, col: u32, index: usize) -> Option<Rgb888> {
-        Lighting::shade(self, row, col, index)
+        Lighting::shade(self, row, col, index, None)
+    }
+
+    #[inline]
+    fn shade_along<T: Real>(
+        &self,
+        row: &mut Self::Row,
+        col: u32,
+        index: usize,
+        ray: Vec3<T>,
+    ) -> Option<Rgb888> {
+        let ray = ray
+            .try_map(|c| crate::real::in_same_format(c).ok_or(()))
+            .ok();
+        Lighting::shade(self, row, col, index, ray)
     }
 }
 

@@ -490,6 +490,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
             return None;
         }
         self.trace_in_row(&self.row_candidates(row), col, || self.column_term(col))
+            .map(|(index, _)| index)
     }
 
     /// The spheres whose footprints row `row` crosses, in order, and the
@@ -516,13 +517,14 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     /// [`PerPixel::column_term`] `column_term` gives. A pixel in no
     /// sphere's footprint shows the background without a ray: there no
     /// hit test can report a hit. The spheres are tested in order, so a
-    /// tie still goes to the first.
+    /// tie still goes to the first. With the sphere, the ray that hit it
+    /// ([`PerPixel::direction`]), for the shading to take.
     fn trace_in_row(
         &self,
         row: &RowCandidates<S, N>,
         col: u32,
         column_term: impl FnOnce() -> Vec3<S>,
-    ) -> Option<usize> {
+    ) -> Option<(usize, Vec3<S>)> {
         let mut candidates = row
             .spheres
             .iter()
@@ -568,6 +570,7 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         nearest
             .map(|(index, _, _)| index)
             .or(first.map(|(index, ..)| index))
+            .map(|index| (index, u))
     }
 }
 
@@ -677,16 +680,17 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
         };
         let columns = &mut self.columns;
         let visible = per_pixel.trace_in_row(candidates, col, || columns.at(per_pixel, col));
-        let lit = visible.filter(|&index| self.shader.lights_sphere(index));
-        let Some(index) = lit else {
-            return Some(self.palette.color(visible));
+        let lit = visible.filter(|&(index, _)| self.shader.lights_sphere(index));
+        let Some((index, ray)) = lit else {
+            return Some(self.palette.color(visible.map(|(index, _)| index)));
         };
         // Borrowed, not copied: the row's state is a few dozen bytes (a
         // memcpy call a lit pixel on a Cortex-M).
         self.shader.row(row, &mut self.row);
+        // The tracer's ray: a shading in this format forms no second one.
         Some(
             self.shader
-                .color(&self.palette, &mut self.row, col, Some(index)),
+                .lit_color_along(&self.palette, &mut self.row, col, index, ray),
         )
     }
 }

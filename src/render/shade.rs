@@ -347,10 +347,22 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     /// light shadowed, behind the surface, or none can reach it). Callers
     /// ask [`Lighting::lights_sphere`] first ([`super::Shader::color`]): for
     /// a sphere no light reaches this is `None` too, after a wasted hit.
-    pub(super) fn shade(&self, rays: &mut Row<S, L>, col: u32, index: usize) -> Option<Rgb888> {
+    /// `ray` is the pixel's ray where the tracer has formed it in `S` (the
+    /// per-pixel path's, from the same geometry and terms as the eye's:
+    /// the same ray); without it the shading forms its own.
+    pub(super) fn shade(
+        &self,
+        rays: &mut Row<S, L>,
+        col: u32,
+        index: usize,
+        ray: Option<Vec3<S>>,
+    ) -> Option<Rgb888> {
         let eye = self.eye.first()?;
         let rays = rays.first_mut()?;
-        let u = eye.direction(rays.term, rays.columns.at(eye, col))?;
+        let u = match ray {
+            Some(u) => u,
+            None => eye.direction(rays.term, rays.columns.at(eye, col))?,
+        };
         let m = eye.surface(index, u)?;
         let w = S::saturating_pow2(S::WORK_EXP);
         let mut sum = [0u32; 3];
