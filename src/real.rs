@@ -191,23 +191,6 @@ pub(crate) const fn pow2_f64(exp: i32) -> f64 {
     f64::from_bits((biased as u64) << 52)
 }
 
-/// `x` as a value of `S` where `T` is the format `S` is (the same value,
-/// bit for bit: a fixed-point format's raw bits, a float's value through
-/// f64, which holds every f32 and f64), else `None`. How a value crosses
-/// between two type parameters that may be one format (the tracer's and
-/// the shading's), with no conversion that rounds.
-#[inline]
-pub(crate) fn in_same_format<T: Real, S: Real>(x: T) -> Option<S> {
-    if T::FORMAT != S::FORMAT {
-        return None;
-    }
-    if T::FORMAT.is_fixed() {
-        S::checked_from_raw_bits(x.raw_bits()?)
-    } else {
-        S::checked_from_f64(x.to_f64())
-    }
-}
-
 /// `2^exp` as an `f32`, for exponents of normal numbers: built from its
 /// bits, as [`pow2_f64`] is, where `pow2_f64(exp) as f32` (the same value)
 /// would convert from soft f64 on a Cortex-M4F, whose FPU is single
@@ -2197,32 +2180,6 @@ pub(crate) mod tests {
             seed ^= seed << 17;
             seed
         }
-    }
-
-    #[test]
-    fn a_value_crosses_only_into_its_own_format() {
-        // 1 + 2^−32: an i32f32 value that f64 holds; 2^31 − 2^−32 is not
-        // (64 significant bits), and the raw bits carry it exactly.
-        for raw in [1i64 << 32 | 1, i64::MAX, i64::MIN, -1] {
-            let x = I32F32::from_bits(raw);
-            assert_eq!(in_same_format::<I32F32, I32F32>(x), Some(x));
-            assert_eq!(in_same_format::<I32F32, I16F16>(x), None);
-            assert_eq!(in_same_format::<I32F32, f64>(x), None);
-        }
-        for x in [f32::MIN_POSITIVE, 1.0 + f32::EPSILON, f32::MAX, -0.0] {
-            assert_eq!(
-                in_same_format::<f32, f32>(x).map(f32::to_bits),
-                Some(x.to_bits())
-            );
-            assert_eq!(in_same_format::<f32, f64>(x), None);
-        }
-        let x = 1.0 + f64::EPSILON;
-        assert_eq!(in_same_format::<f64, f64>(x), Some(x));
-        assert_eq!(in_same_format::<f64, f32>(x), None);
-        assert_eq!(
-            in_same_format::<I16F16, I16F16>(I16F16::MIN),
-            Some(I16F16::MIN)
-        );
     }
 
     #[test]

@@ -23,7 +23,6 @@ use crate::color::{quantize_rgb, shade};
 use crate::real::Real;
 use crate::scene::Scene;
 use crate::span::{SpanRefusal, Spans};
-use crate::vector::Vec3;
 
 // Without the feature `per-pixel`, lit scenes still use its rays for the
 // normal at a hit (`shade`), but nothing traces or culls with it.
@@ -32,8 +31,8 @@ mod per_pixel;
 mod shade;
 mod spans;
 
-use per_pixel::PerPixel;
 pub(crate) use per_pixel::fit_shift;
+use per_pixel::{PerPixel, Traced};
 use shade::Lighting;
 pub(crate) use shade::light_reach;
 
@@ -80,17 +79,18 @@ trait Shader {
     /// for its ambient colour.
     fn shade(&self, row: &mut Self::Row, col: u32, index: usize) -> Option<Rgb888>;
 
-    /// [`Shader::shade`] of a pixel whose ray the tracer has formed:
-    /// `ray`, of length `W` in the tracer's format `T` (the per-pixel
-    /// path's). A shading in that format takes it, the very ray it would
-    /// form from the same terms, instead of a root and three quotients of
-    /// its own; one in another format forms its own.
+    /// [`Shader::shade`] of a pixel whose ray the tracer has formed and
+    /// followed to the visible sphere: `traced`, in the tracer's format
+    /// `T` (the per-pixel path's). A shading in that format takes the ray
+    /// and its foot on the sphere, the very values it would form from the
+    /// same geometry, instead of a root, three quotients and six products
+    /// of its own; one in another format forms its own.
     fn shade_along<T: Real>(
         &self,
         row: &mut Self::Row,
         col: u32,
         index: usize,
-        ray: Vec3<T>,
+        traced: Traced<T>,
     ) -> Option<Rgb888>;
 
     /// The colour of column `col` of `row` showing `visible`, in the
@@ -124,7 +124,7 @@ trait Shader {
             .map_or_else(|| palette.color(Some(index)), C::from)
     }
 
-    /// [`Shader::lit_color`] from the tracer's `ray` ([`Shader::shade_along`]).
+    /// [`Shader::lit_color`] from the tracer's hit ([`Shader::shade_along`]).
     #[inline]
     fn lit_color_along<T: Real, C: Copy + From<Rgb888>, const N: usize>(
         &self,
@@ -132,9 +132,9 @@ trait Shader {
         row: &mut Self::Row,
         col: u32,
         index: usize,
-        ray: Vec3<T>,
+        traced: Traced<T>,
     ) -> C {
-        self.shade_along(row, col, index, ray)
+        self.shade_along(row, col, index, traced)
             .map_or_else(|| palette.color(Some(index)), C::from)
     }
 }
@@ -163,12 +163,9 @@ impl<S: Real, const N: usize, const L: usize> Shader for Lighting<S, N, L> {
         row: &mut Self::Row,
         col: u32,
         index: usize,
-        ray: Vec3<T>,
+        traced: Traced<T>,
     ) -> Option<Rgb888> {
-        let ray = ray
-            .try_map(|c| crate::real::in_same_format(c).ok_or(()))
-            .ok();
-        Lighting::shade(self, row, col, index, ray)
+        Lighting::shade(self, row, col, index, traced.in_format())
     }
 }
 

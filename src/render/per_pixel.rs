@@ -237,6 +237,29 @@ struct HitParts<S> {
     near: bool,
 }
 
+/// What a trace found out about the visible sphere at a pixel, for its
+/// shading ([`super::Shader::shade_along`]): the ray (length `W`) and its
+/// foot on the sphere, `b = f·u/W` and `p = f − b·u/W`
+/// ([`PerPixel::foot`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Traced<S> {
+    ray: Vec3<S>,
+    along: S,
+    closest: Vec3<S>,
+}
+
+impl<S: Real> Traced<S> {
+    /// Itself, as a `Traced<T>` where `T` is `S` (the shading's format the
+    /// tracer's); else `None`. A comparison of types, which each build
+    /// decides at compile time: no value is converted, so none can round
+    /// (and an f32 does not pass through the Cortex-M4F's soft f64).
+    pub(super) fn in_format<T: Real>(self) -> Option<Traced<T>> {
+        (&self as &dyn core::any::Any)
+            .downcast_ref::<Traced<T>>()
+            .copied()
+    }
+}
+
 /// One row's start on the per-pixel path ([`PerPixel::row_candidates`]).
 #[derive(Debug, Clone)]
 struct RowCandidates<S, const N: usize> {
@@ -416,7 +439,24 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     /// precision on a far sphere.
     pub(super) fn surface(&self, index: usize, u: Vec3<S>) -> Option<Vec3<S>> {
         let sphere = self.spheres.get(index)?;
-        let hit = Self::hit_parts(sphere, u)?;
+        let (along, closest) = Self::foot(sphere, u);
+        self.surface_of(
+            index,
+            &Traced {
+                ray: u,
+                along,
+                closest,
+            },
+        )
+    }
+
+    /// [`PerPixel::surface`] of the ray and foot a trace found on sphere
+    /// `index` (this geometry's, or one bit for bit the same): the foot is
+    /// not formed again.
+    pub(super) fn surface_of(&self, index: usize, traced: &Traced<S>) -> Option<Vec3<S>> {
+        let sphere = self.spheres.get(index)?;
+        let u = traced.ray;
+        let hit = Self::hit_parts_at(sphere, traced.along, traced.closest)?;
         // √Δ ≤ r ≤ W and |u_i| ≤ W: each product over W is at most r.
         let along = u.map(|ui| {
             ui.saturating_mul_nearest(hit.root)
@@ -434,8 +474,9 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     }
 
     /// The hit test's parts: `τ`, `p` and `√Δ`, and whether `τ` is the near
-    /// root (the eye outside the sphere) or the far one.
-    #[inline]
+    /// root (the eye outside the sphere) or the far one. (The tests'; the
+    /// draws take the foot once, [`PerPixel::hit_parts_at`].)
+    #[cfg(test)]
     fn hit_parts(sphere: &PreparedSphere<S>, u: Vec3<S>) -> Option<HitParts<S>> {
         let (b, p) = Self::foot(sphere, u);
         Self::hit_parts_at(sphere, b, p)
@@ -518,13 +559,13 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
     /// sphere's footprint shows the background without a ray: there no
     /// hit test can report a hit. The spheres are tested in order, so a
     /// tie still goes to the first. With the sphere, the ray that hit it
-    /// ([`PerPixel::direction`]), for the shading to take.
+    /// ([`PerPixel::direction`]) and its foot there, for the shading.
     fn trace_in_row(
         &self,
         row: &RowCandidates<S, N>,
         col: u32,
         column_term: impl FnOnce() -> Vec3<S>,
-    ) -> Option<(usize, Vec3<S>)> {
+    ) -> Option<(usize, Traced<S>)> {
         let mut candidates = row
             .spheres
             .iter()
@@ -542,7 +583,8 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
         // Cortex-M0, 14 % on a Cortex-M4F).
         let lazy = S::FORMAT.is_fixed();
         let mut first = None;
-        let mut nearest: Option<(usize, S, i32)> = None;
+        // The nearest hit: the sphere, its τ and scale, and the ray's foot.
+        let mut nearest: Option<(usize, S, i32, S, Vec3<S>)> = None;
         for (index, sphere) in candidates {
             let (b, p) = Self::foot(sphere, u);
             if lazy && nearest.is_none() && first.is_none() {
@@ -557,20 +599,28 @@ impl<S: Real, const N: usize> PerPixel<S, N> {
             if let Some((index, sphere, b, p)) = first.take() {
                 // `hits_ahead` said so: its parts exist.
                 let tau = Self::hit_parts_at(sphere, b, p).map_or(S::ZERO, |hit| hit.tau);
-                nearest = Some((index, tau, sphere.exp));
+                nearest = Some((index, tau, sphere.exp, b, p));
             }
             let closer = match nearest {
                 None => true,
-                Some((_, best, best_exp)) => tau.scaled_lt(sphere.exp, best, best_exp),
+                Some((_, best, best_exp, ..)) => tau.scaled_lt(sphere.exp, best, best_exp),
             };
             if closer {
-                nearest = Some((index, tau, sphere.exp));
+                nearest = Some((index, tau, sphere.exp, b, p));
             }
         }
-        nearest
-            .map(|(index, _, _)| index)
-            .or(first.map(|(index, ..)| index))
-            .map(|index| (index, u))
+        let (index, along, closest) = match (nearest, first) {
+            (Some((index, _, _, b, p)), _) | (None, Some((index, _, b, p))) => (index, b, p),
+            (None, None) => return None,
+        };
+        Some((
+            index,
+            Traced {
+                ray: u,
+                along,
+                closest,
+            },
+        ))
     }
 }
 
@@ -681,16 +731,17 @@ impl<S: Real, C: Copy + From<Rgb888>, Sh: Shader, const N: usize> Iterator
         let columns = &mut self.columns;
         let visible = per_pixel.trace_in_row(candidates, col, || columns.at(per_pixel, col));
         let lit = visible.filter(|&(index, _)| self.shader.lights_sphere(index));
-        let Some((index, ray)) = lit else {
+        let Some((index, traced)) = lit else {
             return Some(self.palette.color(visible.map(|(index, _)| index)));
         };
         // Borrowed, not copied: the row's state is a few dozen bytes (a
         // memcpy call a lit pixel on a Cortex-M).
         self.shader.row(row, &mut self.row);
-        // The tracer's ray: a shading in this format forms no second one.
+        // The tracer's ray and foot: a shading in this format forms
+        // neither again.
         Some(
             self.shader
-                .lit_color_along(&self.palette, &mut self.row, col, index, ray),
+                .lit_color_along(&self.palette, &mut self.row, col, index, traced),
         )
     }
 }
@@ -837,6 +888,27 @@ mod tests {
             S::FORMAT
         );
         tests
+    }
+
+    #[test]
+    fn a_trace_crosses_only_into_its_own_format() {
+        // 2^31 − 2^−32: 64 significant bits, which no f64 holds.
+        let traced = Traced {
+            ray: Vec3::new(I32F32::MAX, I32F32::MIN, I32F32::DELTA),
+            along: I32F32::from_bits(1),
+            closest: Vec3::new(I32F32::MIN, I32F32::ZERO, I32F32::MAX),
+        };
+        assert_eq!(traced.in_format::<I32F32>(), Some(traced));
+        assert_eq!(traced.in_format::<fixed::types::I40F24>(), None);
+        assert_eq!(traced.in_format::<f64>(), None);
+        let traced = Traced {
+            ray: Vec3::new(1.0 + f32::EPSILON, -0.0, f32::MAX),
+            along: f32::MIN_POSITIVE,
+            closest: Vec3::new(0.5, 0.25, 0.125),
+        };
+        assert_eq!(traced.in_format::<f32>(), Some(traced));
+        assert_eq!(traced.in_format::<f64>(), None);
+        assert_eq!(traced.in_format::<I16F16>(), None);
     }
 
     fn every_format(scene: &Scene<f64, 8>) -> (usize, usize) {

@@ -54,7 +54,7 @@
 use embedded_graphics_core::pixelcolor::Rgb888;
 use heapless::Vec;
 
-use super::per_pixel::{ColumnTerms, PerPixel, fit_shift};
+use super::per_pixel::{ColumnTerms, PerPixel, Traced, fit_shift};
 use crate::real::{Divisor, Real, pow2_f64};
 use crate::scene::Scene;
 use crate::vector::Vec3;
@@ -347,23 +347,23 @@ impl<S: Real, const N: usize, const L: usize> Lighting<S, N, L> {
     /// light shadowed, behind the surface, or none can reach it). Callers
     /// ask [`Lighting::lights_sphere`] first ([`super::Shader::color`]): for
     /// a sphere no light reaches this is `None` too, after a wasted hit.
-    /// `ray` is the pixel's ray where the tracer has formed it in `S` (the
-    /// per-pixel path's, from the same geometry and terms as the eye's:
-    /// the same ray); without it the shading forms its own.
+    /// `traced` is the pixel's ray and its foot on the sphere where the
+    /// tracer has formed them in `S` (the per-pixel path's, from the same
+    /// geometry and terms as the eye's: the same values); without it the
+    /// shading forms its own.
     pub(super) fn shade(
         &self,
         rays: &mut Row<S, L>,
         col: u32,
         index: usize,
-        ray: Option<Vec3<S>>,
+        traced: Option<Traced<S>>,
     ) -> Option<Rgb888> {
         let eye = self.eye.first()?;
         let rays = rays.first_mut()?;
-        let u = match ray {
-            Some(u) => u,
-            None => eye.direction(rays.term, rays.columns.at(eye, col))?,
+        let m = match traced {
+            Some(traced) => eye.surface_of(index, &traced)?,
+            None => eye.surface(index, eye.direction(rays.term, rays.columns.at(eye, col))?)?,
         };
-        let m = eye.surface(index, u)?;
         let w = S::saturating_pow2(S::WORK_EXP);
         let mut sum = [0u32; 3];
         let mut base = None;
