@@ -460,9 +460,10 @@ if [[ "${FORMATS[*]}" == "f32 i8f8 i16f16 i12f20 i32f32 auto" ]]; then
         diff <(echo "$committed") "$OUT/footprint.md" >&2 || true
         fail "README.md's footprint table differs from this run's; copy $OUT/footprint.md between its footprint markers"
     fi
-    # And so must its sentences on RAM (the table's and the lit runs' stacks).
+    # And so must the READMEs' sentences on RAM and flash (the table's and
+    # the lit runs' stacks, the counted auto ELF's symbols).
     if [[ "${LIT_FORMATS[*]}" == "$ALL_LIT_FORMATS" ]]; then
-        python3 "$FW/prose.py" --check "$ROOT/README.md" "$FW/README.md" || fail "the READMEs' RAM sentences are not this run's"
+        python3 "$FW/prose.py" --check "$ROOT/README.md" "$FW/README.md" || fail "the READMEs' footprint sentences are not this run's"
     fi
 fi
 echo "firmware ci: all passed"

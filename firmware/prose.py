@@ -1,19 +1,24 @@
 #!/usr/bin/env python3
-"""The READMEs' sentences on the firmware's RAM, from what ci.sh left in target/ci.
+"""The READMEs' sentences on the firmware's RAM and flash, from what ci.sh left in target/ci.
 
     python3 firmware/prose.py                    # the sentences, to stdout
     python3 firmware/prose.py --check FILE...    # fail if a FILE's copy drifted
     python3 firmware/prose.py --update FILE...   # write this run's sentences into each FILE
 
+The flash sentence groups the symbols of the counted `auto` ELF
+(`arm-none-eabi-nm`, or $NM) by name: SOFT_FLOAT, SPAN_PATH, SETUP.
+
 Each sentence sits between markers `<!-- NAME:begin -->` and
 `<!-- NAME:end -->` in one of the FILEs (README.md, firmware/README.md),
-and every sentence must have its markers in one. Its figures are the painted stacks and
-the sizes the bench firmware prints (`stack=`, `setup_stack=`,
-`draw_stack=`, `renderer_bytes=`) and the static RAM of the footprint
-table: exact for a build, so --check wants them equal, as ci.sh's check
-of the footprint table does.
+and every sentence must have its markers in one. Their figures are the
+painted stacks and the sizes the bench firmware prints (`stack=`,
+`setup_stack=`, `draw_stack=`, `renderer_bytes=`), the static RAM of the
+footprint table and the ELF's symbols: exact for a build, so --check
+wants them equal, as ci.sh's check of the footprint table does.
 """
+import os
 import re
+import subprocess
 import sys
 from pathlib import Path
 
@@ -38,6 +43,38 @@ def static_ram(target, shown):
         if len(cells) > 4 and cells[0].startswith(target + " ") and cells[1].split(" ")[0] == shown:
             return int(cells[3])
     sys.exit(f"prose.py: no {target} {shown} row in {OUT / 'footprint.md'}")
+
+
+# How flash_split() groups the symbols of `nm`, by name, first match wins:
+# soft-float f64 and libm, the span path (its walk and its 128- and 256-bit
+# products, the renderer around it), validation and preparation.
+SOFT_FLOAT = re.compile(r"compiler_builtins::float::|libm::|__aeabi_(d|f2d|ui2d|ul2d|i2d|l2d)|__float|fmax$|fmin$")
+SPAN_PATH = ("fixray::span", "fixray::render", "fixray::product")
+SETUP = ("fixray::validate", "fixray::camera", "fixray::scene", "fixray::format",
+         "bench::validate", "bench::prepare", "core::array::<impl [T; N]>::try_map")
+
+
+def flash_split(elf):
+    """Bytes of code and read-only data in `elf` per SOFT_FLOAT, SPAN_PATH, SETUP."""
+    nm = os.environ.get("NM", "arm-none-eabi-nm")
+    listing = subprocess.run([nm, "--size-sort", "-S", "-C", str(elf)], check=True,
+                             capture_output=True, text=True).stdout
+    groups = {"float": 0, "span": 0, "setup": 0, "rest": 0}
+    for line in listing.splitlines():
+        parts = line.split(None, 3)
+        if len(parts) < 4 or parts[2].lower() not in ("t", "r"):
+            continue
+        size, name = int(parts[1], 16), parts[3]
+        if SOFT_FLOAT.match(name) or "float::" in name:
+            group = "float"
+        elif name.startswith(SPAN_PATH):
+            group = "span"
+        elif name.startswith(SETUP) or "checked_from_f64" in name:
+            group = "setup"
+        else:
+            group = "rest"
+        groups[group] += size
+    return groups
 
 
 def kib(n):
@@ -85,7 +122,20 @@ def sentences():
         "scene into f32 for its lights (`setup_stack=` of firmware/ci.sh's lit runs; "
         f"the lit loops' builds {min(loops)} to {max(loops)} B)."
     )
-    return {"ram": ram, "lit-setup": lit_setup, "lit-stack": lit_stack}
+    elf = OUT / f"frame-{M0}-auto.elf"
+    if not elf.is_file():
+        sys.exit(f"prose.py: {elf} is missing (run bash firmware/ci.sh first)")
+    split = flash_split(elf)
+    sizes = subprocess.run([str(Path(__file__).resolve().parent / "footprint.sh"), "--sizes", str(elf)],
+                           check=True, capture_output=True, text=True).stdout.split()
+    flash = (
+        f"of the Cortex-M0 `auto` build's {sizes[0]} B (the first table's), its named "
+        f"symbols take {sum(split.values())} B: the span path's 128- and 256-bit code (with the renderer "
+        f"around it) takes {split['span']} B, the validation and preparation {split['setup']} B "
+        f"and their soft-float f64 routines and libm {split['float']} B (`firmware/prose.py` "
+        "groups `arm-none-eabi-nm --size-sort` of the counted ELF by symbol)"
+    )
+    return {"ram": ram, "lit-setup": lit_setup, "lit-stack": lit_stack, "flash-split": flash}
 
 
 def spliced(text, name, body):
@@ -120,7 +170,7 @@ def main():
             path.write_text(new)
         elif new != text:
             sys.exit(
-                f"prose.py: {file}'s RAM sentences differ from this run's; "
+                f"prose.py: {file}'s footprint sentences differ from this run's; "
                 f"regenerate: python3 firmware/prose.py --update {' '.join(files)}"
             )
     if unplaced:
