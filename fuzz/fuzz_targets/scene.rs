@@ -10,25 +10,33 @@ use fixray::{
     Analysis, Camera, Comparison, FileScene, Real, Reference, Renderer, SCENE_FILE_CAPACITY, Scene,
     auto_format, parse_scene, smallest_accepting_format,
 };
+use embedded_graphics_core::geometry::Point;
+use embedded_graphics_core::primitives::Rectangle;
 use libfuzzer_sys::fuzz_target;
 
 /// Renders are clamped to this many columns and rows: the render path is
 /// the same per pixel, and throughput matters more than size.
 const MAX_SIDE: u32 = 16;
 
-/// Converts, renders every pixel (and one outside) and compares with the
-/// reference, in `S`.
+/// Converts, renders every pixel (and one outside), checks that a draw
+/// streams the same colours, and compares with the reference, in `S`.
 fn render<S: Real>(scene: &FileScene) {
     let Ok(converted) = scene.to_format::<S, SCENE_FILE_CAPACITY>() else {
         return;
     };
     let renderer = Renderer::new(&converted);
     let size = renderer.size();
-    for row in 0..size.height {
-        for col in 0..size.width {
-            let _ = renderer.color(row, col);
-        }
-    }
+    let pixels = (0..size.height)
+        .flat_map(|row| (0..size.width).map(move |col| (row, col)))
+        .map(|(row, col)| renderer.color(row, col));
+    // A draw shades a lit per-pixel pixel from the tracer's hit, a single
+    // pixel from its own: the same colours, or a bug.
+    let area = Rectangle::new(Point::zero(), size);
+    assert!(
+        renderer.colors(&area).eq(pixels),
+        "{}: a draw's colours are not its pixels'",
+        S::FORMAT
+    );
     let _ = renderer.trace(size.height, size.width);
     let _ = Comparison::new(&Reference::new(scene), &renderer);
 }
